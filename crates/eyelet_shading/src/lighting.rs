@@ -1,0 +1,305 @@
+//! The lighting model: the notes' Phong illumination model, made numerically safe.
+//!
+//! ```text
+//! L = emissive + kA·La + Σ_i Li·att_i·spot_i·( kD·max(N·Li, 0)
+//!                                            + kS·[N·Li > 0]·max(c_i, 0)^ns )
+//! Phong:       c_i = R·V,  R = 2N(N·L) − L
+//! Blinn-Phong: c_i = N·H,  H = normalize(L + V)
+//! ```
+//!
+//! The notes' `max(cos(α)^ns, 0)` takes the power first, which is NaN for a negative cosine
+//! and a fractional exponent; here the cosine is clamped first ([`f64::specular_power`]).
+//! Defined edge values, each tested:
+//! - `N·L ≤ 0`: neither diffuse nor specular from that light;
+//! - `ns = 0`: `max(c, 0)^0 = 1`, so the lit side gets the full `kS`; a negative `ns` is
+//!   treated as 0;
+//! - `|L + V| < HALFWAY_EPSILON`: Blinn-Phong's specular is 0;
+//! - a zero-length normal: no diffuse and no specular (only ambient and emissive);
+//! - a point or spot light's distance is clamped to [`MIN_LIGHT_DISTANCE`], and a light at the
+//!   shaded point has no direction and contributes nothing, so the result is finite.
+//!
+//! Point and spot falloff follow KHR_lights_punctual: inverse square with the range window
+//! `clamp(1 − (d/range)⁴, 0, 1)`, and a squared linear ramp between the outer and inner cone.
+//! Colours are linear RGB; a light's `radiance` is its colour times its intensity.
+
+pub use crate::vector::HALFWAY_EPSILON;
+
+/// Point and spot distances are clamped to this many metres before the inverse square.
+pub const MIN_LIGHT_DISTANCE: f64 = 1e-3;
+
+/// The smallest `cos(inner) − cos(outer)` a spot cone's ramp divides by (KHR_lights_punctual).
+pub const MIN_CONE_COS_DELTA: f64 = 1e-3;
+
+/// Which equations shade a surface.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ShadingModel {
+    /// `kD + emissive`: the base colour as it is, no lights.
+    Unlit,
+    /// Ambient and diffuse: `kA·La + Σ Li·kD·max(N·L, 0)`.
+    Lambert,
+    /// Ambient, diffuse and the notes' mirror-direction specular `max(R·V, 0)^ns`.
+    Phong,
+    /// Ambient, diffuse and the halfway-vector specular `max(N·H, 0)^ns`.
+    #[default]
+    BlinnPhong,
+}
+
+impl ShadingModel {
+    /// The number the shaders switch on (`shaders/lighting.wgsl`).
+    #[must_use]
+    pub const fn index(self) -> u32 {
+        self as u32
+    }
+}
+
+/// What kind of light a [`f64::Light`] is; the GPU packs it as [`LightKind::index`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightKind {
+    /// Parallel light along `direction`, no falloff (the sun). Intensity in lux.
+    Directional,
+    /// Light from `position` in all directions. Intensity in candela.
+    Point,
+    /// A point light limited to a cone around `direction`. Intensity in candela.
+    Spot,
+}
+
+impl LightKind {
+    /// The number the shaders switch on.
+    #[must_use]
+    pub const fn index(self) -> u32 {
+        self as u32
+    }
+}
+
+macro_rules! lighting_model {
+    ($t:ty, $v:ty, $vec:ident) => {
+        use super::*;
+        use crate::vector::$vec::{halfway, reflect};
+
+        /// The material numbers the lighting model reads, all linear.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Surface {
+            /// Ambient reflectance `kA`.
+            pub ka: $v,
+            /// Diffuse reflectance `kD` (the base colour, texture and vertex colour applied).
+            pub kd: $v,
+            /// Specular reflectance `kS`.
+            pub ks: $v,
+            /// Shininess `ns`: 5–10 looks like plastic, 100–200 like metal.
+            pub ns: $t,
+            /// Light the surface emits itself, added unlit.
+            pub emissive: $v,
+        }
+
+        /// One light, in the space the shaded point is given in.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Light {
+            /// Directional, point or spot.
+            pub kind: LightKind,
+            /// Linear colour times intensity.
+            pub radiance: $v,
+            /// Where a point or spot light is (ignored for directional).
+            pub position: $v,
+            /// The unit direction the light shines along (directional and spot).
+            pub direction: $v,
+            /// Distance beyond which a point or spot light gives nothing; infinite (or ≤ 0)
+            /// for no limit.
+            pub range: $t,
+            /// `cos(inner cone angle)`: full intensity inside it (spot only).
+            pub cos_inner: $t,
+            /// `cos(outer cone angle)`: nothing outside it (spot only).
+            pub cos_outer: $t,
+        }
+
+        /// The light arriving at a point: the unit direction towards the light and the
+        /// factor (`att·spot`) that scales its radiance there.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Incident {
+            /// Unit vector from the point towards the light; zero when there is none.
+            pub l: $v,
+            /// Distance attenuation times cone factor.
+            pub scale: $t,
+        }
+
+        /// `max(c, 0)^ns` with the clamp *before* the power.
+        ///
+        /// `ns ≤ 0` gives 1 (`x^0 = 1`, also for `x = 0`); a cosine at or below 0 gives 0 for
+        /// any positive `ns`. The cosine is also clamped to 1 so rounding above 1 cannot blow
+        /// up a large exponent.
+        #[must_use]
+        #[inline]
+        pub fn specular_power(c: $t, ns: $t) -> $t {
+            if !(ns > 0.0) {
+                return 1.0;
+            }
+            let c = c.min(1.0);
+            if !(c > 0.0) {
+                return 0.0;
+            }
+            c.powf(ns)
+        }
+
+        /// KHR_lights_punctual's distance falloff: `clamp(1 − (d/range)⁴, 0, 1) / d²`, with
+        /// `d` clamped to [`MIN_LIGHT_DISTANCE`]. A non-positive or infinite range has no window.
+        #[must_use]
+        #[inline]
+        pub fn range_attenuation(distance: $t, range: $t) -> $t {
+            let d = distance.max(MIN_LIGHT_DISTANCE as $t);
+            let window = if range > 0.0 && range.is_finite() {
+                let r = d / range;
+                let r2 = r * r;
+                (1.0 - r2 * r2).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            window / (d * d)
+        }
+
+        /// KHR_lights_punctual's cone: a squared linear ramp from 0 at the outer cone to 1 at
+        /// the inner cone. `cos_angle` is the cosine between the spot direction and the
+        /// direction from the light to the point.
+        #[must_use]
+        #[inline]
+        pub fn spot_factor(cos_angle: $t, cos_inner: $t, cos_outer: $t) -> $t {
+            let scale = 1.0 / (cos_inner - cos_outer).max(MIN_CONE_COS_DELTA as $t);
+            let offset = -cos_outer * scale;
+            let t = (cos_angle * scale + offset).clamp(0.0, 1.0);
+            t * t
+        }
+
+        /// The direction to `light` from point `p` and the factor its radiance arrives with.
+        #[must_use]
+        #[inline]
+        pub fn incident(light: &Light, p: $v) -> Incident {
+            match light.kind {
+                LightKind::Directional => Incident {
+                    l: (-light.direction).normalize_or_zero(),
+                    scale: 1.0,
+                },
+                LightKind::Point | LightKind::Spot => {
+                    let to_light = light.position - p;
+                    let distance = to_light.length();
+                    let l = to_light.normalize_or_zero();
+                    let mut scale = range_attenuation(distance, light.range);
+                    if light.kind == LightKind::Spot {
+                        let cos_angle = light.direction.dot(-l);
+                        scale *= spot_factor(cos_angle, light.cos_inner, light.cos_outer);
+                    }
+                    Incident { l, scale }
+                }
+            }
+        }
+
+        /// Lambert's cosine `max(N·L, 0)`: 0 for light from behind the surface.
+        #[must_use]
+        #[inline]
+        pub fn diffuse_term(n: $v, l: $v) -> $t {
+            n.dot(l).max(0.0)
+        }
+
+        /// The notes' Phong specular `max(R·V, 0)^ns` with `R = 2N(N·L) − L`, gated on
+        /// `N·L > 0` (no highlight on the unlit side).
+        #[must_use]
+        #[inline]
+        pub fn phong_specular(n: $v, l: $v, v: $v, ns: $t) -> $t {
+            if !(n.dot(l) > 0.0) {
+                return 0.0;
+            }
+            specular_power(reflect(n, l).dot(v), ns)
+        }
+
+        /// Blinn-Phong's specular `max(N·H, 0)^ns` with the unit halfway vector, gated on
+        /// `N·L > 0`; 0 where `L + V ≈ 0` (there is no halfway direction).
+        #[must_use]
+        #[inline]
+        pub fn blinn_phong_specular(n: $v, l: $v, v: $v, ns: $t) -> $t {
+            if !(n.dot(l) > 0.0) {
+                return 0.0;
+            }
+            let h = halfway(l, v);
+            if h == <$v>::ZERO {
+                return 0.0;
+            }
+            specular_power(n.dot(h), ns)
+        }
+
+        /// One light's contribution to the radiance leaving `p` towards the viewer.
+        ///
+        /// `n` is the surface normal and `v` the direction to the viewer; both are normalized
+        /// here (a zero normal gives no contribution).
+        #[must_use]
+        pub fn shade_light(
+            model: ShadingModel,
+            surface: &Surface,
+            n: $v,
+            v: $v,
+            p: $v,
+            light: &Light,
+        ) -> $v {
+            let n = n.normalize_or_zero();
+            let v = v.normalize_or_zero();
+            let inc = incident(light, p);
+            let specular = match model {
+                ShadingModel::Unlit => return <$v>::ZERO,
+                ShadingModel::Lambert => 0.0,
+                ShadingModel::Phong => phong_specular(n, inc.l, v, surface.ns),
+                ShadingModel::BlinnPhong => blinn_phong_specular(n, inc.l, v, surface.ns),
+            };
+            let diffuse = diffuse_term(n, inc.l);
+            light.radiance * inc.scale * (surface.kd * diffuse + surface.ks * specular)
+        }
+
+        /// The radiance leaving `p` towards the viewer under `ambient` (`La`) and `lights`.
+        ///
+        /// Unlit gives `kD + emissive`; the others `emissive + kA·La + Σ shade_light`.
+        #[must_use]
+        pub fn shade<'a>(
+            model: ShadingModel,
+            surface: &Surface,
+            n: $v,
+            v: $v,
+            p: $v,
+            ambient: $v,
+            lights: impl IntoIterator<Item = &'a Light>,
+        ) -> $v {
+            if model == ShadingModel::Unlit {
+                return surface.kd + surface.emissive;
+            }
+            let mut sum = surface.emissive + surface.ka * ambient;
+            for light in lights {
+                sum += shade_light(model, surface, n, v, p, light);
+            }
+            sum
+        }
+
+        /// The display value of a linear radiance: one exposure scale, then a clamp to
+        /// [0, 1] (no tone curve). NaN becomes 0.
+        #[must_use]
+        #[inline]
+        pub fn expose(radiance: $v, exposure: $t) -> $v {
+            let x = radiance * exposure;
+            <$v>::new(clamp01(x.x), clamp01(x.y), clamp01(x.z))
+        }
+
+        #[inline]
+        fn clamp01(x: $t) -> $t {
+            // `max` returns the non-NaN operand, so NaN maps to 0 as on the GPU's saturate.
+            x.max(0.0).min(1.0)
+        }
+    };
+}
+
+/// The lighting model in `f64`, for the reference renderer.
+pub mod f64 {
+    use glam::DVec3;
+    lighting_model!(f64, DVec3, f64);
+}
+
+/// The lighting model in `f32`, for the GPU path and `shaders/lighting.wgsl`.
+pub mod f32 {
+    use glam::Vec3;
+    lighting_model!(f32, Vec3, f32);
+}
+
+#[cfg(test)]
+mod tests;
