@@ -1,1 +1,99 @@
+//! eyelet's scene model, which needs no GPU: placement and hierarchy, mesh / material /
+//! texture assets, lights, bounds and stereo culling, and [`gather`], the backend-neutral
+//! description of a frame that the reference and the GPU renderer both consume.
+//!
+//! A frame's scene systems run in this order ([`add_scene_systems`]):
+//! [`recenter_render_origin`], [`propagate_transforms`], [`update_bounds`], [`cull`],
+//! [`gather`].
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use eyelet_scene::*;
+//!
+//! let mut world = World::new();
+//! init_scene(&mut world);
+//! let mesh = world.resource_mut::<Assets<Mesh>>().insert(Mesh::cube(1.0)).unwrap();
+//! let material = world.resource_mut::<Assets<Material>>().insert(Material::default()).unwrap();
+//! world.spawn((Mesh3d(mesh), Material3d(material), Transform::from_xyz(0.0, 1.6, -3.0)));
+//! let mut schedule = Schedule::default();
+//! add_scene_systems(&mut schedule);
+//! schedule.run(&mut world);
+//! assert_eq!(world.resource::<GatheredFrame>().items.len(), 1);
+//! ```
 
+mod assets;
+mod bounds;
+mod cull;
+mod gather;
+mod light;
+mod material;
+mod mesh;
+mod propagate;
+mod texture;
+mod transform;
+mod view;
+
+pub use assets::{Asset, Assets, Handle};
+pub use bounds::{WorldBounds, update_bounds};
+pub use cull::{Frustum, ViewVisibility, Visibility, cull};
+pub use eyelet_shading::{Fov, LightKind, ShadingModel};
+pub use gather::{
+    DrawFeatures, DrawItem, DrawPass, FrameChanges, GatheredFrame, GatheredLight, GatheredView,
+    gather,
+};
+pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
+pub use material::{AlphaMode, Material, Material3d};
+pub use mesh::{Aabb, Mesh, Mesh3d};
+pub use propagate::propagate_transforms;
+pub use texture::{FilterMode, Sampler, Texture, WrapMode};
+pub use transform::{GlobalTransform, Transform};
+pub use view::{Eye, EyeView, RenderOrigin, StereoView, recenter_render_origin};
+
+use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};
+use bevy_ecs::world::World;
+
+/// Why an asset was refused. The store is left as it was.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AssetError {
+    /// A mesh's arrays do not fit together or hold non-finite numbers.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// A material number is out of range.
+    #[error("invalid material: {0}")]
+    InvalidMaterial(String),
+    /// A texture's size and bytes do not match.
+    #[error("invalid texture: {0}")]
+    InvalidTexture(String),
+    /// The handle does not name a live asset.
+    #[error("no such {kind}: the handle was removed or belongs to another store")]
+    UnknownHandle {
+        /// The store's asset kind.
+        kind: &'static str,
+    },
+}
+
+/// Inserts the resources the scene systems read, each at its default unless already there.
+pub fn init_scene(world: &mut World) {
+    world.init_resource::<Assets<Mesh>>();
+    world.init_resource::<Assets<Material>>();
+    world.init_resource::<Assets<Texture>>();
+    world.init_resource::<AmbientLight>();
+    world.init_resource::<Exposure>();
+    world.init_resource::<StereoView>();
+    world.init_resource::<RenderOrigin>();
+    world.init_resource::<GatheredFrame>();
+}
+
+/// Adds the scene systems to `schedule`, in frame order.
+pub fn add_scene_systems(schedule: &mut Schedule) {
+    schedule.add_systems(
+        (
+            recenter_render_origin,
+            propagate_transforms,
+            update_bounds,
+            cull,
+            gather,
+        )
+            .chain(),
+    );
+}

@@ -1,0 +1,64 @@
+//! World bounds: each mesh entity's local [`Aabb`](crate::Aabb) carried into world space.
+
+use bevy_ecs::change_detection::{DetectChanges, DetectChangesMut};
+use bevy_ecs::component::Component;
+use bevy_ecs::system::{Local, Query, Res};
+use bevy_ecs::world::Ref;
+use glam::DVec3;
+
+use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
+
+/// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
+/// Written by [`update_bounds`].
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct WorldBounds {
+    /// The box's centre.
+    pub center: DVec3,
+    /// Half its size along each world axis.
+    pub half_extents: DVec3,
+}
+
+impl WorldBounds {
+    /// The radius of the sphere around the box.
+    #[must_use]
+    pub fn radius(&self) -> f64 {
+        self.half_extents.length()
+    }
+
+    /// The distance from `p` to the box (0 inside).
+    #[must_use]
+    pub fn distance_to(&self, p: DVec3) -> f64 {
+        ((p - self.center).abs() - self.half_extents)
+            .max(DVec3::ZERO)
+            .length()
+    }
+}
+
+/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed, and for all of
+/// them when a mesh asset changed.
+pub fn update_bounds(
+    meshes: Res<Assets<Mesh>>,
+    mut query: Query<(Ref<GlobalTransform>, Ref<Mesh3d>, &mut WorldBounds)>,
+    mut seen_stamp: Local<u64>,
+) {
+    let all = meshes.stamp() != *seen_stamp;
+    *seen_stamp = meshes.stamp();
+    for (global, mesh, mut bounds) in &mut query {
+        if !(all || global.is_changed() || mesh.is_changed()) {
+            continue;
+        }
+        let Some(mesh) = meshes.get(mesh.0) else {
+            continue;
+        };
+        let aabb = mesh.aabb();
+        let m = global.0.matrix3;
+        let center = global.0.transform_point3(aabb.center());
+        let e = aabb.half_extents();
+        // The world box of a transformed box: |M| applied to the half extents.
+        let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
+        bounds.set_if_neq(WorldBounds {
+            center,
+            half_extents,
+        });
+    }
+}

@@ -1,0 +1,369 @@
+//! Gather: the backend-neutral description of one frame, which both renderers consume.
+//!
+//! The [`gather`] system turns the visible entities into [`DrawItem`]s, the lights into
+//! [`GatheredLight`]s and the headset's eyes into [`GatheredView`]s. Every placement is given
+//! twice: in f64 world space for the reference renderer, and in f32 relative to the
+//! [`RenderOrigin`] for the GPU, composed in f64 before the cast.
+
+use std::ops::Range;
+
+use bevy_ecs::entity::Entity;
+use bevy_ecs::lifecycle::RemovedComponents;
+use bevy_ecs::query::{Changed, Or, With};
+use bevy_ecs::resource::Resource;
+use bevy_ecs::system::{Local, Query, Res, ResMut};
+use eyelet_shading::lighting::{f32 as l32, f64 as l64};
+use eyelet_shading::projection::reverse_z_infinite;
+use eyelet_shading::{Fov, LightKind, ShadingModel};
+use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec3};
+
+use crate::{
+    AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, Material,
+    Material3d, Mesh, Mesh3d, PointLight, RenderOrigin, SpotLight, StereoView, Texture,
+    ViewVisibility, WorldBounds,
+};
+
+/// One eye's view of the frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatheredView {
+    /// The eye's world position (f64).
+    pub position: DVec3,
+    /// Its field of view.
+    pub fov: Fov,
+    /// Near plane distance (metres); the far plane is at infinity.
+    pub near: f64,
+    /// World to view space (f64).
+    pub view_from_world: DMat4,
+    /// View to clip space: reversed-Z, infinite far (f64).
+    pub clip_from_view: DMat4,
+    /// World to clip (f64), for the reference renderer.
+    pub clip_from_world: DMat4,
+    /// Render-origin-relative space to clip, composed in f64 and cast, for the GPU.
+    pub clip_from_origin: Mat4,
+    /// The eye's position relative to the render origin (f32), for the GPU's view vector.
+    pub position_from_origin: Vec3,
+}
+
+/// Which merge pass an item is drawn in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum DrawPass {
+    /// Depth-tested and written, no blending.
+    Opaque,
+    /// Like opaque, with fragments below the cutoff discarded.
+    Mask,
+    /// Alpha-blended, drawn back to front after the others.
+    Blend,
+}
+
+/// The structural features of a draw: what a pipeline depends on. Light kinds and counts
+/// are data, not features.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DrawFeatures {
+    /// The pass (from the material's alpha mode).
+    pub pass: DrawPass,
+    /// The lighting equations.
+    pub model: ShadingModel,
+    /// Whether a base-colour texture is sampled.
+    pub textured: bool,
+    /// Whether the mesh has vertex colours.
+    pub vertex_colors: bool,
+    /// Whether back faces are drawn.
+    pub double_sided: bool,
+    /// Whether the placement mirrors, so front faces wind clockwise.
+    pub mirrored: bool,
+}
+
+/// One visible entity to draw.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DrawItem {
+    /// The entity drawn.
+    pub entity: Entity,
+    /// Its mesh.
+    pub mesh: Handle<Mesh>,
+    /// Its material.
+    pub material: Handle<Material>,
+    /// The material's base-colour texture, if it has one and the mesh has UVs.
+    pub texture: Option<Handle<Texture>>,
+    /// What a pipeline needs to know.
+    pub features: DrawFeatures,
+    /// The alpha-mask cutoff (0 unless the pass is [`DrawPass::Mask`]).
+    pub alpha_cutoff: f32,
+    /// Local to world (f64).
+    pub world_from_local: DAffine3,
+    /// The normal matrix (inverse-transpose of the linear part, f64).
+    pub normal_from_local: DMat3,
+    /// Local to render-origin-relative space (f32), for the GPU.
+    pub origin_from_local: Mat4,
+    /// The normal matrix in f32.
+    pub normal_from_local_f32: Mat3,
+    /// Distance from the head to the item's bounds centre along the head's view direction
+    /// (metres): sort key for near-to-far and back-to-front order.
+    pub view_depth: f64,
+    /// The lights that can reach the item: a range into [`GatheredFrame::light_indices`].
+    pub lights: Range<u32>,
+}
+
+/// One light, in both precisions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatheredLight {
+    /// The light's entity.
+    pub entity: Entity,
+    /// World space, f64: for the reference renderer.
+    pub world: l64::Light,
+    /// Relative to the render origin, f32: for the GPU.
+    pub origin: l32::Light,
+}
+
+/// What changed since the previous gathered frame, so a renderer can skip uploads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameChanges {
+    /// Some item's placement, mesh, material choice or visibility changed, an item came or
+    /// went, a material asset changed, or the render origin moved.
+    pub items: bool,
+    /// The light list or the ambient term changed.
+    pub lights: bool,
+}
+
+/// The backend-neutral description of one frame: written by [`gather`], read by both
+/// renderers with the asset stores.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct GatheredFrame {
+    /// Left and right eye.
+    pub views: Vec<GatheredView>,
+    /// The render origin the f32 placements are relative to.
+    pub render_origin: DVec3,
+    /// `La`: ambient colour times intensity (linear).
+    pub ambient: DVec3,
+    /// The exposure scale before the clamp to [0, 1].
+    pub exposure: f64,
+    /// All lights, in a stable order.
+    pub lights: Vec<GatheredLight>,
+    /// The visible draw items, in entity order (the renderers sort).
+    pub items: Vec<DrawItem>,
+    /// The items' light lists, concatenated.
+    pub light_indices: Vec<u32>,
+    /// Entities with a mesh that were not gathered (hidden or outside both frusta).
+    pub culled: u32,
+    /// What changed since the previous frame.
+    pub changes: FrameChanges,
+}
+
+impl GatheredFrame {
+    /// The indices into [`lights`](Self::lights) that reach `item`.
+    #[must_use]
+    pub fn lights_of(&self, item: &DrawItem) -> &[u32] {
+        &self.light_indices[item.lights.start as usize..item.lights.end as usize]
+    }
+}
+
+fn gathered_view(eye: &crate::EyeView, near: f64, origin: DVec3) -> GatheredView {
+    let view_from_world = DMat4::from(eye.world_from_view().inverse());
+    let clip_from_view = reverse_z_infinite(&eye.fov, near);
+    let clip_from_world = clip_from_view * view_from_world;
+    let clip_from_origin = (clip_from_world * DMat4::from_translation(origin)).as_mat4();
+    GatheredView {
+        position: eye.position,
+        fov: eye.fov,
+        near,
+        view_from_world,
+        clip_from_view,
+        clip_from_world,
+        clip_from_origin,
+        position_from_origin: (eye.position - origin).as_vec3(),
+    }
+}
+
+fn light(
+    kind: LightKind,
+    color: Vec3,
+    intensity: f32,
+    range: Option<f32>,
+    cones: (f32, f32),
+    at: &GlobalTransform,
+) -> l64::Light {
+    let (inner, outer) = cones;
+    l64::Light {
+        kind,
+        radiance: color.as_dvec3() * intensity as f64,
+        position: at.translation(),
+        direction: at.forward(),
+        range: range.map_or(f64::INFINITY, |r| r as f64),
+        cos_inner: (inner as f64).cos(),
+        cos_outer: (outer as f64).cos(),
+    }
+}
+
+fn relative(light: &l64::Light, origin: DVec3) -> l32::Light {
+    l32::Light {
+        kind: light.kind,
+        radiance: light.radiance.as_vec3(),
+        position: (light.position - origin).as_vec3(),
+        direction: light.direction.as_vec3(),
+        range: light.range as f32,
+        cos_inner: light.cos_inner as f32,
+        cos_outer: light.cos_outer as f32,
+    }
+}
+
+/// The light queries of [`gather`].
+type LightQueries<'w, 's> = (
+    Query<'w, 's, (Entity, &'static DirectionalLight, &'static GlobalTransform)>,
+    Query<'w, 's, (Entity, &'static PointLight, &'static GlobalTransform)>,
+    Query<'w, 's, (Entity, &'static SpotLight, &'static GlobalTransform)>,
+);
+
+/// Writes the [`GatheredFrame`] for this frame from the culled scene.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+pub fn gather(
+    mut frame: ResMut<GatheredFrame>,
+    view: Res<StereoView>,
+    origin: Res<RenderOrigin>,
+    ambient: Res<AmbientLight>,
+    exposure: Res<Exposure>,
+    meshes: Res<Assets<Mesh>>,
+    materials: Res<Assets<Material>>,
+    items: Query<(
+        Entity,
+        &Mesh3d,
+        &Material3d,
+        &GlobalTransform,
+        &WorldBounds,
+        &ViewVisibility,
+    )>,
+    touched: Query<
+        (),
+        (
+            With<Mesh3d>,
+            Or<(
+                Changed<GlobalTransform>,
+                Changed<Mesh3d>,
+                Changed<Material3d>,
+                Changed<ViewVisibility>,
+            )>,
+        ),
+    >,
+    mut removed: RemovedComponents<Mesh3d>,
+    (directional, point, spot): LightQueries,
+    mut seen: Local<(u64, Option<DVec3>)>,
+) {
+    let frame = &mut *frame;
+    let o = origin.origin;
+    frame.views.clear();
+    frame
+        .views
+        .extend(view.eyes.iter().map(|eye| gathered_view(eye, view.near, o)));
+    let head = view.head_position();
+    let forward = view.head_forward();
+
+    // Lights, in entity order within each kind so the list is stable.
+    let mut lights: Vec<GatheredLight> = Vec::with_capacity(frame.lights.len());
+    let none = (0.0, 0.0);
+    for (e, l, t) in &directional {
+        lights.push(gathered(
+            e,
+            light(
+                LightKind::Directional,
+                l.color,
+                l.illuminance,
+                None,
+                none,
+                t,
+            ),
+            o,
+        ));
+    }
+    for (e, l, t) in &point {
+        lights.push(gathered(
+            e,
+            light(LightKind::Point, l.color, l.intensity, l.range, none, t),
+            o,
+        ));
+    }
+    for (e, l, t) in &spot {
+        let cones = (l.inner_cone_angle, l.outer_cone_angle);
+        lights.push(gathered(
+            e,
+            light(LightKind::Spot, l.color, l.intensity, l.range, cones, t),
+            o,
+        ));
+    }
+    lights.sort_by_key(|l| (l.world.kind.index(), l.entity));
+    let ambient = ambient.color.as_dvec3() * ambient.intensity as f64;
+    frame.changes.lights =
+        lights != frame.lights || ambient != frame.ambient || frame.render_origin != o;
+    frame.lights = lights;
+    frame.ambient = ambient;
+    frame.exposure = exposure.0 as f64;
+
+    // Items.
+    let (seen_stamp, seen_origin) = &mut *seen;
+    frame.changes.items = !touched.is_empty()
+        || removed.read().count() > 0
+        || materials.stamp() != *seen_stamp
+        || *seen_origin != Some(o);
+    *seen_stamp = materials.stamp();
+    *seen_origin = Some(o);
+    frame.render_origin = o;
+    frame.items.clear();
+    frame.light_indices.clear();
+    frame.culled = 0;
+    for (entity, mesh3d, material3d, global, bounds, visible) in &items {
+        let (Some(mesh), Some(material)) = (meshes.get(mesh3d.0), materials.get(material3d.0))
+        else {
+            frame.culled += 1;
+            continue;
+        };
+        if !visible.0 {
+            frame.culled += 1;
+            continue;
+        }
+        let start = frame.light_indices.len() as u32;
+        for (i, l) in frame.lights.iter().enumerate() {
+            let reaches = l.world.kind == LightKind::Directional
+                || !l.world.range.is_finite()
+                || bounds.distance_to(l.world.position) < l.world.range;
+            if reaches {
+                frame.light_indices.push(i as u32);
+            }
+        }
+        let world_from_local = global.affine();
+        let mut origin_from_local = world_from_local;
+        origin_from_local.translation -= o;
+        let normal = global.normal_matrix();
+        let texture = material.base_color_texture.filter(|_| mesh.uvs().is_some());
+        let (pass, alpha_cutoff) = match material.alpha_mode {
+            AlphaMode::Opaque => (DrawPass::Opaque, 0.0),
+            AlphaMode::Mask(c) => (DrawPass::Mask, c),
+            AlphaMode::Blend => (DrawPass::Blend, 0.0),
+        };
+        frame.items.push(DrawItem {
+            entity,
+            mesh: mesh3d.0,
+            material: material3d.0,
+            texture,
+            features: DrawFeatures {
+                pass,
+                model: material.model,
+                textured: texture.is_some(),
+                vertex_colors: mesh.colors().is_some(),
+                double_sided: material.double_sided,
+                mirrored: global.is_mirrored(),
+            },
+            alpha_cutoff,
+            world_from_local,
+            normal_from_local: normal,
+            origin_from_local: DMat4::from(origin_from_local).as_mat4(),
+            normal_from_local_f32: normal.as_mat3(),
+            view_depth: (bounds.center - head).dot(forward),
+            lights: start..frame.light_indices.len() as u32,
+        });
+    }
+}
+
+fn gathered(entity: Entity, world: l64::Light, origin: DVec3) -> GatheredLight {
+    GatheredLight {
+        entity,
+        origin: relative(&world, origin),
+        world,
+    }
+}
