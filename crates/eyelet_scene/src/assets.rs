@@ -259,3 +259,27 @@ impl<T: Asset> Assets<T> {
         self.len() == 0
     }
 }
+
+/// The three asset stores a renderer reads, borrowed together.
+#[derive(Clone, Copy)]
+pub struct SceneAssets<'a> {
+    /// Meshes.
+    pub meshes: &'a Assets<crate::Mesh>,
+    /// Materials.
+    pub materials: &'a Assets<crate::Material>,
+    /// Textures.
+    pub textures: &'a Assets<crate::Texture>,
+}
+
+impl<'a> SceneAssets<'a> {
+    /// Borrows the stores from `world`; `None` if [`init_scene`](crate::init_scene) has not
+    /// put them there.
+    #[must_use]
+    pub fn from_world(world: &'a bevy_ecs::world::World) -> Option<Self> {
+        Some(Self {
+            meshes: world.get_resource()?,
+            materials: world.get_resource()?,
+            textures: world.get_resource()?,
+        })
+    }
+}

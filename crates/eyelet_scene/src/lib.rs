@@ -33,7 +33,7 @@ mod texture;
 mod transform;
 mod view;
 
-pub use assets::{Asset, Assets, Handle};
+pub use assets::{Asset, Assets, Handle, SceneAssets};
 pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
