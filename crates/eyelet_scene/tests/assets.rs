@@ -1,0 +1,106 @@
+//! Asset stores: validation, handles, change stamps.
+
+use eyelet_scene::*;
+use glam::{Vec3, Vec4};
+
+#[test]
+fn invalid_mesh_is_refused_with_its_reason_and_store_is_unchanged() {
+    let mut meshes = Assets::<Mesh>::default();
+    let good = meshes.insert(Mesh::cube(1.0)).unwrap();
+    let stamp = meshes.stamp();
+    let err = Mesh::new(vec![Vec3::ZERO; 3], vec![Vec3::Z; 3], vec![0, 1, 7]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "invalid mesh: index 2 is 7, but there are only 3 vertices"
+    );
+    let err = Mesh::new(vec![Vec3::ZERO; 3], vec![Vec3::Z; 2], vec![0, 1, 2]).unwrap_err();
+    assert!(
+        err.to_string().contains("3 positions but 2 normals"),
+        "{err}"
+    );
+    let err = Mesh::new(vec![Vec3::NAN; 3], vec![Vec3::Z; 3], vec![0, 1, 2]).unwrap_err();
+    assert!(
+        err.to_string().contains("position 0 is not finite"),
+        "{err}"
+    );
+    let err = Mesh::cube(1.0).with_colors(vec![Vec4::ONE; 3]).unwrap_err();
+    assert!(
+        err.to_string().contains("24 positions but 3 colours"),
+        "{err}"
+    );
+    assert_eq!(meshes.stamp(), stamp);
+    assert_eq!(meshes.get(good).unwrap().triangle_count(), 12);
+}
+
+#[test]
+fn failed_replace_and_modify_keep_the_old_asset() {
+    let mut materials = Assets::<Material>::default();
+    let h = materials.insert(Material::default()).unwrap();
+    let err = materials.modify(h, |m| m.ns = f32::NAN).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "invalid material: ns must be finite and >= 0"
+    );
+    assert_eq!(materials.get(h).unwrap().ns, 32.0);
+    let bad = Material {
+        ks: Vec3::new(-1.0, 0.0, 0.0),
+        ..Material::default()
+    };
+    assert!(materials.replace(h, bad).is_err());
+    assert_eq!(materials.get(h), Some(&Material::default()));
+}
+
+#[test]
+fn removed_handle_never_resolves_to_a_reused_slot() {
+    let mut textures = Assets::<Texture>::default();
+    let t = || Texture::new(1, 1, vec![255; 4], Sampler::default()).unwrap();
+    let a = textures.insert(t()).unwrap();
+    let before = textures.stamp();
+    assert!(textures.remove(a).is_some());
+    let b = textures.insert(t()).unwrap();
+    assert_eq!(a.index(), b.index(), "the slot is reused");
+    assert!(textures.get(a).is_none(), "the stale handle resolved");
+    assert!(textures.get(b).is_some());
+    assert_eq!(textures.removed_since(before).collect::<Vec<_>>(), vec![a]);
+    assert_eq!(textures.changed_since(before).collect::<Vec<_>>(), vec![b]);
+    assert!(textures.remove(a).is_none(), "removing twice");
+    assert!(matches!(
+        textures.replace(a, t()),
+        Err(AssetError::UnknownHandle { kind: "texture" })
+    ));
+    textures.forget_removed_until(textures.stamp());
+    assert_eq!(textures.removed_since(0).count(), 0);
+}
+
+#[test]
+fn texture_with_wrong_byte_count_is_refused() {
+    let err = Texture::new(2, 2, vec![0; 15], Sampler::default()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "invalid texture: 2×2 RGBA8 needs 16 bytes, got 15"
+    );
+    assert!(Texture::new(0, 2, vec![], Sampler::default()).is_err());
+}
+
+#[test]
+fn primitive_meshes_are_valid_and_wind_outwards() {
+    for mesh in [
+        Mesh::cube(1.0),
+        Mesh::uv_sphere(1.0, 16, 8),
+        Mesh::plane(2.0),
+        Mesh::quad(1.0, 2.0),
+    ] {
+        mesh.validate().unwrap();
+        let p = mesh.positions();
+        let n = mesh.normals();
+        for tri in mesh.indices().chunks(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| i as usize);
+            let face = (p[b] - p[a]).cross(p[c] - p[a]);
+            let avg = n[a] + n[b] + n[c];
+            assert!(
+                face.dot(avg) > 0.0,
+                "triangle {tri:?} winds against its normals"
+            );
+        }
+    }
+}
