@@ -290,12 +290,16 @@ macro_rules! lighting_model {
 }
 
 /// The lighting model in `f64`, for the reference renderer.
+// `!(x > 0.0)` is deliberate throughout: it sends NaN down the safe branch.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub mod f64 {
     use glam::DVec3;
     lighting_model!(f64, DVec3, f64);
 }
 
 /// The lighting model in `f32`, for the GPU path and `shaders/lighting.wgsl`.
+// `!(x > 0.0)` is deliberate throughout: it sends NaN down the safe branch.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub mod f32 {
     use glam::Vec3;
     lighting_model!(f32, Vec3, f32);

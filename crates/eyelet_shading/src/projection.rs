@@ -108,7 +108,10 @@ mod tests {
         let up = project(&m, DVec3::new(0.0, fov.angle_up.tan() * 5.0, z));
         let down = project(&m, DVec3::new(0.0, fov.angle_down.tan() * 5.0, z));
         for (got, want) in [(right.x, 1.0), (left.x, -1.0), (up.y, 1.0), (down.y, -1.0)] {
-            assert!((got - want).abs() < 1e-12, "edge maps to {got}, expected {want}");
+            assert!(
+                (got - want).abs() < 1e-12,
+                "edge maps to {got}, expected {want}"
+            );
         }
     }
 

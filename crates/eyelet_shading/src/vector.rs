@@ -106,9 +106,15 @@ mod tests {
         let v = DVec3::new(2.0, -1.0, -2.0);
         assert_eq!(u.dot(v), -4.0);
         let cos = u.dot(v) / (u.length() * v.length());
-        assert!((cos - (-4.0 / 9.0)).abs() < 1e-15, "cos θ = {cos}, expected -4/9");
+        assert!(
+            (cos - (-4.0 / 9.0)).abs() < 1e-15,
+            "cos θ = {cos}, expected -4/9"
+        );
         let deg = angle_between(u, v).to_degrees();
-        assert!((deg - 116.3878).abs() < 1e-4, "θ = {deg}°, expected 116.3878°");
+        assert!(
+            (deg - 116.3878).abs() < 1e-4,
+            "θ = {deg}°, expected 116.3878°"
+        );
     }
 
     #[test]
@@ -118,10 +124,16 @@ mod tests {
         let vu = v.normalize();
         let general = project(u, v);
         let unit = project_on_unit(u, vu);
-        assert!((general - unit).length() < 1e-14, "general {general}, unit {unit}");
+        assert!(
+            (general - unit).length() < 1e-14,
+            "general {general}, unit {unit}"
+        );
         // And the notes' long form |u| cos θ v/|v|.
         let long = u.length() * angle_between(u, v).cos() * vu;
-        assert!((general - long).length() < 1e-14, "general {general}, long form {long}");
+        assert!(
+            (general - long).length() < 1e-14,
+            "general {general}, long form {long}"
+        );
     }
 
     #[test]
@@ -135,7 +147,10 @@ mod tests {
         let l = DVec3::new(1.0, 1.0, 0.0).normalize();
         let r = reflect(n, l);
         let expected = DVec3::new(-1.0, 1.0, 0.0).normalize();
-        assert!((r - expected).length() < 1e-15, "R = {r}, expected {expected}");
+        assert!(
+            (r - expected).length() < 1e-15,
+            "R = {r}, expected {expected}"
+        );
         // glam's reflect takes the incoming direction: ours is its negation of -l.
         assert!((r - (-l).reflect(n)).length() < 1e-15);
     }
