@@ -13,7 +13,8 @@
 //! - `N·L ≤ 0`: neither diffuse nor specular from that light;
 //! - `ns = 0`: `max(c, 0)^0 = 1`, so the lit side gets the full `kS`; a negative `ns` is
 //!   treated as 0;
-//! - `|L + V| < HALFWAY_EPSILON`: Blinn-Phong's specular is 0;
+//! - `|L + V| < HALFWAY_EPSILON`: Blinn-Phong's specular is 0, also for `ns = 0` (there is
+//!   no halfway direction to raise to any power; the viewer is then behind the lit side);
 //! - a zero-length normal: no diffuse and no specular (only ambient and emissive);
 //! - a point or spot light's distance is clamped to [`MIN_LIGHT_DISTANCE`], and a light at the
 //!   shaded point has no direction and contributes nothing, so the result is finite.
