@@ -286,7 +286,7 @@ impl Asset for Mesh {
         {
             return bad(format!("{n} positions but {} UVs", uv.len()));
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return bad(format!(
                 "{} indices is not a whole number of triangles",
                 self.indices.len()

@@ -1,0 +1,175 @@
+//! The fragment stage: one pixel's colour from its interpolated varyings, with the same
+//! lighting equations as the GPU (`eyelet_shading::lighting::f64`).
+//!
+//! ```text
+//! base   = texture(uv) · vertex colour                  (linear RGBA; 1 where absent)
+//! alpha  = clamp(base.a · material.base_color.a, 0, 1)
+//! N      = normalize(interpolated normal), negated on the back of a double-sided face
+//! V      = normalize(eye − world position)
+//! rgb    = expose(shade(model, material.surface(base.rgb), N, V, p, La, lights), exposure)
+//! ```
+//!
+//! [`Material::surface`] multiplies `base` by the material's base colour itself (for `kD`,
+//! and by `kA` for the ambient term), so the base colour is applied once, there. Every step
+//! is NaN-safe: zero normals and view vectors normalize to zero (the lighting model then
+//! gives ambient and emissive only), `expose` clamps to [0, 1] with NaN to 0, and so does
+//! the alpha clamp.
+
+use eyelet_scene::{DrawPass, Material, ShadingModel};
+use eyelet_shading::lighting::f64 as l64;
+use glam::{DVec3, DVec4};
+
+use crate::interpolate::Varyings;
+use crate::sample::Sampled;
+use crate::srgb::clamp01;
+
+/// Everything the fragment stage needs for one draw item.
+#[derive(Clone, Debug)]
+pub struct Shader<'a> {
+    /// The lighting equations (the item's pipeline feature).
+    pub model: ShadingModel,
+    /// The item's material.
+    pub material: &'a Material,
+    /// The base-colour texture, decoded, if the item is textured.
+    pub texture: Option<&'a Sampled>,
+    /// The lights that reach the item, world space.
+    pub lights: Vec<l64::Light>,
+    /// `La`, linear.
+    pub ambient: DVec3,
+    /// The exposure scale before the clamp.
+    pub exposure: f64,
+    /// Opaque, mask or blend.
+    pub pass: DrawPass,
+    /// The alpha-mask cutoff (only read for [`DrawPass::Mask`]).
+    pub cutoff: f64,
+}
+
+impl Shader<'_> {
+    /// The fragment's linear RGBA, exposed and clamped to [0, 1], or `None` when an
+    /// alpha-masked fragment is discarded (`alpha < cutoff`).
+    ///
+    /// `front_facing` is false only for the back of a double-sided face, which is lit with
+    /// the flipped normal. Opaque and kept masked fragments have alpha 1.
+    #[must_use]
+    pub fn shade(&self, v: &Varyings, front_facing: bool, eye: DVec3) -> Option<DVec4> {
+        let texel = self.texture.map_or(DVec4::ONE, |t| t.sample(v.uv));
+        let base = texel * v.color;
+        let alpha = clamp01(base.w * self.material.base_color.w as f64);
+        let alpha = match self.pass {
+            DrawPass::Opaque => 1.0,
+            DrawPass::Mask if alpha < self.cutoff => return None,
+            DrawPass::Mask => 1.0,
+            DrawPass::Blend => alpha,
+        };
+        let surface = self.material.surface(base.truncate());
+        let mut n = v.normal.normalize_or_zero();
+        if !front_facing {
+            n = -n;
+        }
+        let view = (eye - v.position).normalize_or_zero();
+        let radiance = l64::shade(
+            self.model,
+            &surface,
+            n,
+            view,
+            v.position,
+            self.ambient,
+            &self.lights,
+        );
+        Some(l64::expose(radiance, self.exposure).extend(alpha))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use eyelet_shading::LightKind;
+    use glam::{DVec2, Vec3, Vec4};
+
+    fn varyings(normal: DVec3) -> Varyings {
+        Varyings {
+            position: DVec3::new(0.0, 0.0, -2.0),
+            normal,
+            uv: DVec2::ZERO,
+            color: DVec4::ONE,
+        }
+    }
+
+    fn shader(material: &Material, pass: DrawPass) -> Shader<'_> {
+        Shader {
+            model: material.model,
+            material,
+            texture: None,
+            lights: vec![l64::Light {
+                kind: LightKind::Directional,
+                radiance: DVec3::ONE,
+                position: DVec3::ZERO,
+                direction: DVec3::NEG_Z,
+                range: f64::INFINITY,
+                cos_inner: 1.0,
+                cos_outer: 1.0,
+            }],
+            ambient: DVec3::splat(0.25),
+            exposure: 1.0,
+            pass,
+            cutoff: 0.5,
+        }
+    }
+
+    #[test]
+    fn back_of_a_double_sided_face_is_lit_with_the_flipped_normal() {
+        let m = Material::new(ShadingModel::Lambert, Vec3::splat(0.5));
+        let s = shader(&m, DrawPass::Opaque);
+        // The light shines along -Z, so a normal of -Z faces away from it; flipped it faces it.
+        let front = s.shade(&varyings(DVec3::NEG_Z), true, DVec3::ZERO).unwrap();
+        let back = s
+            .shade(&varyings(DVec3::NEG_Z), false, DVec3::ZERO)
+            .unwrap();
+        assert!(
+            (front.x - 0.25).abs() < 1e-12,
+            "unlit side: expected 0.25, got {}",
+            front.x
+        );
+        assert!(
+            (back.x - 0.75).abs() < 1e-12,
+            "flipped: expected 0.75, got {}",
+            back.x
+        );
+    }
+
+    #[test]
+    fn mask_discards_below_the_cutoff_and_keeps_the_rest_opaque() {
+        let mut m = Material::new(ShadingModel::Unlit, Vec3::ONE);
+        m.base_color = Vec4::new(1.0, 1.0, 1.0, 0.4);
+        assert_eq!(
+            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), true, DVec3::ZERO),
+            None
+        );
+        m.base_color.w = 0.6;
+        let kept = shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), true, DVec3::ZERO);
+        assert_eq!(
+            kept.map(|c| c.w),
+            Some(1.0),
+            "kept masked fragments are opaque"
+        );
+        let blended = shader(&m, DrawPass::Blend).shade(&varyings(DVec3::Z), true, DVec3::ZERO);
+        let a = blended.map(|c| c.w).unwrap();
+        assert!(
+            (a - 0.6).abs() < 1e-7,
+            "blend keeps alpha: expected 0.6, got {a}"
+        );
+    }
+
+    #[test]
+    fn zero_normal_and_eye_at_the_point_stay_finite() {
+        let m = Material {
+            ns: 0.0,
+            ..Material::default()
+        };
+        let s = shader(&m, DrawPass::Opaque);
+        let c = s
+            .shade(&varyings(DVec3::ZERO), true, DVec3::new(0.0, 0.0, -2.0))
+            .unwrap();
+        assert!(c.is_finite(), "got {c}");
+    }
+}
