@@ -1,0 +1,200 @@
+//! Device set-up: the wgpu instance, adapter, device and queue the renderer draws with, and
+//! what the adapter can do ([`Capabilities`]).
+//!
+//! [`GpuContext::headless`] creates its own, on the backend `WGPU_BACKEND` names (`vulkan`,
+//! `gl`) or the best available. [`GpuContext::from_parts`] wraps a device created elsewhere
+//! (OpenXR creates the Vulkan device through `XR_KHR_vulkan_enable2`).
+
+use std::sync::{Arc, Mutex};
+
+use crate::RenderError;
+
+/// What the adapter (and the device the renderer was given) can do, read once at set-up.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Capabilities {
+    /// The backend in use (`"vulkan"`, `"gl"`, ...).
+    pub backend: wgpu::Backend,
+    /// The adapter's name, as the driver reports it (`"llvmpipe (LLVM 15.0.6, 256 bits)"`).
+    pub adapter_name: String,
+    /// Both eyes in one pass: `Features::MULTIVIEW` enabled with `max_multiview_view_count`
+    /// of at least 2, and a probe frame drawn correctly into both layers.
+    pub multiview: bool,
+    /// The device has `Features::MULTIVIEW` (whether or not the probe passed).
+    pub multiview_feature: bool,
+    /// Why multiview is not used although the device has the feature (the driver failed the
+    /// probe: Mesa 22's lavapipe draws view 1's clipped triangles into the wrong layer).
+    pub multiview_broken: Option<String>,
+    /// Multisampled 2-layer textures (`Features::MULTISAMPLE_ARRAY`), so MSAA works with
+    /// multiview.
+    pub multisample_array: bool,
+    /// GPU timestamps around the passes (`Features::TIMESTAMP_QUERY`).
+    pub timestamps: bool,
+    /// Whether `Rgba16Float` can be rendered to and blended (NaN/Inf scans).
+    pub float16_target: bool,
+}
+
+/// A validation or out-of-memory error the device raised outside an error scope; the next
+/// frame returns it instead of wgpu panicking.
+pub(crate) type ErrorSlot = Arc<Mutex<Option<String>>>;
+
+/// The wgpu objects the renderer uses: cheap to clone (each is reference-counted).
+#[derive(Clone, Debug)]
+pub struct GpuContext {
+    /// The instance the adapter came from.
+    pub instance: wgpu::Instance,
+    /// The adapter (physical device).
+    pub adapter: wgpu::Adapter,
+    /// The logical device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the device can do.
+    pub caps: Capabilities,
+    pub(crate) errors: ErrorSlot,
+}
+
+/// The backends a headless context may use: `WGPU_BACKEND` if set, else all of them.
+#[must_use]
+pub fn backends_from_env() -> wgpu::Backends {
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all())
+}
+
+/// The features the renderer asks for where the adapter has them; none is required.
+fn wanted_features(adapter: &wgpu::Adapter) -> wgpu::Features {
+    let have = adapter.features();
+    let mut want = wgpu::Features::empty();
+    if have.contains(wgpu::Features::MULTIVIEW) && adapter.limits().max_multiview_view_count >= 2 {
+        want |= wgpu::Features::MULTIVIEW;
+    }
+    for f in [
+        wgpu::Features::MULTISAMPLE_ARRAY,
+        wgpu::Features::TIMESTAMP_QUERY,
+    ] {
+        if have.contains(f) {
+            want |= f;
+        }
+    }
+    want
+}
+
+impl GpuContext {
+    /// Creates a headless instance, adapter and device on the backends `WGPU_BACKEND` names
+    /// (or the best available), with multiview, multisampled arrays and timestamp queries
+    /// enabled where the adapter has them.
+    ///
+    /// With no adapter at all this is [`RenderError::NoAdapter`], whose message names what to
+    /// install; it never panics.
+    pub fn headless() -> Result<Self, RenderError> {
+        Self::headless_on(backends_from_env())
+    }
+
+    /// [`headless`](Self::headless) on the given backends.
+    pub fn headless_on(backends: wgpu::Backends) -> Result<Self, RenderError> {
+        let available = wgpu::Instance::enabled_backend_features();
+        if !available.intersects(backends) {
+            return Err(RenderError::NoAdapter {
+                backends: format!("{backends:?}"),
+            });
+        }
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|_| RenderError::NoAdapter {
+            backends: format!("{backends:?}"),
+        })?;
+        let required_features = wanted_features(&adapter);
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("eyelet"),
+            required_features,
+            required_limits: adapter.limits(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| RenderError::RequestDevice(e.to_string()))?;
+        Ok(Self::from_parts(instance, adapter, device, queue))
+    }
+
+    /// Wraps a device the renderer did not create (OpenXR's Vulkan device lifted into wgpu).
+    /// What it can do is read from the device's enabled features and limits.
+    #[must_use]
+    pub fn from_parts(
+        instance: wgpu::Instance,
+        adapter: wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> Self {
+        let features = device.features();
+        let limits = device.limits();
+        let info = adapter.get_info();
+        let f16 = adapter.get_texture_format_features(wgpu::TextureFormat::Rgba16Float);
+        let multiview_feature =
+            features.contains(wgpu::Features::MULTIVIEW) && limits.max_multiview_view_count >= 2;
+        let mut caps = Capabilities {
+            backend: info.backend,
+            adapter_name: info.name,
+            multiview: multiview_feature,
+            multiview_feature,
+            multiview_broken: None,
+            multisample_array: features.contains(wgpu::Features::MULTISAMPLE_ARRAY),
+            timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
+            float16_target: f16
+                .allowed_usages
+                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT),
+        };
+        let errors: ErrorSlot = Arc::default();
+        let slot = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut s) = slot.lock() {
+                s.get_or_insert_with(|| e.to_string());
+            }
+        }));
+        let mut ctx = Self {
+            instance,
+            adapter,
+            device,
+            queue,
+            caps: caps.clone(),
+            errors,
+        };
+        if multiview_feature && let Err(why) = crate::probe::multiview(&ctx) {
+            caps.multiview = false;
+            caps.multiview_broken = Some(why);
+            ctx.caps = caps;
+        }
+        ctx
+    }
+
+    /// The backend's name in lower case (`"vulkan"`, `"gl"`), as [`FrameStats`](crate::FrameStats)
+    /// reports it.
+    #[must_use]
+    pub fn backend_name(&self) -> &'static str {
+        match self.caps.backend {
+            wgpu::Backend::Vulkan => "vulkan",
+            wgpu::Backend::Gl => "gl",
+            wgpu::Backend::Metal => "metal",
+            wgpu::Backend::Dx12 => "dx12",
+            wgpu::Backend::BrowserWebGpu => "webgpu",
+            wgpu::Backend::Noop => "noop",
+        }
+    }
+
+    /// Takes the first error the device raised outside a frame since the last call.
+    pub(crate) fn take_error(&self) -> Option<String> {
+        self.errors.lock().ok().and_then(|mut s| s.take())
+    }
+
+    /// Blocks until the queue has finished all submitted work.
+    pub fn wait_idle(&self) -> Result<(), RenderError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(drop)
+            .map_err(|e| RenderError::Gpu(e.to_string()))
+    }
+}

@@ -1,0 +1,150 @@
+//! Encode: the frame's draws recorded into render passes, opaque and masked batches first,
+//! then blended ones back to front (the order [`Plan`] gives).
+//!
+//! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
+//! eye layer binds the view uniforms at that eye's dynamic offset.
+
+use crate::batch::Plan;
+use crate::pipeline::PipelineCache;
+use crate::targets::{EyeTargets, OwnedAttachments, PassAttachments};
+use crate::upload::SceneBuffers;
+
+/// What a frame's passes need.
+pub(crate) struct EncodeInput<'a> {
+    pub plan: &'a Plan,
+    pub scene: &'a SceneBuffers,
+    pub pipelines: &'a PipelineCache,
+    pub attachments: &'a OwnedAttachments,
+    pub targets: &'a EyeTargets,
+    /// Linear clear colour.
+    pub clear: wgpu::Color,
+    /// One multiview pass instead of one pass per eye.
+    pub multiview: bool,
+    /// Timestamps at the start of the first and the end of the last pass.
+    pub timestamps: Option<&'a wgpu::QuerySet>,
+}
+
+/// What was recorded.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Encoded {
+    /// Draw calls over all passes.
+    pub draw_calls: u32,
+    /// Texture bind-group binds over all passes.
+    pub texture_binds: u32,
+    /// Render passes.
+    pub passes: u32,
+}
+
+/// Records the frame into `encoder`.
+pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) -> Encoded {
+    let mut out = Encoded::default();
+    if input.multiview {
+        if let Some(both) = input.attachments.both(input.targets) {
+            pass(encoder, input, &both, 0, (true, true), &mut out);
+        }
+    } else {
+        for eye in 0..2 {
+            let att = input.attachments.eye(input.targets, eye);
+            let offset = if eye == 0 { 0 } else { input.scene.view_slot };
+            pass(encoder, input, &att, offset, (eye == 0, eye == 1), &mut out);
+        }
+    }
+    out
+}
+
+fn pass(
+    encoder: &mut wgpu::CommandEncoder,
+    input: &EncodeInput,
+    att: &PassAttachments,
+    view_offset: u32,
+    (first, last): (bool, bool),
+    out: &mut Encoded,
+) {
+    let timestamp_writes = input.timestamps.and_then(|q| {
+        (first || last).then_some(wgpu::RenderPassTimestampWrites {
+            query_set: q,
+            beginning_of_pass_write_index: first.then_some(0),
+            end_of_pass_write_index: last.then_some(1),
+        })
+    });
+    let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("eyelet eyes"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: att.color,
+            depth_slice: None,
+            resolve_target: att.resolve,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(input.clear),
+                store: if att.resolve.is_some() {
+                    wgpu::StoreOp::Discard
+                } else {
+                    wgpu::StoreOp::Store
+                },
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: att.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: input
+            .multiview
+            .then(|| std::num::NonZeroU32::new(0b11).expect("nonzero")),
+    });
+    out.passes += 1;
+    rp.set_bind_group(0, &input.scene.frame_group, &[view_offset]);
+    let mut bound_pipeline = None;
+    let mut bound_mesh = None;
+    let mut bound_texture = None;
+    for b in &input.plan.batches {
+        let (Some(pipeline), Some(mesh)) = (input.pipelines.get(&b.key), input.scene.mesh(b.mesh))
+        else {
+            continue;
+        };
+        if mesh.index_count == 0 || b.count == 0 {
+            continue;
+        }
+        if bound_pipeline != Some(b.key) {
+            rp.set_pipeline(pipeline);
+            bound_pipeline = Some(b.key);
+            // A pipeline change may change the vertex-buffer slots.
+            bound_mesh = None;
+        }
+        if b.key.textured {
+            let Some(tex) = b.texture.and_then(|t| input.scene.texture(t)) else {
+                continue;
+            };
+            if bound_texture != b.texture {
+                rp.set_bind_group(1, &tex.bind_group, &[]);
+                bound_texture = b.texture;
+                out.texture_binds += 1;
+            }
+        }
+        if bound_mesh != Some(b.mesh) {
+            let mut slot = 0;
+            let mut set = |buf: &wgpu::Buffer| {
+                rp.set_vertex_buffer(slot, buf.slice(..));
+                slot += 1;
+            };
+            set(&mesh.positions);
+            set(&mesh.normals);
+            if b.key.textured {
+                let Some(uvs) = &mesh.uvs else { continue };
+                set(uvs);
+            }
+            if b.key.vertex_colors {
+                let Some(colors) = &mesh.colors else { continue };
+                set(colors);
+            }
+            rp.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            bound_mesh = Some(b.mesh);
+        }
+        rp.draw_indexed(0..mesh.index_count, 0, b.first..b.first + b.count);
+        out.draw_calls += 1;
+    }
+}

@@ -1,0 +1,382 @@
+//! eyelet's GPU renderer (wgpu): renders the [`GatheredFrame`] that `eyelet_scene` gathers,
+//! the same frame the f64 reference rasterizer renders, into a headset's 2-layer eye targets.
+//!
+//! A frame reads as its stages, one module each: [`batch`] (items sorted into instanced
+//! draws), [`upload`] (only what changed), [`encode`] (render passes), [`submit`] (the queue
+//! and the GPU time); beside them [`device`] (set-up), [`targets`] (eye targets, depth, MSAA),
+//! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array),
+//! [`readback`] and [`stats`].
+//!
+//! ```no_run
+//! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
+//! # fn frame(world: &bevy_ecs::world::World) -> Result<(), eyelet_render::RenderError> {
+//! let ctx = GpuContext::headless()?;
+//! let mut renderer = Renderer::new(&ctx, RendererSettings::default());
+//! let eyes = EyeTextures::new(&ctx, 256, 256, wgpu::TextureFormat::Rgba8UnormSrgb)?;
+//! let assets = eyelet_scene::SceneAssets::from_world(world).expect("init_scene ran");
+//! let frame = world.resource::<eyelet_scene::GatheredFrame>();
+//! renderer.render(frame, &assets, eyes.targets())?;
+//! let [left, right] = eyelet_render::read_eyes(&ctx, &eyes.texture)?;
+//! # Ok(()) }
+//! ```
+
+mod batch;
+pub mod compare;
+mod device;
+mod encode;
+mod lights;
+mod pipeline;
+mod probe;
+mod readback;
+mod stats;
+mod submit;
+mod targets;
+pub mod test_scenes;
+mod upload;
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use eyelet_scene::{GatheredFrame, SceneAssets};
+use glam::DVec4;
+
+pub use device::{Capabilities, GpuContext, backends_from_env};
+pub use lights::MAX_LIGHTS;
+pub use pipeline::{PipelineKey, shader_source};
+pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
+pub use stats::FrameStats;
+pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures};
+pub use upload::GpuBytes;
+
+/// Why the renderer could not set up or draw a frame.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RenderError {
+    /// No GPU adapter on the requested backends.
+    #[error(
+        "no GPU adapter found (backends {backends}): install a Vulkan driver \
+         (`apt-get install mesa-vulkan-drivers` gives the lavapipe software adapter) \
+         or run with WGPU_BACKEND=gl for llvmpipe through EGL"
+    )]
+    NoAdapter {
+        /// The backends that were searched.
+        backends: String,
+    },
+    /// The adapter refused the device request.
+    #[error("the adapter refused the device: {0}")]
+    RequestDevice(String),
+    /// The eye targets cannot be drawn into.
+    #[error("invalid eye targets: {0}")]
+    InvalidTargets(String),
+    /// The gathered frame cannot be drawn.
+    #[error("invalid frame: {0}")]
+    InvalidFrame(String),
+    /// The device reported a validation, out-of-memory or lost-device error.
+    #[error("GPU error: {0}")]
+    Gpu(String),
+    /// Reading an image back failed.
+    #[error("readback failed: {0}")]
+    Readback(String),
+}
+
+/// How the two eyes are drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum StereoMode {
+    /// One multiview pass where the device has it, else one pass per eye.
+    #[default]
+    Auto,
+    /// One pass per eye layer even where multiview is available (for comparisons).
+    TwoPass,
+    /// One multiview pass wherever the device has the feature, even where the driver failed
+    /// the multiview probe ([`Capabilities::multiview_broken`]); for tests.
+    ForceMultiview,
+}
+
+/// How the renderer draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RendererSettings {
+    /// The colour the eye targets are cleared to, linear RGBA.
+    pub clear_color: DVec4,
+    /// Samples per pixel: 1, or 4 for 4× MSAA resolved into the targets.
+    pub sample_count: u32,
+    /// Multiview or one pass per eye.
+    pub stereo: StereoMode,
+    /// Block after submit until the GPU has finished (headless runs, exact GPU times).
+    pub wait_for_gpu: bool,
+}
+
+impl Default for RendererSettings {
+    fn default() -> Self {
+        Self {
+            clear_color: DVec4::new(0.0, 0.0, 0.0, 1.0),
+            sample_count: 1,
+            stereo: StereoMode::Auto,
+            wait_for_gpu: true,
+        }
+    }
+}
+
+/// The GPU renderer: owns its pipelines, the scene's GPU copies, depth and MSAA attachments;
+/// draws each gathered frame into the [`EyeTargets`] it is handed.
+pub struct Renderer {
+    ctx: GpuContext,
+    settings: RendererSettings,
+    pipelines: pipeline::PipelineCache,
+    scene: upload::SceneBuffers,
+    plan: batch::Plan,
+    attachments: Option<targets::OwnedAttachments>,
+    timer: Option<submit::GpuTimer>,
+    last_wall: Arc<Mutex<Option<f64>>>,
+    lights_uploaded: bool,
+    stats: FrameStats,
+}
+
+impl Renderer {
+    /// A renderer on `ctx`'s device (which it may or may not have created).
+    #[must_use]
+    pub fn new(ctx: &GpuContext, settings: RendererSettings) -> Self {
+        let pipelines = pipeline::PipelineCache::new(ctx);
+        let scene = upload::SceneBuffers::new(ctx, &pipelines.layouts);
+        let timer = submit::GpuTimer::new(ctx);
+        Self {
+            ctx: ctx.clone(),
+            settings,
+            pipelines,
+            scene,
+            plan: batch::Plan::default(),
+            attachments: None,
+            timer,
+            last_wall: Arc::default(),
+            lights_uploaded: false,
+            stats: FrameStats::default(),
+        }
+    }
+
+    /// The device this renderer draws with.
+    #[must_use]
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// The current settings.
+    #[must_use]
+    pub fn settings(&self) -> &RendererSettings {
+        &self.settings
+    }
+
+    /// Changes the settings; attachments follow on the next frame.
+    pub fn set_settings(&mut self, settings: RendererSettings) {
+        self.settings = settings;
+    }
+
+    /// Whether the next frame draws both eyes in one multiview pass: the device has
+    /// multiview, [`StereoMode::TwoPass`] is not forced, and MSAA (if on) can use a
+    /// multisampled 2-layer texture.
+    #[must_use]
+    pub fn uses_multiview(&self) -> bool {
+        let caps = &self.ctx.caps;
+        let available = match self.settings.stereo {
+            StereoMode::Auto => caps.multiview,
+            StereoMode::TwoPass => false,
+            StereoMode::ForceMultiview => caps.multiview_feature,
+        };
+        available && (self.settings.sample_count == 1 || caps.multisample_array)
+    }
+
+    /// The statistics of the last frame.
+    #[must_use]
+    pub fn stats(&self) -> &FrameStats {
+        &self.stats
+    }
+
+    /// Live GPU bytes this renderer allocated (buffers and textures, attachments included).
+    #[must_use]
+    pub fn gpu_bytes(&self) -> GpuBytes {
+        let mut b = self.scene.tally;
+        b.textures += self.attachments.as_ref().map_or(0, |a| a.bytes);
+        if self.timer.is_some() {
+            b.buffers += submit::TIMER_BYTES;
+        }
+        b
+    }
+
+    /// Forgets what was uploaded, so the next frame uploads the whole scene again (after
+    /// frames were gathered but not rendered, for instance).
+    pub fn invalidate(&mut self) {
+        self.scene.invalidate();
+        self.lights_uploaded = false;
+    }
+
+    /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
+    /// encode, submit. Returns the frame's statistics.
+    pub fn render(
+        &mut self,
+        frame: &GatheredFrame,
+        assets: &SceneAssets,
+        targets: &EyeTargets,
+    ) -> Result<&FrameStats, RenderError> {
+        let start = Instant::now();
+        if frame.views.len() != 2 {
+            return Err(RenderError::InvalidFrame(format!(
+                "a stereo frame needs 2 views, got {}",
+                frame.views.len()
+            )));
+        }
+        let samples = self.settings.sample_count;
+        if samples != 1 && samples != 4 {
+            return Err(RenderError::InvalidTargets(format!(
+                "sample count {samples} (1 or 4)"
+            )));
+        }
+        let format_features = self.ctx.adapter.get_texture_format_features(targets.format);
+        if !format_features
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+            || (samples > 1 && !format_features.flags.sample_count_supported(samples))
+        {
+            return Err(RenderError::InvalidTargets(format!(
+                "{:?} cannot be rendered to with {samples} samples",
+                targets.format
+            )));
+        }
+        if let Some(e) = self.ctx.take_error() {
+            return Err(RenderError::Gpu(e));
+        }
+        let device = self.ctx.device.clone();
+        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let multiview = self.uses_multiview();
+        // 2-layer attachments for multiview, and for MSAA wherever multisampled arrays exist;
+        // else one texture per eye.
+        let array = multiview || (samples > 1 && self.ctx.caps.multisample_array);
+        if !self
+            .attachments
+            .as_ref()
+            .is_some_and(|a| a.fits(targets, samples, array))
+        {
+            self.attachments = Some(targets::OwnedAttachments::new(
+                &self.ctx, targets, samples, array,
+            ));
+        }
+
+        // Batch.
+        self.plan.build(frame, multiview, samples, targets.format);
+
+        // Upload.
+        self.scene.free_removed(assets);
+        let mut scene_bytes = 0;
+        self.pipelines.created = 0;
+        let mut keys = Vec::new();
+        for b in &self.plan.batches {
+            if !keys.contains(&b.key) {
+                keys.push(b.key);
+                self.pipelines.prepare(&device, &b.key);
+            }
+            scene_bytes += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
+            if b.key.textured
+                && let Some(t) = b.texture
+                && let Some(tex) = assets.textures.get(t)
+            {
+                let sampler = self.pipelines.sampler(&device, &tex.sampler);
+                scene_bytes += self.scene.ensure_texture(
+                    &self.ctx,
+                    &self.pipelines.layouts,
+                    &sampler,
+                    assets.textures,
+                    t,
+                );
+            }
+        }
+        scene_bytes +=
+            self.scene
+                .upload_instances(&self.ctx, &self.pipelines.layouts, frame, assets);
+        let order_bytes =
+            self.scene
+                .upload_order(&self.ctx, &self.pipelines.layouts, &self.plan.order);
+        let (light_bytes, light_count) = lights::pack(frame);
+        if frame.changes.lights || !self.lights_uploaded {
+            scene_bytes += self.scene.upload_lights(&self.ctx, &light_bytes);
+            self.lights_uploaded = true;
+        }
+        self.scene.upload_views(&self.ctx, frame);
+
+        // Encode.
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("eyelet frame"),
+        });
+        let c = self.settings.clear_color;
+        let attachments = self.attachments.as_ref().expect("created above");
+        let timer = if self.settings.wait_for_gpu {
+            self.timer.as_ref()
+        } else {
+            None
+        };
+        let encoded = encode::encode(
+            &mut encoder,
+            &encode::EncodeInput {
+                plan: &self.plan,
+                scene: &self.scene,
+                pipelines: &self.pipelines,
+                attachments,
+                targets,
+                clear: wgpu::Color {
+                    r: c.x,
+                    g: c.y,
+                    b: c.z,
+                    a: c.w,
+                },
+                multiview,
+                timestamps: timer.map(|t| &t.query_set),
+            },
+        );
+        if let Some(t) = timer {
+            t.resolve(&mut encoder);
+        }
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+
+        // Submit.
+        let time = submit::submit(
+            &self.ctx,
+            encoder,
+            timer,
+            self.settings.wait_for_gpu,
+            &self.last_wall,
+        )?;
+        if let Some(e) = pollster::block_on(validation.pop()) {
+            return Err(RenderError::Gpu(e.to_string()));
+        }
+        if let Some(e) = self.ctx.take_error() {
+            return Err(RenderError::Gpu(e));
+        }
+
+        let passes = encoded.passes.max(1);
+        self.stats = FrameStats {
+            frame: self.stats.frame + 1,
+            backend: self.ctx.backend_name(),
+            multiview,
+            passes: encoded.passes,
+            draw_calls: encoded.draw_calls,
+            batches: encoded.draw_calls / passes,
+            instances: self.plan.order.len() as u32,
+            visible: frame.items.len() as u32,
+            culled: frame.culled,
+            pipelines: keys.len() as u32,
+            pipelines_created: self.pipelines.created,
+            texture_binds: encoded.texture_binds,
+            bytes_uploaded: scene_bytes,
+            order_bytes,
+            lights: light_count as u32,
+            lights_dropped: (frame.lights.len() - light_count) as u32,
+            cpu_ms,
+            gpu_ms: time.ms,
+            gpu_timer: time.timer,
+            gpu_bytes: GpuBytes::default(),
+        };
+        self.stats.gpu_bytes = self.gpu_bytes();
+        Ok(&self.stats)
+    }
+
+    /// The number of pipelines built so far.
+    #[must_use]
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+}

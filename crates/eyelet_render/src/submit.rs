@@ -1,0 +1,122 @@
+//! Submit: the encoded frame handed to the queue, and how long the GPU took.
+//!
+//! With timestamp queries the GPU time is the span between the first pass's start and the
+//! last pass's end (`gpu_timer = "timestamp"`); otherwise it is the wall time from submit to
+//! the queue reporting the work done (`"wall"`).
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use crate::{GpuContext, RenderError};
+
+/// Timestamp queries around a frame's passes.
+pub(crate) struct GpuTimer {
+    pub query_set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    period_ns: f32,
+}
+
+/// The bytes a [`GpuTimer`] holds in buffers.
+pub(crate) const TIMER_BYTES: u64 = 2 * 16;
+
+impl GpuTimer {
+    /// A timer where the device has timestamp queries.
+    pub fn new(ctx: &GpuContext) -> Option<Self> {
+        if !ctx.caps.timestamps {
+            return None;
+        }
+        let query_set = ctx.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("eyelet frame timer"),
+            ty: wgpu::QueryType::Timestamp,
+            count: 2,
+        });
+        let buffer = |usage| {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("eyelet frame timer"),
+                size: 16,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        Some(Self {
+            query_set,
+            resolve: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
+            readback: buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
+            period_ns: ctx.queue.get_timestamp_period(),
+        })
+    }
+
+    /// Records the copy of both timestamps to the readable buffer.
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.query_set, 0..2, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 16);
+    }
+
+    /// The span between the two timestamps in milliseconds, after the frame completed.
+    fn read(&self, ctx: &GpuContext) -> Option<f64> {
+        let slice = self.readback.slice(..);
+        let done: Arc<Mutex<Option<bool>>> = Arc::default();
+        let d = done.clone();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            if let Ok(mut s) = d.lock() {
+                *s = Some(r.is_ok());
+            }
+        });
+        ctx.wait_idle().ok()?;
+        if *done.lock().ok()? != Some(true) {
+            return None;
+        }
+        let ticks: [u64; 2] = {
+            let view = slice.get_mapped_range().ok()?;
+            bytemuck::pod_read_unaligned(&view[..16])
+        };
+        self.readback.unmap();
+        let span = ticks[1].checked_sub(ticks[0])?;
+        Some(span as f64 * self.period_ns as f64 / 1e6)
+    }
+}
+
+/// How long the GPU took for a frame.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct GpuTime {
+    /// Milliseconds, if known yet.
+    pub ms: Option<f64>,
+    /// `"timestamp"` or `"wall"`.
+    pub timer: &'static str,
+}
+
+/// Submits `encoder`. With `wait`, blocks until the GPU has finished and returns its time;
+/// without, returns the wall time of the latest frame that has completed since.
+pub(crate) fn submit(
+    ctx: &GpuContext,
+    encoder: wgpu::CommandEncoder,
+    timer: Option<&GpuTimer>,
+    wait: bool,
+    last_wall: &Arc<Mutex<Option<f64>>>,
+) -> Result<GpuTime, RenderError> {
+    let start = Instant::now();
+    let slot = last_wall.clone();
+    ctx.queue.submit([encoder.finish()]);
+    ctx.queue.on_submitted_work_done(move || {
+        if let Ok(mut s) = slot.lock() {
+            *s = Some(start.elapsed().as_secs_f64() * 1e3);
+        }
+    });
+    if !wait {
+        let _ = ctx.device.poll(wgpu::PollType::Poll);
+        let ms = last_wall.lock().ok().and_then(|s| *s);
+        return Ok(GpuTime { ms, timer: "wall" });
+    }
+    ctx.wait_idle()?;
+    if let Some(t) = timer
+        && let Some(ms) = t.read(ctx)
+    {
+        return Ok(GpuTime {
+            ms: Some(ms),
+            timer: "timestamp",
+        });
+    }
+    let ms = last_wall.lock().ok().and_then(|s| *s);
+    Ok(GpuTime { ms, timer: "wall" })
+}

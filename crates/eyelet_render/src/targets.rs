@@ -1,0 +1,306 @@
+//! Eye targets: the 2-layer colour texture a headset hands the renderer each frame
+//! ([`EyeTargets`]), and the depth and MSAA attachments the renderer owns beside it.
+//!
+//! Depth is `Depth32Float` with reversed-Z (cleared to 0, tested with `Greater`). With 4×
+//! MSAA the renderer draws into multisampled attachments and resolves into the given layers:
+//! one 2-layer multisampled texture where the adapter has `Features::MULTISAMPLE_ARRAY`,
+//! else one multisampled texture per eye (and then one pass per eye).
+
+use crate::{GpuContext, RenderError};
+
+/// The depth format of every eye: reversed-Z, cleared to 0, compared with `Greater`.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// The colour targets of one frame, owned by whoever hands them over (the headset's
+/// swapchain image, or an [`EyeTextures`]). The renderer draws into these views and never
+/// assumes it created them.
+#[derive(Clone, Debug)]
+pub struct EyeTargets {
+    /// One 2D view per eye: layer 0 (left) and layer 1 (right).
+    pub layers: [wgpu::TextureView; 2],
+    /// A 2D-array view of both layers, for the multiview pass.
+    pub array: wgpu::TextureView,
+    /// The views' format (an sRGB format such as `Rgba8UnormSrgb`, or `Rgba16Float` for
+    /// NaN/Inf scans).
+    pub format: wgpu::TextureFormat,
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+impl EyeTargets {
+    /// The views of a 2-layer 2D texture created with `RENDER_ATTACHMENT` usage.
+    pub fn from_texture(texture: &wgpu::Texture) -> Result<Self, RenderError> {
+        if texture.depth_or_array_layers() != 2 || texture.dimension() != wgpu::TextureDimension::D2
+        {
+            return Err(RenderError::InvalidTargets(format!(
+                "eye targets need a 2D texture with 2 layers, got {:?} with {}",
+                texture.dimension(),
+                texture.depth_or_array_layers()
+            )));
+        }
+        if !texture
+            .usage()
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+        {
+            return Err(RenderError::InvalidTargets(
+                "eye targets need RENDER_ATTACHMENT usage".into(),
+            ));
+        }
+        let layer = |i: u32| {
+            texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("eye layer"),
+                dimension: Some(wgpu::TextureViewDimension::D2),
+                base_array_layer: i,
+                array_layer_count: Some(1),
+                ..Default::default()
+            })
+        };
+        Ok(Self {
+            layers: [layer(0), layer(1)],
+            array: texture.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("eye layers"),
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                base_array_layer: 0,
+                array_layer_count: Some(2),
+                ..Default::default()
+            }),
+            format: texture.format(),
+            width: texture.width(),
+            height: texture.height(),
+        })
+    }
+}
+
+/// A 2-layer colour texture created here for headless rendering (the mock headset, tests),
+/// readable with [`read_eyes`](crate::read_eyes).
+#[derive(Debug)]
+pub struct EyeTextures {
+    /// The texture: 2 layers, `RENDER_ATTACHMENT | COPY_SRC | TEXTURE_BINDING`.
+    pub texture: wgpu::Texture,
+    targets: EyeTargets,
+}
+
+impl EyeTextures {
+    /// A `width × height` 2-layer texture of `format` (`Rgba8UnormSrgb` for what a user sees,
+    /// `Rgba16Float` for NaN/Inf scans).
+    pub fn new(
+        ctx: &GpuContext,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self, RenderError> {
+        let max = ctx.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::InvalidTargets(format!(
+                "eye size {width}×{height} is outside 1..={max}"
+            )));
+        }
+        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("eye textures"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 2,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let targets = EyeTargets::from_texture(&texture)?;
+        Ok(Self { texture, targets })
+    }
+
+    /// The views to hand to [`Renderer::render`](crate::Renderer::render).
+    #[must_use]
+    pub fn targets(&self) -> &EyeTargets {
+        &self.targets
+    }
+}
+
+/// The attachments of one eye (or of both, as 2-layer array views) for a pass.
+pub(crate) struct PassAttachments<'a> {
+    /// Where fragments are written: the target view itself, or an MSAA view.
+    pub color: &'a wgpu::TextureView,
+    /// The target view an MSAA view resolves into.
+    pub resolve: Option<&'a wgpu::TextureView>,
+    /// Depth.
+    pub depth: &'a wgpu::TextureView,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct AttachmentKey {
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    array: bool,
+}
+
+/// The renderer-owned depth and MSAA attachments, recreated when the eye size, format or
+/// sample count changes.
+pub(crate) struct OwnedAttachments {
+    key: AttachmentKey,
+    _textures: Vec<wgpu::Texture>,
+    depth_layers: [wgpu::TextureView; 2],
+    depth_array: Option<wgpu::TextureView>,
+    msaa_layers: Option<[wgpu::TextureView; 2]>,
+    msaa_array: Option<wgpu::TextureView>,
+    /// Bytes these textures hold.
+    pub bytes: u64,
+}
+
+fn texture(
+    ctx: &GpuContext,
+    label: &str,
+    key: &AttachmentKey,
+    format: wgpu::TextureFormat,
+    layers: u32,
+) -> (wgpu::Texture, u64) {
+    let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: key.width,
+            height: key.height,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: 1,
+        sample_count: key.samples,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let texel = format.block_copy_size(None).unwrap_or(4) as u64;
+    let bytes = key.width as u64 * key.height as u64 * layers as u64 * key.samples as u64 * texel;
+    (t, bytes)
+}
+
+fn views(
+    textures: &[wgpu::Texture],
+    array: bool,
+) -> ([wgpu::TextureView; 2], Option<wgpu::TextureView>) {
+    let view = |t: &wgpu::Texture, layer: u32| {
+        t.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_array_layer: layer,
+            array_layer_count: Some(1),
+            ..Default::default()
+        })
+    };
+    if array {
+        let t = &textures[0];
+        let all = t.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            base_array_layer: 0,
+            array_layer_count: Some(2),
+            ..Default::default()
+        });
+        ([view(t, 0), view(t, 1)], Some(all))
+    } else {
+        ([view(&textures[0], 0), view(&textures[1], 0)], None)
+    }
+}
+
+impl OwnedAttachments {
+    /// Attachments for `targets` with `samples` per pixel; `array` makes them 2-layer
+    /// textures (required for a multiview pass).
+    pub fn new(ctx: &GpuContext, targets: &EyeTargets, samples: u32, array: bool) -> Self {
+        let key = AttachmentKey {
+            width: targets.width,
+            height: targets.height,
+            format: targets.format,
+            samples,
+            array,
+        };
+        let mut textures = Vec::new();
+        let mut bytes = 0;
+        let mut make = |label: &str, format| {
+            if array {
+                let (t, b) = texture(ctx, label, &key, format, 2);
+                bytes += b;
+                vec![t]
+            } else {
+                (0..2)
+                    .map(|_| {
+                        let (t, b) = texture(ctx, label, &key, format, 1);
+                        bytes += b;
+                        t
+                    })
+                    .collect()
+            }
+        };
+        let depth = make("eye depth", DEPTH_FORMAT);
+        let msaa = (samples > 1).then(|| make("eye msaa", targets.format));
+        let (depth_layers, depth_array) = views(&depth, array);
+        let (msaa_layers, msaa_array) = match &msaa {
+            Some(m) => {
+                let (l, a) = views(m, array);
+                (Some(l), a)
+            }
+            None => (None, None),
+        };
+        textures.extend(depth);
+        textures.extend(msaa.into_iter().flatten());
+        Self {
+            key,
+            _textures: textures,
+            depth_layers,
+            depth_array,
+            msaa_layers,
+            msaa_array,
+            bytes,
+        }
+    }
+
+    /// Whether these attachments fit `targets` with `samples` and `array`.
+    pub fn fits(&self, targets: &EyeTargets, samples: u32, array: bool) -> bool {
+        self.key
+            == AttachmentKey {
+                width: targets.width,
+                height: targets.height,
+                format: targets.format,
+                samples,
+                array,
+            }
+    }
+
+    /// The attachments of eye `eye` (0 or 1) for a one-eye pass.
+    pub fn eye<'a>(&'a self, targets: &'a EyeTargets, eye: usize) -> PassAttachments<'a> {
+        match &self.msaa_layers {
+            Some(m) => PassAttachments {
+                color: &m[eye],
+                resolve: Some(&targets.layers[eye]),
+                depth: &self.depth_layers[eye],
+            },
+            None => PassAttachments {
+                color: &targets.layers[eye],
+                resolve: None,
+                depth: &self.depth_layers[eye],
+            },
+        }
+    }
+
+    /// The 2-layer attachments for a multiview pass; `None` unless created with `array`.
+    pub fn both<'a>(&'a self, targets: &'a EyeTargets) -> Option<PassAttachments<'a>> {
+        let depth = self.depth_array.as_ref()?;
+        Some(match &self.msaa_array {
+            Some(m) => PassAttachments {
+                color: m,
+                resolve: Some(&targets.array),
+                depth,
+            },
+            None => PassAttachments {
+                color: &targets.array,
+                resolve: None,
+                depth,
+            },
+        })
+    }
+}

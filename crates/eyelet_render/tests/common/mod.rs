@@ -1,0 +1,94 @@
+//! What the GPU tests share: one device per test binary, rendering helpers, and the
+//! reference comparison.
+
+use std::sync::OnceLock;
+
+use eyelet_render::compare::{BACKGROUND, Comparison, compare, coverage_id};
+use eyelet_render::test_scenes::TestScene;
+use eyelet_render::{
+    EyeImage, EyeImageF32, EyeTextures, FrameStats, GpuContext, RenderError, Renderer,
+    RendererSettings, read_eyes, read_eyes_f32,
+};
+
+/// Test images are this many pixels a side.
+pub const SIZE: u32 = 192;
+
+/// The one device of this test binary (many GL/EGL instances in one process are fragile).
+/// Fails the test, loudly, when there is no adapter.
+pub fn ctx() -> &'static GpuContext {
+    static CTX: OnceLock<Result<GpuContext, RenderError>> = OnceLock::new();
+    match CTX.get_or_init(GpuContext::headless) {
+        Ok(ctx) => ctx,
+        Err(e) => panic!(
+            "GPU tests need an adapter and none was found on WGPU_BACKEND={:?}: {e}",
+            std::env::var("WGPU_BACKEND").unwrap_or_default()
+        ),
+    }
+}
+
+/// Renders `scene`'s current frame with a fresh renderer into `size × size` targets of
+/// `format`; returns the renderer (for its stats) and the targets.
+pub fn render_with(
+    scene: &TestScene,
+    settings: RendererSettings,
+    size: u32,
+    format: wgpu::TextureFormat,
+) -> (Renderer, EyeTextures) {
+    let ctx = ctx();
+    let mut renderer = Renderer::new(ctx, settings);
+    let eyes = EyeTextures::new(ctx, size, size, format).expect("eye textures");
+    renderer
+        .render(scene.frame(), &scene.assets(), eyes.targets())
+        .unwrap_or_else(|e| panic!("{}: render failed: {e}", scene.name));
+    (renderer, eyes)
+}
+
+/// Both eyes of `scene` as sRGB8, with the frame's stats.
+pub fn render_srgb(scene: &TestScene, settings: RendererSettings) -> ([EyeImage; 2], FrameStats) {
+    let (r, eyes) = render_with(scene, settings, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let images = read_eyes(ctx(), &eyes.texture).expect("readback");
+    (images, r.stats().clone())
+}
+
+/// Both eyes of `scene` rendered into an `Rgba16Float` target.
+pub fn render_f16(scene: &TestScene) -> [EyeImageF32; 2] {
+    let (_, eyes) = render_with(
+        scene,
+        RendererSettings::default(),
+        SIZE,
+        wgpu::TextureFormat::Rgba16Float,
+    );
+    read_eyes_f32(ctx(), &eyes.texture).expect("readback")
+}
+
+/// The reference's images of `scene`.
+pub fn reference(scene: &TestScene, size: u32) -> [eyelet_reference::EyeImage; 2] {
+    let w = &scene.world;
+    let assets = eyelet_reference::SceneAssets::from_world(w).expect("stores");
+    let mut settings = eyelet_reference::RenderSettings::new(size, size);
+    settings.clear_color = RendererSettings::default().clear_color;
+    eyelet_reference::render(scene.frame(), &assets, &settings)
+        .unwrap_or_else(|e| panic!("{}: reference failed: {e}", scene.name))
+}
+
+/// Compares a GPU eye with the reference's.
+pub fn compare_eye(gpu: &EyeImage, reference: &eyelet_reference::EyeImage) -> Comparison {
+    let coverage: Vec<u64> = reference
+        .coverage
+        .iter()
+        .map(|c| {
+            if c.is_covered() {
+                coverage_id(c.item, c.triangle)
+            } else {
+                BACKGROUND
+            }
+        })
+        .collect();
+    compare(
+        &gpu.rgba8,
+        &reference.srgb8,
+        &coverage,
+        gpu.width,
+        gpu.height,
+    )
+}

@@ -1,0 +1,72 @@
+// The mesh vertex stage: per-eye view-projection uniforms, per-instance placement read from
+// a storage buffer through the batch's draw-order list, clip position and varyings.
+//
+// `eyelet_render::pipeline` prepends the structural features (the `VertexInput` struct with
+// the attributes the pipeline has, `vertex_uv`, `vertex_color` and the `vs_main` entry point,
+// which passes `@builtin(view_index)` in a multiview pass and 0 in a one-eye pass), then
+// appends lighting.wgsl and fragment.wgsl.
+
+// One eye's view. In a one-eye pass the uniform is bound at that eye's dynamic offset, so
+// its view is always `eyes[0]`; the multiview pass indexes `eyes[view_index]`.
+struct View {
+    // Render-origin-relative space to clip space: reversed-Z, infinite far.
+    clip_from_origin: mat4x4<f32>,
+    // xyz: the eye position relative to the render origin; w: the exposure scale.
+    position_exposure: vec4<f32>,
+};
+
+struct Views {
+    eyes: array<View, 2>,
+};
+
+// One draw item: its placement and material numbers, and the lights that reach it.
+struct Instance {
+    // Local to render-origin-relative space.
+    origin_from_local: mat4x4<f32>,
+    // The inverse-transpose of the linear part (zero for a singular placement).
+    normal_from_local: mat3x3<f32>,
+    // kD and alpha, linear.
+    base_color: vec4<f32>,
+    // kA, and ns in w.
+    ka_ns: vec4<f32>,
+    // kS, and the alpha-mask cutoff in w.
+    ks_cutoff: vec4<f32>,
+    // Emitted radiance; w unused.
+    emissive: vec4<f32>,
+    // Bit i (word i / 32, bit i % 32) set: light i reaches this instance.
+    light_mask: vec4<u32>,
+};
+
+@group(0) @binding(0) var<uniform> views: Views;
+@group(0) @binding(2) var<storage, read> instances: array<Instance>;
+@group(0) @binding(3) var<storage, read> draw_order: array<u32>;
+
+struct VertexOutput {
+    @builtin(position) clip: vec4<f32>,
+    // Position relative to the render origin.
+    @location(0) position: vec3<f32>,
+    // The transformed, not yet normalized, normal.
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    // Linear RGBA vertex colour (1 without vertex colours).
+    @location(3) color: vec4<f32>,
+    // Which instance (index into `instances`).
+    @location(4) @interpolate(flat) instance: u32,
+    // Which entry of the bound `views` (0 in a one-eye pass).
+    @location(5) @interpolate(flat) eye: u32,
+};
+
+fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
+    let slot = draw_order[instance_index];
+    let inst = instances[slot];
+    let p = inst.origin_from_local * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = views.eyes[eye].clip_from_origin * p;
+    out.position = p.xyz;
+    out.normal = inst.normal_from_local * in.normal;
+    out.uv = vertex_uv(in);
+    out.color = vertex_color(in);
+    out.instance = slot;
+    out.eye = eye;
+    return out;
+}
