@@ -1,7 +1,71 @@
-//! eyelet: a small, fast and exact engine for VR-style scenes.
+//! eyelet, a small, fast and exact engine for VR-style scenes: the umbrella crate. It
+//! re-exports the engine's crates, holds the [`App`] an example is written against, and the
+//! [`accuracy`] check behind `eyelet accuracy`.
 //!
-//! This umbrella crate re-exports the engine's crates under one name.
+//! - [`scene`]: components, assets, lights, culling and gather (no GPU);
+//! - [`shading`]: the lighting model and projections;
+//! - [`crate::reference`]: the f64 CPU reference renderer, the oracle;
+//! - [`render`]: the wgpu renderer;
+//! - [`xr`]: headsets (the mock headset and the headless runner).
 
+pub mod accuracy;
+mod app;
+
+pub use app::{App, RunArgs};
 pub use eyelet_reference as reference;
+pub use eyelet_render as render;
 pub use eyelet_scene as scene;
 pub use eyelet_shading as shading;
+pub use eyelet_xr as xr;
+
+/// What an example needs in one import: the scene model, the app, the headset script and the
+/// ECS and math types they are written with.
+pub mod prelude {
+    pub use crate::{App, RunArgs};
+    pub use bevy_ecs::prelude::*;
+    pub use eyelet_scene::*;
+    pub use eyelet_xr::{FrameTime, Hands, Keyframe, MockRig, Path, Pose};
+    pub use glam::{DQuat, DVec3, Vec3, Vec4};
+}
+
+/// Why an [`App`] run or the accuracy check failed.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// `--mode` named a mode that does not exist yet.
+    #[error(
+        "mode '{0}' is not available: only `--mode headless` (the mock headset, images \
+         written to --out) is implemented so far; OpenXR and desktop modes are not"
+    )]
+    UnsupportedMode(String),
+    /// A mesh, material or texture was refused.
+    #[error(transparent)]
+    Asset(#[from] eyelet_scene::AssetError),
+    /// The headset or the headless runner failed.
+    #[error(transparent)]
+    Xr(#[from] eyelet_xr::XrError),
+    /// The GPU renderer failed.
+    #[error(transparent)]
+    Render(#[from] eyelet_render::RenderError),
+    /// The reference renderer refused the frame.
+    #[error(transparent)]
+    Reference(#[from] eyelet_reference::ReferenceError),
+    /// The world lacks the scene resources (`eyelet_scene::init_scene` was not called).
+    #[error("the world has no scene resources: call eyelet_scene::init_scene on it first")]
+    MissingScene,
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// An image could not be written.
+    #[error("cannot write {path}: {source}")]
+    Image {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: image::ImageError,
+    },
+}

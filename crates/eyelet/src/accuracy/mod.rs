@@ -1,0 +1,179 @@
+//! `eyelet accuracy`: renders eyelet_render's [`accuracy_scenes`] (each shading model, a
+//! textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
+//! double-sided faces) on the GPU and with the f64 reference rasterizer, measures the
+//! difference as DESIGN.md says, prints a table and writes `accuracy.md` with the image pairs
+//! and amplified difference images, so a user can check a driver.
+//!
+//! Both renderers consume the same gathered frame, so the difference is the GPU path's error
+//! alone (f32 arithmetic, the driver's rasterizer and sampler), not a stored picture's drift.
+//! The scenes are seen by the mock headset's eyes, whose asymmetric fields of view are the
+//! kind an OpenXR runtime hands over.
+
+mod measure;
+mod report;
+
+use std::path::Path;
+
+use eyelet_reference::{EyeImage as ReferenceImage, RenderSettings};
+use eyelet_render::test_scenes::{TestScene, accuracy_scenes};
+use eyelet_render::{EyeImage, EyeTextures, GpuContext, Renderer, RendererSettings};
+use eyelet_scene::{AlphaMode, Assets, DrawPass, Material, StereoView, Visibility};
+use eyelet_xr::MockRig;
+
+pub use measure::{MaskProbe, Metrics, abs_diff, amplified_difference, combine, compare_eye};
+pub use report::{AccuracyReport, SceneAccuracy};
+
+use crate::Error;
+
+/// How much the difference images amplify `|gpu − reference|`.
+pub const DIFF_GAIN: u32 = 32;
+
+/// Renders every accuracy scene at `size × size` pixels per eye on `gpu` and with the
+/// reference, writes the images and `accuracy.md` into `out_dir` (created if missing), and
+/// returns the measurements. [`AccuracyReport::table`] is what `eyelet accuracy` prints.
+pub fn run(gpu: &GpuContext, size: u32, out_dir: &Path) -> Result<AccuracyReport, Error> {
+    std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let mut rows = Vec::new();
+    for scene in accuracy_scenes() {
+        rows.push(measure_scene(gpu, scene, size, out_dir)?);
+    }
+    let report = AccuracyReport {
+        adapter: gpu.caps.adapter_name.clone(),
+        backend: gpu.backend_name(),
+        size,
+        rows,
+    };
+    report.write_markdown(out_dir)?;
+    Ok(report)
+}
+
+/// A scene's name as a file name: lower case, runs of other characters as one `_`.
+#[must_use]
+pub fn file_stem(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c.to_ascii_lowercase());
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out.trim_matches('_').to_string()
+}
+
+fn reference(scene: &TestScene, size: u32) -> Result<[ReferenceImage; 2], Error> {
+    let assets =
+        eyelet_reference::SceneAssets::from_world(&scene.world).ok_or(Error::MissingScene)?;
+    let mut settings = RenderSettings::new(size, size);
+    settings.clear_color = RendererSettings::default().clear_color;
+    Ok(eyelet_reference::render(scene.frame(), &assets, &settings)?)
+}
+
+fn gpu_render(gpu: &GpuContext, scene: &TestScene, size: u32) -> Result<[EyeImage; 2], Error> {
+    let eyes = EyeTextures::new(gpu, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)?;
+    let mut renderer = Renderer::new(gpu, RendererSettings::default());
+    renderer.render(scene.frame(), &scene.assets(), eyes.targets())?;
+    Ok(eyelet_render::read_eyes(gpu, &eyes.texture)?)
+}
+
+/// The reference images a mask decision is judged with.
+struct MaskReferences {
+    /// The masked items' indices in the frame.
+    items: Vec<u32>,
+    /// Both eyes with the masked items drawn opaque.
+    unmasked: [ReferenceImage; 2],
+    /// Both eyes with the masked items hidden.
+    behind: [ReferenceImage; 2],
+}
+
+/// Renders the [`MaskReferences`]; `None` when the frame has no masked item. Leaves the
+/// scene with the masked items hidden.
+fn mask_references(scene: &mut TestScene, size: u32) -> Result<Option<MaskReferences>, Error> {
+    let masked: Vec<_> = (scene.frame().items.iter().enumerate())
+        .filter(|(_, it)| it.features.pass == DrawPass::Mask)
+        .map(|(i, it)| (i as u32, it.entity, it.material))
+        .collect();
+    if masked.is_empty() {
+        return Ok(None);
+    }
+    let mut modes = Vec::with_capacity(masked.len());
+    for (_, _, m) in &masked {
+        scene
+            .world
+            .resource_mut::<Assets<Material>>()
+            .modify(*m, |mat| {
+                modes.push(mat.alpha_mode);
+                mat.alpha_mode = AlphaMode::Opaque;
+            })?;
+    }
+    scene.update();
+    let unmasked = reference(scene, size)?;
+    for ((_, e, m), mode) in masked.iter().zip(modes) {
+        (scene.world.resource_mut::<Assets<Material>>()).modify(*m, |mat| mat.alpha_mode = mode)?;
+        scene.world.entity_mut(*e).insert(Visibility::Hidden);
+    }
+    scene.update();
+    let behind = reference(scene, size)?;
+    Ok(Some(MaskReferences {
+        items: masked.iter().map(|m| m.0).collect(),
+        unmasked,
+        behind,
+    }))
+}
+
+fn measure_scene(
+    gpu: &GpuContext,
+    mut scene: TestScene,
+    size: u32,
+    out_dir: &Path,
+) -> Result<SceneAccuracy, Error> {
+    scene
+        .world
+        .insert_resource::<StereoView>(MockRig::default().view_at(0.0));
+    scene.update();
+    let gpu_eyes = gpu_render(gpu, &scene, size)?;
+    let ref_eyes = reference(&scene, size)?;
+    let stem = file_stem(&scene.name);
+    let mut metrics = combine(&[
+        compare_eye(&gpu_eyes[0], &ref_eyes[0]),
+        compare_eye(&gpu_eyes[1], &ref_eyes[1]),
+    ]);
+    let probe = mask_references(&mut scene, size)?;
+    for (eye, name) in ["left", "right"].into_iter().enumerate() {
+        if let Some(p) = &probe {
+            let mask = MaskProbe {
+                masked: &ref_eyes[eye],
+                unmasked: &p.unmasked[eye],
+                behind: &p.behind[eye],
+                mask_items: &p.items,
+            };
+            mask.judge(&gpu_eyes[eye].rgba8, &mut metrics);
+        }
+        let files = report::ImageFiles::new(&stem, name);
+        let diff = amplified_difference(&gpu_eyes[eye].rgba8, &ref_eyes[eye].srgb8, DIFF_GAIN);
+        let (w, h) = (ref_eyes[eye].width, ref_eyes[eye].height);
+        report::write_png(&out_dir.join(&files.gpu), &gpu_eyes[eye].rgba8, w, h)?;
+        report::write_png(&out_dir.join(&files.reference), &ref_eyes[eye].srgb8, w, h)?;
+        report::write_png(&out_dir.join(&files.diff), &diff, w, h)?;
+    }
+    Ok(SceneAccuracy {
+        scene: scene.name,
+        file_stem: stem,
+        backend: gpu.backend_name(),
+        has_mask: probe.is_some(),
+        metrics,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn scene_names_become_file_stems() {
+        assert_eq!(super::file_stem("shading BlinnPhong"), "shading_blinnphong");
+        assert_eq!(super::file_stem("40 lights"), "40_lights");
+        assert_eq!(super::file_stem(" a--b "), "a_b");
+    }
+}

@@ -1,0 +1,40 @@
+//! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
+//! against the reference renderer.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "eyelet", about = "eyelet, a small, fast and exact VR engine")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render the test scenes on the GPU and with the f64 reference, print the error table
+    /// and write DIR/accuracy.md with the image pairs and difference images.
+    Accuracy {
+        /// Where to write accuracy.md and the images.
+        #[arg(long, default_value = "out/accuracy")]
+        out: PathBuf,
+        /// Pixels per eye side.
+        #[arg(long, default_value_t = 128)]
+        size: u32,
+    },
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Accuracy { out, size } => {
+            let gpu = eyelet::render::GpuContext::headless()?;
+            let report = eyelet::accuracy::run(&gpu, size, &out)
+                .with_context(|| format!("accuracy check into {}", out.display()))?;
+            println!("{}", report.table());
+        }
+    }
+    Ok(())
+}

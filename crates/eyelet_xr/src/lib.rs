@@ -1,0 +1,96 @@
+//! eyelet's headsets: the [`Headset`] trait a frame loop drives, and the [`MockHeadset`], a
+//! scripted head and hands with deterministic timing whose eye images are read back to CPU
+//! images, driven by the [`headless`] runner in tests and batch renders.
+//!
+//! ```no_run
+//! use bevy_ecs::prelude::*;
+//! use eyelet_scene::*;
+//! use eyelet_xr::{MockHeadset, MockRig, Path, Pose};
+//!
+//! let mut world = World::new();
+//! init_scene(&mut world);
+//! let mut schedule = Schedule::default();
+//! add_scene_systems(&mut schedule);
+//! let gpu = eyelet_render::GpuContext::headless()?;
+//! let rig = MockRig::new(Path::turn_in_place(glam::DVec3::new(0.0, 1.6, 0.0), 1.0, 1.0));
+//! let mut headset = MockHeadset::new(&gpu, rig, 128, 128)?;
+//! eyelet_xr::headless::run(&gpu, &mut world, &mut schedule, &mut headset, 3, "out".as_ref())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use std::path::PathBuf;
+
+mod clock;
+pub mod headless;
+mod mock;
+mod rig;
+mod script;
+
+pub use clock::FrameClock;
+pub use eyelet_render::{EyeImage, EyeTargets};
+pub use mock::MockHeadset;
+pub use rig::{
+    DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, Hands, LEFT_EYE_FOV, MockRig,
+    RIGHT_EYE_FOV, mirrored,
+};
+pub use script::{Keyframe, Path, Pose};
+
+/// A display the engine renders both eyes for: it predicts where the eyes will be when the
+/// frame is shown, owns the 2-layer colour texture the renderer draws into, and takes the
+/// image back when the frame is done.
+///
+/// A frame is `begin_frame`, then (where it gave views) rendering into `eye_targets`, then
+/// `end_frame`. Call `end_frame` after every `begin_frame`, also when it gave `None`
+/// (a runtime that asks to skip a frame still expects it ended).
+pub trait Headset {
+    /// Waits for the next frame and predicts its eye poses, fields of view, hands and display
+    /// time; `None` when nothing should be rendered this frame (a session not yet visible).
+    fn begin_frame(&mut self) -> Result<Option<FrameViews>, XrError>;
+
+    /// The colour views the renderer draws this frame into: layer 0 left, layer 1 right.
+    /// The headset owns them (a swapchain image, or a texture of its own).
+    fn eye_targets(&self) -> &EyeTargets;
+
+    /// Hands the rendered frame over: to the compositor, to a window, or (the mock) back to
+    /// the CPU.
+    fn end_frame(&mut self) -> Result<(), XrError>;
+}
+
+/// Why a headset or the headless runner failed.
+#[derive(Debug, thiserror::Error)]
+pub enum XrError {
+    /// A scripted path's keyframes are unusable.
+    #[error("invalid path: {0}")]
+    InvalidPath(String),
+    /// A headset setting is out of range.
+    #[error("invalid headset configuration: {0}")]
+    InvalidConfig(String),
+    /// `begin_frame` and `end_frame` were not called in turn.
+    #[error("frame order: {0}")]
+    FrameOrder(&'static str),
+    /// The world lacks the scene resources (`eyelet_scene::init_scene` was not called).
+    #[error("the world has no scene resources: call eyelet_scene::init_scene on it first")]
+    MissingScene,
+    /// The renderer failed (no adapter, device lost, readback).
+    #[error(transparent)]
+    Render(#[from] eyelet_render::RenderError),
+    /// An image could not be written.
+    #[error("cannot write {path}: {source}")]
+    Image {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: image::ImageError,
+    },
+    /// A file or directory could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The statistics could not be serialized.
+    #[error("cannot serialize frame statistics: {0}")]
+    Json(#[from] serde_json::Error),
+}

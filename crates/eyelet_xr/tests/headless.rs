@@ -1,0 +1,159 @@
+//! The mock headset and the headless runner on a real (software) GPU adapter: lavapipe with
+//! `WGPU_BACKEND=vulkan`, llvmpipe with `WGPU_BACKEND=gl`. Without an adapter these fail
+//! with the renderer's message naming what to install; they never pass silently.
+
+use std::sync::OnceLock;
+
+use bevy_ecs::prelude::*;
+use eyelet_render::GpuContext;
+use eyelet_scene::*;
+use eyelet_xr::{Headset, MockHeadset, MockRig, Path, XrError};
+use glam::{DVec3, Vec3};
+
+/// One device per test binary: many GL/EGL instances in one process are fragile.
+fn gpu() -> &'static GpuContext {
+    static GPU: OnceLock<GpuContext> = OnceLock::new();
+    GPU.get_or_init(|| {
+        GpuContext::headless().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"))
+    })
+}
+
+/// A lit red sphere in front of the default head, with the scene systems scheduled.
+fn scene() -> (World, Schedule) {
+    let mut world = World::new();
+    init_scene(&mut world);
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::uv_sphere(0.6, 24, 12))
+        .unwrap();
+    let material = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material::new(ShadingModel::Phong, Vec3::new(0.8, 0.1, 0.1)))
+        .unwrap();
+    world.spawn((
+        Mesh3d(mesh),
+        Material3d(material),
+        Transform::from_xyz(0.0, 1.6, -2.0),
+    ));
+    world.spawn((
+        PointLight {
+            color: Vec3::ONE,
+            intensity: 5.0,
+            range: None,
+        },
+        Transform::from_xyz(1.0, 2.5, 0.0),
+    ));
+    let mut schedule = Schedule::default();
+    add_scene_systems(&mut schedule);
+    (world, schedule)
+}
+
+const KEYS: [&str; 16] = [
+    "frame",
+    "backend",
+    "multiview",
+    "draw_calls",
+    "batches",
+    "instances",
+    "visible",
+    "culled",
+    "pipelines",
+    "pipelines_created",
+    "bytes_uploaded",
+    "order_bytes",
+    "lights",
+    "cpu_ms",
+    "gpu_ms",
+    "gpu_timer",
+];
+
+#[test]
+fn headless_run_of_three_frames_writes_six_pngs_and_stats_with_all_keys() {
+    let gpu = gpu();
+    let dir = std::env::temp_dir().join(format!("eyelet_xr_headless_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (mut world, mut schedule) = scene();
+    let rig = MockRig::new(Path::turn_in_place(DVec3::new(0.0, 1.6, 0.0), 0.2, 1.0));
+    let mut headset = MockHeadset::new(gpu, rig, 64, 48).unwrap();
+    let stats =
+        eyelet_xr::headless::run(gpu, &mut world, &mut schedule, &mut headset, 3, &dir).unwrap();
+    assert_eq!(stats.len(), 3);
+
+    for n in 0..3 {
+        for eye in ["left", "right"] {
+            let path = dir.join(format!("frame_{n:04}_{eye}.png"));
+            let img = image::open(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+                .to_rgba8();
+            assert_eq!(img.dimensions(), (64, 48), "{}", path.display());
+            // The red sphere is in view.
+            let red = |p: &image::Rgba<u8>| p[0] as i32 > p[1] as i32 + 60;
+            assert!(img.pixels().any(red), "{}", path.display());
+        }
+    }
+    let count = std::fs::read_dir(&dir).unwrap().count();
+    assert_eq!(count, 7, "6 PNGs and stats.json, nothing else");
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("stats.json")).unwrap()).unwrap();
+    let frames = json.as_array().expect("stats.json is an array");
+    assert_eq!(frames.len(), 3);
+    for (n, f) in frames.iter().enumerate() {
+        for key in KEYS {
+            assert!(f.get(key).is_some(), "frame {n} lacks {key}: {f}");
+        }
+        assert_eq!(f["frame"], n as u64);
+        assert_eq!(f["backend"], gpu.backend_name());
+        assert_eq!(f["visible"], 1);
+    }
+    // A static scene uploads on its first frame only.
+    assert!(frames[0]["bytes_uploaded"].as_u64().unwrap() > 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mock_reads_both_eyes_back_and_numbers_frames_from_zero() {
+    let gpu = gpu();
+    let (mut world, mut schedule) = scene();
+    let mut headset = MockHeadset::new(gpu, MockRig::default(), 32, 32).unwrap();
+    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    assert!(headset.images().is_none());
+    for n in 0..2 {
+        let stats =
+            eyelet_xr::headless::frame(&mut world, &mut schedule, &mut headset, &mut renderer)
+                .unwrap()
+                .expect("the mock never skips a frame");
+        assert_eq!(stats.frame, n);
+        let [left, right] = headset.images().expect("end_frame read the eyes back");
+        assert_eq!(
+            (left.width, left.height, left.rgba8.len()),
+            (32, 32, 32 * 32)
+        );
+        // The eyes are apart, so the two images differ.
+        assert_ne!(left.rgba8, right.rgba8);
+    }
+    assert_eq!(headset.next_frame(), 2);
+    // The views the mock wrote are the rig's prediction for the frame.
+    assert_eq!(
+        *world.resource::<StereoView>(),
+        MockRig::default().frame(1).view
+    );
+}
+
+#[test]
+fn mock_refuses_frames_out_of_order_and_bad_sizes() {
+    let gpu = gpu();
+    let mut headset = MockHeadset::new(gpu, MockRig::default(), 16, 16).unwrap();
+    assert!(matches!(headset.end_frame(), Err(XrError::FrameOrder(_))));
+    assert!(headset.begin_frame().unwrap().is_some());
+    assert!(matches!(headset.begin_frame(), Err(XrError::FrameOrder(_))));
+    assert!(MockHeadset::new(gpu, MockRig::default(), 0, 16).is_err());
+    let rig = MockRig {
+        ipd: f64::NAN,
+        ..MockRig::default()
+    };
+    assert!(matches!(
+        MockHeadset::new(gpu, rig, 16, 16),
+        Err(XrError::InvalidConfig(_))
+    ));
+}
