@@ -132,46 +132,29 @@ impl Mesh {
     /// (u right, v down) spanning [0, 1].
     #[must_use]
     pub fn quad(width: f32, height: f32) -> Self {
-        let (x, y) = (width / 2.0, height / 2.0);
-        let positions = vec![
-            Vec3::new(-x, -y, 0.0),
-            Vec3::new(x, -y, 0.0),
-            Vec3::new(x, y, 0.0),
-            Vec3::new(-x, y, 0.0),
-        ];
-        let uvs = vec![
-            Vec2::new(0.0, 1.0),
-            Vec2::new(1.0, 1.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(0.0, 0.0),
-        ];
-        Self::built(
-            positions,
-            vec![Vec3::Z; 4],
-            Some(uvs),
-            vec![0, 1, 2, 0, 2, 3],
-        )
+        Self::rectangle(Vec3::X * (width / 2.0), Vec3::Y * (height / 2.0))
     }
 
     /// A `size` × `size` floor in the XZ plane centred on the origin, facing +Y.
     #[must_use]
     pub fn plane(size: f32) -> Self {
-        let s = size / 2.0;
-        let positions = vec![
-            Vec3::new(-s, 0.0, s),
-            Vec3::new(s, 0.0, s),
-            Vec3::new(s, 0.0, -s),
-            Vec3::new(-s, 0.0, -s),
-        ];
+        Self::rectangle(Vec3::X * (size / 2.0), Vec3::NEG_Z * (size / 2.0))
+    }
+
+    /// Two triangles spanning `±u ± v` around the origin, facing `u × v`, with u along `u`
+    /// and v against `v`.
+    fn rectangle(u: Vec3, v: Vec3) -> Self {
+        let positions = vec![-u - v, u - v, u + v, v - u];
         let uvs = vec![
             Vec2::new(0.0, 1.0),
             Vec2::new(1.0, 1.0),
             Vec2::new(1.0, 0.0),
             Vec2::new(0.0, 0.0),
         ];
+        let normal = u.cross(v).normalize_or_zero();
         Self::built(
             positions,
-            vec![Vec3::Y; 4],
+            vec![normal; 4],
             Some(uvs),
             vec![0, 1, 2, 0, 2, 3],
         )
