@@ -27,6 +27,11 @@ pub struct Capabilities {
     /// Multisampled 2-layer textures (`Features::MULTISAMPLE_ARRAY`), so MSAA works with
     /// multiview.
     pub multisample_array: bool,
+    /// Why 4× MSAA in one pass per eye is resolved by a draw into each target layer instead
+    /// of the pass's resolve attachment: the driver failed the resolve probe (Mesa 22's
+    /// lavapipe resolves layer 0 into layer 0 whatever the views say). `None` where the
+    /// resolve attachment addresses the layer.
+    pub layer_resolve_broken: Option<String>,
     /// GPU timestamps around the passes (`Features::TIMESTAMP_QUERY`).
     pub timestamps: bool,
     /// Whether `Rgba16Float` can be rendered to and blended (NaN/Inf scans).
@@ -143,6 +148,7 @@ impl GpuContext {
             multiview_feature,
             multiview_broken: None,
             multisample_array: features.contains(wgpu::Features::MULTISAMPLE_ARRAY),
+            layer_resolve_broken: None,
             timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             float16_target: f16
                 .allowed_usages
@@ -166,8 +172,9 @@ impl GpuContext {
         if multiview_feature && let Err(why) = crate::probe::multiview(&ctx) {
             caps.multiview = false;
             caps.multiview_broken = Some(why);
-            ctx.caps = caps;
         }
+        caps.layer_resolve_broken = crate::probe::layer_resolve(&ctx).err();
+        ctx.caps = caps;
         ctx
     }
 

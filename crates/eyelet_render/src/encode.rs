@@ -2,7 +2,8 @@
 //! then blended ones back to front (the order [`Plan`] gives).
 //!
 //! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
-//! eye layer binds the view uniforms at that eye's dynamic offset.
+//! eye layer binds the view uniforms at that eye's dynamic offset (each followed by its
+//! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver)).
 
 use crate::batch::Plan;
 use crate::pipeline::PipelineCache;
@@ -43,10 +44,23 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
             pass(encoder, input, &both, 0, (true, true), &mut out);
         }
     } else {
+        let resolver = input.attachments.resolver.as_ref();
         for eye in 0..2 {
             let att = input.attachments.eye(input.targets, eye);
             let offset = if eye == 0 { 0 } else { input.scene.view_slot };
-            pass(encoder, input, &att, offset, (eye == 0, eye == 1), &mut out);
+            let last = eye == 1 && resolver.is_none();
+            pass(encoder, input, &att, offset, (eye == 0, last), &mut out);
+            if let Some(r) = resolver {
+                // The eye's samples averaged into its layer (the pass could not resolve there).
+                let timestamps = input.timestamps.filter(|_| eye == 1).map(|q| {
+                    wgpu::RenderPassTimestampWrites {
+                        query_set: q,
+                        beginning_of_pass_write_index: None,
+                        end_of_pass_write_index: Some(1),
+                    }
+                });
+                r.encode(encoder, eye, &input.targets.layers[eye], timestamps);
+            }
         }
     }
     out

@@ -4,8 +4,9 @@
 //! A frame reads as its stages, one module each: [`batch`] (items sorted into instanced
 //! draws), [`upload`] (only what changed), [`encode`] (render passes), [`submit`] (the queue
 //! and the GPU time); beside them [`device`] (set-up), [`targets`] (eye targets, depth, MSAA),
-//! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array),
-//! [`readback`] and [`stats`].
+//! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array), [`resolve`]
+//! (MSAA resolved by a draw where the driver's resolve misses a layer), [`probe`] (driver
+//! checks), [`readback`] and [`stats`].
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
@@ -28,6 +29,7 @@ mod lights;
 mod pipeline;
 mod probe;
 mod readback;
+mod resolve;
 mod stats;
 mod submit;
 mod targets;
@@ -128,6 +130,8 @@ pub struct Renderer {
     last_wall: Arc<Mutex<Option<f64>>>,
     lights_uploaded: bool,
     stats: FrameStats,
+    /// Frames rendered so far: the number of the next one.
+    frames_rendered: u64,
 }
 
 impl Renderer {
@@ -148,6 +152,7 @@ impl Renderer {
             last_wall: Arc::default(),
             lights_uploaded: false,
             stats: FrameStats::default(),
+            frames_rendered: 0,
         }
     }
 
@@ -244,16 +249,24 @@ impl Renderer {
         let device = self.ctx.device.clone();
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let multiview = self.uses_multiview();
-        // 2-layer attachments for multiview, and for MSAA wherever multisampled arrays exist;
-        // else one texture per eye.
-        let array = multiview || (samples > 1 && self.ctx.caps.multisample_array);
+        // Two-pass MSAA resolves by a draw where the driver's resolve cannot address a layer.
+        let shader_resolve =
+            samples > 1 && !multiview && self.ctx.caps.layer_resolve_broken.is_some();
+        // 2-layer attachments for multiview, and for MSAA wherever multisampled arrays exist
+        // (and the pass resolves them); else one texture per eye.
+        let array =
+            multiview || (samples > 1 && self.ctx.caps.multisample_array && !shader_resolve);
         if !self
             .attachments
             .as_ref()
-            .is_some_and(|a| a.fits(targets, samples, array))
+            .is_some_and(|a| a.fits(targets, samples, array, shader_resolve))
         {
             self.attachments = Some(targets::OwnedAttachments::new(
-                &self.ctx, targets, samples, array,
+                &self.ctx,
+                targets,
+                samples,
+                array,
+                shader_resolve,
             ));
         }
 
@@ -349,7 +362,7 @@ impl Renderer {
 
         let passes = encoded.passes.max(1);
         self.stats = FrameStats {
-            frame: self.stats.frame + 1,
+            frame: self.frames_rendered,
             backend: self.ctx.backend_name(),
             multiview,
             passes: encoded.passes,
@@ -371,6 +384,7 @@ impl Renderer {
             gpu_bytes: GpuBytes::default(),
         };
         self.stats.gpu_bytes = self.gpu_bytes();
+        self.frames_rendered += 1;
         Ok(&self.stats)
     }
 

@@ -2,9 +2,16 @@
 //!
 //! [`multiview`] draws one triangle that needs clipping (it covers the screen with vertices
 //! far outside it) in a multiview pass, coloured by `view_index`, and checks both layers.
-//! Mesa 22's lavapipe fails it: view 1's clipped triangles land in layer 0, so a wall that
-//! reaches past the edge of the view vanishes from the right eye. Where the probe fails,
-//! the renderer draws one pass per eye.
+//! Mesa 22's lavapipe fails it: when its clipper cuts a triangle of view 1, the pieces lose
+//! their layer and land in layer 0 (where the fragment stage's `view_index` also reads 0,
+//! while a flat varying written by the vertex stage still says 1). Any clip does it (a
+//! triangle reaching 1.5 NDC past the edge, or through the near plane); triangles inside the
+//! view land right. WGSL has no layer output to set it by hand, so where the probe fails the
+//! renderer draws one pass per eye.
+//!
+//! [`layer_resolve`] resolves a 4× MSAA pass into layer 1 of a 2-layer target. The same
+//! lavapipe resolves layer 0 into layer 0 whatever the views say; where it fails, the
+//! renderer resolves each eye by a draw ([`crate::resolve`]).
 
 use crate::{GpuContext, RenderError};
 
@@ -107,6 +114,147 @@ pub(crate) fn multiview(ctx: &GpuContext) -> Result<(), String> {
                 "the driver's multiview pass left layer {layer} at {px:?} where a clipped \
                  triangle should give {want:?}: both eyes are drawn in one pass each"
             ));
+        }
+    }
+    Ok(())
+}
+
+/// Two triangles over the whole view (nothing to clip), red for instance 0, green for 1.
+const RESOLVE_PROBE_WGSL: &str = "
+struct Out { @builtin(position) position: vec4<f32>, @location(0) @interpolate(flat) eye: u32 };
+@vertex
+fn vs(@builtin(vertex_index) i: u32, @builtin(instance_index) eye: u32) -> Out {
+    let p = array<vec2<f32>, 6>(vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(1.0, 1.0),
+                                vec2(-1.0, -1.0), vec2(1.0, 1.0), vec2(-1.0, 1.0));
+    return Out(vec4<f32>(p[i], 0.5, 1.0), eye);
+}
+@fragment
+fn fs(in: Out) -> @location(0) vec4<f32> {
+    return select(vec4(1.0, 0.0, 0.0, 1.0), vec4(0.0, 1.0, 0.0, 1.0), in.eye == 1u);
+}
+";
+
+/// `Ok` if a 4× MSAA pass per layer (a draw over the whole view), each resolved into its layer of a 2-layer target through
+/// one-layer views, writes each layer with its own pass's colour; the reason otherwise.
+///
+/// It tries the attachments the renderer would use for two-pass MSAA: one multisampled
+/// 2-layer texture where the device has `MULTISAMPLE_ARRAY`, and one multisampled texture
+/// per eye (always). Mesa 22's lavapipe fails both: its resolve reads layer 0 of the
+/// multisampled image and writes layer 0 of the target whatever the views' base layers.
+pub(crate) fn layer_resolve(ctx: &GpuContext) -> Result<(), String> {
+    let device = &ctx.device;
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let texture = |layers: u32, samples: u32| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("eyelet resolve probe"),
+            size: wgpu::Extent3d {
+                width: 4,
+                height: 4,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            // The multisampled textures as the renderer makes them: attachments only (the GL
+            // backend makes those renderbuffers).
+            usage: if samples == 1 {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            },
+            view_formats: &[],
+        })
+    };
+    let layer = |t: &wgpu::Texture, i: u32| {
+        t.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_array_layer: i,
+            array_layer_count: Some(1),
+            ..Default::default()
+        })
+    };
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("eyelet resolve probe"),
+        source: wgpu::ShaderSource::Wgsl(RESOLVE_PROBE_WGSL.into()),
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("eyelet resolve probe"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState {
+            count: 4,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(format.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let want = [[255u8, 0, 0, 255], [0, 255, 0, 255]];
+    let mut shapes = vec![("one multisampled texture per eye", false)];
+    if ctx.caps.multisample_array {
+        shapes.push(("a multisampled 2-layer texture", true));
+    }
+    for (shape, array) in shapes {
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let textures: Vec<wgpu::Texture> = if array {
+            vec![texture(2, 4)]
+        } else {
+            vec![texture(1, 4), texture(1, 4)]
+        };
+        let msaa: Vec<wgpu::TextureView> = if array {
+            vec![layer(&textures[0], 0), layer(&textures[0], 1)]
+        } else {
+            textures.iter().map(|t| layer(t, 0)).collect()
+        };
+        let target = texture(2, 1);
+        let mut encoder = device.create_command_encoder(&Default::default());
+        for eye in 0..2u32 {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("eyelet resolve probe"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &msaa[eye as usize],
+                    depth_slice: None,
+                    resolve_target: Some(&layer(&target, eye)),
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Discard,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.draw(0..6, eye..eye + 1);
+        }
+        ctx.queue.submit([encoder.finish()]);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(format!("the resolve probe was refused: {e}"));
+        }
+        let layers =
+            crate::readback::read_layers(ctx, &target).map_err(|e: RenderError| e.to_string())?;
+        target.destroy();
+        for (i, (bytes, want)) in layers.iter().zip(want).enumerate() {
+            if let Some(px) = bytes.chunks_exact(4).find(|px| *px != want) {
+                return Err(format!(
+                    "resolving 4x MSAA ({shape}) into layer {i} of a 2-layer target left \
+                     {px:?} where {want:?} belongs: each eye is resolved by a draw instead"
+                ));
+            }
         }
     }
     Ok(())

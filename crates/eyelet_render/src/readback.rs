@@ -99,8 +99,20 @@ pub(crate) fn read_layers(
             *s = Some(r.map_err(|e| e.to_string()));
         }
     });
-    ctx.wait_idle()?;
-    match done.lock().ok().and_then(|mut s| s.take()) {
+    // Another thread polling the same device may be the one running this callback, a moment
+    // after the queue went idle: wait for it (bounded) rather than report a lost mapping.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let result = loop {
+        ctx.wait_idle()?;
+        if let Some(r) = done.lock().ok().and_then(|mut s| s.take()) {
+            break Some(r);
+        }
+        if std::time::Instant::now() > deadline {
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    };
+    match result {
         Some(Ok(())) => {}
         Some(Err(e)) => return Err(RenderError::Readback(e)),
         None => return Err(RenderError::Readback("the buffer was never mapped".into())),

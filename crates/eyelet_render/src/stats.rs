@@ -13,7 +13,8 @@ use crate::GpuBytes;
 /// frame, are in neither.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FrameStats {
-    /// Frames rendered so far, this one included (1 for the first).
+    /// The frame's number: frames this renderer rendered before it (0 for the first). A
+    /// headset run numbers it as the headset numbered the frame, like its images.
     pub frame: u64,
     /// The backend (`"vulkan"`, `"gl"`).
     pub backend: &'static str,

@@ -4,8 +4,14 @@
 //! Depth is `Depth32Float` with reversed-Z (cleared to 0, tested with `Greater`). With 4×
 //! MSAA the renderer draws into multisampled attachments and resolves into the given layers:
 //! one 2-layer multisampled texture where the adapter has `Features::MULTISAMPLE_ARRAY`,
-//! else one multisampled texture per eye (and then one pass per eye).
+//! else one multisampled texture per eye (and then one pass per eye). Where the driver's
+//! resolve cannot address a target layer ([`Capabilities::layer_resolve_broken`]), two-pass
+//! MSAA keeps one multisampled texture per eye and resolves each by a draw
+//! ([`crate::resolve`]).
+//!
+//! [`Capabilities::layer_resolve_broken`]: crate::Capabilities::layer_resolve_broken
 
+use crate::resolve::ShaderResolve;
 use crate::{GpuContext, RenderError};
 
 /// The depth format of every eye: reversed-Z, cleared to 0, compared with `Greater`.
@@ -141,6 +147,7 @@ struct AttachmentKey {
     format: wgpu::TextureFormat,
     samples: u32,
     array: bool,
+    shader_resolve: bool,
 }
 
 /// The renderer-owned depth and MSAA attachments, recreated when the eye size, format or
@@ -152,6 +159,9 @@ pub(crate) struct OwnedAttachments {
     depth_array: Option<wgpu::TextureView>,
     msaa_layers: Option<[wgpu::TextureView; 2]>,
     msaa_array: Option<wgpu::TextureView>,
+    /// The draw that resolves each eye's MSAA image into its layer, where the pass's resolve
+    /// attachment cannot (then [`eye`](Self::eye) gives no resolve target).
+    pub resolver: Option<ShaderResolve>,
     /// Bytes these textures hold.
     pub bytes: u64,
 }
@@ -162,6 +172,7 @@ fn texture(
     key: &AttachmentKey,
     format: wgpu::TextureFormat,
     layers: u32,
+    usage: wgpu::TextureUsages,
 ) -> (wgpu::Texture, u64) {
     let t = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
@@ -174,7 +185,7 @@ fn texture(
         sample_count: key.samples,
         dimension: wgpu::TextureDimension::D2,
         format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        usage,
         view_formats: &[],
     });
     let texel = format.block_copy_size(None).unwrap_or(4) as u64;
@@ -210,34 +221,50 @@ fn views(
 
 impl OwnedAttachments {
     /// Attachments for `targets` with `samples` per pixel; `array` makes them 2-layer
-    /// textures (required for a multiview pass).
-    pub fn new(ctx: &GpuContext, targets: &EyeTargets, samples: u32, array: bool) -> Self {
+    /// textures (required for a multiview pass); `shader_resolve` (one pass per eye, MSAA,
+    /// not with `array`) keeps one multisampled texture per eye, bindable, for
+    /// [`resolver`](Self::resolver).
+    pub fn new(
+        ctx: &GpuContext,
+        targets: &EyeTargets,
+        samples: u32,
+        array: bool,
+        shader_resolve: bool,
+    ) -> Self {
+        let shader_resolve = shader_resolve && samples > 1 && !array;
         let key = AttachmentKey {
             width: targets.width,
             height: targets.height,
             format: targets.format,
             samples,
             array,
+            shader_resolve,
         };
         let mut textures = Vec::new();
         let mut bytes = 0;
-        let mut make = |label: &str, format| {
+        let mut make = |label: &str, format, usage| {
             if array {
-                let (t, b) = texture(ctx, label, &key, format, 2);
+                let (t, b) = texture(ctx, label, &key, format, 2, usage);
                 bytes += b;
                 vec![t]
             } else {
                 (0..2)
                     .map(|_| {
-                        let (t, b) = texture(ctx, label, &key, format, 1);
+                        let (t, b) = texture(ctx, label, &key, format, 1, usage);
                         bytes += b;
                         t
                     })
                     .collect()
             }
         };
-        let depth = make("eye depth", DEPTH_FORMAT);
-        let msaa = (samples > 1).then(|| make("eye msaa", targets.format));
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let depth = make("eye depth", DEPTH_FORMAT, attachment);
+        let msaa_usage = if shader_resolve {
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING
+        } else {
+            attachment
+        };
+        let msaa = (samples > 1).then(|| make("eye msaa", targets.format, msaa_usage));
         let (depth_layers, depth_array) = views(&depth, array);
         let (msaa_layers, msaa_array) = match &msaa {
             Some(m) => {
@@ -245,6 +272,10 @@ impl OwnedAttachments {
                 (Some(l), a)
             }
             None => (None, None),
+        };
+        let resolver = match &msaa_layers {
+            Some(layers) if shader_resolve => Some(ShaderResolve::new(ctx, layers, targets.format)),
+            _ => None,
         };
         textures.extend(depth);
         textures.extend(msaa.into_iter().flatten());
@@ -255,12 +286,20 @@ impl OwnedAttachments {
             depth_array,
             msaa_layers,
             msaa_array,
+            resolver,
             bytes,
         }
     }
 
-    /// Whether these attachments fit `targets` with `samples` and `array`.
-    pub fn fits(&self, targets: &EyeTargets, samples: u32, array: bool) -> bool {
+    /// Whether these attachments fit `targets` with `samples`, `array` and
+    /// `shader_resolve` (as passed to [`new`](Self::new)).
+    pub fn fits(
+        &self,
+        targets: &EyeTargets,
+        samples: u32,
+        array: bool,
+        shader_resolve: bool,
+    ) -> bool {
         self.key
             == AttachmentKey {
                 width: targets.width,
@@ -268,15 +307,18 @@ impl OwnedAttachments {
                 format: targets.format,
                 samples,
                 array,
+                shader_resolve: shader_resolve && samples > 1 && !array,
             }
     }
 
-    /// The attachments of eye `eye` (0 or 1) for a one-eye pass.
+    /// The attachments of eye `eye` (0 or 1) for a one-eye pass. With a
+    /// [`resolver`](Self::resolver) the MSAA view has no resolve target: it is stored and
+    /// resolved by the draw after the pass.
     pub fn eye<'a>(&'a self, targets: &'a EyeTargets, eye: usize) -> PassAttachments<'a> {
         match &self.msaa_layers {
             Some(m) => PassAttachments {
                 color: &m[eye],
-                resolve: Some(&targets.layers[eye]),
+                resolve: self.resolver.is_none().then_some(&targets.layers[eye]),
                 depth: &self.depth_layers[eye],
             },
             None => PassAttachments {

@@ -1,5 +1,6 @@
 //! What the GPU tests share: one device per test binary, rendering helpers, and the
-//! reference comparison.
+//! reference comparison. Each test binary uses some of them.
+#![allow(dead_code)]
 
 use std::sync::OnceLock;
 
@@ -7,8 +8,10 @@ use eyelet_render::compare::{BACKGROUND, Comparison, compare, coverage_id};
 use eyelet_render::test_scenes::TestScene;
 use eyelet_render::{
     EyeImage, EyeImageF32, EyeTextures, FrameStats, GpuContext, RenderError, Renderer,
-    RendererSettings, read_eyes, read_eyes_f32,
+    RendererSettings, StereoMode, read_eyes, read_eyes_f32,
 };
+use eyelet_scene::{Material, ShadingModel};
+use glam::Vec3;
 
 /// Test images are this many pixels a side.
 pub const SIZE: u32 = 192;
@@ -91,4 +94,22 @@ pub fn compare_eye(gpu: &EyeImage, reference: &eyelet_reference::EyeImage) -> Co
         gpu.width,
         gpu.height,
     )
+}
+
+/// Default settings with one pass per eye forced.
+pub fn two_pass() -> RendererSettings {
+    RendererSettings {
+        stereo: StereoMode::TwoPass,
+        ..Default::default()
+    }
+}
+
+/// Whether this binary's device is on the GL backend.
+pub fn is_gl() -> bool {
+    ctx().caps.backend == wgpu::Backend::Gl
+}
+
+/// A Blinn-Phong material of base colour `kd`.
+pub fn blinn(kd: Vec3) -> Material {
+    Material::new(ShadingModel::BlinnPhong, kd)
 }

@@ -10,32 +10,25 @@
 //! Every buffer and texture created here is tallied in [`GpuBytes`], so tests can check that
 //! freeing gives back what was allocated.
 
+//!
+//! [`assets`] holds the meshes and textures, [`instances`] the per-instance data and the
+//! draw order; this module the buffers they share (views, lights, the frame bind group).
+
+mod assets;
+mod instances;
+
 use std::collections::HashMap;
 
 use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{Assets, GatheredFrame, Handle, Mesh, SceneAssets, Texture};
 use serde::Serialize;
-use wgpu::util::DeviceExt;
 
 use crate::GpuContext;
-use crate::lights::{LIGHTS_BUFFER_SIZE, light_mask};
+use crate::lights::LIGHTS_BUFFER_SIZE;
 use crate::pipeline::Layouts;
 
-/// One instance as `shaders/mesh.wgsl` reads it (std430).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub(crate) struct GpuInstance {
-    pub origin_from_local: [[f32; 4]; 4],
-    pub normal_from_local: [[f32; 4]; 3],
-    pub base_color: [f32; 4],
-    pub ka_ns: [f32; 4],
-    pub ks_cutoff: [f32; 4],
-    pub emissive: [f32; 4],
-    pub light_mask: [u32; 4],
-}
-
-/// The size of one instance in the storage buffer.
-pub(crate) const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
+pub(crate) use assets::{GpuMesh, GpuTexture};
+pub(crate) use instances::INSTANCE_SIZE;
 
 /// One eye's view uniform.
 #[repr(C)]
@@ -55,39 +48,6 @@ pub struct GpuBytes {
     pub buffers: u64,
     /// Textures: base-colour textures, depth and MSAA attachments.
     pub textures: u64,
-}
-
-/// A mesh's vertex and index buffers.
-pub(crate) struct GpuMesh {
-    stamp: u64,
-    pub positions: wgpu::Buffer,
-    pub normals: wgpu::Buffer,
-    pub uvs: Option<wgpu::Buffer>,
-    pub colors: Option<wgpu::Buffer>,
-    pub indices: wgpu::Buffer,
-    pub index_count: u32,
-    bytes: u64,
-}
-
-impl GpuMesh {
-    fn buffers(&self) -> impl Iterator<Item = &wgpu::Buffer> {
-        [&self.positions, &self.normals, &self.indices]
-            .into_iter()
-            .chain(self.uvs.as_ref())
-            .chain(self.colors.as_ref())
-    }
-
-    fn destroy(&self) {
-        self.buffers().for_each(wgpu::Buffer::destroy);
-    }
-}
-
-/// A base-colour texture with its bind group (texture and sampler).
-pub(crate) struct GpuTexture {
-    stamp: u64,
-    texture: wgpu::Texture,
-    pub bind_group: wgpu::BindGroup,
-    bytes: u64,
 }
 
 /// A storage buffer that grows in powers of two and shrinks when far too large.
@@ -314,231 +274,6 @@ impl SceneBuffers {
                 t.texture.destroy();
             },
         );
-    }
-
-    /// Uploads `handle`'s mesh unless the GPU copy is current; returns the bytes written.
-    pub fn ensure_mesh(
-        &mut self,
-        device: &wgpu::Device,
-        meshes: &Assets<Mesh>,
-        handle: Handle<Mesh>,
-    ) -> u64 {
-        let (Some(mesh), Some(stamp)) = (meshes.get(handle), meshes.stamp_of(handle)) else {
-            return 0;
-        };
-        if self.meshes.get(&handle).is_some_and(|m| m.stamp == stamp) {
-            return 0;
-        }
-        if let Some(old) = self.meshes.remove(&handle) {
-            self.tally.buffers -= old.bytes;
-            old.destroy();
-        }
-        let make = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
-            // wgpu refuses empty buffers for binding; give an empty mesh 4 bytes.
-            let bytes = if bytes.is_empty() {
-                &[0u8; 4][..]
-            } else {
-                bytes
-            };
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage: usage | wgpu::BufferUsages::COPY_DST,
-            })
-        };
-        let v = wgpu::BufferUsages::VERTEX;
-        let positions = make("mesh positions", bytemuck::cast_slice(mesh.positions()), v);
-        let normals = make("mesh normals", bytemuck::cast_slice(mesh.normals()), v);
-        let uvs = mesh
-            .uvs()
-            .map(|u| make("mesh uvs", bytemuck::cast_slice(u), v));
-        let colors = mesh
-            .colors()
-            .map(|c| make("mesh colours", bytemuck::cast_slice(c), v));
-        let indices = make(
-            "mesh indices",
-            bytemuck::cast_slice(mesh.indices()),
-            wgpu::BufferUsages::INDEX,
-        );
-        let bytes = [&positions, &normals, &indices]
-            .into_iter()
-            .chain(uvs.as_ref())
-            .chain(colors.as_ref())
-            .map(wgpu::Buffer::size)
-            .sum();
-        self.tally.buffers += bytes;
-        self.meshes.insert(
-            handle,
-            GpuMesh {
-                stamp,
-                positions,
-                normals,
-                uvs,
-                colors,
-                indices,
-                index_count: mesh.indices().len() as u32,
-                bytes,
-            },
-        );
-        bytes
-    }
-
-    /// Uploads `handle`'s texture unless the GPU copy is current; returns the bytes written.
-    pub fn ensure_texture(
-        &mut self,
-        ctx: &GpuContext,
-        layouts: &Layouts,
-        sampler: &wgpu::Sampler,
-        textures: &Assets<Texture>,
-        handle: Handle<Texture>,
-    ) -> u64 {
-        let (Some(tex), Some(stamp)) = (textures.get(handle), textures.stamp_of(handle)) else {
-            return 0;
-        };
-        if self.textures.get(&handle).is_some_and(|t| t.stamp == stamp) {
-            return 0;
-        }
-        if let Some(old) = self.textures.remove(&handle) {
-            self.tally.textures -= old.bytes;
-            old.texture.destroy();
-        }
-        let size = wgpu::Extent3d {
-            width: tex.width(),
-            height: tex.height(),
-            depth_or_array_layers: 1,
-        };
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("base colour"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            tex.rgba8(),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * tex.width()),
-                rows_per_image: Some(tex.height()),
-            },
-            size,
-        );
-        let view = texture.create_view(&Default::default());
-        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("base colour"),
-            layout: &layouts.texture,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(sampler),
-                },
-            ],
-        });
-        let bytes = tex.rgba8().len() as u64;
-        self.tally.textures += bytes;
-        self.textures.insert(
-            handle,
-            GpuTexture {
-                stamp,
-                texture,
-                bind_group,
-                bytes,
-            },
-        );
-        bytes
-    }
-
-    /// The GPU copy of a mesh.
-    pub fn mesh(&self, h: Handle<Mesh>) -> Option<&GpuMesh> {
-        self.meshes.get(&h)
-    }
-
-    /// The GPU copy of a texture.
-    pub fn texture(&self, h: Handle<Texture>) -> Option<&GpuTexture> {
-        self.textures.get(&h)
-    }
-
-    /// Writes the instance buffer if an item, material, transform or light list changed
-    /// (or the item count differs from the last upload); returns the bytes written.
-    pub fn upload_instances(
-        &mut self,
-        ctx: &GpuContext,
-        layouts: &Layouts,
-        frame: &GatheredFrame,
-        assets: &SceneAssets,
-    ) -> u64 {
-        let materials = assets.materials.stamp();
-        let stale = frame.changes.items
-            || frame.changes.lights
-            || self.material_stamp != Some(materials)
-            || self.instance_count != frame.items.len();
-        if !stale {
-            return 0;
-        }
-        self.material_stamp = Some(materials);
-        self.instance_count = frame.items.len();
-        let data: Vec<GpuInstance> = frame
-            .items
-            .iter()
-            .map(|item| {
-                let Some(m) = assets.materials.get(item.material) else {
-                    return GpuInstance::default();
-                };
-                GpuInstance {
-                    origin_from_local: cols4(item.origin_from_local),
-                    normal_from_local: cols3(item.normal_from_local_f32),
-                    base_color: m.base_color.to_array(),
-                    ka_ns: m.ka.extend(m.ns).to_array(),
-                    ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
-                    emissive: m.emissive.extend(0.0).to_array(),
-                    light_mask: light_mask(frame, item),
-                }
-            })
-            .collect();
-        let bytes: &[u8] = bytemuck::cast_slice(&data);
-        if self
-            .instances
-            .reserve(&ctx.device, bytes.len() as u64, &mut self.tally)
-        {
-            self.rebind(ctx, layouts);
-        }
-        if !bytes.is_empty() {
-            ctx.queue.write_buffer(&self.instances.buffer, 0, bytes);
-        }
-        bytes.len() as u64
-    }
-
-    /// Writes the draw-order list if it differs from the last one; returns the bytes written.
-    pub fn upload_order(&mut self, ctx: &GpuContext, layouts: &Layouts, order: &[u32]) -> u64 {
-        if order == self.last_order.as_slice() {
-            return 0;
-        }
-        let bytes: &[u8] = bytemuck::cast_slice(order);
-        if self
-            .order
-            .reserve(&ctx.device, bytes.len() as u64, &mut self.tally)
-        {
-            self.rebind(ctx, layouts);
-        }
-        if !bytes.is_empty() {
-            ctx.queue.write_buffer(&self.order.buffer, 0, bytes);
-        }
-        self.last_order.clear();
-        self.last_order.extend_from_slice(order);
-        bytes.len() as u64
     }
 
     /// Writes the light array (`bytes` from [`lights::pack`](crate::lights)).

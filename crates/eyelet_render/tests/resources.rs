@@ -1,0 +1,117 @@
+//! GPU resource tests, sharing one device: memory given back after spawn/despawn cycles, a
+//! device and targets created elsewhere, bad input as errors.
+
+mod common;
+
+use common::*;
+use eyelet_render::test_scenes;
+use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings};
+use eyelet_scene::*;
+use glam::Vec3;
+
+#[test]
+fn spawn_despawn_cycles_give_back_their_gpu_memory() {
+    let mut s = test_scenes::shading(ShadingModel::Lambert);
+    let ctx = ctx();
+    let mut r = Renderer::new(ctx, RendererSettings::default());
+    let eyes = EyeTextures::new(ctx, 16, 16, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
+    let before = r.gpu_bytes();
+    let mut peak = before;
+    for i in 0..1000 {
+        let tex = s.texture(test_scenes::pattern_texture(4, |_, _| 1.0));
+        let mat = s.material(Material {
+            base_color_texture: Some(tex),
+            ..Material::new(ShadingModel::Lambert, Vec3::ONE)
+        });
+        let mesh = s.mesh(Mesh::cube(0.2 + (i % 7) as f32 * 0.01));
+        let e = s.spawn(mesh, mat, Transform::from_xyz(0.0, 1.6, -2.0));
+        s.update();
+        let st = r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
+        assert_eq!(st.visible, 3, "cycle {i}");
+        peak.buffers = peak.buffers.max(st.gpu_bytes.buffers);
+        peak.textures = peak.textures.max(st.gpu_bytes.textures);
+        s.world.despawn(e);
+        s.world.resource_mut::<Assets<Mesh>>().remove(mesh);
+        s.world.resource_mut::<Assets<Material>>().remove(mat);
+        s.world.resource_mut::<Assets<Texture>>().remove(tex);
+        s.update();
+        r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
+    }
+    let after = r.gpu_bytes();
+    eprintln!("GPU bytes before {before:?}, peak {peak:?}, after {after:?}");
+    assert!(
+        peak.textures > before.textures && peak.buffers > before.buffers,
+        "the cycles allocated"
+    );
+    assert_eq!(
+        after, before,
+        "1,000 spawn/despawn cycles leaked GPU memory"
+    );
+}
+
+#[test]
+fn a_device_created_elsewhere_is_accepted() {
+    let c = ctx();
+    let wrapped = GpuContext::from_parts(
+        c.instance.clone(),
+        c.adapter.clone(),
+        c.device.clone(),
+        c.queue.clone(),
+    );
+    assert_eq!(wrapped.caps.backend, c.caps.backend);
+    let scene = test_scenes::inside_view();
+    let mut r = Renderer::new(&wrapped, RendererSettings::default());
+    let eyes = EyeTextures::new(&wrapped, 32, 32, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    r.render(scene.frame(), &scene.assets(), eyes.targets())
+        .unwrap();
+    // Targets handed over by a headset: a texture the renderer did not create.
+    let texture = wrapped.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("headset swapchain"),
+        size: wgpu::Extent3d {
+            width: 24,
+            height: 20,
+            depth_or_array_layers: 2,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Rgba8UnormSrgb,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let targets = eyelet_render::EyeTargets::from_texture(&texture).unwrap();
+    r.render(scene.frame(), &scene.assets(), &targets).unwrap();
+    let [left, _] = eyelet_render::read_eyes(&wrapped, &texture).unwrap();
+    assert_eq!((left.width, left.height), (24, 20));
+    assert!(
+        left.rgba8.iter().any(|p| p[..3] != [0, 0, 0]),
+        "something was drawn"
+    );
+}
+
+#[test]
+fn bad_input_is_an_error_not_a_panic() {
+    let scene = test_scenes::inside_view();
+    let c = ctx();
+    let mut r = Renderer::new(
+        c,
+        RendererSettings {
+            sample_count: 3,
+            ..Default::default()
+        },
+    );
+    let eyes = EyeTextures::new(c, 8, 8, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    assert!(
+        r.render(scene.frame(), &scene.assets(), eyes.targets())
+            .is_err()
+    );
+    let mut r = Renderer::new(c, RendererSettings::default());
+    let mut frame = scene.frame().clone();
+    frame.views.pop();
+    assert!(matches!(
+        r.render(&frame, &scene.assets(), eyes.targets()),
+        Err(RenderError::InvalidFrame(_))
+    ));
+    assert!(EyeTextures::new(c, 0, 8, wgpu::TextureFormat::Rgba8UnormSrgb).is_err());
+}
