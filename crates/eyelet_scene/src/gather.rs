@@ -245,6 +245,7 @@ pub fn gather(
     mut removed: RemovedComponents<Mesh3d>,
     (directional, point, spot): LightQueries,
     mut seen: Local<(u64, Option<DVec3>)>,
+    mut scratch: Local<Vec<GatheredLight>>,
 ) {
     let frame = &mut *frame;
     let o = origin.origin;
@@ -256,7 +257,9 @@ pub fn gather(
     let forward = view.head_forward();
 
     // Lights, in entity order within each kind so the list is stable.
-    let mut lights: Vec<GatheredLight> = Vec::with_capacity(frame.lights.len());
+    // Built beside last frame's list (no per-frame allocation) and compared with it.
+    let lights = &mut *scratch;
+    lights.clear();
     let none = (0.0, 0.0);
     for (e, l, t) in &directional {
         lights.push(gathered(
@@ -290,8 +293,8 @@ pub fn gather(
     lights.sort_by_key(|l| (l.world.kind.index(), l.entity));
     let ambient = ambient.color.as_dvec3() * ambient.intensity as f64;
     frame.changes.lights =
-        lights != frame.lights || ambient != frame.ambient || frame.render_origin != o;
-    frame.lights = lights;
+        *lights != frame.lights || ambient != frame.ambient || frame.render_origin != o;
+    std::mem::swap(&mut frame.lights, lights);
     frame.ambient = ambient;
     frame.exposure = exposure.0 as f64;
 
