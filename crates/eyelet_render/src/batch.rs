@@ -33,9 +33,13 @@ pub(crate) struct Batch {
 pub(crate) struct Plan {
     /// Opaque and masked draws, then blended ones, in submission order.
     pub batches: Vec<Batch>,
+    /// The distinct pipeline keys of `batches`.
+    pub keys: Vec<PipelineKey>,
     /// Item indices (instance slots), draw by draw.
     pub order: Vec<u32>,
     scratch: Vec<u32>,
+    /// (nearest depth, start in `scratch`, length) per run of equal draws.
+    runs: Vec<(f64, u32, u32)>,
 }
 
 /// What makes two items share a draw.
@@ -70,7 +74,8 @@ impl Plan {
                 .then(x.view_depth.total_cmp(&y.view_depth))
                 .then(a.cmp(&b))
         });
-        let mut runs: Vec<(f64, u32, u32)> = Vec::new();
+        let runs = &mut self.runs;
+        runs.clear();
         let mut start = 0;
         while start < s.len() {
             let first = &items[s[start] as usize];
@@ -83,7 +88,7 @@ impl Plan {
         }
         // Draws near to far by their nearest instance.
         runs.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for &(_, at, count) in &runs {
+        for &(_, at, count) in runs.iter() {
             let item = &items[s[at as usize] as usize];
             self.batches.push(Batch {
                 key: key(item),
@@ -120,6 +125,13 @@ impl Plan {
             }
             self.order.push(i);
             prev = Some(i as usize);
+        }
+
+        self.keys.clear();
+        for b in &self.batches {
+            if !self.keys.contains(&b.key) {
+                self.keys.push(b.key);
+            }
         }
     }
 }

@@ -277,12 +277,10 @@ impl Renderer {
         self.scene.free_removed(assets);
         let mut scene_bytes = 0;
         self.pipelines.created = 0;
-        let mut keys = Vec::new();
+        for key in &self.plan.keys {
+            self.pipelines.prepare(&device, key);
+        }
         for b in &self.plan.batches {
-            if !keys.contains(&b.key) {
-                keys.push(b.key);
-                self.pipelines.prepare(&device, &b.key);
-            }
             scene_bytes += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
             if b.key.textured
                 && let Some(t) = b.texture
@@ -304,8 +302,9 @@ impl Renderer {
         let order_bytes =
             self.scene
                 .upload_order(&self.ctx, &self.pipelines.layouts, &self.plan.order);
-        let (light_bytes, light_count) = lights::pack(frame);
+        let light_count = frame.lights.len().min(MAX_LIGHTS);
         if frame.changes.lights || !self.lights_uploaded {
+            let (light_bytes, _) = lights::pack(frame);
             scene_bytes += self.scene.upload_lights(&self.ctx, &light_bytes);
             self.lights_uploaded = true;
         }
@@ -371,7 +370,7 @@ impl Renderer {
             instances: self.plan.order.len() as u32,
             visible: frame.items.len() as u32,
             culled: frame.culled,
-            pipelines: keys.len() as u32,
+            pipelines: self.plan.keys.len() as u32,
             pipelines_created: self.pipelines.created,
             texture_binds: encoded.texture_binds,
             bytes_uploaded: scene_bytes,
