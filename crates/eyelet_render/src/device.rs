@@ -84,13 +84,22 @@ fn wanted_features(adapter: &wgpu::Adapter) -> wgpu::Features {
 
 impl GpuContext {
     /// Creates a headless instance, adapter and device on the backends `WGPU_BACKEND` names
-    /// (or the best available), with multiview, multisampled arrays and timestamp queries
+    /// (without it: Vulkan, else GL), with multiview, multisampled arrays and timestamp queries
     /// enabled where the adapter has them.
     ///
     /// With no adapter at all this is [`RenderError::NoAdapter`], whose message names what to
     /// install; it never panics.
     pub fn headless() -> Result<Self, RenderError> {
-        Self::headless_on(backends_from_env())
+        if let Some(backends) = wgpu::Backends::from_env() {
+            return Self::headless_on(backends);
+        }
+        // The primary backends first, GL only without them: opening EGL when Vulkan is there
+        // costs start-up time and prints display-probing noise.
+        Self::headless_on(wgpu::Backends::PRIMARY).or_else(|_| {
+            Self::headless_on(wgpu::Backends::SECONDARY).map_err(|_| RenderError::NoAdapter {
+                backends: format!("{:?}", wgpu::Backends::all()),
+            })
+        })
     }
 
     /// [`headless`](Self::headless) on the given backends.
