@@ -61,7 +61,9 @@ pub struct GpuContext {
 /// The backends a headless context may use: `WGPU_BACKEND` if set, else all of them.
 #[must_use]
 pub fn backends_from_env() -> wgpu::Backends {
-    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all())
+    wgpu::Backends::from_env()
+        .filter(|b| !b.is_empty())
+        .unwrap_or(wgpu::Backends::all())
 }
 
 /// The features the renderer asks for where the adapter has them; none is required.
@@ -90,7 +92,8 @@ impl GpuContext {
     /// With no adapter at all this is [`RenderError::NoAdapter`], whose message names what to
     /// install; it never panics.
     pub fn headless() -> Result<Self, RenderError> {
-        if let Some(backends) = wgpu::Backends::from_env() {
+        // An empty WGPU_BACKEND names no backend: treat it as unset.
+        if let Some(backends) = wgpu::Backends::from_env().filter(|b| !b.is_empty()) {
             return Self::headless_on(backends);
         }
         // The primary backends first, GL only without them: opening EGL when Vulkan is there
