@@ -53,7 +53,11 @@ pub fn run(
     let mut renderer = Renderer::new(gpu, RendererSettings::default());
     // Not `with_capacity(frames)`: the count comes from the command line.
     let mut all = Vec::new();
-    for _ in 0..frames {
+    for i in 0..frames {
+        // Long runs show progress (about ten lines in all).
+        if frames >= 100 && i % (frames / 10) == 0 {
+            eprintln!("frame {i}/{frames}");
+        }
         let Some(stats) = frame(world, schedule, headset, &mut renderer)? else {
             continue;
         };
@@ -82,6 +86,9 @@ pub fn frame(
     let Some(views) = headset.begin_frame()? else {
         schedule.run(world);
         headset.end_frame()?;
+        // The renderer skips uploads by the gathered frame's change flags; this frame's
+        // changes were gathered but never rendered, so the next frame uploads everything.
+        renderer.invalidate();
         return Ok(None);
     };
     world.insert_resource::<StereoView>(views.view);

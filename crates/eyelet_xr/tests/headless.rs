@@ -157,3 +157,68 @@ fn mock_refuses_frames_out_of_order_and_bad_sizes() {
         Err(XrError::InvalidConfig(_))
     ));
 }
+
+/// A headset that asks to skip one frame, as an OpenXR runtime does when the frame would not
+/// be shown.
+struct SkipsFrame {
+    inner: MockHeadset,
+    skip: u64,
+    calls: u64,
+}
+
+impl Headset for SkipsFrame {
+    fn begin_frame(&mut self) -> Result<Option<eyelet_xr::FrameViews>, XrError> {
+        let views = self.inner.begin_frame()?;
+        self.calls += 1;
+        Ok(views.filter(|_| self.calls - 1 != self.skip))
+    }
+    fn eye_targets(&self) -> &eyelet_render::EyeTargets {
+        self.inner.eye_targets()
+    }
+    fn end_frame(&mut self) -> Result<(), XrError> {
+        self.inner.end_frame()
+    }
+}
+
+#[test]
+fn a_change_made_during_a_skipped_frame_reaches_the_next_rendered_frame() {
+    let gpu = gpu();
+    let (mut world, mut schedule) = scene();
+    let inner = MockHeadset::new(gpu, MockRig::default(), 48, 48).unwrap();
+    let mut headset = SkipsFrame {
+        inner,
+        skip: 1,
+        calls: 0,
+    };
+    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    // The mean column of the red sphere's pixels in the left eye.
+    let red_column = |h: &SkipsFrame| {
+        let [left, _] = h.inner.images().expect("read back");
+        let xs: Vec<f64> = (0..left.rgba8.len())
+            .filter(|&i| left.rgba8[i][0] as i32 > left.rgba8[i][1] as i32 + 60)
+            .map(|i| (i % left.width as usize) as f64)
+            .collect();
+        assert!(!xs.is_empty(), "the red sphere is out of view");
+        xs.iter().sum::<f64>() / xs.len() as f64
+    };
+    let mut next = |world: &mut World, schedule: &mut Schedule, h: &mut SkipsFrame| {
+        eyelet_xr::headless::frame(world, schedule, h, &mut renderer).unwrap()
+    };
+    next(&mut world, &mut schedule, &mut headset).expect("frame 0 is rendered");
+    let before = red_column(&headset);
+
+    // The sphere moves right while the headset skips frame 1.
+    let mut spheres = world.query_filtered::<&mut Transform, With<Mesh3d>>();
+    spheres.single_mut(&mut world).unwrap().translation.x += 0.5;
+    let skipped = next(&mut world, &mut schedule, &mut headset);
+    assert!(skipped.is_none(), "frame 1 was skipped");
+
+    let stats = next(&mut world, &mut schedule, &mut headset).expect("frame 2 is rendered");
+    let after = red_column(&headset);
+    assert!(
+        after > before + 3.0,
+        "frame 2 shows the sphere at column {after:.1}, where frame 0 had it ({before:.1}): \
+         the move made during the skipped frame was lost (uploaded {} bytes)",
+        stats.bytes_uploaded
+    );
+}
