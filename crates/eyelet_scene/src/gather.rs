@@ -114,7 +114,11 @@ pub struct GatheredLight {
     pub origin: l32::Light,
 }
 
-/// What changed since the previous gathered frame, so a renderer can skip uploads.
+/// What changed since the previous gathered frame.
+///
+/// A renderer that skips uploads should compare [`FrameStamps`] instead: the flags say
+/// what changed since the previous *gather*, so a frame gathered but never rendered (one a
+/// headset skipped) would lose its changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameChanges {
     /// Some item's placement, mesh, material choice or visibility changed, an item came or
@@ -122,6 +126,17 @@ pub struct FrameChanges {
     pub items: bool,
     /// The light list or the ambient term changed.
     pub lights: bool,
+}
+
+/// Counters that grow by one with every gathered frame whose items (or lights) changed:
+/// a renderer keeps the stamps it last uploaded and uploads again when they differ, however
+/// many frames were gathered in between.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStamps {
+    /// Bumped when [`FrameChanges::items`] is set.
+    pub items: u64,
+    /// Bumped when [`FrameChanges::lights`] is set.
+    pub lights: u64,
 }
 
 /// The backend-neutral description of one frame: written by [`gather`], read by both
@@ -146,6 +161,8 @@ pub struct GatheredFrame {
     pub culled: u32,
     /// What changed since the previous frame.
     pub changes: FrameChanges,
+    /// Change counters, for renderers that may not see every gathered frame.
+    pub stamps: FrameStamps,
 }
 
 impl GatheredFrame {
@@ -306,6 +323,8 @@ pub fn gather(
         || *seen_origin != Some(o);
     *seen_stamp = materials.stamp();
     *seen_origin = Some(o);
+    frame.stamps.items += u64::from(frame.changes.items);
+    frame.stamps.lights += u64::from(frame.changes.lights);
     frame.render_origin = o;
     frame.items.clear();
     frame.light_indices.clear();

@@ -38,8 +38,8 @@ pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
 pub use gather::{
-    DrawFeatures, DrawItem, DrawPass, FrameChanges, GatheredFrame, GatheredLight, GatheredView,
-    gather,
+    DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatheredFrame, GatheredLight,
+    GatheredView, gather,
 };
 pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
 pub use material::{AlphaMode, Material, Material3d};

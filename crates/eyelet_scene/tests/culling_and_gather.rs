@@ -313,3 +313,26 @@ fn render_origin_recentres_only_after_the_head_moves_far() {
         "recentring must re-upload placements"
     );
 }
+
+#[test]
+fn stamps_count_changed_frames_so_a_skipped_render_cannot_lose_a_change() {
+    let mut s = Scene::new();
+    let cube = s.cube(DVec3::new(0.0, 1.6, -2.0));
+    s.gathered();
+    let first = s.world.resource::<GatheredFrame>().stamps;
+    assert_eq!(
+        first,
+        FrameStamps {
+            items: 1,
+            lights: 1
+        },
+        "the first frame changes everything"
+    );
+    s.world.get_mut::<Transform>(cube).unwrap().translation.x += 0.1;
+    s.gathered(); // a renderer skips this frame
+    s.gathered(); // and sees this one, whose flags are clear
+    let frame = s.world.resource::<GatheredFrame>();
+    assert_eq!(frame.changes, FrameChanges::default());
+    assert_eq!(frame.stamps.items, 2, "the move is counted in the stamp");
+    assert_eq!(frame.stamps.lights, 1, "no light changed");
+}
