@@ -22,7 +22,7 @@ enum Command {
         #[arg(long, default_value = "out/accuracy")]
         out: PathBuf,
         /// Pixels per eye side.
-        #[arg(long, default_value_t = 128)]
+        #[arg(long, default_value_t = 256)]
         size: u32,
     },
 }
