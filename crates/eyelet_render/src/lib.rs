@@ -128,7 +128,8 @@ pub struct Renderer {
     attachments: Option<targets::OwnedAttachments>,
     timer: Option<submit::GpuTimer>,
     last_wall: Arc<Mutex<Option<f64>>>,
-    lights_uploaded: bool,
+    /// The gathered lights stamp at the last light upload.
+    lights_stamp: Option<u64>,
     stats: FrameStats,
     /// Frames rendered so far: the number of the next one.
     frames_rendered: u64,
@@ -150,7 +151,7 @@ impl Renderer {
             attachments: None,
             timer,
             last_wall: Arc::default(),
-            lights_uploaded: false,
+            lights_stamp: None,
             stats: FrameStats::default(),
             frames_rendered: 0,
         }
@@ -208,7 +209,7 @@ impl Renderer {
     /// frames were gathered but not rendered, for instance).
     pub fn invalidate(&mut self) {
         self.scene.invalidate();
-        self.lights_uploaded = false;
+        self.lights_stamp = None;
     }
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
@@ -303,10 +304,10 @@ impl Renderer {
             self.scene
                 .upload_order(&self.ctx, &self.pipelines.layouts, &self.plan.order);
         let light_count = frame.lights.len().min(MAX_LIGHTS);
-        if frame.changes.lights || !self.lights_uploaded {
+        if self.lights_stamp != Some(frame.stamps.lights) {
             let (light_bytes, _) = lights::pack(frame);
             scene_bytes += self.scene.upload_lights(&self.ctx, &light_bytes);
-            self.lights_uploaded = true;
+            self.lights_stamp = Some(frame.stamps.lights);
         }
         self.scene.upload_views(&self.ctx, frame);
 

@@ -128,15 +128,22 @@ pub struct FrameChanges {
     pub lights: bool,
 }
 
-/// Counters that grow by one with every gathered frame whose items (or lights) changed:
+/// Stamps that take a new value with every gathered frame whose items (or lights) changed:
 /// a renderer keeps the stamps it last uploaded and uploads again when they differ, however
-/// many frames were gathered in between.
+/// many frames were gathered in between. Values are unique across worlds in a process, so a
+/// renderer moved to another world's frames cannot mistake them for its own.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameStamps {
-    /// Bumped when [`FrameChanges::items`] is set.
+    /// New when [`FrameChanges::items`] is set.
     pub items: u64,
-    /// Bumped when [`FrameChanges::lights`] is set.
+    /// New when [`FrameChanges::lights`] is set.
     pub lights: u64,
+}
+
+/// A process-wide counter behind [`FrameStamps`] (0 is never handed out).
+fn next_stamp() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// The backend-neutral description of one frame: written by [`gather`], read by both
@@ -323,8 +330,12 @@ pub fn gather(
         || *seen_origin != Some(o);
     *seen_stamp = materials.stamp();
     *seen_origin = Some(o);
-    frame.stamps.items += u64::from(frame.changes.items);
-    frame.stamps.lights += u64::from(frame.changes.lights);
+    if frame.changes.items {
+        frame.stamps.items = next_stamp();
+    }
+    if frame.changes.lights {
+        frame.stamps.lights = next_stamp();
+    }
     frame.render_origin = o;
     frame.items.clear();
     frame.light_indices.clear();

@@ -320,19 +320,30 @@ fn stamps_count_changed_frames_so_a_skipped_render_cannot_lose_a_change() {
     let cube = s.cube(DVec3::new(0.0, 1.6, -2.0));
     s.gathered();
     let first = s.world.resource::<GatheredFrame>().stamps;
-    assert_eq!(
-        first,
-        FrameStamps {
-            items: 1,
-            lights: 1
-        },
+    assert!(
+        first.items != 0 && first.lights != 0,
         "the first frame changes everything"
+    );
+    s.gathered();
+    assert_eq!(
+        s.world.resource::<GatheredFrame>().stamps,
+        first,
+        "nothing changed"
     );
     s.world.get_mut::<Transform>(cube).unwrap().translation.x += 0.1;
     s.gathered(); // a renderer skips this frame
     s.gathered(); // and sees this one, whose flags are clear
     let frame = s.world.resource::<GatheredFrame>();
     assert_eq!(frame.changes, FrameChanges::default());
-    assert_eq!(frame.stamps.items, 2, "the move is counted in the stamp");
-    assert_eq!(frame.stamps.lights, 1, "no light changed");
+    assert_ne!(
+        frame.stamps.items, first.items,
+        "the move is in the items stamp"
+    );
+    assert_eq!(frame.stamps.lights, first.lights, "no light changed");
+    // Another world's first frame never reuses a stamp.
+    let mut other = Scene::new();
+    other.cube(DVec3::new(0.0, 1.6, -2.0));
+    other.gathered();
+    let theirs = other.world.resource::<GatheredFrame>().stamps;
+    assert!(theirs.items != first.items && theirs.items != frame.stamps.items);
 }

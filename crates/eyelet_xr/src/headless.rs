@@ -86,9 +86,8 @@ pub fn frame(
     let Some(views) = headset.begin_frame()? else {
         schedule.run(world);
         headset.end_frame()?;
-        // The renderer skips uploads by the gathered frame's change flags; this frame's
-        // changes were gathered but never rendered, so the next frame uploads everything.
-        renderer.invalidate();
+        // Nothing is lost: the renderer compares the gathered frame's change stamps, which
+        // keep this frame's changes for the next rendered one.
         return Ok(None);
     };
     world.insert_resource::<StereoView>(views.view);

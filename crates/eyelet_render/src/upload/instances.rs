@@ -36,13 +36,14 @@ impl SceneBuffers {
         assets: &SceneAssets,
     ) -> u64 {
         let materials = assets.materials.stamp();
-        let stale = frame.changes.items
-            || frame.changes.lights
+        // Stamps, not the per-frame flags: a frame gathered but not rendered keeps its changes.
+        let stale = self.frame_stamps != Some(frame.stamps)
             || self.material_stamp != Some(materials)
             || self.instance_count != frame.items.len();
         if !stale {
             return 0;
         }
+        self.frame_stamps = Some(frame.stamps);
         self.material_stamp = Some(materials);
         self.instance_count = frame.items.len();
         let data: Vec<GpuInstance> = frame

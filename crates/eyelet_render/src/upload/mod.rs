@@ -104,6 +104,8 @@ pub(crate) struct SceneBuffers {
     mesh_stamp: u64,
     texture_stamp: u64,
     material_stamp: Option<u64>,
+    /// The gathered frame's stamps at the last instance upload.
+    frame_stamps: Option<eyelet_scene::FrameStamps>,
     views: wgpu::Buffer,
     /// The dynamic offset of the second eye's slot in the views buffer.
     pub view_slot: u32,
@@ -208,6 +210,7 @@ impl SceneBuffers {
             mesh_stamp: 0,
             texture_stamp: 0,
             material_stamp: None,
+            frame_stamps: None,
             views,
             view_slot,
             lights,
@@ -223,6 +226,7 @@ impl SceneBuffers {
     /// Forgets everything uploaded so the next frame uploads it again.
     pub fn invalidate(&mut self) {
         self.material_stamp = None;
+        self.frame_stamps = None;
         self.instance_count = usize::MAX;
         self.last_order.clear();
         for m in self.meshes.values_mut() {
