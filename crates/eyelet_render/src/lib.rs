@@ -205,8 +205,8 @@ impl Renderer {
         b
     }
 
-    /// Forgets what was uploaded, so the next frame uploads the whole scene again (after
-    /// frames were gathered but not rendered, for instance).
+    /// Forgets what was uploaded, so the next frame uploads the whole scene again. Frames
+    /// gathered but not rendered need no call: uploads follow the frame's change stamps.
     pub fn invalidate(&mut self) {
         self.scene.invalidate();
         self.lights_stamp = None;
