@@ -158,7 +158,8 @@ pub struct GatheredFrame {
     pub ambient: DVec3,
     /// The exposure scale before the clamp to [0, 1].
     pub exposure: f64,
-    /// All lights, in a stable order.
+    /// All lights, ordered by kind (directional, point, spot), then by entity: a stable
+    /// order.
     pub lights: Vec<GatheredLight>,
     /// The visible draw items, in entity order (the renderers sort).
     pub items: Vec<DrawItem>,

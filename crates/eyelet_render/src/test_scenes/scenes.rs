@@ -94,13 +94,14 @@ pub fn vertex_colors() -> TestScene {
     s
 }
 
-/// A wall under `n` coloured point lights with short ranges half a metre in front of it, and
+/// A wall under `n` coloured point and spot lights (every fourth a spot) with short ranges
+/// half a metre in front of it, a dim directional light, and
 /// small cubes that only some of the lights reach. (The wall faces the viewer: on a floor
 /// seen at a grazing angle the GPU's snapping of vertices to its subpixel grid moves each
 /// light's pool of light by more than the lighting's gradient allows.)
 #[must_use]
 pub fn many_lights(n: usize) -> TestScene {
-    let mut s = TestScene::new(format!("{n} lights"));
+    let mut s = TestScene::new(format!("{n} lights and a sun"));
     let grey = material(ShadingModel::BlinnPhong, Vec3::splat(0.6), 0.3, 20.0);
     wall(&mut s, grey);
     let cube = s.mesh(Mesh::cube(0.4));
@@ -128,8 +129,23 @@ pub fn many_lights(n: usize) -> TestScene {
             0.5 + 0.5 * (hue * std::f32::consts::TAU + 4.2).cos(),
         );
         let y = EYE_HEIGHT + (row - (rows as f64 - 1.0) / 2.0) * 1.0;
-        s.point_light(DVec3::new(-3.5 + col, y, -5.4), color, 0.2, Some(1.6));
+        let p = DVec3::new(-3.5 + col, y, -5.4);
+        // Every fourth light a spot, so the kinds interleave in spawn order and the
+        // renderer's per-kind light runs (and each instance's light mask) are exercised.
+        if i % 4 == 3 {
+            let spot = SpotLight {
+                color,
+                intensity: 0.3,
+                range: Some(1.6),
+                inner_cone_angle: 0.3,
+                outer_cone_angle: 0.7,
+            };
+            s.spot_light(p, p + DVec3::new(0.2, -0.1, -1.0), spot);
+        } else {
+            s.point_light(p, color, 0.2, Some(1.6));
+        }
     }
+    s.directional_light(DVec3::new(0.1, -0.2, -1.0), Vec3::splat(0.4), 0.3);
     s.update();
     s
 }
