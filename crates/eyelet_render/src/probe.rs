@@ -58,27 +58,16 @@ pub(crate) fn multiview(ctx: &GpuContext) -> Result<(), String> {
         source: wgpu::ShaderSource::Wgsl(PROBE_WGSL.into()),
     });
     let mask = std::num::NonZeroU32::new(0b11);
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("eyelet multiview probe"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(format.into())],
-        }),
-        multiview_mask: mask,
-        cache: None,
-    });
+    let pipeline = crate::pipeline::screen_pipeline(
+        device,
+        "eyelet multiview probe",
+        &module,
+        ("vs", "fs"),
+        None,
+        format,
+        1,
+        mask,
+    );
     let mut encoder = device.create_command_encoder(&Default::default());
     {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -178,30 +167,16 @@ pub(crate) fn layer_resolve(ctx: &GpuContext) -> Result<(), String> {
         label: Some("eyelet resolve probe"),
         source: wgpu::ShaderSource::Wgsl(RESOLVE_PROBE_WGSL.into()),
     });
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("eyelet resolve probe"),
-        layout: None,
-        vertex: wgpu::VertexState {
-            module: &module,
-            entry_point: Some("vs"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState {
-            count: 4,
-            ..Default::default()
-        },
-        fragment: Some(wgpu::FragmentState {
-            module: &module,
-            entry_point: Some("fs"),
-            compilation_options: Default::default(),
-            targets: &[Some(format.into())],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let pipeline = crate::pipeline::screen_pipeline(
+        device,
+        "eyelet resolve probe",
+        &module,
+        ("vs", "fs"),
+        None,
+        format,
+        4,
+        None,
+    );
     let want = [[255u8, 0, 0, 255], [0, 255, 0, 255]];
     let mut shapes = vec![("one multisampled texture per eye", false)];
     if ctx.caps.multisample_array {
