@@ -383,6 +383,46 @@ impl PipelineCache {
     }
 }
 
+/// A pipeline that draws a screen-covering triangle from `vs` with no vertex buffers and
+/// shades it with `fs` into one `format` target: the shape the driver probes and the MSAA
+/// resolve-by-draw share.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn screen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    module: &wgpu::ShaderModule,
+    (vs, fs): (&str, &str),
+    layout: Option<&wgpu::PipelineLayout>,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    multiview_mask: Option<std::num::NonZeroU32>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout,
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fs),
+            compilation_options: Default::default(),
+            targets: &[Some(format.into())],
+        }),
+        multiview_mask,
+        cache: None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -431,44 +471,4 @@ mod tests {
         }
         assert_eq!(count, 4 * 3 * 16);
     }
-}
-
-/// A pipeline that draws a screen-covering triangle from `vs` with no vertex buffers and
-/// shades it with `fs` into one `format` target: the shape the driver probes and the MSAA
-/// resolve-by-draw share.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn screen_pipeline(
-    device: &wgpu::Device,
-    label: &str,
-    module: &wgpu::ShaderModule,
-    (vs, fs): (&str, &str),
-    layout: Option<&wgpu::PipelineLayout>,
-    format: wgpu::TextureFormat,
-    samples: u32,
-    multiview_mask: Option<std::num::NonZeroU32>,
-) -> wgpu::RenderPipeline {
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout,
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some(vs),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState {
-            count: samples,
-            ..Default::default()
-        },
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fs),
-            compilation_options: Default::default(),
-            targets: &[Some(format.into())],
-        }),
-        multiview_mask,
-        cache: None,
-    })
 }
