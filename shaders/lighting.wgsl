@@ -45,7 +45,8 @@ struct Lights {
     lights: array<Light, MAX_LIGHTS>,
 };
 
-@group(0) @binding(1) var<uniform> lights: Lights;
+// Bound as `lights` by the generated prelude: a uniform on GPUs, read-only storage on CPU
+// adapters (`Capabilities::lights_binding`).
 
 struct Surface {
     ka: vec3<f32>,

@@ -11,6 +11,7 @@
 
 use eyelet_scene::{DrawItem, DrawPass, GatheredFrame, Handle, Mesh, Texture};
 
+use crate::LightsBinding;
 use crate::pipeline::PipelineKey;
 
 /// One instanced draw.
@@ -55,11 +56,14 @@ impl Plan {
         multiview: bool,
         samples: u32,
         format: wgpu::TextureFormat,
+        lights: LightsBinding,
     ) {
         let items = &frame.items;
         self.batches.clear();
         self.order.clear();
-        let key = |item: &DrawItem| PipelineKey::new(&item.features, multiview, samples, format);
+        let key = |item: &DrawItem| {
+            PipelineKey::new(&item.features, multiview, samples, format).with_lights(lights)
+        };
 
         // Opaque and masked: by (pass, features, mesh, texture), then near to far.
         let s = &mut self.scratch;

@@ -42,7 +42,7 @@ use std::time::Instant;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
-pub use device::{Capabilities, GpuContext, backends_from_env};
+pub use device::{Capabilities, GpuContext, LightsBinding, backends_from_env};
 pub use lights::MAX_LIGHTS;
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
@@ -272,7 +272,9 @@ impl Renderer {
         }
 
         // Batch.
-        self.plan.build(frame, multiview, samples, targets.format);
+        let lights = self.ctx.caps.lights_binding;
+        self.plan
+            .build(frame, multiview, samples, targets.format, lights);
 
         // Upload.
         self.scene.free_removed(assets);

@@ -8,7 +8,9 @@ mod common;
 use common::*;
 use eyelet_render::compare::{Thresholds, max_difference};
 use eyelet_render::test_scenes;
-use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, StereoMode};
+use eyelet_render::{
+    EyeTextures, GpuContext, LightsBinding, RenderError, Renderer, RendererSettings, StereoMode,
+};
 use eyelet_scene::*;
 
 #[test]
@@ -217,4 +219,34 @@ fn no_nan_or_inf_in_a_float_render_of_any_test_scene() {
             );
         }
     }
+}
+
+#[test]
+fn uniform_and_storage_light_bindings_give_the_same_images() {
+    // CPU adapters read the light array from storage, GPUs from a uniform: both bindings must
+    // draw the same image, here on whichever adapter runs the tests.
+    let scene = test_scenes::many_lights(40);
+    let mut images = Vec::new();
+    for binding in [LightsBinding::Uniform, LightsBinding::Storage] {
+        let mut ctx = ctx().clone();
+        ctx.caps.lights_binding = binding;
+        let mut renderer = Renderer::new(&ctx, RendererSettings::default());
+        let eyes = EyeTextures::new(&ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+            .expect("eye textures");
+        renderer
+            .render(scene.frame(), &scene.assets(), eyes.targets())
+            .unwrap_or_else(|e| panic!("{binding:?}: {e}"));
+        images.push(eyelet_render::read_eyes(&ctx, &eyes.texture).expect("readback"));
+    }
+    for (eye, (uniform, storage)) in images[0].iter().zip(&images[1]).enumerate() {
+        let d = max_difference(&uniform.rgba8, &storage.rgba8);
+        assert_eq!(
+            d, 0,
+            "eye {eye}: uniform and storage lights differ by {d}/255"
+        );
+    }
+    let reference = reference(&scene, SIZE);
+    let c = compare_eye(&images[0][0], &reference[0]);
+    c.check(&Thresholds::default())
+        .unwrap_or_else(|e| panic!("uniform-bound lights against the reference: {e}"));
 }

@@ -186,7 +186,10 @@ impl SceneBuffers {
         let lights = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("eyelet lights"),
             size: LIGHTS_BUFFER_SIZE,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            // Bound as uniform or storage by the device's `lights_binding`.
+            usage: wgpu::BufferUsages::UNIFORM
+                | wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
