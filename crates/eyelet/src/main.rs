@@ -24,16 +24,33 @@ enum Command {
         /// Pixels per eye side.
         #[arg(long, default_value_t = 256)]
         size: u32,
+        /// Exit with status 1 when the lowest PSNR is below this many dB (the test suite
+        /// asks 50).
+        #[arg(long)]
+        min_psnr: Option<f64>,
     },
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
-        Command::Accuracy { out, size } => {
+        Command::Accuracy {
+            out,
+            size,
+            min_psnr,
+        } => {
             let gpu = eyelet::render::GpuContext::headless()?;
             let report = eyelet::accuracy::run(&gpu, size, &out)
                 .with_context(|| format!("accuracy check into {}", out.display()))?;
             println!("{}", report.table());
+            let psnr = report.min_psnr();
+            if let Some(want) = min_psnr
+                && (psnr.is_nan() || psnr < want)
+            {
+                eprintln!(
+                    "accuracy check failed: min PSNR {psnr:.2} dB is below the {want} dB asked"
+                );
+                std::process::exit(1);
+            }
         }
     }
     Ok(())
