@@ -1,0 +1,421 @@
+//! The floor: a bare-wgpu renderer drawing the same triangles as the engine with the least a
+//! stereo frame needs (one vertex buffer, one instance buffer of matrices, one light).
+
+use super::*;
+
+/// The order the floor draws its instances in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// Nearest first, as the engine orders opaque instances (hidden fragments fail the
+    /// depth test before shading).
+    NearToFar,
+    /// Farthest first: every fragment is shaded, then overdrawn.
+    FarToNear,
+}
+
+const FLOOR_WGSL: &str = "
+struct View {
+    clip_from_origin: mat4x4<f32>,
+    position: vec4<f32>,
+};
+struct Views {
+    eyes: array<View, 2>,
+    // xyz: unit vector towards the one directional light.
+    to_light: vec4<f32>,
+};
+@group(0) @binding(0) var<uniform> views: Views;
+
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) m0: vec4<f32>,
+    @location(3) m1: vec4<f32>,
+    @location(4) m2: vec4<f32>,
+    @location(5) m3: vec4<f32>,
+};
+struct VertexOutput {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) @interpolate(flat) eye: u32,
+};
+
+fn vertex(in: VertexInput, eye: u32) -> VertexOutput {
+    let model = mat4x4<f32>(in.m0, in.m1, in.m2, in.m3);
+    let p = model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = views.eyes[eye].clip_from_origin * p;
+    out.position = p.xyz;
+    // Translation and uniform scale only: the model matrix's linear part is a normal matrix.
+    out.normal = (model * vec4<f32>(in.normal, 0.0)).xyz;
+    out.eye = eye;
+    return out;
+}
+
+// One directional light, Blinn-Phong: the per-pixel work of the engine's cheapest lit case.
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let l = views.to_light.xyz;
+    let v = normalize(views.eyes[in.eye].position.xyz - in.position);
+    let h = normalize(l + v);
+    let nl = max(dot(n, l), 0.0);
+    let spec = select(0.0, pow(max(dot(n, h), 0.0), 32.0), nl > 0.0);
+    let c = vec3<f32>(0.05) + vec3<f32>(0.8, 0.5, 0.3) * nl + vec3<f32>(0.5) * spec;
+    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+";
+
+const VS_ONE_EYE: &str = "
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput { return vertex(in, 0u); }
+";
+
+const VS_MULTIVIEW: &str = "
+@vertex
+fn vs_main(in: VertexInput, @builtin(view_index) view: u32) -> VertexOutput {
+    return vertex(in, view);
+}
+";
+
+/// Bytes of one eye's `View` in the uniform.
+const VIEW_BYTES: usize = 80;
+/// Bytes of the `Views` uniform: two views and the light.
+const VIEWS_BYTES: usize = 2 * VIEW_BYTES + 16;
+/// The second eye's copy of the uniform starts here (a one-eye pass binds it at this
+/// dynamic offset and reads `eyes[0]`).
+const RIGHT_OFFSET: u32 = 256;
+
+struct FloorMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    index_count: u32,
+    instances: std::ops::Range<u32>,
+}
+
+/// The bare-wgpu floor: one pipeline, per mesh one interleaved vertex buffer and one index
+/// buffer, one instance buffer of model matrices (vertex attributes), one uniform with both
+/// eyes' matrices; the same eye targets and the same passes as the engine (one multiview
+/// pass, or one pass per layer). Everything but the views is uploaded once.
+pub struct Floor {
+    pipeline: wgpu::RenderPipeline,
+    views: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    meshes: Vec<FloorMesh>,
+    instances: wgpu::Buffer,
+    depth_layers: [wgpu::TextureView; 2],
+    depth_array: wgpu::TextureView,
+    multiview: bool,
+}
+
+impl Floor {
+    /// A floor for `frame`'s draw items (placement only; every item is shaded alike), drawing
+    /// into targets like `targets`, with one multiview pass or two passes.
+    #[must_use]
+    pub fn new(
+        ctx: &GpuContext,
+        frame: &GatheredFrame,
+        assets: &SceneAssets,
+        targets: &EyeTargets,
+        multiview: bool,
+        order: Order,
+    ) -> Self {
+        let device = &ctx.device;
+        let source = format!(
+            "{FLOOR_WGSL}{}",
+            if multiview { VS_MULTIVIEW } else { VS_ONE_EYE }
+        );
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("floor"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("floor views"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(VIEWS_BYTES as u64),
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("floor"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let instance_attributes = wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4
+        ];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("floor"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: 24,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &vertex_attributes,
+                    }),
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: 64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &instance_attributes,
+                    }),
+                ],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: Some(wgpu::Face::Back),
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: eyelet_render::DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Greater),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(targets.format.into())],
+            }),
+            multiview_mask: multiview.then(|| NonZeroU32::new(0b11).expect("nonzero")),
+            cache: None,
+        });
+
+        let views = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("floor views"),
+            size: RIGHT_OFFSET as u64 + VIEWS_BYTES as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("floor views"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &views,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(VIEWS_BYTES as u64),
+                }),
+            }],
+        });
+
+        // Instances grouped by mesh, each group in the requested depth order.
+        let mut items: Vec<_> = frame.items.iter().collect();
+        items.sort_by(|a, b| {
+            let depth = a.view_depth.total_cmp(&b.view_depth);
+            let depth = match order {
+                Order::NearToFar => depth,
+                Order::FarToNear => depth.reverse(),
+            };
+            a.mesh.index().cmp(&b.mesh.index()).then(depth)
+        });
+        let matrices: Vec<Mat4> = items.iter().map(|i| i.origin_from_local).collect();
+        let instances = buffer(
+            ctx,
+            "floor instances",
+            bytemuck::cast_slice(&matrices),
+            wgpu::BufferUsages::VERTEX,
+        );
+        let mut meshes: Vec<FloorMesh> = Vec::new();
+        let mut last: Option<Handle<Mesh>> = None;
+        for (i, item) in items.iter().enumerate() {
+            let i = i as u32;
+            if last == Some(item.mesh) {
+                if let Some(m) = meshes.last_mut() {
+                    m.instances.end = i + 1;
+                }
+                continue;
+            }
+            last = Some(item.mesh);
+            let mesh = assets.meshes.get(item.mesh).expect("the item's mesh");
+            let vertices: Vec<f32> = mesh
+                .positions()
+                .iter()
+                .zip(mesh.normals())
+                .flat_map(|(p, n)| [p.x, p.y, p.z, n.x, n.y, n.z])
+                .collect();
+            meshes.push(FloorMesh {
+                vertices: buffer(
+                    ctx,
+                    "floor vertices",
+                    bytemuck::cast_slice(&vertices),
+                    wgpu::BufferUsages::VERTEX,
+                ),
+                indices: buffer(
+                    ctx,
+                    "floor indices",
+                    bytemuck::cast_slice(mesh.indices()),
+                    wgpu::BufferUsages::INDEX,
+                ),
+                index_count: mesh.indices().len() as u32,
+                instances: i..i + 1,
+            });
+        }
+
+        let depth = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("floor depth"),
+            size: wgpu::Extent3d {
+                width: targets.width,
+                height: targets.height,
+                depth_or_array_layers: 2,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: eyelet_render::DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        });
+        let depth_view = |dimension, base_array_layer, count| {
+            depth.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(dimension),
+                base_array_layer,
+                array_layer_count: Some(count),
+                ..Default::default()
+            })
+        };
+        Self {
+            pipeline,
+            views,
+            bind_group,
+            meshes,
+            instances,
+            depth_layers: [
+                depth_view(wgpu::TextureViewDimension::D2, 0, 1),
+                depth_view(wgpu::TextureViewDimension::D2, 1, 1),
+            ],
+            depth_array: depth_view(wgpu::TextureViewDimension::D2Array, 0, 2),
+            multiview,
+        }
+    }
+
+    /// One stereo frame: writes both eyes' views from `frame` (a headset moves every frame),
+    /// encodes, submits and waits for the GPU.
+    pub fn render(&self, ctx: &GpuContext, frame: &GatheredFrame, targets: &EyeTargets) {
+        let view = |i: usize| {
+            let v = &frame.views[i];
+            let mut words = v.clip_from_origin.to_cols_array().to_vec();
+            words.extend(v.position_from_origin.extend(1.0).to_array());
+            words
+        };
+        let to_light = frame
+            .lights
+            .first()
+            .map_or(Vec4::new(0.0, 0.0, 1.0, 0.0), |l| {
+                (-l.origin.direction).normalize_or_zero().extend(0.0)
+            });
+        let mut bytes = vec![0u8; RIGHT_OFFSET as usize + VIEWS_BYTES];
+        for (at, eyes) in [(0, [0, 1]), (RIGHT_OFFSET as usize, [1, 1])] {
+            let mut words = view(eyes[0]);
+            words.extend(view(eyes[1]));
+            words.extend(to_light.to_array());
+            bytes[at..at + VIEWS_BYTES].copy_from_slice(bytemuck::cast_slice(&words));
+        }
+        ctx.queue.write_buffer(&self.views, 0, &bytes);
+
+        let mut encoder = ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("floor frame"),
+            });
+        if self.multiview {
+            self.pass(&mut encoder, &targets.array, &self.depth_array, 0);
+        } else {
+            for eye in 0..2 {
+                let offset = if eye == 0 { 0 } else { RIGHT_OFFSET };
+                self.pass(
+                    &mut encoder,
+                    &targets.layers[eye],
+                    &self.depth_layers[eye],
+                    offset,
+                );
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("the floor's frame completes");
+    }
+
+    fn pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        depth: &wgpu::TextureView,
+        view_offset: u32,
+    ) {
+        let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("floor eyes"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: CLEAR.x,
+                        g: CLEAR.y,
+                        b: CLEAR.z,
+                        a: CLEAR.w,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: self
+                .multiview
+                .then(|| NonZeroU32::new(0b11).expect("nonzero")),
+        });
+        rp.set_pipeline(&self.pipeline);
+        rp.set_bind_group(0, &self.bind_group, &[view_offset]);
+        rp.set_vertex_buffer(1, self.instances.slice(..));
+        for m in &self.meshes {
+            rp.set_vertex_buffer(0, m.vertices.slice(..));
+            rp.set_index_buffer(m.indices.slice(..), wgpu::IndexFormat::Uint32);
+            rp.draw_indexed(0..m.index_count, 0, m.instances.clone());
+        }
+    }
+}
+
+fn buffer(ctx: &GpuContext, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+    let b = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: (bytes.len() as u64).max(4).next_multiple_of(4),
+        usage: usage | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    ctx.queue.write_buffer(&b, 0, bytes);
+    b
+}
+
+/// Asserts that two renderings cover the same pixels (within 1% of the covered area), so
+/// they draw the same triangles (the engine and the floor, multiview and two passes): the
+/// frame to check must be the last thing drawn into each of `a` and `b`.
+pub fn assert_same_coverage(ctx: &GpuContext, what: &str, a: &EyeTextures, b: &EyeTextures) {
+    let (ca, cb) = (covered_pixels(ctx, a), covered_pixels(ctx, b));
+    assert!(
+        ca > 0 && ca.abs_diff(cb) * 100 <= ca.max(cb),
+        "{what}: one covers {ca} pixels, the other {cb}: they do not draw the same triangles"
+    );
+}
