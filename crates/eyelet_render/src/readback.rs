@@ -92,31 +92,7 @@ pub(crate) fn read_layers(
         },
     );
     ctx.queue.submit([encoder.finish()]);
-    let done: Arc<Mutex<Option<Result<(), String>>>> = Arc::default();
-    let d = done.clone();
-    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-        if let Ok(mut s) = d.lock() {
-            *s = Some(r.map_err(|e| e.to_string()));
-        }
-    });
-    // Another thread polling the same device may be the one running this callback, a moment
-    // after the queue went idle: wait for it (bounded) rather than report a lost mapping.
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
-    let result = loop {
-        ctx.wait_idle()?;
-        if let Some(r) = done.lock().ok().and_then(|mut s| s.take()) {
-            break Some(r);
-        }
-        if std::time::Instant::now() > deadline {
-            break None;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    };
-    match result {
-        Some(Ok(())) => {}
-        Some(Err(e)) => return Err(RenderError::Readback(e)),
-        None => return Err(RenderError::Readback("the buffer was never mapped".into())),
-    }
+    map_for_reading(ctx, &buffer).map_err(RenderError::Readback)?;
     let out = {
         let view = buffer
             .slice(..)
@@ -192,4 +168,35 @@ pub fn read_eyes_f32(
             .collect(),
     };
     Ok([image(&layers[0]), image(&layers[1])])
+}
+
+/// Maps `buffer` for reading and waits until the mapping is done. Another thread polling the
+/// same device may be the one running the map callback, a moment after the queue went idle:
+/// wait for it (bounded) rather than report a lost mapping. On failure the pending mapping
+/// is cancelled, so the buffer is never left mapped behind the caller's back.
+pub(crate) fn map_for_reading(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<(), String> {
+    let done: Arc<Mutex<Option<Result<(), String>>>> = Arc::default();
+    let d = done.clone();
+    buffer.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+        if let Ok(mut s) = d.lock() {
+            *s = Some(r.map_err(|e| e.to_string()));
+        }
+    });
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    let result = loop {
+        if let Err(e) = ctx.wait_idle() {
+            break Err(e.to_string());
+        }
+        if let Some(r) = done.lock().ok().and_then(|mut s| s.take()) {
+            break r;
+        }
+        if std::time::Instant::now() > deadline {
+            break Err("the buffer was never mapped".into());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    };
+    if result.is_err() {
+        buffer.unmap();
+    }
+    result
 }

@@ -55,23 +55,17 @@ impl GpuTimer {
 
     /// The span between the two timestamps in milliseconds, after the frame completed.
     fn read(&self, ctx: &GpuContext) -> Option<f64> {
-        let slice = self.readback.slice(..);
-        let done: Arc<Mutex<Option<bool>>> = Arc::default();
-        let d = done.clone();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            if let Ok(mut s) = d.lock() {
-                *s = Some(r.is_ok());
-            }
-        });
-        ctx.wait_idle().ok()?;
-        if *done.lock().ok()? != Some(true) {
-            return None;
-        }
-        let ticks: [u64; 2] = {
-            let view = slice.get_mapped_range().ok()?;
-            bytemuck::pod_read_unaligned(&view[..16])
-        };
+        // Waits for the map callback, which another thread's poll may run: a mapping left
+        // pending here would still be mapped when the next frame copies into the buffer.
+        crate::readback::map_for_reading(ctx, &self.readback).ok()?;
+        let ticks: Option<[u64; 2]> = self
+            .readback
+            .slice(..)
+            .get_mapped_range()
+            .ok()
+            .map(|view| bytemuck::pod_read_unaligned(&view[..16]));
         self.readback.unmap();
+        let ticks = ticks?;
         let span = ticks[1].checked_sub(ticks[0])?;
         Some(span as f64 * self.period_ns as f64 / 1e6)
     }
