@@ -3,8 +3,8 @@
 //! `bench.png` (a bar chart of those ratios).
 //!
 //! ```text
-//! WGPU_BACKEND=vulkan cargo bench --bench engine_vs_floor --bench stereo
-//! WGPU_BACKEND=gl cargo bench --bench engine_vs_floor --bench stereo
+//! WGPU_BACKEND=vulkan cargo bench --bench engine_vs_floor --bench stereo --bench reference
+//! WGPU_BACKEND=gl cargo bench --bench engine_vs_floor --bench stereo --bench reference
 //! cargo run --example bench_report -- --out out/bench
 //! ```
 //!
@@ -25,7 +25,7 @@ use plotters::style::FontStyle;
 use serde_json::Value;
 
 /// Function names that are the baseline of the benchmarks beside them.
-const BASELINES: [&str; 5] = ["floor", "two_pass", "static", "off", "near_to_far"];
+const BASELINES: [&str; 6] = ["floor", "two_pass", "static", "off", "near_to_far", "gpu"];
 
 /// Where Debian, Fedora and Arch keep a sans-serif TrueType font.
 const FONTS: [&str; 5] = [

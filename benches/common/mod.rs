@@ -21,7 +21,7 @@ use glam::{DVec4, Mat4, Vec4};
 
 /// Function names that are the baseline of the benchmarks beside them (same group, same
 /// parameter). `examples/bench_report.rs` keeps the same list.
-pub const BASELINES: [&str; 5] = ["floor", "two_pass", "static", "off", "near_to_far"];
+pub const BASELINES: [&str; 6] = ["floor", "two_pass", "static", "off", "near_to_far", "gpu"];
 
 /// Eye images are this many pixels a side (DESIGN.md: at most 256).
 pub const EYE_SIZE: u32 = 256;
@@ -124,4 +124,5 @@ pub fn covered_pixels(ctx: &GpuContext, eyes: &EyeTextures) -> usize {
 }
 
 mod floor;
+#[allow(unused_imports)] // not every bench binary draws the floor
 pub use floor::*;

@@ -7,7 +7,6 @@ use common::*;
 use eyelet_reference::{ReferenceError, RenderSettings, SceneAssets, render};
 use eyelet_scene::*;
 use glam::{DQuat, DVec3, DVec4, Vec3};
-use std::time::Instant;
 
 #[test]
 fn hostile_materials_normals_and_lights_give_no_nan_or_inf() {
@@ -187,48 +186,5 @@ fn assets_missing_from_the_stores_are_refused() {
     assert!(
         SceneAssets::from_world(&bevy_ecs::world::World::new()).is_none(),
         "no stores, no assets"
-    );
-}
-
-#[test]
-fn stereo_256_render_of_a_2000_triangle_sphere_takes_well_under_a_second() {
-    let mut s = Scene::new(0.064);
-    s.ambient(0.1);
-    s.spawn_light((
-        DirectionalLight {
-            color: Vec3::ONE,
-            illuminance: 1.0,
-        },
-        Transform::IDENTITY.with_rotation(DQuat::from_rotation_x(-0.5)),
-    ));
-    let sphere = Mesh::uv_sphere(0.8, 46, 23);
-    let triangles = sphere.triangle_count();
-    assert!((2000..2100).contains(&triangles), "{triangles} triangles");
-    s.spawn(
-        sphere,
-        Material::default(),
-        Transform::from_xyz(0.0, 0.0, -2.0),
-    );
-    let frame = s.frame();
-    let assets = SceneAssets::from_world(&s.world).expect("asset stores");
-    let settings = RenderSettings::new(256, 256);
-
-    let runs = 5;
-    let mut best = f64::INFINITY;
-    for _ in 0..runs {
-        let start = Instant::now();
-        let eyes = render(&frame, &assets, &settings).expect("render");
-        best = best.min(start.elapsed().as_secs_f64());
-        let n = covered_count(&eyes[0]);
-        assert!(n > 5_000, "the sphere should fill ~9,800 px, got {n}");
-    }
-    println!(
-        "256x256 stereo, {triangles} triangles: best of {runs} = {:.1} ms",
-        best * 1e3
-    );
-    assert!(
-        best < 1.0,
-        "took {:.0} ms, expected well under 1000 ms",
-        best * 1e3
     );
 }
