@@ -353,10 +353,7 @@ pub fn gather(
         }
         let start = frame.light_indices.len() as u32;
         for (i, l) in frame.lights.iter().enumerate() {
-            let reaches = l.world.kind == LightKind::Directional
-                || !l.world.range.is_finite()
-                || bounds.distance_to(l.world.position) < l.world.range;
-            if reaches {
+            if reaches(&l.world, bounds) {
                 frame.light_indices.push(i as u32);
             }
         }
@@ -392,6 +389,36 @@ pub fn gather(
             lights: start..frame.light_indices.len() as u32,
         });
     }
+}
+
+/// Whether `light` can give anything to a surface inside `bounds`: a directional light
+/// always; a point or spot light unless the box is beyond its range (a range that is not
+/// positive and finite has no window, as in the lighting model); a spot light also unless
+/// the box's bounding sphere lies wholly outside its outer cone, where the cone factor is 0.
+#[must_use]
+pub fn reaches(light: &l64::Light, bounds: &WorldBounds) -> bool {
+    if light.kind == LightKind::Directional {
+        return true;
+    }
+    let windowed = light.range > 0.0 && light.range.is_finite();
+    if windowed && bounds.distance_to(light.position) >= light.range {
+        return false;
+    }
+    if light.kind != LightKind::Spot {
+        return true;
+    }
+    let to_center = bounds.center - light.position;
+    let distance = to_center.length();
+    let radius = bounds.radius();
+    if distance <= radius {
+        return true;
+    }
+    // The sphere is outside the cone when the angle to its centre, less the angle it
+    // subtends, exceeds the outer cone angle.
+    let cos_center = (to_center.dot(light.direction) / distance).clamp(-1.0, 1.0);
+    let subtended = (radius / distance).asin();
+    let outer = light.cos_outer.clamp(-1.0, 1.0).acos();
+    cos_center.acos() - subtended < outer
 }
 
 fn gathered(entity: Entity, world: l64::Light, origin: DVec3) -> GatheredLight {

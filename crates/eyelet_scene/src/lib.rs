@@ -39,7 +39,7 @@ pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
 pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatheredFrame, GatheredLight,
-    GatheredView, gather,
+    GatheredView, gather, reaches,
 };
 pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
 pub use material::{AlphaMode, Material, Material3d};

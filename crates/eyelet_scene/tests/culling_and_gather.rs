@@ -347,3 +347,55 @@ fn stamps_count_changed_frames_so_a_skipped_render_cannot_lose_a_change() {
     let theirs = other.world.resource::<GatheredFrame>().stamps;
     assert!(theirs.items != first.items && theirs.items != frame.stamps.items);
 }
+
+fn point_light(range: f64) -> eyelet_shading::lighting::f64::Light {
+    eyelet_shading::lighting::f64::Light {
+        kind: LightKind::Point,
+        radiance: DVec3::ONE,
+        position: DVec3::ZERO,
+        direction: DVec3::NEG_Z,
+        range,
+        cos_inner: 1.0,
+        cos_outer: 1.0,
+    }
+}
+
+fn unit_box_at(center: DVec3) -> WorldBounds {
+    WorldBounds {
+        center,
+        half_extents: DVec3::splat(0.5),
+    }
+}
+
+#[test]
+fn light_lists_follow_range_and_cone_and_treat_a_non_positive_range_as_unlimited() {
+    let near = unit_box_at(DVec3::new(0.0, 0.0, -2.0));
+    let far = unit_box_at(DVec3::new(0.0, 0.0, -20.0));
+    assert!(reaches(&point_light(5.0), &near));
+    assert!(!reaches(&point_light(5.0), &far), "19.5 m away, range 5 m");
+    for unlimited in [0.0, -1.0, f64::INFINITY] {
+        assert!(
+            reaches(&point_light(unlimited), &far),
+            "range {unlimited} has no window"
+        );
+    }
+    // A spot along -Z with a 20° outer cone.
+    let spot = eyelet_shading::lighting::f64::Light {
+        kind: LightKind::Spot,
+        cos_inner: 10f64.to_radians().cos(),
+        cos_outer: 20f64.to_radians().cos(),
+        ..point_light(f64::INFINITY)
+    };
+    assert!(reaches(&spot, &far), "on the axis");
+    let beside = unit_box_at(DVec3::new(10.0, 0.0, -10.0)); // 45° off the axis
+    assert!(!reaches(&spot, &beside), "45° off a 20° cone");
+    let behind = unit_box_at(DVec3::new(0.0, 0.0, 5.0));
+    assert!(!reaches(&spot, &behind), "behind the spot");
+    let edge = unit_box_at(DVec3::new(10.0 * 21f64.to_radians().tan(), 0.0, -10.0));
+    assert!(
+        reaches(&spot, &edge),
+        "21° off the axis, but the box reaches into the cone"
+    );
+    let around = unit_box_at(DVec3::new(0.2, 0.0, 0.1));
+    assert!(reaches(&spot, &around), "a box around the light");
+}
