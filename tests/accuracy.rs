@@ -58,5 +58,14 @@ fn accuracy_check_prints_min_psnr_last_and_writes_report_and_images() {
         .find(|r| r.scene == "alpha mask")
         .unwrap();
     assert!(mask.has_mask && mask.metrics.mask_decided > 0, "{mask:?}");
+    // The bound, judged where the decisions are made: on the masked footprint,
+    // including the cut-out's contour that the edge mask of `compare` leaves out.
+    let m = &mask.metrics;
+    assert!(
+        m.mask_disagreements * 1000 <= m.mask_decided,
+        "{} of {} alpha-mask decisions differ from the reference (at most 0.1% allowed)",
+        m.mask_disagreements,
+        m.mask_decided
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
