@@ -20,9 +20,9 @@ const LIT_MODELS: [ShadingModel; 3] = [
 
 const SPECULAR_MODELS: [ShadingModel; 2] = [ShadingModel::Phong, ShadingModel::BlinnPhong];
 
-/// The constants and helpers of one precision's tests, expanded inside each test module
-/// (after `use super::$l as l;`).
-macro_rules! precision_helpers {
+/// One precision's test module: its constants and helpers (after `use super::$l as l;`),
+/// then `$body`, the tests of the file that expands it through [`in_both_precisions`].
+macro_rules! precision_module {
     (
         $name:ident,
         $l:ident,
@@ -33,180 +33,190 @@ macro_rules! precision_helpers {
         min_distance: $min_distance:expr,
         halfway_epsilon: $halfway_epsilon:expr,
         min_cone: $min_cone:expr,
-        table: $table:expr $(,)?
+        table: $table:expr,
+        { $($body:tt)* }
     ) => {
-        type T = $t;
-        type V = $v;
+        mod $name {
+            // The shared helpers: each file uses some of them.
+            #![allow(dead_code)]
+            use super::*;
+            use super::$l as l;
 
-        /// The shininess values DESIGN.md's edge list names.
-        const TABLE: [T; 7] = $table;
-        /// Relative tolerance of a closed form evaluated in this precision.
-        const TOL: T = $tol;
-        /// Relative tolerance of a sum of 64 lights against its terms summed apart.
-        const SUM_TOL: T = $sum_tol;
-        const MIN_DISTANCE: T = $min_distance;
-        const HALFWAY_EPS: T = $halfway_epsilon;
-        const MIN_CONE: T = $min_cone;
+            type T = $t;
+            type V = $v;
 
-        const KA: V = V::new(0.1, 0.2, 0.3);
-        const AMBIENT: V = V::new(0.5, 0.25, 1.0);
-        const EMISSIVE: V = V::new(0.01, 0.02, 0.03);
-        const KD: V = V::new(0.2, 0.5, 0.8);
-        const KS: V = V::new(0.9, 0.6, 0.3);
+            /// The shininess values DESIGN.md's edge list names.
+            const TABLE: [T; 7] = $table;
+            /// Relative tolerance of a closed form evaluated in this precision.
+            const TOL: T = $tol;
+            /// Relative tolerance of a sum of 64 lights against its terms summed apart.
+            const SUM_TOL: T = $sum_tol;
+            const MIN_DISTANCE: T = $min_distance;
+            const HALFWAY_EPS: T = $halfway_epsilon;
+            const MIN_CONE: T = $min_cone;
 
-        /// What every lit model gives before any light: `emissive + kA·La`.
-        fn base() -> V {
-            EMISSIVE + KA * AMBIENT
-        }
+            const KA: V = V::new(0.1, 0.2, 0.3);
+            const AMBIENT: V = V::new(0.5, 0.25, 1.0);
+            const EMISSIVE: V = V::new(0.01, 0.02, 0.03);
+            const KD: V = V::new(0.2, 0.5, 0.8);
+            const KS: V = V::new(0.9, 0.6, 0.3);
 
-        /// The unit vector in the XY plane `deg` degrees from +Y (the normal) towards +X.
-        fn at(deg: T) -> V {
-            let r = deg.to_radians();
-            V::new(r.sin(), r.cos(), 0.0)
-        }
-
-        fn cos_deg(deg: T) -> T {
-            deg.to_radians().cos()
-        }
-
-        fn surface(kd: V, ks: V, ns: T) -> l::Surface {
-            l::Surface {
-                ka: KA,
-                kd,
-                ks,
-                ns,
-                emissive: EMISSIVE,
+            /// What every lit model gives before any light: `emissive + kA·La`.
+            fn base() -> V {
+                EMISSIVE + KA * AMBIENT
             }
-        }
 
-        /// Only the specular term: no ambient, diffuse or emissive.
-        fn specular_only(ns: T) -> l::Surface {
-            l::Surface {
-                ka: V::ZERO,
-                kd: V::ZERO,
-                ks: KS,
-                ns,
-                emissive: V::ZERO,
+            /// The unit vector in the XY plane `deg` degrees from +Y (the normal) towards +X.
+            fn at(deg: T) -> V {
+                let r = deg.to_radians();
+                V::new(r.sin(), r.cos(), 0.0)
             }
-        }
 
-        /// A directional light arriving from the unit direction `towards_light`.
-        fn directional(towards_light: V, radiance: V) -> l::Light {
-            l::Light {
-                kind: LightKind::Directional,
-                radiance,
-                position: V::ZERO,
-                direction: -towards_light,
-                range: T::INFINITY,
-                cos_inner: 1.0,
-                cos_outer: 0.0,
+            fn cos_deg(deg: T) -> T {
+                deg.to_radians().cos()
             }
-        }
 
-        fn point(position: V, radiance: V, range: T) -> l::Light {
-            l::Light {
-                kind: LightKind::Point,
-                radiance,
-                position,
-                direction: V::ZERO,
-                range,
-                cos_inner: 1.0,
-                cos_outer: 0.0,
+            fn surface(kd: V, ks: V, ns: T) -> l::Surface {
+                l::Surface {
+                    ka: KA,
+                    kd,
+                    ks,
+                    ns,
+                    emissive: EMISSIVE,
+                }
             }
-        }
 
-        fn spot(position: V, direction: V, radiance: V, cos_inner: T, cos_outer: T) -> l::Light {
-            l::Light {
-                kind: LightKind::Spot,
-                radiance,
-                position,
-                direction,
-                range: T::INFINITY,
-                cos_inner,
-                cos_outer,
+            /// Only the specular term: no ambient, diffuse or emissive.
+            fn specular_only(ns: T) -> l::Surface {
+                l::Surface {
+                    ka: V::ZERO,
+                    kd: V::ZERO,
+                    ks: KS,
+                    ns,
+                    emissive: V::ZERO,
+                }
             }
-        }
 
-        fn shade(model: ShadingModel, s: &l::Surface, n: V, v: V, p: V, lights: &[l::Light]) -> V {
-            l::shade(model, s, n, v, p, AMBIENT, lights)
-        }
+            /// A directional light arriving from the unit direction `towards_light`.
+            fn directional(towards_light: V, radiance: V) -> l::Light {
+                l::Light {
+                    kind: LightKind::Directional,
+                    radiance,
+                    position: V::ZERO,
+                    direction: -towards_light,
+                    range: T::INFINITY,
+                    cos_inner: 1.0,
+                    cos_outer: 0.0,
+                }
+            }
 
-        /// 64 lights of all three kinds around `p`, most of them above the +Y normal.
-        fn sixty_four_lights(p: V) -> Vec<l::Light> {
-            (0..64)
-                .map(|i| {
-                    let t = i as T;
-                    let radiance = V::new(
-                        0.5 + 0.5 * (t * 0.9).sin().abs(),
-                        1.0 + 0.3 * (t * 1.7).cos(),
-                        0.2 + (t * 0.31).sin().abs(),
-                    );
-                    let towards = V::new(
-                        (t * 1.3).sin(),
-                        0.8 + 0.6 * (t * 0.7).cos(),
-                        (t * 2.1).cos(),
-                    )
-                    .normalize();
-                    match i % 3 {
-                        0 => directional(towards, radiance),
-                        1 => point(
-                            p + towards * (0.5 + (t * 0.5).sin().abs()),
-                            radiance * 4.0,
-                            if i % 2 == 0 { 3.0 } else { T::INFINITY },
-                        ),
-                        _ => {
-                            let tilt = 0.4 * (t * 0.77).sin().abs();
-                            let aim = (-towards + V::new(tilt * t.sin(), 0.0, tilt * t.cos()))
-                                .normalize();
-                            spot(
-                                p + towards * 2.0,
-                                aim,
+            fn point(position: V, radiance: V, range: T) -> l::Light {
+                l::Light {
+                    kind: LightKind::Point,
+                    radiance,
+                    position,
+                    direction: V::ZERO,
+                    range,
+                    cos_inner: 1.0,
+                    cos_outer: 0.0,
+                }
+            }
+
+            fn spot(position: V, direction: V, radiance: V, cos_inner: T, cos_outer: T) -> l::Light {
+                l::Light {
+                    kind: LightKind::Spot,
+                    radiance,
+                    position,
+                    direction,
+                    range: T::INFINITY,
+                    cos_inner,
+                    cos_outer,
+                }
+            }
+
+            fn shade(model: ShadingModel, s: &l::Surface, n: V, v: V, p: V, lights: &[l::Light]) -> V {
+                l::shade(model, s, n, v, p, AMBIENT, lights)
+            }
+
+            /// 64 lights of all three kinds around `p`, most of them above the +Y normal.
+            fn sixty_four_lights(p: V) -> Vec<l::Light> {
+                (0..64)
+                    .map(|i| {
+                        let t = i as T;
+                        let radiance = V::new(
+                            0.5 + 0.5 * (t * 0.9).sin().abs(),
+                            1.0 + 0.3 * (t * 1.7).cos(),
+                            0.2 + (t * 0.31).sin().abs(),
+                        );
+                        let towards = V::new(
+                            (t * 1.3).sin(),
+                            0.8 + 0.6 * (t * 0.7).cos(),
+                            (t * 2.1).cos(),
+                        )
+                        .normalize();
+                        match i % 3 {
+                            0 => directional(towards, radiance),
+                            1 => point(
+                                p + towards * (0.5 + (t * 0.5).sin().abs()),
                                 radiance * 4.0,
-                                cos_deg(15.0),
-                                cos_deg(35.0),
-                            )
+                                if i % 2 == 0 { 3.0 } else { T::INFINITY },
+                            ),
+                            _ => {
+                                let tilt = 0.4 * (t * 0.77).sin().abs();
+                                let aim = (-towards + V::new(tilt * t.sin(), 0.0, tilt * t.cos()))
+                                    .normalize();
+                                spot(
+                                    p + towards * 2.0,
+                                    aim,
+                                    radiance * 4.0,
+                                    cos_deg(15.0),
+                                    cos_deg(35.0),
+                                )
+                            }
                         }
-                    }
-                })
-                .collect()
-        }
+                    })
+                    .collect()
+            }
 
-        #[track_caller]
-        fn assert_exact(got: V, expected: V, what: &str) {
-            assert!(
-                got == expected,
-                "{what}: expected exactly {expected}, got {got}"
-            );
-        }
+            #[track_caller]
+            fn assert_exact(got: V, expected: V, what: &str) {
+                assert!(
+                    got == expected,
+                    "{what}: expected exactly {expected}, got {got}"
+                );
+            }
 
-        /// Each channel within `rel` of `expected`, relative to that channel (so an
-        /// expected 0 must be exactly 0), and finite.
-        #[track_caller]
-        fn assert_close(got: V, expected: V, rel: T, what: &str) {
-            let ok = got.is_finite() && (got - expected).abs().cmple(expected.abs() * rel).all();
-            assert!(
-                ok,
-                "{what}: expected {expected} (to {rel:e} relative), got {got}"
-            );
-        }
+            /// Each channel within `rel` of `expected`, relative to that channel (so an
+            /// expected 0 must be exactly 0), and finite.
+            #[track_caller]
+            fn assert_close(got: V, expected: V, rel: T, what: &str) {
+                let ok = got.is_finite() && (got - expected).abs().cmple(expected.abs() * rel).all();
+                assert!(
+                    ok,
+                    "{what}: expected {expected} (to {rel:e} relative), got {got}"
+                );
+            }
 
-        #[track_caller]
-        fn assert_close_scalar(got: T, expected: T, rel: T, what: &str) {
-            let ok = got.is_finite() && (got - expected).abs() <= expected.abs() * rel;
-            assert!(
-                ok,
-                "{what}: expected {expected} (to {rel:e} relative), got {got}"
-            );
+            #[track_caller]
+            fn assert_close_scalar(got: T, expected: T, rel: T, what: &str) {
+                let ok = got.is_finite() && (got - expected).abs() <= expected.abs() * rel;
+                assert!(
+                    ok,
+                    "{what}: expected {expected} (to {rel:e} relative), got {got}"
+                );
+            }
+
+            $($body)*
         }
     };
 }
 
-/// Expands the test macro `$tests` once per precision: `in_f64` with a relative tolerance
+/// Expands the tests `$body` once per precision: module `in_f64` with a relative tolerance
 /// of 1e-13, `in_f32` with 2e-6.
 macro_rules! in_both_precisions {
-    ($tests:ident) => {
+    ($($body:tt)*) => {
 
-        $tests!(
+        precision_module!(
             in_f64,
             l64,
             f64,
@@ -217,9 +227,10 @@ macro_rules! in_both_precisions {
             halfway_epsilon: HALFWAY_EPSILON,
             min_cone: MIN_CONE_COS_DELTA,
             table: [0.0, 1.0, 5.0, 10.0, 100.0, 200.0, 10000.0],
+            { $($body)* }
         );
 
-        $tests!(
+        precision_module!(
             in_f32,
             l32,
             f32,
@@ -230,6 +241,7 @@ macro_rules! in_both_precisions {
             halfway_epsilon: HALFWAY_EPSILON as f32,
             min_cone: MIN_CONE_COS_DELTA as f32,
             table: [0.0, 1.0, 5.0, 10.0, 100.0, 200.0, 10000.0],
+            { $($body)* }
         );
 
     };
