@@ -46,7 +46,7 @@ pub use device::{Capabilities, GpuContext, LightsBinding, backends_from_env};
 pub use lights::MAX_LIGHTS;
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
-pub use stats::FrameStats;
+pub use stats::{FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures};
 pub use upload::GpuBytes;
 

@@ -5,6 +5,26 @@ use serde::Serialize;
 
 use crate::GpuBytes;
 
+/// The keys every object of a headless run's `stats.json` carries (more may follow).
+pub const STATS_KEYS: [&str; 16] = [
+    "frame",
+    "backend",
+    "multiview",
+    "draw_calls",
+    "batches",
+    "instances",
+    "visible",
+    "culled",
+    "pipelines",
+    "pipelines_created",
+    "bytes_uploaded",
+    "order_bytes",
+    "lights",
+    "cpu_ms",
+    "gpu_ms",
+    "gpu_timer",
+];
+
 /// What the last rendered frame cost and skipped. A bevy resource, also written out by
 /// headless runs (serde).
 ///

@@ -84,24 +84,7 @@ fn a_static_scene_uploads_nothing_after_its_first_frame() {
         assert_eq!(second.gpu_timer, "timestamp");
     }
     let json = serde_json::to_string(&second).unwrap();
-    for key in [
-        "frame",
-        "backend",
-        "multiview",
-        "draw_calls",
-        "batches",
-        "instances",
-        "visible",
-        "culled",
-        "pipelines",
-        "pipelines_created",
-        "bytes_uploaded",
-        "order_bytes",
-        "lights",
-        "cpu_ms",
-        "gpu_ms",
-        "gpu_timer",
-    ] {
+    for key in eyelet_render::STATS_KEYS {
         assert!(
             json.contains(&format!("\"{key}\"")),
             "FrameStats JSON lacks {key}: {json}"

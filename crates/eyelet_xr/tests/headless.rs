@@ -5,7 +5,7 @@
 use std::sync::OnceLock;
 
 use bevy_ecs::prelude::*;
-use eyelet_render::GpuContext;
+use eyelet_render::{GpuContext, STATS_KEYS};
 use eyelet_scene::*;
 use eyelet_xr::{Headset, MockHeadset, MockRig, Path, XrError};
 use glam::{DVec3, Vec3};
@@ -48,25 +48,6 @@ fn scene() -> (World, Schedule) {
     (world, schedule)
 }
 
-const KEYS: [&str; 16] = [
-    "frame",
-    "backend",
-    "multiview",
-    "draw_calls",
-    "batches",
-    "instances",
-    "visible",
-    "culled",
-    "pipelines",
-    "pipelines_created",
-    "bytes_uploaded",
-    "order_bytes",
-    "lights",
-    "cpu_ms",
-    "gpu_ms",
-    "gpu_timer",
-];
-
 #[test]
 fn headless_run_of_three_frames_writes_six_pngs_and_stats_with_all_keys() {
     let gpu = gpu();
@@ -99,7 +80,7 @@ fn headless_run_of_three_frames_writes_six_pngs_and_stats_with_all_keys() {
     let frames = json.as_array().expect("stats.json is an array");
     assert_eq!(frames.len(), 3);
     for (n, f) in frames.iter().enumerate() {
-        for key in KEYS {
+        for key in STATS_KEYS {
             assert!(f.get(key).is_some(), "frame {n} lacks {key}: {f}");
         }
         assert_eq!(f["frame"], n as u64);
