@@ -71,14 +71,6 @@ pub struct GpuContext {
     pub(crate) errors: ErrorSlot,
 }
 
-/// The backends a headless context may use: `WGPU_BACKEND` if set, else all of them.
-#[must_use]
-pub fn backends_from_env() -> wgpu::Backends {
-    wgpu::Backends::from_env()
-        .filter(|b| !b.is_empty())
-        .unwrap_or(wgpu::Backends::all())
-}
-
 /// The features the renderer asks for where the adapter has them; none is required.
 fn wanted_features(adapter: &wgpu::Adapter) -> wgpu::Features {
     let have = adapter.features();

@@ -42,7 +42,7 @@ use std::time::Instant;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
-pub use device::{Capabilities, GpuContext, LightsBinding, backends_from_env};
+pub use device::{Capabilities, GpuContext, LightsBinding};
 pub use lights::MAX_LIGHTS;
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};

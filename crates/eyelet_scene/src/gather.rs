@@ -174,10 +174,13 @@ pub struct GatheredFrame {
 }
 
 impl GatheredFrame {
-    /// The indices into [`lights`](Self::lights) that reach `item`.
+    /// The indices into [`lights`](Self::lights) that reach `item`. An item whose range
+    /// does not lie in this frame's list (a hand-built item) has none.
     #[must_use]
     pub fn lights_of(&self, item: &DrawItem) -> &[u32] {
-        &self.light_indices[item.lights.start as usize..item.lights.end as usize]
+        self.light_indices
+            .get(item.lights.start as usize..item.lights.end as usize)
+            .unwrap_or(&[])
     }
 }
 
