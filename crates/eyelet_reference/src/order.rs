@@ -1,12 +1,13 @@
-//! Draw order: which item the merge stage sees first.
+//! Draw order: which item the merge stage sees first — the frame's
+//! [`DrawOrder`](eyelet_scene::DrawOrder), the same sequence the GPU renderer submits.
 //!
-//! Opaque and masked items come first, in item order; the depth test makes their order
-//! invisible except between fragments at exactly equal depth, where the first drawn stays
-//! (`Greater`). Blended items follow, back to front by [`DrawItem::view_depth`] (largest
-//! first, ties by item index), because the over operator is not commutative. Within an item,
-//! triangles go in index order.
+//! The depth test makes the order of opaque items invisible except between fragments at
+//! exactly equal depth, where the first drawn stays (`Greater`): following the GPU's order
+//! there is what keeps coplanar surfaces (a decal on a wall) alike in both renderers.
+//! Blended items come last, back to front, because the over operator is not commutative.
+//! Within an item, triangles go in index order.
 
-use eyelet_scene::{DrawItem, DrawPass};
+use eyelet_scene::{DrawItem, DrawOrder};
 
 /// The indices of `items` in the order they are drawn.
 ///
@@ -14,13 +15,7 @@ use eyelet_scene::{DrawItem, DrawPass};
 /// (and the same order on every run).
 #[must_use]
 pub fn draw_order(items: &[DrawItem]) -> Vec<usize> {
-    let is_blend = |i: &usize| items[*i].features.pass == DrawPass::Blend;
-    let mut order: Vec<usize> = (0..items.len()).filter(|i| !is_blend(i)).collect();
-    let mut blended: Vec<usize> = (0..items.len()).filter(is_blend).collect();
-    blended.sort_by(|&a, &b| {
-        let (da, db) = (items[a].view_depth, items[b].view_depth);
-        db.total_cmp(&da).then(a.cmp(&b))
-    });
-    order.extend(blended);
-    order
+    let mut order = DrawOrder::default();
+    order.build(items);
+    order.items.iter().map(|&i| i as usize).collect()
 }

@@ -3,7 +3,9 @@
 //!
 //! Each store keeps a change stamp per asset, because `Changed<T>` sees components, not what
 //! is inside a store: the GPU renderer uploads an asset only when its stamp is newer than the
-//! one it uploaded, and frees what [`Assets::removed_since`] lists.
+//! one it uploaded, and frees its copy when the handle stops resolving ([`Assets::contains`]:
+//! a removed handle never resolves again, even once its slot is reused), so the store keeps
+//! no removal history that would grow or need trimming.
 
 use std::fmt;
 use std::hash::{Hash, Hasher};
@@ -97,7 +99,6 @@ pub struct Assets<T: Asset> {
     slots: Vec<Slot<T>>,
     free: Vec<u32>,
     stamp: u64,
-    removed: Vec<(u64, Handle<T>)>,
 }
 
 impl<T: Asset> Default for Assets<T> {
@@ -106,7 +107,6 @@ impl<T: Asset> Default for Assets<T> {
             slots: Vec::new(),
             free: Vec::new(),
             stamp: 0,
-            removed: Vec::new(),
         }
     }
 }
@@ -186,8 +186,8 @@ impl<T: Asset> Assets<T> {
         self.replace(handle, copy).map(drop)
     }
 
-    /// Removes the asset and returns it; renderers see the handle in
-    /// [`removed_since`](Self::removed_since).
+    /// Removes the asset and returns it; the handle stops resolving, which is how renderers
+    /// learn to free their copies.
     pub fn remove(&mut self, handle: Handle<T>) -> Option<T> {
         self.slot(handle)?;
         self.stamp += 1;
@@ -195,7 +195,6 @@ impl<T: Asset> Assets<T> {
         slot.stamp = self.stamp;
         let value = slot.value.take();
         self.free.push(handle.index);
-        self.removed.push((self.stamp, handle));
         value
     }
 
@@ -218,19 +217,6 @@ impl<T: Asset> Assets<T> {
             .map(|(h, _)| h)
     }
 
-    /// Handles removed after `stamp`.
-    pub fn removed_since(&self, stamp: u64) -> impl Iterator<Item = Handle<T>> + '_ {
-        self.removed
-            .iter()
-            .filter(move |(s, _)| *s > stamp)
-            .map(|(_, h)| *h)
-    }
-
-    /// Forgets removal records at or before `stamp` (call once every consumer has seen them).
-    pub fn forget_removed_until(&mut self, stamp: u64) {
-        self.removed.retain(|(s, _)| *s > stamp);
-    }
-
     /// All live assets with their handles.
     pub fn iter(&self) -> impl Iterator<Item = (Handle<T>, &T)> + '_ {
         self.slots.iter().enumerate().filter_map(|(i, s)| {
@@ -251,6 +237,12 @@ impl<T: Asset> Assets<T> {
     #[must_use]
     pub fn len(&self) -> usize {
         self.slots.len() - self.free.len()
+    }
+
+    /// The number of slots, live or free: what a table indexed by [`Handle::index`] needs.
+    #[must_use]
+    pub fn slot_count(&self) -> usize {
+        self.slots.len()
     }
 
     /// Whether the store holds no live asset.

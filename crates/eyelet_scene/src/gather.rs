@@ -7,7 +7,7 @@
 
 use std::ops::Range;
 
-use bevy_ecs::entity::Entity;
+use bevy_ecs::entity::{Entity, EntityHashSet};
 use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::resource::Resource;
@@ -17,10 +17,11 @@ use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
 use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec3};
 
+use crate::light_lists::build_list;
 use crate::{
-    AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, Material,
-    Material3d, Mesh, Mesh3d, PointLight, RenderOrigin, SpotLight, StereoView, Texture,
-    ViewVisibility, WorldBounds,
+    AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle,
+    InstanceSlots, Material, Material3d, MaxLightsPerItem, Mesh, Mesh3d, PointLight, RenderOrigin,
+    SpotLight, StereoView, Texture, ViewVisibility, WorldBounds,
 };
 
 /// One eye's view of the frame.
@@ -78,6 +79,9 @@ pub struct DrawFeatures {
 pub struct DrawItem {
     /// The entity drawn.
     pub entity: Entity,
+    /// Its [`InstanceSlot`](InstanceSlots): stable while it keeps its mesh, whatever the
+    /// query order or its visibility, so a renderer keeps its per-instance data there.
+    pub slot: u32,
     /// Its mesh.
     pub mesh: Handle<Mesh>,
     /// Its material.
@@ -99,7 +103,8 @@ pub struct DrawItem {
     /// Distance from the head to the item's bounds centre along the head's view direction
     /// (metres): sort key for near-to-far and back-to-front order.
     pub view_depth: f64,
-    /// The lights that can reach the item: a range into [`GatheredFrame::light_indices`].
+    /// The lights that shade the item (see [`light_lists`](crate::light_lists)): a range into
+    /// [`GatheredFrame::light_indices`].
     pub lights: Range<u32>,
 }
 
@@ -121,8 +126,8 @@ pub struct GatheredLight {
 /// headset skipped) would lose its changes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameChanges {
-    /// Some item's placement, mesh, material choice or visibility changed, an item came or
-    /// went, a material asset changed, or the render origin moved.
+    /// Some item's placement, bounds, mesh, material choice or visibility changed, an item
+    /// came or went, a mesh or material asset changed, or the render origin moved.
     pub items: bool,
     /// The light list or the ambient term changed.
     pub lights: bool,
@@ -161,12 +166,19 @@ pub struct GatheredFrame {
     /// All lights, ordered by kind (directional, point, spot), then by entity: a stable
     /// order.
     pub lights: Vec<GatheredLight>,
-    /// The visible draw items, in entity order (the renderers sort).
+    /// The visible draw items, in query order (the renderers follow
+    /// [`DrawOrder`](crate::DrawOrder)).
     pub items: Vec<DrawItem>,
+    /// One past the highest [`DrawItem::slot`] in use (hidden entities hold slots too): the
+    /// length of a per-slot buffer.
+    pub slots: u32,
     /// The items' light lists, concatenated.
     pub light_indices: Vec<u32>,
     /// Entities with a mesh that were not gathered (hidden or outside both frusta).
     pub culled: u32,
+    /// Light-list entries left out by [`MaxLightsPerItem`]: lights that reach an item but
+    /// are among its least significant.
+    pub lights_cut: u32,
     /// What changed since the previous frame.
     pub changes: FrameChanges,
     /// Change counters, for renderers that may not see every gathered frame.
@@ -240,14 +252,38 @@ type LightQueries<'w, 's> = (
     Query<'w, 's, (Entity, &'static SpotLight, &'static GlobalTransform)>,
 );
 
-/// Writes the [`GatheredFrame`] for this frame from the culled scene.
+/// The change filters of [`gather`]: any of these on a mesh entity changes the frame's items.
+type Touched = Or<(
+    Changed<GlobalTransform>,
+    Changed<Mesh3d>,
+    Changed<Material3d>,
+    Changed<ViewVisibility>,
+    Changed<WorldBounds>,
+)>;
+
+/// What [`gather`] remembers between frames: the asset stamps and origin it saw, the lights
+/// it already reported as cut, and scratch buffers.
+#[derive(Default)]
+pub struct GatherMemory {
+    seen: Option<(u64, u64, DVec3)>,
+    reported_cut: EntityHashSet,
+    lights: Vec<GatheredLight>,
+    ranked: Vec<(f64, u32)>,
+}
+
+/// Writes the [`GatheredFrame`] for this frame from the culled scene: the views, the lights,
+/// and every visible mesh entity as a [`DrawItem`] with its stable slot and light list.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn gather(
     mut frame: ResMut<GatheredFrame>,
-    view: Res<StereoView>,
-    origin: Res<RenderOrigin>,
-    ambient: Res<AmbientLight>,
-    exposure: Res<Exposure>,
+    mut slots: ResMut<InstanceSlots>,
+    (view, origin, ambient, exposure, cap): (
+        Res<StereoView>,
+        Res<RenderOrigin>,
+        Res<AmbientLight>,
+        Res<Exposure>,
+        Res<MaxLightsPerItem>,
+    ),
     meshes: Res<Assets<Mesh>>,
     materials: Res<Assets<Material>>,
     items: Query<(
@@ -258,24 +294,14 @@ pub fn gather(
         &WorldBounds,
         &ViewVisibility,
     )>,
-    touched: Query<
-        (),
-        (
-            With<Mesh3d>,
-            Or<(
-                Changed<GlobalTransform>,
-                Changed<Mesh3d>,
-                Changed<Material3d>,
-                Changed<ViewVisibility>,
-            )>,
-        ),
-    >,
+    touched: Query<(), (With<Mesh3d>, Touched)>,
+    with_mesh: Query<(), With<Mesh3d>>,
     mut removed: RemovedComponents<Mesh3d>,
     (directional, point, spot): LightQueries,
-    mut seen: Local<(u64, Option<DVec3>)>,
-    mut scratch: Local<Vec<GatheredLight>>,
+    mut memory: Local<GatherMemory>,
 ) {
     let frame = &mut *frame;
+    let memory = &mut *memory;
     let o = origin.origin;
     frame.views.clear();
     frame
@@ -286,7 +312,7 @@ pub fn gather(
 
     // Lights, in entity order within each kind so the list is stable.
     // Built beside last frame's list (no per-frame allocation) and compared with it.
-    let lights = &mut *scratch;
+    let lights = &mut memory.lights;
     lights.clear();
     let none = (0.0, 0.0);
     for (e, l, t) in &directional {
@@ -326,14 +352,19 @@ pub fn gather(
     frame.ambient = ambient;
     frame.exposure = exposure.0 as f64;
 
+    // Slots: freed when the mesh goes (a despawn included), before new ones are handed out.
+    let mut any_removed = false;
+    for e in removed.read() {
+        any_removed = true;
+        if !with_mesh.contains(e) {
+            slots.free(e);
+        }
+    }
+
     // Items.
-    let (seen_stamp, seen_origin) = &mut *seen;
-    frame.changes.items = !touched.is_empty()
-        || removed.read().count() > 0
-        || materials.stamp() != *seen_stamp
-        || *seen_origin != Some(o);
-    *seen_stamp = materials.stamp();
-    *seen_origin = Some(o);
+    let seen = Some((meshes.stamp(), materials.stamp(), o));
+    frame.changes.items = !touched.is_empty() || any_removed || memory.seen != seen;
+    memory.seen = seen;
     if frame.changes.items {
         frame.stamps.items = next_stamp();
     }
@@ -344,7 +375,10 @@ pub fn gather(
     frame.items.clear();
     frame.light_indices.clear();
     frame.culled = 0;
+    frame.lights_cut = 0;
+    let cap = cap.0 as usize;
     for (entity, mesh3d, material3d, global, bounds, visible) in &items {
+        let slot = slots.slot_of(entity);
         let (Some(mesh), Some(material)) = (meshes.get(mesh3d.0), materials.get(material3d.0))
         else {
             frame.culled += 1;
@@ -355,9 +389,24 @@ pub fn gather(
             continue;
         }
         let start = frame.light_indices.len() as u32;
-        for (i, l) in frame.lights.iter().enumerate() {
-            if reaches(&l.world, bounds) {
-                frame.light_indices.push(i as u32);
+        let cut = build_list(
+            &frame.lights,
+            bounds,
+            cap,
+            &mut frame.light_indices,
+            &mut memory.ranked,
+        );
+        if let Some((i, n)) = cut {
+            frame.lights_cut += n;
+            let light = frame.lights[i as usize].entity;
+            if memory.reported_cut.insert(light) {
+                tracing::warn!(
+                    ?light,
+                    item = ?entity,
+                    cap,
+                    "a light was left out of an item's light list: more than \
+                     MaxLightsPerItem lights reach it and this one is among the least significant"
+                );
             }
         }
         let world_from_local = global.affine();
@@ -372,6 +421,7 @@ pub fn gather(
         };
         frame.items.push(DrawItem {
             entity,
+            slot,
             mesh: mesh3d.0,
             material: material3d.0,
             texture,
@@ -392,36 +442,7 @@ pub fn gather(
             lights: start..frame.light_indices.len() as u32,
         });
     }
-}
-
-/// Whether `light` can give anything to a surface inside `bounds`: a directional light
-/// always; a point or spot light unless the box is beyond its range (a range that is not
-/// positive and finite has no window, as in the lighting model); a spot light also unless
-/// the box's bounding sphere lies wholly outside its outer cone, where the cone factor is 0.
-#[must_use]
-pub fn reaches(light: &l64::Light, bounds: &WorldBounds) -> bool {
-    if light.kind == LightKind::Directional {
-        return true;
-    }
-    let windowed = light.range > 0.0 && light.range.is_finite();
-    if windowed && bounds.distance_to(light.position) >= light.range {
-        return false;
-    }
-    if light.kind != LightKind::Spot {
-        return true;
-    }
-    let to_center = bounds.center - light.position;
-    let distance = to_center.length();
-    let radius = bounds.radius();
-    if distance <= radius {
-        return true;
-    }
-    // The sphere is outside the cone when the angle to its centre, less the angle it
-    // subtends, exceeds the outer cone angle.
-    let cos_center = (to_center.dot(light.direction) / distance).clamp(-1.0, 1.0);
-    let subtended = (radius / distance).asin();
-    let outer = light.cos_outer.clamp(-1.0, 1.0).acos();
-    cos_center.acos() - subtended < outer
+    frame.slots = slots.len();
 }
 
 fn gathered(entity: Entity, world: l64::Light, origin: DVec3) -> GatheredLight {

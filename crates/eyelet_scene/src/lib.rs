@@ -26,9 +26,12 @@ mod bounds;
 mod cull;
 mod gather;
 mod light;
+pub mod light_lists;
 mod material;
 mod mesh;
+mod order;
 mod propagate;
+mod slots;
 mod texture;
 mod transform;
 mod view;
@@ -38,13 +41,16 @@ pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
 pub use gather::{
-    DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatheredFrame, GatheredLight,
-    GatheredView, gather, reaches,
+    DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
+    GatheredLight, GatheredView, gather,
 };
 pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
+pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
 pub use mesh::{Aabb, Mesh, Mesh3d};
+pub use order::{DrawOrder, DrawRun, same_draw};
 pub use propagate::propagate_transforms;
+pub use slots::InstanceSlots;
 pub use texture::{FilterMode, Sampler, Texture, WrapMode};
 pub use transform::{GlobalTransform, Transform};
 pub use view::{Eye, EyeView, RenderOrigin, StereoView, recenter_render_origin};
@@ -82,6 +88,8 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<StereoView>();
     world.init_resource::<RenderOrigin>();
     world.init_resource::<GatheredFrame>();
+    world.init_resource::<InstanceSlots>();
+    world.init_resource::<MaxLightsPerItem>();
 }
 
 /// Adds the scene systems to `schedule`, in frame order.

@@ -61,15 +61,27 @@ fn removed_handle_never_resolves_to_a_reused_slot() {
     assert_eq!(a.index(), b.index(), "the slot is reused");
     assert!(textures.get(a).is_none(), "the stale handle resolved");
     assert!(textures.get(b).is_some());
-    assert_eq!(textures.removed_since(before).collect::<Vec<_>>(), vec![a]);
     assert_eq!(textures.changed_since(before).collect::<Vec<_>>(), vec![b]);
     assert!(textures.remove(a).is_none(), "removing twice");
     assert!(matches!(
         textures.replace(a, t()),
         Err(AssetError::UnknownHandle { kind: "texture" })
     ));
-    textures.forget_removed_until(textures.stamp());
-    assert_eq!(textures.removed_since(0).count(), 0);
+}
+
+#[test]
+fn a_store_keeps_no_removal_history_however_many_assets_come_and_go() {
+    // Consumers find removed assets by their handles no longer resolving, so the store
+    // need not remember removals: its size stays that of its live assets.
+    let mut meshes = Assets::<Mesh>::default();
+    let keep = meshes.insert(Mesh::cube(1.0)).unwrap();
+    for _ in 0..10_000 {
+        let h = meshes.insert(Mesh::cube(1.0)).unwrap();
+        meshes.remove(h);
+    }
+    assert_eq!(meshes.len(), 1);
+    assert_eq!(meshes.slot_count(), 2, "one slot reused 10,000 times");
+    assert!(meshes.contains(keep));
 }
 
 #[test]

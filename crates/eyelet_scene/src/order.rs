@@ -1,0 +1,115 @@
+//! Draw order: the one sequence in which both renderers draw a frame's items.
+//!
+//! Opaque and alpha-masked items are sorted by (pass, features, mesh, texture) and, inside,
+//! near to far; each run of equal (features, mesh, texture) is one instanced draw on the GPU,
+//! and the runs are ordered by their nearest item, so the depth test rejects hidden fragments
+//! before they are shaded. Blended items follow, back to front; only neighbours in that order
+//! share a run. Ties go by entity, which is stable across frames and table moves.
+//!
+//! The order decides which of two fragments at exactly equal depth stays (the first drawn,
+//! under the `Greater` depth test) and how blended layers stack, so the GPU renderer and
+//! the reference both follow it: that is what keeps coplanar surfaces (a decal on a wall)
+//! the same in both.
+
+use crate::{DrawItem, DrawPass};
+
+/// A run of consecutive entries of [`DrawOrder::items`] that share (features, mesh,
+/// texture): one instanced draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawRun {
+    /// The run's first entry in [`DrawOrder::items`].
+    pub first: u32,
+    /// Its number of entries.
+    pub count: u32,
+}
+
+/// A frame's draw order, reused between frames so sorting allocates nothing.
+///
+/// ```
+/// use eyelet_scene::{DrawOrder, GatheredFrame};
+/// let mut order = DrawOrder::default();
+/// order.build(&GatheredFrame::default().items);
+/// assert!(order.items.is_empty() && order.runs.is_empty());
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct DrawOrder {
+    /// Item indices in draw order.
+    pub items: Vec<u32>,
+    /// The runs, in draw order, covering `items`.
+    pub runs: Vec<DrawRun>,
+    scratch: Vec<u32>,
+    /// (nearest depth, start in `scratch`, length) per run of opaque draws.
+    spans: Vec<(f64, u32, u32)>,
+}
+
+/// What makes two items share a draw.
+#[must_use]
+pub fn same_draw(a: &DrawItem, b: &DrawItem) -> bool {
+    a.features == b.features && a.mesh == b.mesh && a.texture == b.texture
+}
+
+impl DrawOrder {
+    /// Sorts `items` into draw order.
+    pub fn build(&mut self, items: &[DrawItem]) {
+        self.items.clear();
+        self.runs.clear();
+        let at = |i: u32| &items[i as usize];
+
+        // Opaque and masked: by (pass, features, mesh, texture), then near to far.
+        let s = &mut self.scratch;
+        s.clear();
+        s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass != DrawPass::Blend));
+        s.sort_unstable_by(|&a, &b| {
+            let (x, y) = (at(a), at(b));
+            (x.features, x.mesh, x.texture)
+                .cmp(&(y.features, y.mesh, y.texture))
+                .then(x.view_depth.total_cmp(&y.view_depth))
+                .then(x.entity.cmp(&y.entity))
+        });
+        self.spans.clear();
+        let mut start = 0;
+        while start < s.len() {
+            let first = at(s[start]);
+            let mut end = start + 1;
+            while end < s.len() && same_draw(first, at(s[end])) {
+                end += 1;
+            }
+            self.spans
+                .push((first.view_depth, start as u32, (end - start) as u32));
+            start = end;
+        }
+        // Runs near to far by their nearest item; equal depths by the sort above.
+        self.spans
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, from, count) in &self.spans {
+            self.runs.push(DrawRun {
+                first: self.items.len() as u32,
+                count,
+            });
+            self.items
+                .extend_from_slice(&s[from as usize..(from + count) as usize]);
+        }
+
+        // Blended: back to front; only neighbours in that order share a run.
+        s.clear();
+        s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass == DrawPass::Blend));
+        s.sort_unstable_by(|&a, &b| {
+            let (x, y) = (at(a), at(b));
+            y.view_depth
+                .total_cmp(&x.view_depth)
+                .then(x.entity.cmp(&y.entity))
+        });
+        let mut prev: Option<u32> = None;
+        for &i in s.iter() {
+            match (prev, self.runs.last_mut()) {
+                (Some(p), Some(run)) if same_draw(at(p), at(i)) => run.count += 1,
+                _ => self.runs.push(DrawRun {
+                    first: self.items.len() as u32,
+                    count: 1,
+                }),
+            }
+            self.items.push(i);
+            prev = Some(i);
+        }
+    }
+}
