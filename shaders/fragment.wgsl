@@ -38,6 +38,6 @@ fn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) -> @location(0)
     s.emissive = inst.emissive.xyz;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
-    let radiance = shade(SHADING_MODEL, s, n, v, in.position, inst.light_mask);
+    let radiance = shade(SHADING_MODEL, s, n, v, in.position, in.instance);
     return vec4<f32>(expose(radiance, view.position_exposure.w), alpha);
 }

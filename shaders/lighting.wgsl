@@ -24,8 +24,6 @@ const MODEL_LAMBERT: u32 = 1u;
 const MODEL_PHONG: u32 = 2u;
 const MODEL_BLINN_PHONG: u32 = 3u;
 
-const MAX_LIGHTS: u32 = 128u;
-
 struct Light {
     // Position relative to the render origin; w: range (0 for no range window).
     position_range: vec4<f32>,
@@ -40,13 +38,16 @@ struct Light {
 struct Lights {
     // La (linear); w unused.
     ambient: vec4<f32>,
-    // x: the number of lights in use.
-    count: vec4<u32>,
-    lights: array<Light, MAX_LIGHTS>,
+    // x: the number of lights; y: the words per instance slot in `light_lists`.
+    count_stride: vec4<u32>,
+    lights: array<Light>,
 };
 
-// Bound as `lights` by the generated prelude: a uniform on GPUs, read-only storage on CPU
-// adapters (`Capabilities::lights_binding`).
+// Every light of the frame, growing with the scene (`eyelet_render::lights`).
+@group(0) @binding(1) var<storage, read> lights: Lights;
+// Per instance slot, `count_stride.y` words: the number of lights that shade it, then their
+// indices into `lights.lights` (the gathered frame's light list).
+@group(0) @binding(4) var<storage, read> light_lists: array<u32>;
 
 struct Surface {
     ka: vec3<f32>,
@@ -173,19 +174,19 @@ fn shade_light(model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>,
 }
 
 // The radiance leaving `p` towards the viewer: Unlit gives kD + emissive, the others
-// emissive + kA·La + the sum over the lights in `mask`.
-fn shade(model: u32, s: Surface, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>, mask: vec4<u32>) -> vec3<f32> {
+// emissive + kA·La + the sum over the lights on instance `slot`'s list (only those).
+fn shade(model: u32, s: Surface, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>, slot: u32) -> vec3<f32> {
     if model == MODEL_UNLIT {
         return s.kd + s.emissive;
     }
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
     var sum = s.emissive + s.ka * lights.ambient.xyz;
-    let count = min(lights.count.x, MAX_LIGHTS);
-    for (var i = 0u; i < count; i++) {
-        if (mask[i / 32u] & (1u << (i % 32u))) != 0u {
-            sum += shade_light(model, s, n, v, p, lights.lights[i]);
-        }
+    let stride = lights.count_stride.y;
+    let base = slot * stride;
+    let count = min(light_lists[base], stride - 1u);
+    for (var k = 0u; k < count; k++) {
+        sum += shade_light(model, s, n, v, p, lights.lights[light_lists[base + 1u + k]]);
     }
     return sum;
 }

@@ -19,7 +19,8 @@ struct Views {
     eyes: array<View, 2>,
 };
 
-// One draw item: its placement and material numbers, and the lights that reach it.
+// One draw item's slot: its placement and material numbers (its lights are the slot's list
+// in `light_lists`).
 struct Instance {
     // Local to render-origin-relative space.
     origin_from_local: mat4x4<f32>,
@@ -33,8 +34,6 @@ struct Instance {
     ks_cutoff: vec4<f32>,
     // Emitted radiance; w unused.
     emissive: vec4<f32>,
-    // Bit i (word i / 32, bit i % 32) set: light i reaches this instance.
-    light_mask: vec4<u32>,
 };
 
 @group(0) @binding(0) var<uniform> views: Views;
@@ -50,7 +49,7 @@ struct VertexOutput {
     @location(2) uv: vec2<f32>,
     // Linear RGBA vertex colour (1 without vertex colours).
     @location(3) color: vec4<f32>,
-    // Which instance (index into `instances`).
+    // Which instance slot (index into `instances` and, by stride, `light_lists`).
     @location(4) @interpolate(flat) instance: u32,
     // Which entry of the bound `views` (0 in a one-eye pass).
     @location(5) @interpolate(flat) eye: u32,

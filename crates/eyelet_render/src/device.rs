@@ -36,19 +36,6 @@ pub struct Capabilities {
     pub timestamps: bool,
     /// Whether `Rgba16Float` can be rendered to and blended (NaN/Inf scans).
     pub float16_target: bool,
-    /// How the fragment stage reads the light array: from a uniform buffer on GPUs, from a
-    /// read-only storage buffer on CPU adapters, where it halves the frame time of a
-    /// 1,000-cube scene on lavapipe (`docs/benchmarks.md`).
-    pub lights_binding: LightsBinding,
-}
-
-/// The buffer binding the light array is read through (the data is the same).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum LightsBinding {
-    /// `var<uniform>`: what GPUs read fastest when every fragment reads the same data.
-    Uniform,
-    /// `var<storage, read>`: what software rasterizers index fastest in a loop.
-    Storage,
 }
 
 /// A validation or out-of-memory error the device raised outside an error scope; the next
@@ -170,11 +157,6 @@ impl GpuContext {
             float16_target: f16
                 .allowed_usages
                 .contains(wgpu::TextureUsages::RENDER_ATTACHMENT),
-            lights_binding: if info.device_type == wgpu::DeviceType::Cpu {
-                LightsBinding::Storage
-            } else {
-                LightsBinding::Uniform
-            },
         };
         let errors: ErrorSlot = Arc::default();
         let slot = errors.clone();

@@ -42,13 +42,12 @@ use std::time::Instant;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
-pub use device::{Capabilities, GpuContext, LightsBinding};
-pub use lights::MAX_LIGHTS;
+pub use device::{Capabilities, GpuContext};
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures};
-pub use upload::GpuBytes;
+pub use upload::{GpuBytes, INSTANCE_SIZE};
 
 /// Why the renderer could not set up or draw a frame.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -78,6 +77,22 @@ pub enum RenderError {
     /// Reading an image back failed.
     #[error("readback failed: {0}")]
     Readback(String),
+}
+
+/// Scene bytes one frame uploaded, by kind.
+#[derive(Clone, Copy, Debug, Default)]
+struct Uploaded {
+    assets: u64,
+    instances: upload::InstanceBytes,
+    order: u64,
+    lights: u64,
+}
+
+impl Uploaded {
+    /// Everything but the draw order (which `FrameStats::order_bytes` counts apart).
+    fn total(&self) -> u64 {
+        self.assets + self.instances.instances + self.instances.light_lists + self.lights
+    }
 }
 
 /// How the two eyes are drawn.
@@ -128,8 +143,6 @@ pub struct Renderer {
     attachments: Option<targets::OwnedAttachments>,
     timer: Option<submit::GpuTimer>,
     last_wall: Arc<Mutex<Option<f64>>>,
-    /// The gathered lights stamp at the last light upload.
-    lights_stamp: Option<u64>,
     stats: FrameStats,
     /// Frames rendered so far: the number of the next one.
     frames_rendered: u64,
@@ -151,7 +164,6 @@ impl Renderer {
             attachments: None,
             timer,
             last_wall: Arc::default(),
-            lights_stamp: None,
             stats: FrameStats::default(),
             frames_rendered: 0,
         }
@@ -209,7 +221,6 @@ impl Renderer {
     /// gathered but not rendered need no call: uploads follow the frame's change stamps.
     pub fn invalidate(&mut self) {
         self.scene.invalidate();
-        self.lights_stamp = None;
     }
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
@@ -221,133 +232,17 @@ impl Renderer {
         targets: &EyeTargets,
     ) -> Result<&FrameStats, RenderError> {
         let start = Instant::now();
-        if frame.views.len() != 2 {
-            return Err(RenderError::InvalidFrame(format!(
-                "a stereo frame needs 2 views, got {}",
-                frame.views.len()
-            )));
-        }
-        let samples = self.settings.sample_count;
-        if samples != 1 && samples != 4 {
-            return Err(RenderError::InvalidTargets(format!(
-                "sample count {samples} (1 or 4)"
-            )));
-        }
-        let format_features = self.ctx.adapter.get_texture_format_features(targets.format);
-        if !format_features
-            .allowed_usages
-            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
-            || (samples > 1 && !format_features.flags.sample_count_supported(samples))
-        {
-            return Err(RenderError::InvalidTargets(format!(
-                "{:?} cannot be rendered to with {samples} samples",
-                targets.format
-            )));
-        }
-        if let Some(e) = self.ctx.take_error() {
-            return Err(RenderError::Gpu(e));
-        }
+        self.check(frame, targets)?;
         let device = self.ctx.device.clone();
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let multiview = self.uses_multiview();
-        // Two-pass MSAA resolves by a draw where the driver's resolve cannot address a layer.
-        let shader_resolve =
-            samples > 1 && !multiview && self.ctx.caps.layer_resolve_broken.is_some();
-        // 2-layer attachments for multiview, and for MSAA wherever multisampled arrays exist
-        // (and the pass resolves them); else one texture per eye.
-        let array =
-            multiview || (samples > 1 && self.ctx.caps.multisample_array && !shader_resolve);
-        if !self
-            .attachments
-            .as_ref()
-            .is_some_and(|a| a.fits(targets, samples, array, shader_resolve))
-        {
-            self.attachments = Some(targets::OwnedAttachments::new(
-                &self.ctx,
-                targets,
-                samples,
-                array,
-                shader_resolve,
-            ));
-        }
+        self.prepare_attachments(targets, multiview);
 
-        // Batch.
-        let lights = self.ctx.caps.lights_binding;
         self.plan
-            .build(frame, multiview, samples, targets.format, lights);
-
-        // Upload.
-        self.scene.free_removed(assets);
-        let mut scene_bytes = 0;
-        self.pipelines.created = 0;
-        for key in &self.plan.keys {
-            self.pipelines.prepare(&device, key);
-        }
-        for b in &self.plan.batches {
-            scene_bytes += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
-            if b.key.textured
-                && let Some(t) = b.texture
-                && let Some(tex) = assets.textures.get(t)
-            {
-                let sampler = self.pipelines.sampler(&device, &tex.sampler);
-                scene_bytes += self.scene.ensure_texture(
-                    &self.ctx,
-                    &self.pipelines.layouts,
-                    &sampler,
-                    assets.textures,
-                    t,
-                );
-            }
-        }
-        scene_bytes +=
-            self.scene
-                .upload_instances(&self.ctx, &self.pipelines.layouts, frame, assets);
-        let order_bytes =
-            self.scene
-                .upload_order(&self.ctx, &self.pipelines.layouts, &self.plan.order);
-        let light_count = frame.lights.len().min(MAX_LIGHTS);
-        if self.lights_stamp != Some(frame.stamps.lights) {
-            let (light_bytes, _) = lights::pack(frame);
-            scene_bytes += self.scene.upload_lights(&self.ctx, &light_bytes);
-            self.lights_stamp = Some(frame.stamps.lights);
-        }
-        self.scene.upload_views(&self.ctx, frame);
-
-        // Encode.
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("eyelet frame"),
-        });
-        let c = self.settings.clear_color;
-        let attachments = self.attachments.as_ref().expect("created above");
-        let timer = if self.settings.wait_for_gpu {
-            self.timer.as_ref()
-        } else {
-            None
-        };
-        let encoded = encode::encode(
-            &mut encoder,
-            &encode::EncodeInput {
-                plan: &self.plan,
-                scene: &self.scene,
-                pipelines: &self.pipelines,
-                attachments,
-                targets,
-                clear: wgpu::Color {
-                    r: c.x,
-                    g: c.y,
-                    b: c.z,
-                    a: c.w,
-                },
-                multiview,
-                timestamps: timer.map(|t| &t.query_set),
-            },
-        );
-        if let Some(t) = timer {
-            t.resolve(&mut encoder);
-        }
+            .build(frame, multiview, self.settings.sample_count, targets.format);
+        let uploaded = self.upload(frame, assets);
+        let (encoder, encoded, timer) = self.encode(targets, multiview);
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
-
-        // Submit.
         let time = submit::submit(
             &self.ctx,
             encoder,
@@ -376,10 +271,15 @@ impl Renderer {
             pipelines: self.plan.keys.len() as u32,
             pipelines_created: self.pipelines.created,
             texture_binds: encoded.texture_binds,
-            bytes_uploaded: scene_bytes,
-            order_bytes,
-            lights: light_count as u32,
-            lights_dropped: (frame.lights.len() - light_count) as u32,
+            bytes_uploaded: uploaded.total(),
+            asset_bytes: uploaded.assets,
+            instance_bytes: uploaded.instances.instances,
+            light_list_bytes: uploaded.instances.light_lists,
+            light_bytes: uploaded.lights,
+            order_bytes: uploaded.order,
+            lights: frame.lights.len() as u32,
+            light_list_entries: frame.light_indices.len() as u32,
+            lights_cut: frame.lights_cut,
             cpu_ms,
             gpu_ms: time.ms,
             gpu_timer: time.timer,
@@ -388,6 +288,147 @@ impl Renderer {
         self.stats.gpu_bytes = self.gpu_bytes();
         self.frames_rendered += 1;
         Ok(&self.stats)
+    }
+
+    /// Refuses a frame or targets this renderer cannot draw, before anything is touched.
+    fn check(&self, frame: &GatheredFrame, targets: &EyeTargets) -> Result<(), RenderError> {
+        if frame.views.len() != 2 {
+            return Err(RenderError::InvalidFrame(format!(
+                "a stereo frame needs 2 views, got {}",
+                frame.views.len()
+            )));
+        }
+        let samples = self.settings.sample_count;
+        if samples != 1 && samples != 4 {
+            return Err(RenderError::InvalidTargets(format!(
+                "sample count {samples} (1 or 4)"
+            )));
+        }
+        let format_features = self.ctx.adapter.get_texture_format_features(targets.format);
+        if !format_features
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+            || (samples > 1 && !format_features.flags.sample_count_supported(samples))
+        {
+            return Err(RenderError::InvalidTargets(format!(
+                "{:?} cannot be rendered to with {samples} samples",
+                targets.format
+            )));
+        }
+        if let Some(e) = self.ctx.take_error() {
+            return Err(RenderError::Gpu(e));
+        }
+        Ok(())
+    }
+
+    /// (Re)creates depth and MSAA attachments when the targets or settings no longer fit.
+    fn prepare_attachments(&mut self, targets: &EyeTargets, multiview: bool) {
+        let samples = self.settings.sample_count;
+        // Two-pass MSAA resolves by a draw where the driver's resolve cannot address a layer.
+        let shader_resolve =
+            samples > 1 && !multiview && self.ctx.caps.layer_resolve_broken.is_some();
+        // 2-layer attachments for multiview, and for MSAA wherever multisampled arrays exist
+        // (and the pass resolves them); else one texture per eye.
+        let array =
+            multiview || (samples > 1 && self.ctx.caps.multisample_array && !shader_resolve);
+        if !self
+            .attachments
+            .as_ref()
+            .is_some_and(|a| a.fits(targets, samples, array, shader_resolve))
+        {
+            self.attachments = Some(targets::OwnedAttachments::new(
+                &self.ctx,
+                targets,
+                samples,
+                array,
+                shader_resolve,
+            ));
+        }
+    }
+
+    /// Builds the pipelines the plan needs and uploads what changed: meshes and textures,
+    /// instance slots and light lists, the draw order, the light array, the views.
+    fn upload(&mut self, frame: &GatheredFrame, assets: &SceneAssets) -> Uploaded {
+        let device = self.ctx.device.clone();
+        let mut up = Uploaded::default();
+        self.scene.free_removed(assets);
+        self.pipelines.created = 0;
+        for key in &self.plan.keys {
+            self.pipelines.prepare(&device, key);
+        }
+        for b in &self.plan.batches {
+            up.assets += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
+            if b.key.textured
+                && let Some(t) = b.texture
+                && let Some(tex) = assets.textures.get(t)
+            {
+                let sampler = self.pipelines.sampler(&device, &tex.sampler);
+                up.assets += self.scene.ensure_texture(
+                    &self.ctx,
+                    &self.pipelines.layouts,
+                    &sampler,
+                    assets.textures,
+                    t,
+                );
+            }
+        }
+        let layouts = &self.pipelines.layouts;
+        up.instances = self
+            .scene
+            .upload_instances(&self.ctx, layouts, frame, assets);
+        up.order = self
+            .scene
+            .upload_order(&self.ctx, layouts, &self.plan.order);
+        up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
+        self.scene.upload_views(&self.ctx, frame);
+        up
+    }
+
+    /// Records the frame's passes (and the GPU timer around them).
+    fn encode(
+        &self,
+        targets: &EyeTargets,
+        multiview: bool,
+    ) -> (
+        wgpu::CommandEncoder,
+        encode::Encoded,
+        Option<&submit::GpuTimer>,
+    ) {
+        let mut encoder = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("eyelet frame"),
+            });
+        let c = self.settings.clear_color;
+        let attachments = self.attachments.as_ref().expect("prepared before encoding");
+        let timer = if self.settings.wait_for_gpu {
+            self.timer.as_ref()
+        } else {
+            None
+        };
+        let encoded = encode::encode(
+            &mut encoder,
+            &encode::EncodeInput {
+                plan: &self.plan,
+                scene: &self.scene,
+                pipelines: &self.pipelines,
+                attachments,
+                targets,
+                clear: wgpu::Color {
+                    r: c.x,
+                    g: c.y,
+                    b: c.z,
+                    a: c.w,
+                },
+                multiview,
+                timestamps: timer.map(|t| &t.query_set),
+            },
+        );
+        if let Some(t) = timer {
+            t.resolve(&mut encoder);
+        }
+        (encoder, encoded, timer)
     }
 
     /// The number of pipelines built so far.

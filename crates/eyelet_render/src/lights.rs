@@ -1,18 +1,17 @@
-//! Where lights are packed: one uniform array per frame (a header with the ambient term and
-//! the count, then up to [`MAX_LIGHTS`] lights, their kinds as numbers), and per instance a
-//! 128-bit mask of the lights that can reach it.
+//! Where lights are packed: one per-frame light array (a header with the ambient term, the
+//! count and the light-list stride, then every gathered light, its kind as a number), read
+//! by the fragment stage from a read-only storage buffer that grows with the scene; and per
+//! instance slot a light list (a count, then indices into the array) in a buffer of its own.
 //!
-//! The number and kinds of lights are data: changing them never builds a pipeline.
+//! The number and kinds of lights are data: changing them never builds a pipeline. The lists
+//! are the gathered frame's ([`eyelet_scene::light_lists`]), so the reference renderer shades
+//! every item with exactly the same lights.
 
 use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{DrawItem, GatheredFrame};
 use eyelet_shading::lighting::f32::Light;
 
-/// The most lights a frame's uniform array holds; lights past it are not drawn (and counted
-/// in [`FrameStats::lights_dropped`](crate::FrameStats::lights_dropped)).
-pub const MAX_LIGHTS: usize = 128;
-
-/// One light as `shaders/lighting.wgsl` reads it (std140: four `vec4`s).
+/// One light as `shaders/lighting.wgsl` reads it (four `vec4`s).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuLight {
@@ -26,19 +25,19 @@ pub(crate) struct GpuLight {
     pub kind: [u32; 4],
 }
 
-/// The header before the lights: `La` and the count.
+/// The header before the lights: `La`, the count and the stride of the light lists.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct LightsHeader {
     /// Ambient `La` (linear), `w` unused.
     pub ambient: [f32; 4],
-    /// The number of lights in `x`.
-    pub count: [u32; 4],
+    /// `x`: the number of lights; `y`: the words per instance slot in the light-list buffer.
+    pub count_stride: [u32; 4],
 }
 
-/// The size of the lights uniform buffer: the header and [`MAX_LIGHTS`] lights.
-pub(crate) const LIGHTS_BUFFER_SIZE: u64 =
-    (std::mem::size_of::<LightsHeader>() + MAX_LIGHTS * std::mem::size_of::<GpuLight>()) as u64;
+/// The smallest light buffer: the header and one light, so the binding is never empty.
+pub(crate) const LIGHTS_MIN_SIZE: u64 =
+    (std::mem::size_of::<LightsHeader>() + std::mem::size_of::<GpuLight>()) as u64;
 
 /// One light in its GPU layout. A range that is infinite or not positive has no window and
 /// is packed as 0, which the shader reads as "no window" like
@@ -57,35 +56,42 @@ pub(crate) fn gpu_light(l: &Light) -> GpuLight {
     }
 }
 
-/// The bytes of the lights uniform for `frame`: the header and the lights in use (the rest
-/// of the buffer is never read). Returns the bytes and the number of lights packed.
-pub(crate) fn pack(frame: &GatheredFrame) -> (Vec<u8>, usize) {
-    let count = frame.lights.len().min(MAX_LIGHTS);
+/// Writes the light array's bytes for `frame` into `bytes`: the header (with the light-list
+/// `stride` in words) and every light.
+pub(crate) fn pack(frame: &GatheredFrame, stride: u32, bytes: &mut Vec<u8>) {
     let header = LightsHeader {
         ambient: frame.ambient.as_vec3().extend(0.0).to_array(),
-        count: [count as u32, 0, 0, 0],
+        count_stride: [frame.lights.len() as u32, stride, 0, 0],
     };
-    let mut bytes = Vec::with_capacity(
-        std::mem::size_of::<LightsHeader>() + count * std::mem::size_of::<GpuLight>(),
-    );
+    bytes.clear();
     bytes.extend_from_slice(bytemuck::bytes_of(&header));
-    for l in frame.lights.iter().take(count) {
+    for l in &frame.lights {
         bytes.extend_from_slice(bytemuck::bytes_of(&gpu_light(&l.origin)));
     }
-    (bytes, count)
 }
 
-/// The mask of lights that reach `item`: bit `i % 32` of word `i / 32` for light `i`
-/// (lights past [`MAX_LIGHTS`] are left out).
-pub(crate) fn light_mask(frame: &GatheredFrame, item: &DrawItem) -> [u32; 4] {
-    let mut mask = [0u32; 4];
-    for &i in frame.lights_of(item) {
-        let i = i as usize;
-        if i < MAX_LIGHTS {
-            mask[i / 32] |= 1 << (i % 32);
-        }
-    }
-    mask
+/// The words per slot a light-list buffer needs for `frame`: a count and the longest list,
+/// rounded up to a power of two so it rarely changes (a change relays every list).
+#[must_use]
+pub(crate) fn list_stride(frame: &GatheredFrame) -> u32 {
+    let longest = frame
+        .items
+        .iter()
+        .map(|i| i.lights.len())
+        .max()
+        .unwrap_or(0);
+    (longest as u32 + 1).next_power_of_two()
+}
+
+/// `item`'s light list as the shader reads it, `stride` words: the count, the indices, and
+/// zeros after them.
+pub(crate) fn pack_list(frame: &GatheredFrame, item: &DrawItem, stride: u32, out: &mut [u32]) {
+    debug_assert_eq!(out.len(), stride as usize);
+    let list = frame.lights_of(item);
+    let n = list.len().min(stride as usize - 1);
+    out[0] = n as u32;
+    out[1..=n].copy_from_slice(&list[..n]);
+    out[n + 1..].fill(0);
 }
 
 #[cfg(test)]
@@ -111,8 +117,48 @@ mod tests {
     }
 
     #[test]
-    fn layouts_are_std140_sized() {
+    fn layouts_are_std430_sized() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
         assert_eq!(std::mem::size_of::<LightsHeader>(), 32);
+    }
+
+    #[test]
+    fn the_stride_holds_the_count_and_the_longest_list_as_a_power_of_two() {
+        let mut frame = GatheredFrame::default();
+        assert_eq!(list_stride(&frame), 1, "no items: the count alone");
+        let mut meshes = eyelet_scene::Assets::default();
+        let mut materials = eyelet_scene::Assets::default();
+        let mesh = meshes.insert(eyelet_scene::Mesh::cube(1.0)).unwrap();
+        let material = materials.insert(eyelet_scene::Material::default()).unwrap();
+        let item = |lights| DrawItem {
+            entity: bevy_ecs::entity::Entity::PLACEHOLDER,
+            slot: 0,
+            mesh,
+            material,
+            texture: None,
+            features: eyelet_scene::DrawFeatures {
+                pass: eyelet_scene::DrawPass::Opaque,
+                model: eyelet_scene::ShadingModel::Lambert,
+                textured: false,
+                vertex_colors: false,
+                double_sided: false,
+                mirrored: false,
+            },
+            alpha_cutoff: 0.0,
+            world_from_local: glam::DAffine3::IDENTITY,
+            normal_from_local: glam::DMat3::IDENTITY,
+            origin_from_local: glam::Mat4::IDENTITY,
+            normal_from_local_f32: glam::Mat3::IDENTITY,
+            view_depth: 0.0,
+            lights,
+        };
+        frame.items = vec![item(0..3), item(3..4)];
+        frame.light_indices = vec![4, 5, 6, 9];
+        assert_eq!(list_stride(&frame), 4);
+        let mut out = [7u32; 4];
+        pack_list(&frame, &frame.items[0], 4, &mut out);
+        assert_eq!(out, [3, 4, 5, 6]);
+        pack_list(&frame, &frame.items[1], 4, &mut out);
+        assert_eq!(out, [1, 9, 0, 0], "zeros after the list");
     }
 }

@@ -10,8 +10,7 @@ use std::num::NonZeroU32;
 use eyelet_scene::{DrawFeatures, DrawPass, ShadingModel};
 
 use crate::GpuContext;
-use crate::device::LightsBinding;
-use crate::lights::LIGHTS_BUFFER_SIZE;
+use crate::lights::LIGHTS_MIN_SIZE;
 use crate::targets::DEPTH_FORMAT;
 use crate::upload::{INSTANCE_SIZE, VIEWS_SIZE};
 
@@ -40,8 +39,6 @@ pub struct PipelineKey {
     pub samples: u32,
     /// The colour target's format.
     pub format: wgpu::TextureFormat,
-    /// How the light array is bound (a property of the device).
-    pub lights: LightsBinding,
 }
 
 impl PipelineKey {
@@ -63,14 +60,7 @@ impl PipelineKey {
             multiview,
             samples,
             format,
-            lights: LightsBinding::Uniform,
         }
-    }
-
-    /// This key with the light array bound as `lights`.
-    #[must_use]
-    pub fn with_lights(self, lights: LightsBinding) -> Self {
-        Self { lights, ..self }
     }
 }
 
@@ -136,10 +126,6 @@ pub fn shader_source(key: &PipelineKey) -> String {
     } else {
         s.push_str("fn base_texture(uv: vec2<f32>) -> vec4<f32> { return vec4<f32>(1.0); }\n");
     }
-    s.push_str(match key.lights {
-        LightsBinding::Uniform => "@group(0) @binding(1) var<uniform> lights: Lights;\n",
-        LightsBinding::Storage => "@group(0) @binding(1) var<storage, read> lights: Lights;\n",
-    });
     s.push_str(MESH_WGSL);
     s.push_str(LIGHTING_WGSL);
     s.push_str(FRAGMENT_WGSL);
@@ -170,7 +156,7 @@ fn entry(
 }
 
 impl Layouts {
-    pub fn new(device: &wgpu::Device, lights: LightsBinding) -> Self {
+    pub fn new(device: &wgpu::Device) -> Self {
         let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let storage = |size: u64| wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Storage { read_only: true },
@@ -189,20 +175,10 @@ impl Layouts {
                         min_binding_size: wgpu::BufferSize::new(VIEWS_SIZE),
                     },
                 ),
-                entry(
-                    1,
-                    wgpu::ShaderStages::FRAGMENT,
-                    match lights {
-                        LightsBinding::Uniform => wgpu::BindingType::Buffer {
-                            ty: wgpu::BufferBindingType::Uniform,
-                            has_dynamic_offset: false,
-                            min_binding_size: wgpu::BufferSize::new(LIGHTS_BUFFER_SIZE),
-                        },
-                        LightsBinding::Storage => storage(LIGHTS_BUFFER_SIZE),
-                    },
-                ),
+                entry(1, wgpu::ShaderStages::FRAGMENT, storage(LIGHTS_MIN_SIZE)),
                 entry(2, vf, storage(INSTANCE_SIZE)),
                 entry(3, wgpu::ShaderStages::VERTEX, storage(4)),
+                entry(4, wgpu::ShaderStages::FRAGMENT, storage(4)),
             ],
         });
         let texture = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -344,7 +320,7 @@ pub(crate) struct PipelineCache {
 impl PipelineCache {
     pub fn new(ctx: &GpuContext) -> Self {
         Self {
-            layouts: Layouts::new(&ctx.device, ctx.caps.lights_binding),
+            layouts: Layouts::new(&ctx.device),
             pipelines: HashMap::new(),
             samplers: HashMap::new(),
             created: 0,
@@ -456,7 +432,7 @@ mod tests {
         let mut count = 0;
         for model in models {
             for pass in [DrawPass::Opaque, DrawPass::Mask, DrawPass::Blend] {
-                for bits in 0..32u32 {
+                for bits in 0..16u32 {
                     let features = DrawFeatures {
                         pass,
                         model,
@@ -466,18 +442,12 @@ mod tests {
                         mirrored: false,
                     };
                     let multiview = bits & 8 != 0;
-                    let lights = if bits & 16 != 0 {
-                        LightsBinding::Storage
-                    } else {
-                        LightsBinding::Uniform
-                    };
                     let key = PipelineKey::new(
                         &features,
                         multiview,
                         1,
                         wgpu::TextureFormat::Rgba8UnormSrgb,
-                    )
-                    .with_lights(lights);
+                    );
                     let src = shader_source(&key);
                     let module = naga::front::wgsl::parse_str(&src)
                         .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
@@ -492,6 +462,6 @@ mod tests {
                 }
             }
         }
-        assert_eq!(count, 4 * 3 * 32);
+        assert_eq!(count, 4 * 3 * 16);
     }
 }

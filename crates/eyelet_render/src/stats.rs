@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::GpuBytes;
 
 /// The keys every object of a headless run's `stats.json` carries (more may follow).
-pub const STATS_KEYS: [&str; 16] = [
+pub const STATS_KEYS: [&str; 21] = [
     "frame",
     "backend",
     "multiview",
@@ -18,8 +18,13 @@ pub const STATS_KEYS: [&str; 16] = [
     "pipelines",
     "pipelines_created",
     "bytes_uploaded",
+    "asset_bytes",
+    "instance_bytes",
+    "light_list_bytes",
+    "light_bytes",
     "order_bytes",
     "lights",
+    "light_list_entries",
     "cpu_ms",
     "gpu_ms",
     "gpu_timer",
@@ -28,9 +33,9 @@ pub const STATS_KEYS: [&str; 16] = [
 /// What the last rendered frame cost and skipped. A bevy resource, also written out by
 /// headless runs (serde).
 ///
-/// The byte counts are scene data only: `bytes_uploaded` counts meshes, textures, instances
-/// and lights, `order_bytes` the draw-order lists; the per-eye view uniforms, written every
-/// frame, are in neither.
+/// The byte counts are scene data only: `bytes_uploaded` is the sum of `asset_bytes`,
+/// `instance_bytes`, `light_list_bytes` and `light_bytes`; `order_bytes` counts the
+/// draw-order list apart; the per-eye view uniforms, written every frame, are in none.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FrameStats {
     /// The frame's number: frames this renderer rendered before it (0 for the first). A
@@ -58,14 +63,25 @@ pub struct FrameStats {
     pub pipelines_created: u32,
     /// Texture binds over all passes (0 for a scene without textures).
     pub texture_binds: u32,
-    /// Scene bytes uploaded this frame: meshes, textures, instances, materials, lights.
+    /// Scene bytes uploaded this frame: the four kinds below.
     pub bytes_uploaded: u64,
+    /// Mesh and texture bytes (added or changed assets).
+    pub asset_bytes: u64,
+    /// Instance-slot bytes: placements and material numbers of items that moved, changed
+    /// material or came into a new slot.
+    pub instance_bytes: u64,
+    /// Light-list bytes: the lists of items whose set of lights changed.
+    pub light_list_bytes: u64,
+    /// Light-array bytes (the lights or the ambient term changed).
+    pub light_bytes: u64,
     /// Draw-order bytes uploaded this frame.
     pub order_bytes: u64,
     /// Lights in the frame's light array.
     pub lights: u32,
-    /// Lights left out because the array holds at most [`MAX_LIGHTS`](crate::MAX_LIGHTS).
-    pub lights_dropped: u32,
+    /// Light-list entries over the visible items: the lights the fragment stage walks.
+    pub light_list_entries: u32,
+    /// Light-list entries left out by [`MaxLightsPerItem`](eyelet_scene::MaxLightsPerItem).
+    pub lights_cut: u32,
     /// CPU time from the start of `render` to the submit, milliseconds.
     pub cpu_ms: f64,
     /// GPU time, milliseconds (see `gpu_timer`); `None` until known.

@@ -8,9 +8,7 @@ mod common;
 use common::*;
 use eyelet_render::compare::{Thresholds, max_difference};
 use eyelet_render::test_scenes;
-use eyelet_render::{
-    EyeTextures, GpuContext, LightsBinding, RenderError, Renderer, RendererSettings, StereoMode,
-};
+use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, StereoMode};
 use eyelet_scene::*;
 
 #[test]
@@ -222,31 +220,55 @@ fn no_nan_or_inf_in_a_float_render_of_any_test_scene() {
 }
 
 #[test]
-fn uniform_and_storage_light_bindings_give_the_same_images() {
-    // CPU adapters read the light array from storage, GPUs from a uniform: both bindings must
-    // draw the same image, here on whichever adapter runs the tests.
-    let scene = test_scenes::many_lights(40);
-    let mut images = Vec::new();
-    for binding in [LightsBinding::Uniform, LightsBinding::Storage] {
-        let mut ctx = ctx().clone();
-        ctx.caps.lights_binding = binding;
-        let mut renderer = Renderer::new(&ctx, RendererSettings::default());
-        let eyes = EyeTextures::new(&ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
-            .expect("eye textures");
-        renderer
-            .render(scene.frame(), &scene.assets(), eyes.targets())
-            .unwrap_or_else(|e| panic!("{binding:?}: {e}"));
-        images.push(eyelet_render::read_eyes(&ctx, &eyes.texture).expect("readback"));
-    }
-    for (eye, (uniform, storage)) in images[0].iter().zip(&images[1]).enumerate() {
-        let d = max_difference(&uniform.rgba8, &storage.rgba8);
-        assert_eq!(
-            d, 0,
-            "eye {eye}: uniform and storage lights differ by {d}/255"
+fn forced_multiview_on_a_clipping_scene_matches_two_passes_or_shows_the_known_fault() {
+    // The Blinn-Phong scene's wall reaches past both eyes' frusta, so its triangles are
+    // clipped: what Mesa 22's lavapipe gets wrong in a multiview pass (clipped triangles of
+    // view 1 land in layer 0). Forced on, multiview must match two passes on a driver that
+    // passes the probe, and show exactly that fault on one that fails it.
+    let caps = &ctx().caps;
+    if !caps.multiview_feature {
+        assert!(
+            is_gl(),
+            "only the GL backend lacks multiview here: {caps:?}"
         );
+        let (_, st) = render_srgb(
+            &test_scenes::shading(ShadingModel::BlinnPhong),
+            RendererSettings {
+                stereo: StereoMode::ForceMultiview,
+                ..Default::default()
+            },
+        );
+        assert!(
+            !st.multiview && st.passes == 2,
+            "the two-pass fallback ran: {st:?}"
+        );
+        return;
     }
-    let reference = reference(&scene, SIZE);
-    let c = compare_eye(&images[0][0], &reference[0]);
-    c.check(&Thresholds::default())
-        .unwrap_or_else(|e| panic!("uniform-bound lights against the reference: {e}"));
+    let scene = test_scenes::shading(ShadingModel::BlinnPhong);
+    let force = RendererSettings {
+        stereo: StereoMode::ForceMultiview,
+        ..Default::default()
+    };
+    let (a, sa) = render_srgb(&scene, force);
+    let (b, _) = render_srgb(&scene, two_pass());
+    assert!(sa.multiview && sa.passes == 1, "forced multiview: {sa:?}");
+    let d: Vec<u8> = (0..2)
+        .map(|eye| max_difference(&a[eye].rgba8, &b[eye].rgba8))
+        .collect();
+    eprintln!(
+        "clipping scene, multiview vs two passes: max difference {d:?}/255; probe: {:?}",
+        caps.multiview_broken
+    );
+    match &caps.multiview_broken {
+        None => assert!(
+            d.iter().all(|&d| d <= 1),
+            "a driver that passes the probe draws multiview as two passes: {d:?}/255"
+        ),
+        Some(why) => assert!(
+            d[1] > 1,
+            "the probe reports a multiview fault ({why}) that this clipping scene no longer \
+             shows (right eye {}/255): the probe may be stale",
+            d[1]
+        ),
+    }
 }

@@ -17,6 +17,7 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
     let eyes = EyeTextures::new(ctx, 16, 16, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
     r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
     let before = r.gpu_bytes();
+    let wgpu_before = live_objects(ctx);
     let mut peak = before;
     for i in 0..1000 {
         let tex = s.texture(test_scenes::pattern_texture(4, |_, _| 1.0));
@@ -48,6 +49,32 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
         after, before,
         "1,000 spawn/despawn cycles leaked GPU memory"
     );
+    // wgpu's own count, not the renderer's tally: what the driver still holds.
+    let wgpu_after = live_objects(ctx);
+    eprintln!("wgpu's live objects before {wgpu_before:?}, after {wgpu_after:?}");
+    assert!(
+        wgpu_before.0 > 0,
+        "wgpu counts live objects: {wgpu_before:?}"
+    );
+    assert_eq!(
+        wgpu_after, wgpu_before,
+        "wgpu's live (buffers, textures, buffer bytes, texture bytes) differ after 1,000 cycles"
+    );
+}
+
+/// wgpu-hal's count of live buffers and textures and their bytes, after the device has
+/// freed what was dropped.
+fn live_objects(ctx: &GpuContext) -> (isize, isize, isize, isize) {
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let hal = ctx.device.get_internal_counters().hal;
+    (
+        hal.buffers.read(),
+        hal.textures.read(),
+        hal.buffer_memory.read(),
+        hal.texture_memory.read(),
+    )
 }
 
 #[test]

@@ -1,12 +1,21 @@
-//! Per-instance data and the draw order: the instance buffer written when an item, a
-//! material, a transform or a light list changed; the order list when the order changed.
+//! Per-instance data, light lists and the draw order, each written in proportion to what
+//! changed.
+//!
+//! Every drawn entity owns a stable slot ([`DrawItem::slot`]) in the instance buffer and in
+//! the light-list buffer. The renderer keeps a copy of what each slot holds on the GPU; when
+//! the frame's items, lights or materials changed, it packs the visible items and writes only
+//! the slots whose bytes differ, one `write_buffer` per run of neighbouring slots. So a moved
+//! entity writes its own slot, a material edit the slots that use it, a light edit the light
+//! array and the lists that changed, and culling none of them: only the draw-order list.
+//!
+//! [`DrawItem::slot`]: eyelet_scene::DrawItem::slot
 
 use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{GatheredFrame, SceneAssets};
 
 use super::{SceneBuffers, cols3, cols4};
 use crate::GpuContext;
-use crate::lights::light_mask;
+use crate::lights::{list_stride, pack_list};
 use crate::pipeline::Layouts;
 
 /// One instance as `shaders/mesh.wgsl` reads it (std430).
@@ -19,65 +28,149 @@ pub(crate) struct GpuInstance {
     pub ka_ns: [f32; 4],
     pub ks_cutoff: [f32; 4],
     pub emissive: [f32; 4],
-    pub light_mask: [u32; 4],
 }
 
-/// The size of one instance in the storage buffer.
-pub(crate) const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
+/// The bytes one instance slot takes in the instance buffer (placement, normal matrix and
+/// material numbers): what moving one entity uploads.
+pub const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
+
+/// Bytes written by [`SceneBuffers::upload_instances`], by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct InstanceBytes {
+    /// Instance slots (placement and material numbers).
+    pub instances: u64,
+    /// Light-list slots.
+    pub light_lists: u64,
+}
+
+/// What the GPU holds in each slot, as last written (`None`: unknown, write it).
+#[derive(Default)]
+pub(crate) struct SlotShadow {
+    pub instances: Vec<Option<GpuInstance>>,
+    /// `stride` words per slot.
+    pub lists: Vec<u32>,
+    pub list_known: Vec<bool>,
+    pub stride: u32,
+    /// The frame and material stamps at the last comparison.
+    pub seen: Option<(eyelet_scene::FrameStamps, u64)>,
+}
+
+impl SlotShadow {
+    /// Forgets what the GPU holds, so every slot is written when next drawn.
+    pub fn forget(&mut self) {
+        self.instances.iter_mut().for_each(|s| *s = None);
+        self.list_known.iter_mut().for_each(|k| *k = false);
+        self.seen = None;
+    }
+}
+
+/// Calls `write(first_slot, slots)` once per run of consecutive slots in `dirty` (sorted).
+fn runs(dirty: &[u32], mut write: impl FnMut(u32, u32)) {
+    let mut i = 0;
+    while i < dirty.len() {
+        let mut j = i + 1;
+        while j < dirty.len() && dirty[j] == dirty[j - 1] + 1 {
+            j += 1;
+        }
+        write(dirty[i], (j - i) as u32);
+        i = j;
+    }
+}
 
 impl SceneBuffers {
-    /// Writes the instance buffer if an item, material, transform or light list changed
-    /// (or the item count differs from the last upload); returns the bytes written.
+    /// Writes the instance and light-list slots of `frame`'s items whose contents changed;
+    /// returns the bytes written.
     pub fn upload_instances(
         &mut self,
         ctx: &GpuContext,
         layouts: &Layouts,
         frame: &GatheredFrame,
         assets: &SceneAssets,
-    ) -> u64 {
-        let materials = assets.materials.stamp();
-        // Stamps, not the per-frame flags: a frame gathered but not rendered keeps its changes.
-        let stale = self.frame_stamps != Some(frame.stamps)
-            || self.material_stamp != Some(materials)
-            || self.instance_count != frame.items.len();
-        if !stale {
-            return 0;
+    ) -> InstanceBytes {
+        let seen = Some((frame.stamps, assets.materials.stamp()));
+        let slots = frame.slots as usize;
+        let stride = list_stride(frame).max(self.shadow.stride);
+        let tally = &mut self.tally;
+        let grown_instances =
+            self.instances
+                .reserve(&ctx.device, slots as u64 * INSTANCE_SIZE, tally);
+        let grown_lists =
+            self.light_lists
+                .reserve(&ctx.device, slots as u64 * stride as u64 * 4, tally);
+        let shadow = &mut self.shadow;
+        if grown_instances {
+            shadow.instances.iter_mut().for_each(|s| *s = None);
         }
-        self.frame_stamps = Some(frame.stamps);
-        self.material_stamp = Some(materials);
-        self.instance_count = frame.items.len();
-        let data: Vec<GpuInstance> = frame
-            .items
-            .iter()
-            .map(|item| {
-                let Some(m) = assets.materials.get(item.material) else {
-                    return GpuInstance::default();
-                };
-                GpuInstance {
-                    origin_from_local: cols4(item.origin_from_local),
-                    normal_from_local: cols3(item.normal_from_local_f32),
-                    base_color: m.base_color.to_array(),
-                    ka_ns: m.ka.extend(m.ns).to_array(),
-                    ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
-                    emissive: m.emissive.extend(0.0).to_array(),
-                    light_mask: light_mask(frame, item),
-                }
-            })
-            .collect();
-        let bytes: &[u8] = bytemuck::cast_slice(&data);
-        if self
-            .instances
-            .reserve(&ctx.device, bytes.len() as u64, &mut self.tally)
-        {
+        let relaid = grown_lists || stride != shadow.stride;
+        if relaid {
+            shadow.list_known.iter_mut().for_each(|k| *k = false);
+            shadow.stride = stride;
+        }
+        if grown_instances || grown_lists {
             self.rebind(ctx, layouts);
         }
-        if !bytes.is_empty() {
-            ctx.queue.write_buffer(&self.instances.buffer, 0, bytes);
+        let shadow = &mut self.shadow;
+        if shadow.seen == seen && !grown_instances && !relaid {
+            return InstanceBytes::default();
         }
-        bytes.len() as u64
+        shadow.seen = seen;
+        shadow.instances.resize(slots, None);
+        shadow.list_known.resize(slots, false);
+        shadow.lists.resize(slots * stride as usize, 0);
+
+        // Compare every visible item's slot with what the GPU holds.
+        let (mut dirty_instances, mut dirty_lists) = (Vec::new(), Vec::new());
+        let mut list = vec![0u32; stride as usize];
+        for item in &frame.items {
+            let slot = item.slot as usize;
+            let Some(m) = assets.materials.get(item.material) else {
+                continue;
+            };
+            let instance = GpuInstance {
+                origin_from_local: cols4(item.origin_from_local),
+                normal_from_local: cols3(item.normal_from_local_f32),
+                base_color: m.base_color.to_array(),
+                ka_ns: m.ka.extend(m.ns).to_array(),
+                ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
+                emissive: m.emissive.extend(0.0).to_array(),
+            };
+            if shadow.instances[slot] != Some(instance) {
+                shadow.instances[slot] = Some(instance);
+                dirty_instances.push(item.slot);
+            }
+            pack_list(frame, item, stride, &mut list);
+            let at = slot * stride as usize..(slot + 1) * stride as usize;
+            if !shadow.list_known[slot] || shadow.lists[at.clone()] != list[..] {
+                shadow.lists[at].copy_from_slice(&list);
+                shadow.list_known[slot] = true;
+                dirty_lists.push(item.slot);
+            }
+        }
+        dirty_instances.sort_unstable();
+        dirty_lists.sort_unstable();
+
+        let mut bytes = InstanceBytes::default();
+        let queue = &ctx.queue;
+        runs(&dirty_instances, |first, n| {
+            let data: Vec<GpuInstance> = (first..first + n)
+                .map(|s| shadow.instances[s as usize].unwrap_or_default())
+                .collect();
+            let b: &[u8] = bytemuck::cast_slice(&data);
+            queue.write_buffer(&self.instances.buffer, first as u64 * INSTANCE_SIZE, b);
+            bytes.instances += b.len() as u64;
+        });
+        let words = stride as usize;
+        runs(&dirty_lists, |first, n| {
+            let (a, b) = (first as usize * words, (first + n) as usize * words);
+            let data: &[u8] = bytemuck::cast_slice(&shadow.lists[a..b]);
+            queue.write_buffer(&self.light_lists.buffer, a as u64 * 4, data);
+            bytes.light_lists += data.len() as u64;
+        });
+        bytes
     }
 
-    /// Writes the draw-order list if it differs from the last one; returns the bytes written.
+    /// Writes the draw-order list (instance slots, draw by draw) if it differs from the last
+    /// one; returns the bytes written.
     pub fn upload_order(&mut self, ctx: &GpuContext, layouts: &Layouts, order: &[u32]) -> u64 {
         if order == self.last_order.as_slice() {
             return 0;
@@ -95,5 +188,20 @@ impl SceneBuffers {
         self.last_order.clear();
         self.last_order.extend_from_slice(order);
         bytes.len() as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::runs;
+
+    #[test]
+    fn neighbouring_slots_are_written_in_one_run() {
+        let mut got = Vec::new();
+        runs(&[0, 1, 2, 5, 7, 8], |first, n| got.push((first, n)));
+        assert_eq!(got, [(0, 3), (5, 1), (7, 2)]);
+        got.clear();
+        runs(&[], |first, n| got.push((first, n)));
+        assert!(got.is_empty());
     }
 }

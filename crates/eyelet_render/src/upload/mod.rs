@@ -1,18 +1,19 @@
 //! Upload: what the GPU holds of the scene, written as rarely as possible.
 //!
 //! - meshes and textures only when added or changed (their asset stamp is newer than the
-//!   one uploaded), freed when [`Assets::removed_since`] lists them;
-//! - the instance buffer only when an item, a material, a transform or a light list changed;
+//!   one uploaded), freed when their handle no longer resolves in the store;
+//! - per instance slot, the instance data and the light list only where they changed;
 //! - the draw-order list only when the order changed (counted apart, in `order_bytes`);
 //! - the light array only when the lights changed;
-//! - the per-eye view uniforms every frame (in neither byte count).
+//! - the per-eye view uniforms every frame (in no byte count).
 //!
 //! Every buffer and texture created here is tallied in [`GpuBytes`], so tests can check that
 //! freeing gives back what was allocated.
 
 //!
-//! [`assets`] holds the meshes and textures, [`instances`] the per-instance data and the
-//! draw order; this module the buffers they share (views, lights, the frame bind group).
+//! [`assets`] holds the meshes and textures, [`instances`] the per-instance data, the light
+//! lists and the draw order; this module the buffers they share (views, lights, the frame
+//! bind group).
 
 mod assets;
 mod instances;
@@ -24,11 +25,12 @@ use eyelet_scene::{Assets, GatheredFrame, Handle, Mesh, SceneAssets, Texture};
 use serde::Serialize;
 
 use crate::GpuContext;
-use crate::lights::LIGHTS_BUFFER_SIZE;
+use crate::lights::LIGHTS_MIN_SIZE;
 use crate::pipeline::Layouts;
 
 pub(crate) use assets::{GpuMesh, GpuTexture};
-pub(crate) use instances::INSTANCE_SIZE;
+pub use instances::INSTANCE_SIZE;
+pub(crate) use instances::InstanceBytes;
 
 /// One eye's view uniform.
 #[repr(C)]
@@ -44,7 +46,7 @@ pub(crate) const VIEWS_SIZE: u64 = 2 * std::mem::size_of::<GpuView>() as u64;
 /// Live GPU memory this renderer allocated, in bytes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct GpuBytes {
-    /// Buffers: meshes, instances, draw order, lights, views, timer queries.
+    /// Buffers: meshes, instances, light lists, draw order, lights, views, timer queries.
     pub buffers: u64,
     /// Textures: base-colour textures, depth and MSAA attachments.
     pub textures: u64,
@@ -101,20 +103,22 @@ impl GrowBuffer {
 pub(crate) struct SceneBuffers {
     meshes: HashMap<Handle<Mesh>, GpuMesh>,
     textures: HashMap<Handle<Texture>, GpuTexture>,
-    mesh_stamp: u64,
-    texture_stamp: u64,
-    material_stamp: Option<u64>,
-    /// The gathered frame's stamps at the last instance upload.
-    frame_stamps: Option<eyelet_scene::FrameStamps>,
+    /// The mesh and texture store stamps at the last check for removed assets.
+    mesh_stamp: Option<u64>,
+    texture_stamp: Option<u64>,
     views: wgpu::Buffer,
     /// The dynamic offset of the second eye's slot in the views buffer.
     pub view_slot: u32,
-    lights: wgpu::Buffer,
+    lights: GrowBuffer,
+    /// The gathered lights stamp and the list stride at the last light upload.
+    lights_seen: Option<(u64, u32)>,
     instances: GrowBuffer,
+    light_lists: GrowBuffer,
+    shadow: instances::SlotShadow,
     order: GrowBuffer,
     last_order: Vec<u32>,
-    instance_count: usize,
-    /// Group 0, rebuilt when the instance or order buffer is replaced.
+    light_bytes: Vec<u8>,
+    /// Group 0, rebuilt when a storage buffer is replaced.
     pub frame_group: wgpu::BindGroup,
     /// Live bytes allocated here.
     pub tally: GpuBytes,
@@ -127,6 +131,7 @@ fn frame_group(
     lights: &wgpu::Buffer,
     instances: &wgpu::Buffer,
     order: &wgpu::Buffer,
+    light_lists: &wgpu::Buffer,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("eyelet frame"),
@@ -151,6 +156,10 @@ fn frame_group(
             wgpu::BindGroupEntry {
                 binding: 3,
                 resource: order.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: light_lists.as_entire_binding(),
             },
         ],
     })
@@ -183,44 +192,43 @@ impl SceneBuffers {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let lights = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("eyelet lights"),
-            size: LIGHTS_BUFFER_SIZE,
-            // Bound as uniform or storage by the device's `lights_binding`.
-            usage: wgpu::BufferUsages::UNIFORM
-                | wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let lights = GrowBuffer::new(device, "eyelet lights", storage);
         let instances = GrowBuffer::new(device, "eyelet instances", storage);
+        let light_lists = GrowBuffer::new(device, "eyelet light lists", storage);
         let order = GrowBuffer::new(device, "eyelet draw order", storage);
         let tally = GpuBytes {
-            buffers: views.size() + lights.size() + instances.buffer.size() + order.buffer.size(),
+            buffers: views.size()
+                + lights.buffer.size()
+                + instances.buffer.size()
+                + light_lists.buffer.size()
+                + order.buffer.size(),
             textures: 0,
         };
         let group = frame_group(
             device,
             layouts,
             &views,
-            &lights,
+            &lights.buffer,
             &instances.buffer,
             &order.buffer,
+            &light_lists.buffer,
         );
         Self {
             meshes: HashMap::new(),
             textures: HashMap::new(),
-            mesh_stamp: 0,
-            texture_stamp: 0,
-            material_stamp: None,
-            frame_stamps: None,
+            mesh_stamp: None,
+            texture_stamp: None,
             views,
             view_slot,
             lights,
+            lights_seen: None,
             instances,
+            light_lists,
+            shadow: instances::SlotShadow::default(),
             order,
             last_order: Vec::new(),
-            instance_count: usize::MAX,
+            light_bytes: Vec::new(),
             frame_group: group,
             tally,
         }
@@ -228,9 +236,8 @@ impl SceneBuffers {
 
     /// Forgets everything uploaded so the next frame uploads it again.
     pub fn invalidate(&mut self) {
-        self.material_stamp = None;
-        self.frame_stamps = None;
-        self.instance_count = usize::MAX;
+        self.shadow.forget();
+        self.lights_seen = None;
         self.last_order.clear();
         for m in self.meshes.values_mut() {
             m.stamp = u64::MAX;
@@ -240,30 +247,29 @@ impl SceneBuffers {
         }
     }
 
-    /// Frees the GPU copies of meshes and textures removed from their stores.
+    /// Frees the GPU copies of meshes and textures whose handles no longer resolve (removed
+    /// from their stores). Checked only when a store changed; handles carry a generation, so
+    /// a slot reused by a new asset does not keep the old one's copy alive. The stores keep
+    /// no removal history for this.
     pub fn free_removed(&mut self, assets: &SceneAssets) {
         fn free<T: eyelet_scene::Asset, G>(
             store: &Assets<T>,
-            seen: &mut u64,
+            seen: &mut Option<u64>,
             map: &mut HashMap<Handle<T>, G>,
             mut drop_one: impl FnMut(G),
         ) {
-            for h in store.removed_since(*seen) {
+            if *seen == Some(store.stamp()) {
+                return;
+            }
+            *seen = Some(store.stamp());
+            let stale: Vec<_> = map
+                .keys()
+                .filter(|h| !store.contains(**h))
+                .copied()
+                .collect();
+            for h in stale {
                 if let Some(g) = map.remove(&h) {
                     drop_one(g);
-                }
-            }
-            *seen = store.stamp();
-            if map.len() > store.len() {
-                let stale: Vec<_> = map
-                    .keys()
-                    .filter(|h| !store.contains(**h))
-                    .copied()
-                    .collect();
-                for h in stale {
-                    if let Some(g) = map.remove(&h) {
-                        drop_one(g);
-                    }
                 }
             }
         }
@@ -283,10 +289,29 @@ impl SceneBuffers {
         );
     }
 
-    /// Writes the light array (`bytes` from [`lights::pack`](crate::lights)).
-    pub fn upload_lights(&mut self, ctx: &GpuContext, bytes: &[u8]) -> u64 {
-        ctx.queue.write_buffer(&self.lights, 0, bytes);
-        bytes.len() as u64
+    /// Writes the light array if the lights or the light-list stride changed since the last
+    /// upload; returns the bytes written.
+    pub fn upload_lights(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        frame: &GatheredFrame,
+    ) -> u64 {
+        let seen = Some((frame.stamps.lights, self.shadow.stride.max(1)));
+        if self.lights_seen == seen {
+            return 0;
+        }
+        self.lights_seen = seen;
+        let mut bytes = std::mem::take(&mut self.light_bytes);
+        crate::lights::pack(frame, self.shadow.stride.max(1), &mut bytes);
+        let need = (bytes.len() as u64).max(LIGHTS_MIN_SIZE);
+        if self.lights.reserve(&ctx.device, need, &mut self.tally) {
+            self.rebind(ctx, layouts);
+        }
+        ctx.queue.write_buffer(&self.lights.buffer, 0, &bytes);
+        let n = bytes.len() as u64;
+        self.light_bytes = bytes;
+        n
     }
 
     /// Writes both eyes' view uniforms: slot 0 holds (left, right), slot 1 (right, left), so a
@@ -315,9 +340,10 @@ impl SceneBuffers {
             &ctx.device,
             layouts,
             &self.views,
-            &self.lights,
+            &self.lights.buffer,
             &self.instances.buffer,
             &self.order.buffer,
+            &self.light_lists.buffer,
         );
     }
 }

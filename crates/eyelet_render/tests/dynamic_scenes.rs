@@ -1,0 +1,342 @@
+//! Scenes that change, on one renderer kept across frames (as an app keeps it), sharing one
+//! device: component moves never mix up instances, uploads follow what changed, every light
+//! is honoured as the reference honours it, coplanar surfaces resolve alike.
+
+mod common;
+
+use bevy_ecs::prelude::*;
+use common::*;
+use eyelet_render::compare::{Thresholds, max_difference};
+use eyelet_render::test_scenes::{self, TestScene};
+use eyelet_render::{EyeImage, EyeTextures, FrameStats, Renderer, RendererSettings};
+use eyelet_scene::*;
+use glam::{DQuat, DVec3, Vec3};
+
+/// A renderer and targets kept across frames.
+struct Kept {
+    renderer: Renderer,
+    eyes: EyeTextures,
+}
+
+impl Kept {
+    fn new(size: u32) -> Self {
+        let ctx = ctx();
+        Self {
+            renderer: Renderer::new(ctx, RendererSettings::default()),
+            eyes: EyeTextures::new(ctx, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)
+                .expect("eye textures"),
+        }
+    }
+
+    fn render(&mut self, s: &mut TestScene) -> FrameStats {
+        s.update();
+        self.renderer
+            .render(s.frame(), &s.assets(), self.eyes.targets())
+            .unwrap_or_else(|e| panic!("{}: {e}", s.name))
+            .clone()
+    }
+
+    fn images(&self) -> [EyeImage; 2] {
+        eyelet_render::read_eyes(ctx(), &self.eyes.texture).expect("readback")
+    }
+}
+
+/// Asserts both of the kept renderer's eyes match the reference of `s`'s current frame.
+fn assert_matches_reference(kept: &Kept, s: &TestScene, step: &str, t: &Thresholds) {
+    let gpu = kept.images();
+    let reference = reference(s, SIZE);
+    for eye in 0..2 {
+        let c = compare_eye(&gpu[eye], &reference[eye]);
+        eprintln!("{step}, eye {eye}: {c}");
+        if let Err(e) = c.check(t) {
+            panic!("{step}, eye {eye}: GPU differs from the reference: {e}");
+        }
+    }
+}
+
+#[derive(Component)]
+struct Marker;
+
+fn unlit(kd: Vec3) -> Material {
+    Material::new(ShadingModel::Unlit, kd)
+}
+
+#[test]
+fn component_moves_never_mix_up_instances() {
+    // Three cubes and a sphere, two meshes and two pipelines; inserting a marker moves the
+    // sphere to another table, which reorders every query over it.
+    let mut s = TestScene::new("table moves");
+    let cube = s.mesh(Mesh::cube(0.8));
+    let sphere = s.mesh(Mesh::uv_sphere(0.45, 24, 12));
+    let colours = [Vec3::X, Vec3::Y, Vec3::Z];
+    let mut cubes = Vec::new();
+    for (i, c) in colours.into_iter().enumerate() {
+        let m = s.material(unlit(c));
+        cubes.push(s.spawn(
+            cube,
+            m,
+            Transform::from_xyz(-1.1 + 1.1 * i as f64, 2.0, -3.0),
+        ));
+    }
+    let lit = s.material(Material::new(
+        ShadingModel::Lambert,
+        Vec3::new(0.9, 0.8, 0.2),
+    ));
+    let ball = s.spawn(sphere, lit, Transform::from_xyz(0.6, 1.2, -2.5));
+    s.directional_light(DVec3::new(0.2, -0.5, -1.0), Vec3::ONE, 2.0);
+
+    let mut kept = Kept::new(SIZE);
+    // Small objects: a third of their pixels are near an edge and left out of the comparison.
+    let t = Thresholds {
+        min_share: 0.25,
+        ..Thresholds::default()
+    };
+    kept.render(&mut s);
+    assert_matches_reference(&kept, &s, "first frame", &t);
+    let before = kept.images();
+
+    s.world.entity_mut(ball).insert(Marker);
+    let st = kept.render(&mut s);
+    assert_matches_reference(&kept, &s, "marker inserted", &t);
+    for (eye, (a, b)) in before.iter().zip(&kept.images()).enumerate() {
+        let d = max_difference(&a.rgba8, &b.rgba8);
+        assert_eq!(d, 0, "eye {eye}: a marker changed the picture by {d}/255");
+    }
+    assert_eq!(st.instance_bytes, 0, "a marker moves no instance: {st:?}");
+
+    s.world.entity_mut(cubes[0]).insert(Marker);
+    s.world.entity_mut(ball).remove::<Marker>();
+    kept.render(&mut s);
+    assert_matches_reference(&kept, &s, "marker moved to a cube", &t);
+
+    // A light component on a drawn cube: another table move, and a new light.
+    s.world.entity_mut(cubes[2]).insert(PointLight {
+        color: Vec3::ONE,
+        intensity: 0.5,
+        range: Some(3.0),
+    });
+    kept.render(&mut s);
+    assert_matches_reference(&kept, &s, "light inserted on a cube", &t);
+
+    let middle = s.world.resource::<InstanceSlots>().get(cubes[1]).unwrap();
+    s.world.despawn(cubes[1]);
+    kept.render(&mut s);
+    assert_matches_reference(&kept, &s, "middle cube despawned", &t);
+
+    let m = s.material(unlit(Vec3::new(1.0, 0.0, 1.0)));
+    let new = s.spawn(sphere, m, Transform::from_xyz(-0.4, 1.3, -2.2));
+    kept.render(&mut s);
+    let slot = s.world.resource::<InstanceSlots>().get(new);
+    assert_eq!(slot, Some(middle), "the new entity reuses the freed slot");
+    assert_matches_reference(&kept, &s, "respawned into the freed slot", &t);
+}
+
+#[test]
+fn turning_the_head_over_ten_thousand_cubes_uploads_only_the_draw_order() {
+    let mut s = test_scenes::cubes(10_000, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
+    let mut kept = Kept::new(32);
+    let all = kept.render(&mut s);
+    assert_eq!(all.visible, 10_000);
+    let fov = Fov::symmetric(1.6, 1.6);
+    let mut visible = Vec::new();
+    for yaw in [0.75, 0.0, -0.75, 0.0] {
+        *s.world.resource_mut::<StereoView>() = StereoView::from_head(
+            DVec3::new(0.0, 1.6, 0.0),
+            DQuat::from_rotation_y(yaw),
+            0.063,
+            fov,
+        );
+        let st = kept.render(&mut s);
+        visible.push(st.visible);
+        assert_eq!(
+            (
+                st.instance_bytes,
+                st.light_list_bytes,
+                st.light_bytes,
+                st.asset_bytes
+            ),
+            (0, 0, 0, 0),
+            "yaw {yaw}: only the draw order may be uploaded: {st:?}"
+        );
+        assert!(
+            st.order_bytes > 0,
+            "yaw {yaw}: the draw order changed: {st:?}"
+        );
+    }
+    eprintln!("visible while turning: {visible:?}");
+    assert!(
+        visible[0] < 7_000 && visible[0] > 1_000,
+        "about half leave the view: {visible:?}"
+    );
+    assert_eq!(visible[1], 10_000, "and come back: {visible:?}");
+}
+
+#[test]
+fn uploads_are_in_proportion_to_what_changed() {
+    let mut s = test_scenes::cubes(1_000, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
+    let mut kept = Kept::new(32);
+    kept.render(&mut s);
+    let slot = eyelet_render::INSTANCE_SIZE;
+
+    // Move one cube.
+    let (one, _) = s
+        .world
+        .query::<(Entity, &Mesh3d)>()
+        .iter(&s.world)
+        .next()
+        .unwrap();
+    s.world.get_mut::<Transform>(one).unwrap().translation.x += 0.05;
+    let st = kept.render(&mut s);
+    assert_eq!(
+        st.instance_bytes, slot,
+        "moving one entity writes one slot: {st:?}"
+    );
+    assert_eq!(st.light_list_bytes + st.light_bytes, 0, "{st:?}");
+
+    // Change the sun's colour.
+    let sun = s
+        .world
+        .query_filtered::<Entity, With<DirectionalLight>>()
+        .single(&s.world)
+        .unwrap();
+    s.world.get_mut::<DirectionalLight>(sun).unwrap().color = Vec3::new(1.0, 0.9, 0.7);
+    let st = kept.render(&mut s);
+    assert!(st.light_bytes > 0, "{st:?}");
+    assert_eq!(
+        (st.instance_bytes, st.light_list_bytes, st.order_bytes),
+        (0, 0, 0),
+        "a light colour uploads only the light array: {st:?}"
+    );
+
+    // Edit one of the two materials: the 500 slots that use it.
+    let (handle, _) = s
+        .world
+        .resource::<Assets<Material>>()
+        .iter()
+        .nth(1)
+        .map(|(h, m)| (h, m.clone()))
+        .unwrap();
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(handle, |m| m.ns = 80.0)
+        .unwrap();
+    let st = kept.render(&mut s);
+    assert_eq!(st.instance_bytes, 500 * slot, "{st:?}");
+
+    // A point light near one corner: its cubes' lists grow from 1 to 2 lights, which
+    // widens every slot's list (a one-off relayout); moving it then rewrites only the lists
+    // of the cubes it leaves or reaches.
+    let lamp = s.point_light(DVec3::new(-3.0, -1.4, -8.0), Vec3::ONE, 1.0, Some(1.0));
+    let st = kept.render(&mut s);
+    assert_eq!(st.instance_bytes, 0, "{st:?}");
+    let reached = |s: &TestScene| {
+        s.frame()
+            .items
+            .iter()
+            .filter(|i| i.lights.len() == 2)
+            .count()
+    };
+    let before = reached(&s);
+    assert!(before > 0 && before < 50, "{before} cubes reached");
+    s.world.get_mut::<Transform>(lamp).unwrap().translation.x += 0.6;
+    let st = kept.render(&mut s);
+    let stride = 4 * 4; // a count and up to 2 lights, rounded to a power of two, in bytes
+    let most = (before + reached(&s)) as u64 * stride;
+    assert!(
+        st.light_list_bytes > 0 && st.light_list_bytes <= most,
+        "moving a light rewrites at most the {most} bytes of the lists it touches: {st:?}"
+    );
+    assert_eq!(st.instance_bytes, 0, "{st:?}");
+    eprintln!(
+        "moving a short-range light: {} list bytes",
+        st.light_list_bytes
+    );
+}
+
+#[test]
+fn replacing_a_mesh_recomputes_the_light_lists_of_its_entities() {
+    let mut s = TestScene::new("mesh replaced");
+    let small = s.mesh(Mesh::cube(0.2));
+    let m = s.material(blinn(Vec3::splat(0.8)));
+    let e = s.spawn(small, m, Transform::from_xyz(0.0, 1.6, -3.0));
+    s.point_light(DVec3::new(0.0, 1.6, -1.8), Vec3::ONE, 2.0, Some(1.0));
+    let mut kept = Kept::new(SIZE);
+    kept.render(&mut s);
+    let item = |s: &TestScene| {
+        s.frame()
+            .items
+            .iter()
+            .find(|i| i.entity == e)
+            .unwrap()
+            .clone()
+    };
+    assert!(
+        item(&s).lights.is_empty(),
+        "the small cube is out of the light's range"
+    );
+    s.world
+        .resource_mut::<Assets<Mesh>>()
+        .replace(small, Mesh::cube(2.0))
+        .unwrap();
+    let st = kept.render(&mut s);
+    assert_eq!(item(&s).lights.len(), 1, "the grown cube is in range");
+    assert!(st.light_list_bytes > 0, "{st:?}");
+    assert_matches_reference(
+        &kept,
+        &s,
+        "mesh grown into the light",
+        &Thresholds::default(),
+    );
+}
+
+#[test]
+fn a_thousand_lights_are_honoured_as_the_reference_honours_them() {
+    for n in [129, 1_000] {
+        let mut s = test_scenes::many_lights(n);
+        let mut kept = Kept::new(SIZE);
+        let st = kept.render(&mut s);
+        eprintln!("{n} lights: {st:?}");
+        assert_eq!(st.lights as usize, n + 1, "every light is in the array");
+        let t = Thresholds {
+            min_psnr_db: 50.0,
+            ..Thresholds::default()
+        };
+        assert_matches_reference(&kept, &s, &format!("{n} lights"), &t);
+    }
+}
+
+#[test]
+fn lights_beyond_the_per_item_cap_are_cut_alike_in_both_renderers() {
+    let mut s = test_scenes::many_lights(40);
+    s.world.insert_resource(MaxLightsPerItem(4));
+    let mut kept = Kept::new(SIZE);
+    let st = kept.render(&mut s);
+    assert!(
+        st.lights_cut > 0,
+        "the wall is reached by more than 4 lights: {st:?}"
+    );
+    assert!(s.frame().items.iter().all(|i| i.lights.len() <= 4));
+    assert_matches_reference(&kept, &s, "4 lights per item", &Thresholds::default());
+}
+
+#[test]
+fn coplanar_surfaces_resolve_alike_in_both_renderers() {
+    // A decal exactly on a wall: the same quad, the same placement, another pipeline. The
+    // first drawn stays (`Greater`), so both renderers must draw in the same order.
+    let mut s = TestScene::new("decal");
+    let quad = s.mesh(Mesh::quad(2.0, 2.0));
+    let wall = s.material(Material::new(ShadingModel::Lambert, Vec3::splat(0.5)));
+    let decal = s.material(unlit(Vec3::new(0.9, 0.1, 0.1)));
+    let place = Transform::from_xyz(0.0, 1.6, -3.0);
+    s.spawn(quad, wall, place);
+    s.spawn(quad, decal, place);
+    s.directional_light(DVec3::new(0.0, 0.0, -1.0), Vec3::ONE, 1.0);
+    let mut kept = Kept::new(SIZE);
+    kept.render(&mut s);
+    // The quads' shared diagonal and outline are left out of the comparison (12%).
+    let t = Thresholds {
+        min_share: 0.8,
+        ..Thresholds::default()
+    };
+    assert_matches_reference(&kept, &s, "decal on a wall", &t);
+}
