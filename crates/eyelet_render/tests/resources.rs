@@ -49,7 +49,9 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
         after, before,
         "1,000 spawn/despawn cycles leaked GPU memory"
     );
-    // wgpu's own count, not the renderer's tally: what the driver still holds.
+    // wgpu's own count, not the renderer's tally: what the driver still holds. (Its count
+    // of textures is not used: wgpu-hal 30 decrements it once more than it increments it
+    // for every texture destroyed explicitly, while its texture bytes stay exact.)
     let wgpu_after = live_objects(ctx);
     eprintln!("wgpu's live objects before {wgpu_before:?}, after {wgpu_after:?}");
     assert!(
@@ -58,20 +60,19 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
     );
     assert_eq!(
         wgpu_after, wgpu_before,
-        "wgpu's live (buffers, textures, buffer bytes, texture bytes) differ after 1,000 cycles"
+        "wgpu's live (buffers, buffer bytes, texture bytes) differ after 1,000 cycles"
     );
 }
 
-/// wgpu-hal's count of live buffers and textures and their bytes, after the device has
-/// freed what was dropped.
-fn live_objects(ctx: &GpuContext) -> (isize, isize, isize, isize) {
+/// wgpu-hal's count of live buffers, their bytes and the textures' bytes, after the device
+/// has freed what was dropped.
+fn live_objects(ctx: &GpuContext) -> (isize, isize, isize) {
     ctx.device
         .poll(wgpu::PollType::wait_indefinitely())
         .expect("poll");
     let hal = ctx.device.get_internal_counters().hal;
     (
         hal.buffers.read(),
-        hal.textures.read(),
         hal.buffer_memory.read(),
         hal.texture_memory.read(),
     )
