@@ -9,6 +9,7 @@
 //! This module is the harness ([`TestScene`] and its helpers); the scenes are built in
 //! `scenes.rs`.
 
+mod placement;
 mod scenes;
 
 use bevy_ecs::prelude::*;
@@ -19,6 +20,7 @@ use eyelet_scene::{
 };
 use glam::{DVec3, Vec3};
 
+pub use placement::{mirrored_scale, non_uniform_scale};
 pub use scenes::{
     accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, inside_view,
     many_lights, shading, spot_cone, textured_quad, vertex_colors,

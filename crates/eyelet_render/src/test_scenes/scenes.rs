@@ -373,6 +373,8 @@ pub fn accuracy_scenes() -> Vec<TestScene> {
         alpha_mask(),
         alpha_blend(),
         double_sided(),
+        super::non_uniform_scale(),
+        super::mirrored_scale(),
     ]
 }
 
