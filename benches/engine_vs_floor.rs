@@ -13,8 +13,9 @@
 mod common;
 
 use criterion::{BenchmarkId, Criterion};
-use eyelet_render::{GpuContext, RendererSettings, StereoMode, test_scenes};
+use eyelet_render::{GpuContext, RendererSettings, StereoMode};
 use eyelet_scene::{Material, ShadingModel};
+use eyelet_testkit::scenes as test_scenes;
 use glam::Vec3;
 
 use common::{Floor, Order};

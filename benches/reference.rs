@@ -9,8 +9,9 @@ mod common;
 
 use criterion::{BenchmarkId, Criterion};
 use eyelet_reference::{RenderSettings, render};
-use eyelet_render::{GpuContext, StereoMode, test_scenes::TestScene};
+use eyelet_render::{GpuContext, StereoMode};
 use eyelet_scene::{DirectionalLight, Material, Mesh, Transform};
+use eyelet_testkit::scenes::TestScene;
 use glam::{DQuat, Vec3};
 
 fn sphere() -> TestScene {
@@ -24,7 +25,7 @@ fn sphere() -> TestScene {
     ));
     let mesh = Mesh::uv_sphere(0.8, 46, 23);
     assert_eq!(mesh.triangle_count(), 2024);
-    let eye = eyelet_render::test_scenes::EYE_HEIGHT;
+    let eye = eyelet_testkit::scenes::EYE_HEIGHT;
     s.add(
         mesh,
         Material::default(),

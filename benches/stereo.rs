@@ -26,8 +26,9 @@ mod common;
 
 use bevy_ecs::query::With;
 use criterion::{BenchmarkId, Criterion};
-use eyelet_render::{GpuContext, StereoMode, test_scenes};
+use eyelet_render::{GpuContext, StereoMode};
 use eyelet_scene::{Material, Mesh, Mesh3d, ShadingModel, Transform};
+use eyelet_testkit::scenes as test_scenes;
 use glam::{DVec3, Vec3};
 
 use common::{Floor, Order};

@@ -28,7 +28,7 @@ fn accuracy_check_prints_min_psnr_last_and_writes_report_and_images() {
     // The GPU path is f32 over the same frame: it must be close to the f64 reference.
     assert!(min >= 40.0, "min PSNR {min} dB is too low:\n{table}");
 
-    let scenes = eyelet::render::test_scenes::accuracy_scenes();
+    let scenes = eyelet_testkit::scenes::accuracy_scenes();
     assert!(scenes.len() >= 11);
     assert_eq!(report.rows.len(), scenes.len());
     let md = std::fs::read_to_string(dir.join("accuracy.md")).unwrap();

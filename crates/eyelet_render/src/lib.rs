@@ -22,7 +22,6 @@
 //! ```
 
 mod batch;
-pub mod compare;
 mod device;
 mod encode;
 mod lights;
@@ -33,7 +32,6 @@ mod resolve;
 mod stats;
 mod submit;
 mod targets;
-pub mod test_scenes;
 mod upload;
 
 use std::sync::{Arc, Mutex};

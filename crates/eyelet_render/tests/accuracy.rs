@@ -6,10 +6,10 @@
 mod common;
 
 use common::*;
-use eyelet_render::compare::{Thresholds, max_difference};
-use eyelet_render::test_scenes;
 use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, StereoMode};
 use eyelet_scene::*;
+use eyelet_testkit::compare::{Thresholds, max_difference};
+use eyelet_testkit::scenes as test_scenes;
 
 #[test]
 fn the_adapter_reports_what_it_can_do() {

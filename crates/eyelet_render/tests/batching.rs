@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use eyelet_render::test_scenes::{self, TestScene};
 use eyelet_render::{EyeTextures, Renderer, RendererSettings};
 use eyelet_scene::*;
+use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DQuat, DVec3, Vec3};
 
 #[test]

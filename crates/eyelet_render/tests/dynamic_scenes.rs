@@ -6,10 +6,10 @@ mod common;
 
 use bevy_ecs::prelude::*;
 use common::*;
-use eyelet_render::compare::{Thresholds, max_difference};
-use eyelet_render::test_scenes::{self, TestScene};
 use eyelet_render::{EyeImage, EyeTextures, FrameStats, Renderer, RendererSettings};
 use eyelet_scene::*;
+use eyelet_testkit::compare::{Thresholds, max_difference};
+use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DQuat, DVec3, Vec3};
 
 /// A renderer and targets kept across frames.

@@ -6,9 +6,9 @@ mod common;
 use bevy_ecs::prelude::*;
 use common::*;
 use eyelet_render::RendererSettings;
-use eyelet_render::compare::max_difference;
-use eyelet_render::test_scenes::{self, TestScene};
 use eyelet_scene::*;
+use eyelet_testkit::compare::max_difference;
+use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::DVec3;
 
 /// Moves every root entity and both eyes by `offset` metres.

@@ -4,9 +4,9 @@
 mod common;
 
 use common::*;
-use eyelet_render::test_scenes;
 use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings};
 use eyelet_scene::*;
+use eyelet_testkit::scenes as test_scenes;
 use glam::Vec3;
 
 #[test]

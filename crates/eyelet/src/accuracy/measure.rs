@@ -1,5 +1,5 @@
 //! The accuracy numbers of one scene, both eyes together, from eyelet_render's
-//! [`compare`](eyelet_render::compare) (the measure of DESIGN.md: sRGB8 images, pixels away
+//! [`compare`](eyelet_testkit::compare) (the measure of DESIGN.md: sRGB8 images, pixels away
 //! from the reference's coverage edges, 1/255 steps), plus the alpha-mask decisions.
 //!
 //! `compare` leaves out every pixel next to a coverage edge, and a mask's cut-out contour is
@@ -8,7 +8,7 @@
 
 use eyelet_reference::{Coverage, EyeImage as ReferenceImage};
 use eyelet_render::EyeImage;
-use eyelet_render::compare::{BACKGROUND, Comparison, compare, coverage_id};
+use eyelet_testkit::compare::{BACKGROUND, Comparison, compare, coverage_id};
 
 /// The numbers of one scene, both eyes together.
 #[derive(Clone, Copy, Debug, PartialEq)]

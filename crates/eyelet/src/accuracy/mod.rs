@@ -15,9 +15,9 @@ mod report;
 use std::path::Path;
 
 use eyelet_reference::{EyeImage as ReferenceImage, RenderSettings};
-use eyelet_render::test_scenes::{TestScene, accuracy_scenes};
 use eyelet_render::{EyeImage, EyeTextures, GpuContext, Renderer, RendererSettings};
 use eyelet_scene::{AlphaMode, Assets, DrawPass, Material, StereoView, Visibility};
+use eyelet_testkit::scenes::{TestScene, accuracy_scenes};
 use eyelet_xr::MockRig;
 
 pub use measure::{MaskProbe, Metrics, abs_diff, amplified_difference, combine, compare_eye};

@@ -4,13 +4,13 @@
 
 use std::sync::OnceLock;
 
-use eyelet_render::compare::{BACKGROUND, Comparison, compare, coverage_id};
-use eyelet_render::test_scenes::TestScene;
 use eyelet_render::{
     EyeImage, EyeImageF32, EyeTextures, FrameStats, GpuContext, RenderError, Renderer,
     RendererSettings, StereoMode, read_eyes, read_eyes_f32,
 };
 use eyelet_scene::{Material, ShadingModel};
+use eyelet_testkit::compare::{BACKGROUND, Comparison, compare, coverage_id};
+use eyelet_testkit::scenes::TestScene;
 use glam::Vec3;
 
 /// Test images are this many pixels a side.

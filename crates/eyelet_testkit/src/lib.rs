@@ -1,0 +1,17 @@
+//! eyelet's test kit, for tests, accuracy checks and benchmarks — not for engine users:
+//!
+//! - [`scenes`]: scenes built through the real scene API, one per feature the renderers must
+//!   agree on ([`scenes::TestScene`] is the harness);
+//! - [`compare`]: a rendered image against the reference's, on pixels away from edges, as
+//!   DESIGN.md measures accuracy.
+//!
+//! It depends on neither renderer, so the GPU renderer's tests, `eyelet accuracy` and the
+//! benchmarks all use one copy of each scene and one metric.
+//!
+//! ```
+//! let scene = eyelet_testkit::scenes::shading(eyelet_scene::ShadingModel::Phong);
+//! assert!(!scene.frame().items.is_empty());
+//! ```
+
+pub mod compare;
+pub mod scenes;
