@@ -1,9 +1,14 @@
 // The lighting model, term by term as `eyelet_shading::lighting` (f32), with the same clamps:
 //
 //   L = emissive + kA·La + Σ_i Li·att_i·spot_i·( kD·max(N·Li, 0)
-//                                              + kS·[N·Li > 0]·max(c_i, 0)^ns )
+//                                              + kS·gate(N·Li)·max(c_i, 0)^ns )
 //   Phong:       c_i = R·V,  R = 2N(N·L) − L
 //   Blinn-Phong: c_i = N·H,  H = normalize(L + V)
+//   gate(x)    = smoothstep(0, SPECULAR_GATE_WIDTH, x), and 0 for x <= 0
+//
+// The gate is continuous (the notes' hard `[N·L > 0]` turns rounding noise at grazing light
+// into full-strength speckle). The constants below copy eyelet_shading's (and
+// eyelet_render::MAX_LIGHTS); crates/eyelet_render/tests/shader_constants.rs checks them.
 //
 // Every function returns a finite value for finite input: `pow` only ever sees a positive
 // base, a zero normal gives no diffuse and no specular, a light at the shaded point has no
@@ -12,6 +17,8 @@
 const MIN_LIGHT_DISTANCE: f32 = 1e-3;
 const MIN_CONE_COS_DELTA: f32 = 1e-3;
 const HALFWAY_EPSILON: f32 = 1e-6;
+// Specular fades in over 0 < N·L < SPECULAR_GATE_WIDTH.
+const SPECULAR_GATE_WIDTH: f32 = 0.01;
 // The largest finite f32: a reciprocal above it is infinite.
 const F32_MAX: f32 = 3.40282347e38;
 
@@ -139,24 +146,29 @@ fn diffuse_term(n: vec3<f32>, l: vec3<f32>) -> f32 {
     return max(dot(n, l), 0.0);
 }
 
-// Phong: `max(R·V, 0)^ns`, gated on N·L > 0.
+// Phong: `max(R·V, 0)^ns` times the gate `smoothstep(0, SPECULAR_GATE_WIDTH, N·L)`
+// (0 for N·L <= 0 and NaN).
 fn phong_specular(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ns: f32) -> f32 {
-    if !(dot(n, l) > 0.0) {
+    let n_dot_l = dot(n, l);
+    if !(n_dot_l > 0.0) {
         return 0.0;
     }
-    return specular_power(dot(reflect_light(n, l), v), ns);
+    let gate = smoothstep(0.0, SPECULAR_GATE_WIDTH, n_dot_l);
+    return gate * specular_power(dot(reflect_light(n, l), v), ns);
 }
 
-// Blinn-Phong: `max(N·H, 0)^ns`, gated on N·L > 0; 0 where L + V ≈ 0.
+// Blinn-Phong: `max(N·H, 0)^ns` times the same gate; 0 where L + V ≈ 0.
 fn blinn_phong_specular(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ns: f32) -> f32 {
-    if !(dot(n, l) > 0.0) {
+    let n_dot_l = dot(n, l);
+    if !(n_dot_l > 0.0) {
         return 0.0;
     }
     let h = halfway(l, v);
     if all(h == vec3<f32>(0.0)) {
         return 0.0;
     }
-    return specular_power(dot(n, h), ns);
+    let gate = smoothstep(0.0, SPECULAR_GATE_WIDTH, n_dot_l);
+    return gate * specular_power(dot(n, h), ns);
 }
 
 // One light's contribution; `n` and `v` are already unit length (or zero).

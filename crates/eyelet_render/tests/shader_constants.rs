@@ -5,7 +5,9 @@
 use eyelet_render::{MAX_LIGHTS, PipelineKey, shader_source};
 use eyelet_scene::{DrawFeatures, DrawPass, ShadingModel};
 use eyelet_shading::LightKind;
-use eyelet_shading::lighting::{HALFWAY_EPSILON, MIN_CONE_COS_DELTA, MIN_LIGHT_DISTANCE};
+use eyelet_shading::lighting::{
+    HALFWAY_EPSILON, MIN_CONE_COS_DELTA, MIN_LIGHT_DISTANCE, SPECULAR_GATE_WIDTH,
+};
 
 /// The constants a pipeline's WGSL declares, by name, as naga evaluated them.
 fn wgsl_constants() -> Vec<(String, naga::Literal)> {
@@ -52,6 +54,7 @@ fn wgsl_float_constants_equal_the_rust_lighting_models() {
         ("MIN_LIGHT_DISTANCE", MIN_LIGHT_DISTANCE as f32),
         ("MIN_CONE_COS_DELTA", MIN_CONE_COS_DELTA as f32),
         ("HALFWAY_EPSILON", HALFWAY_EPSILON as f32),
+        ("SPECULAR_GATE_WIDTH", SPECULAR_GATE_WIDTH as f32),
         ("F32_MAX", f32::MAX),
     ];
     let mut misses = Vec::new();

@@ -2,17 +2,23 @@
 //!
 //! ```text
 //! L = emissive + kA·La + Σ_i Li·att_i·spot_i·( kD·max(N·Li, 0)
-//!                                            + kS·[N·Li > 0]·max(c_i, 0)^ns )
+//!                                            + kS·gate(N·Li)·max(c_i, 0)^ns )
 //! Phong:       c_i = R·V,  R = 2N(N·L) − L
 //! Blinn-Phong: c_i = N·H,  H = normalize(L + V)
+//! gate(x)    = smoothstep(0, SPECULAR_GATE_WIDTH, x) = t²(3 − 2t),  t = clamp(x / width, 0, 1)
 //! ```
 //!
 //! The notes' `max(cos(α)^ns, 0)` takes the power first, which is NaN for a negative cosine
 //! and a fractional exponent; here the cosine is clamped first ([`f64::specular_power`]).
+//! The notes light the specular term only where `N·L > 0`; as a hard step that gate turns
+//! rounding noise in `N·L` into full-strength speckle when a light lies in a surface's plane,
+//! so specular fades in smoothly over `0 < N·L < SPECULAR_GATE_WIDTH`
+//! ([`f64::specular_gate`]).
 //! Defined edge values, each tested:
-//! - `N·L ≤ 0`: neither diffuse nor specular from that light;
-//! - `ns = 0`: `max(c, 0)^0 = 1`, so the lit side gets the full `kS`; a negative `ns` is
-//!   treated as 0;
+//! - `N·L ≤ 0`: neither diffuse nor specular from that light; `N·L ≥ SPECULAR_GATE_WIDTH`:
+//!   the full specular;
+//! - `ns = 0`: `max(c, 0)^0 = 1`, so the lit side gets the full `kS` (times the gate); a
+//!   negative `ns` is treated as 0;
 //! - `|L + V| < HALFWAY_EPSILON`: Blinn-Phong's specular is 0, also for `ns = 0` (there is
 //!   no halfway direction to raise to any power; the viewer is then behind the lit side);
 //! - a zero-length normal: no diffuse and no specular (only ambient and emissive);
@@ -30,6 +36,16 @@ pub const MIN_LIGHT_DISTANCE: f64 = 1e-3;
 
 /// The smallest `cos(inner) − cos(outer)` a spot cone's ramp divides by (KHR_lights_punctual).
 pub const MIN_CONE_COS_DELTA: f64 = 1e-3;
+
+/// The `N·L` at which the specular gate ([`f64::specular_gate`]) is fully open: specular
+/// fades in over the first `asin(0.01) ≈ 0.57°` of a light's elevation above the surface.
+///
+/// Wide enough that the gate, whose slope is at most `1.5 / SPECULAR_GATE_WIDTH = 150`,
+/// turns `N·L`'s rounding (1e-7 in f32, and that much off the plane for a light placed in
+/// it) into 1.5e-5 of a highlight, and 1e-4 of difference between renderers into 1.5%;
+/// narrow enough that only light at grazing incidence, whose diffuse term is then below 1%
+/// of its full value, loses specular: none of the accuracy scenes changed by a pixel.
+pub const SPECULAR_GATE_WIDTH: f64 = 0.01;
 
 /// Which equations shade a surface.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -191,6 +207,20 @@ macro_rules! lighting_model {
             }
         }
 
+        /// The specular gate `smoothstep(0, SPECULAR_GATE_WIDTH, N·L)`: 0 for `N·L ≤ 0` (no
+        /// highlight on the unlit side, also for NaN), 1 from [`SPECULAR_GATE_WIDTH`] up, and
+        /// `t²(3 − 2t)` with `t = N·L / SPECULAR_GATE_WIDTH` between, continuous with a
+        /// continuous slope, so rounding in `N·L` cannot switch a highlight on or off.
+        #[must_use]
+        #[inline]
+        pub fn specular_gate(n_dot_l: $t) -> $t {
+            if !(n_dot_l > 0.0) {
+                return 0.0;
+            }
+            let t = (n_dot_l / SPECULAR_GATE_WIDTH as $t).min(1.0);
+            t * t * (3.0 - 2.0 * t)
+        }
+
         /// Lambert's cosine `max(N·L, 0)`: 0 for light from behind the surface.
         #[must_use]
         #[inline]
@@ -198,30 +228,32 @@ macro_rules! lighting_model {
             n.dot(l).max(0.0)
         }
 
-        /// The notes' Phong specular `max(R·V, 0)^ns` with `R = 2N(N·L) − L`, gated on
-        /// `N·L > 0` (no highlight on the unlit side).
+        /// The notes' Phong specular `max(R·V, 0)^ns` with `R = 2N(N·L) − L`, times
+        /// [`specular_gate`]`(N·L)` (none on the unlit side, fading in at grazing light).
         #[must_use]
         #[inline]
         pub fn phong_specular(n: $v, l: $v, v: $v, ns: $t) -> $t {
-            if !(n.dot(l) > 0.0) {
+            let gate = specular_gate(n.dot(l));
+            if gate == 0.0 {
                 return 0.0;
             }
-            specular_power(reflect(n, l).dot(v), ns)
+            gate * specular_power(reflect(n, l).dot(v), ns)
         }
 
-        /// Blinn-Phong's specular `max(N·H, 0)^ns` with the unit halfway vector, gated on
-        /// `N·L > 0`; 0 where `L + V ≈ 0` (there is no halfway direction).
+        /// Blinn-Phong's specular `max(N·H, 0)^ns` with the unit halfway vector, times
+        /// [`specular_gate`]`(N·L)`; 0 where `L + V ≈ 0` (there is no halfway direction).
         #[must_use]
         #[inline]
         pub fn blinn_phong_specular(n: $v, l: $v, v: $v, ns: $t) -> $t {
-            if !(n.dot(l) > 0.0) {
+            let gate = specular_gate(n.dot(l));
+            if gate == 0.0 {
                 return 0.0;
             }
             let h = halfway(l, v);
             if h == <$v>::ZERO {
                 return 0.0;
             }
-            specular_power(n.dot(h), ns)
+            gate * specular_power(n.dot(h), ns)
         }
 
         /// One light's contribution to the radiance leaving `p` towards the viewer.

@@ -130,29 +130,29 @@ impl Case {
     }
 
     /// Whether the case keeps clear of the model's discontinuities, where a jump between
-    /// f32 and f64 is legitimate: the specular gate `N·L > 0` (a jump of kS·c^ns), the
-    /// halfway gate `|L + V| ≥ HALFWAY_EPSILON` (Blinn-Phong), and the clamp `max(c, 0)`
-    /// for `0 < ns < 1`, where `c^ns` climbs from 0 to nearly 1 within a rounding of `c`.
+    /// f32 and f64 is legitimate: the halfway gate `|L + V| ≥ HALFWAY_EPSILON` (Blinn-Phong),
+    /// and the clamp `max(c, 0)` for `0 < ns < 1`, where `c^ns` climbs from 0 to nearly 1
+    /// within a rounding of `c`. The specular gate on `N·L` is continuous: no filter.
     fn clear_of_gates(&self) -> bool {
         let ns = self.surface.ns;
         self.lights.iter().all(|light| {
             let (n, l, v) = self.directions(light);
             let lit = n.dot(l) > 0.0;
-            let gate_ok = n.dot(l).abs() > 1e-4;
             let halfway_ok =
                 !(lit && self.model == ShadingModel::BlinnPhong) || (l + v).length() > 1e-4;
             let clamp_ok = !(ns > 0.0 && ns < 1.0)
                 || self.specular_cosine(light).is_none_or(|c| c.abs() > 1e-2);
-            gate_ok && halfway_ok && clamp_ok
+            halfway_ok && clamp_ok
         })
     }
 
     /// The per-channel scale the f32 error is measured against (see [`F32_ERROR_FACTOR`]):
     /// `emissive + kA·La + Σ_i Li·a_i·(kD + kS)·κ_i`, with `a_i = 1/max(d, MIN)²` for point
     /// and spot lights (1 for directional), and the condition number
-    /// `κ_i = 1 + ns/min(|L + V|, 1) + 1/max(cos_inner − cos_outer, MIN_CONE_COS_DELTA)`,
-    /// the `|L + V|` term only for Blinn-Phong, the `ns` term (and `kS`) only for models
-    /// with a specular term, the cone term only for spot lights. Unlit: `kD + emissive`.
+    /// `κ_i = 1 + ns/min(|L + V|, 1) + 1/max(cos_inner − cos_outer, MIN_CONE_COS_DELTA)
+    /// + 1.5/SPECULAR_GATE_WIDTH`, the `|L + V|` term only for Blinn-Phong, the `ns` term
+    /// (and `kS`) only for models with a specular term, the cone term only for spot lights,
+    /// the gate's slope only where `0 < N·L < SPECULAR_GATE_WIDTH`. Unlit: `kD + emissive`.
     fn error_scale(&self) -> DVec3 {
         let s = &self.surface;
         if self.model == ShadingModel::Unlit {
@@ -163,7 +163,13 @@ impl Case {
         let ns = if specular { s.ns.max(0.0) } else { 0.0 };
         let mut scale = s.emissive + s.ka * self.ambient;
         for light in &self.lights {
-            let (_, l, v) = self.directions(light);
+            let (n, l, v) = self.directions(light);
+            let n_dot_l = n.dot(l);
+            let gate = if specular && n_dot_l > 0.0 && n_dot_l < SPECULAR_GATE_WIDTH {
+                1.5 / SPECULAR_GATE_WIDTH
+            } else {
+                0.0
+            };
             let halfway = if self.model == ShadingModel::BlinnPhong {
                 (l + v).length().clamp(HALFWAY_EPSILON, 1.0)
             } else {
@@ -181,7 +187,7 @@ impl Case {
                     (1.0 / (d * d), cone)
                 }
             };
-            scale += light.radiance * a * k * (1.0 + ns / halfway + cone);
+            scale += light.radiance * a * k * (1.0 + ns / halfway + cone + gate);
         }
         scale
     }
@@ -199,8 +205,10 @@ impl Case {
 /// surface, V near its mirror) gave 1.4·ε·scale with the `1/|L + V|` term and 47 without
 /// it. Without the cone term a narrow spot reached 980, and without the 1e-2 limit on the
 /// specular cosine for `ns < 1` (the slope of `c^ns` is `ns·c^(ns−1)`) 33 at c ≈ 1e-4,
-/// and it grows without limit as c → 0. 16 keeps a
-/// margin of more than three.
+/// and it grows without limit as c → 0. With the grazing cases (3·10⁶ of them, release
+/// build): lights on the specular gate's ramp reached 3.1 with its `1.5/width` term and 69
+/// without it; the worst overall was 10.3 (Blinn-Phong, ns ≈ 0.045, c ≈ 0.012, just above
+/// that limit). 16 keeps a margin of 1.5 over it and more than three elsewhere.
 const F32_ERROR_FACTOR: f64 = 16.0;
 
 fn unit_vector() -> impl Strategy<Value = DVec3> {
@@ -330,7 +338,8 @@ fn view() -> impl Strategy<Value = View> {
 }
 
 /// Random unit N and V, random lights (up to 8) and materials, rounded to f32, clear of
-/// the gates (see [`Case::clear_of_gates`]).
+/// the gates (see [`Case::clear_of_gates`]); in half the cases the first light grazes the
+/// surface, its `N·L` within two [`SPECULAR_GATE_WIDTH`]s of 0.
 fn accuracy_case() -> impl Strategy<Value = Case> {
     (
         model(),
@@ -339,8 +348,21 @@ fn accuracy_case() -> impl Strategy<Value = Case> {
         view(),
         colour(1.0),
         position(3.0).prop_flat_map(|p| (Just(p), proptest::collection::vec(light_near(p), 0..=8))),
+        prop_oneof![Just(None), (-2.0f64..=2.0).prop_map(Some)],
     )
-        .prop_map(|(model, surface, n, view, ambient, (p, lights))| {
+        .prop_map(|(model, surface, n, view, ambient, (p, lights), graze)| {
+            // Grazing: N turned so that the first light's N·L is `graze` gate widths.
+            let n = match (graze, lights.first()) {
+                (Some(g), Some(first)) => {
+                    let l = l64::incident(first, p).l;
+                    let across = (n - l * n.dot(l))
+                        .try_normalize()
+                        .unwrap_or_else(|| l.any_orthonormal_vector());
+                    let n_dot_l = g * SPECULAR_GATE_WIDTH;
+                    across * (1.0 - n_dot_l * n_dot_l).sqrt() + l * n_dot_l
+                }
+                _ => n,
+            };
             let v = match (view, lights.first()) {
                 (View::NearMirror { offset, log_spread }, Some(first)) => {
                     let l = l64::incident(first, p).l;
@@ -362,10 +384,7 @@ fn accuracy_case() -> impl Strategy<Value = Case> {
             }
             .rounded_to_f32()
         })
-        .prop_filter(
-            "clear of the specular, halfway and clamp gates",
-            Case::clear_of_gates,
-        )
+        .prop_filter("clear of the halfway and clamp gates", Case::clear_of_gates)
 }
 
 /// Any finite, non-negative colours and any finite geometry: zero, tiny, huge and non-unit
