@@ -1,6 +1,7 @@
 //! GPU accuracy tests on whichever backend `WGPU_BACKEND` selects (`vulkan`: lavapipe, `gl`:
 //! llvmpipe through EGL), all sharing one device: the adapter's capabilities, the GPU against
-//! the f64 reference (1× and 4× MSAA), multiview against two passes, no NaN in a float target.
+//! the f64 reference (1× and 4× MSAA, and a light in the plane of shiny quads), multiview
+//! against two passes, no NaN in a float target.
 //! Without an adapter every test fails with the reason.
 
 mod common;
@@ -60,6 +61,38 @@ fn gpu_matches_the_reference() {
     assert!(
         failures.is_empty(),
         "GPU differs from the reference:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// The largest error the grazing-specular scene may show, 1/255 steps: 1 on lavapipe and
+/// llvmpipe; with the notes' hard gate on `N·L > 0` it was 128 (and 37 dB).
+const GRAZING_MAX_ERROR: u8 = 4;
+
+#[test]
+fn light_in_the_plane_of_shiny_quads_gives_no_speckle() {
+    let scene = test_scenes::grazing_specular();
+    let (gpu, stats) = render_srgb(&scene, RendererSettings::default());
+    let reference = reference(&scene, SIZE);
+    let mut failures = Vec::new();
+    for eye in 0..2 {
+        let c = compare_eye(&gpu[eye], &reference[eye]);
+        eprintln!("[{}] {} eye {eye}: {c}", stats.backend, scene.name);
+        if let Err(e) = c.check(&Thresholds::default()) {
+            failures.push(format!("eye {eye}: {e}"));
+        }
+        if c.max_error() > GRAZING_MAX_ERROR {
+            failures.push(format!(
+                "eye {eye}: expected a largest error of at most {GRAZING_MAX_ERROR}/255, got \
+                 {}/255 at {:?}",
+                c.max_error(),
+                c.max_at
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "grazing light speckles against the reference:\n{}",
         failures.join("\n")
     );
 }

@@ -1,7 +1,7 @@
 //! Scenes built through the real scene API (a bevy `World`, [`init_scene`],
 //! [`add_scene_systems`]) for tests, accuracy runs and benchmarks: each shading model,
 //! a textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
-//! double-sided faces, and the edge cases of the lighting model.
+//! double-sided faces, lights grazing shiny quads, and the edge cases of the lighting model.
 //!
 //! Every scene is seen from the default [`StereoView`] (head at 1.6 m, looking along −Z,
 //! 90° × 90° field of view) and has already run its systems once.
@@ -20,8 +20,8 @@ use eyelet_scene::{
 use glam::{DVec3, Vec3};
 
 pub use scenes::{
-    accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, inside_view,
-    many_lights, shading, spot_cone, textured_quad, vertex_colors,
+    accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, grazing_specular,
+    inside_view, many_lights, shading, spot_cone, textured_quad, vertex_colors,
 };
 
 /// A world with the scene systems, ready to render after [`update`](Self::update).

@@ -2,6 +2,7 @@
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{AlphaMode, AmbientLight, Material, Mesh, ShadingModel, SpotLight, Transform};
+use eyelet_shading::lighting::SPECULAR_GATE_WIDTH;
 use glam::{DQuat, DVec3, Vec2, Vec3, Vec4};
 
 use super::{EYE_HEIGHT, TestScene, at, material, pattern_texture};
@@ -354,6 +355,52 @@ pub fn inside_view() -> TestScene {
         at(0.0, 0.9, -3.5),
     );
     s.point_light(DVec3::new(0.5, 2.5, -1.5), Vec3::ONE, 4.0, None);
+    s.update();
+    s
+}
+
+/// Two shiny quads on one tilted plane below the eyes, Phong (ns = 64) and Blinn-Phong
+/// (ns = 200), each lit from beyond its far edge by a point light exactly in the plane (in
+/// f64) and by one a little above it, whose `N·L` over the quad (0.5 to 1.3 times
+/// [`SPECULAR_GATE_WIDTH`]) lies on the specular gate's ramp. The in-plane lights' `N·L` is
+/// rounding noise around 0 in both renderers, which a hard gate on `N·L > 0` turned into
+/// full-strength speckle; seen from near the mirror direction, as here, that is a highlight.
+#[must_use]
+pub fn grazing_specular() -> TestScene {
+    let mut s = TestScene::new("grazing specular");
+    // A backdrop beyond the point lights' range, lit by the sun only.
+    s.add(
+        Mesh::quad(40.0, 40.0),
+        material(ShadingModel::Lambert, Vec3::splat(0.3), 0.0, 1.0),
+        at(0.0, 0.0, -16.0),
+    );
+    let tilt = DQuat::from_rotation_y(0.25) * DQuat::from_rotation_x(0.14);
+    let centre = DVec3::new(0.0, EYE_HEIGHT - 0.9, -2.6);
+    let n = tilt * DVec3::Y;
+    let in_plane = |x: f64| centre + tilt * DVec3::new(x, 0.0, 0.0);
+    // The head's foot on the plane: an in-plane light's highlight lies on the line from it
+    // through the light (where the view's azimuth is opposite the light's).
+    let head = DVec3::new(0.0, EYE_HEIGHT, 0.0);
+    let foot = head - n * (head - centre).dot(n);
+    for (x, model, ns) in [
+        (-1.05, ShadingModel::Phong, 64.0),
+        (1.05, ShadingModel::BlinnPhong, 200.0),
+    ] {
+        s.add(
+            Mesh::plane(2.0),
+            material(model, Vec3::new(0.2, 0.25, 0.3), 1.0, ns),
+            Transform::from_translation(in_plane(x)).with_rotation(tilt),
+        );
+        // In the plane, 4 m beyond the quad's centre.
+        let along = (in_plane(x) - foot).normalize();
+        s.point_light(in_plane(x) + along * 4.0, Vec3::ONE, 400.0, Some(7.0));
+        // 3 m beyond a point 0.4 m to the side, raised to N·L = 0.8 widths seen from there.
+        let beside = in_plane(x + 0.4);
+        let along = (beside - foot).normalize();
+        let above = beside + along * 3.0 + n * (0.8 * SPECULAR_GATE_WIDTH * 3.0);
+        s.point_light(above, Vec3::new(1.0, 0.8, 0.6), 400.0, Some(7.0));
+    }
+    s.directional_light(DVec3::new(0.2, -1.0, -0.6), Vec3::splat(0.6), 0.4);
     s.update();
     s
 }
