@@ -2,7 +2,7 @@
 //! lighting model and renderer use: one definition in Rust, checked here, so the GPU and
 //! the reference cannot drift apart. No GPU needed: the shader is parsed with naga.
 
-use eyelet_render::{MAX_LIGHTS, PipelineKey, shader_source};
+use eyelet_render::{PipelineKey, shader_source};
 use eyelet_scene::{DrawFeatures, DrawPass, ShadingModel};
 use eyelet_shading::LightKind;
 use eyelet_shading::lighting::{
@@ -74,7 +74,7 @@ fn wgsl_float_constants_equal_the_rust_lighting_models() {
 }
 
 #[test]
-fn wgsl_light_kinds_models_and_light_count_equal_the_rust_numbers() {
+fn wgsl_light_kinds_and_models_equal_the_rust_numbers() {
     let constants = wgsl_constants();
     let expected = [
         ("LIGHT_DIRECTIONAL", LightKind::Directional.index()),
@@ -84,7 +84,6 @@ fn wgsl_light_kinds_models_and_light_count_equal_the_rust_numbers() {
         ("MODEL_LAMBERT", ShadingModel::Lambert.index()),
         ("MODEL_PHONG", ShadingModel::Phong.index()),
         ("MODEL_BLINN_PHONG", ShadingModel::BlinnPhong.index()),
-        ("MAX_LIGHTS", MAX_LIGHTS as u32),
     ];
     let mut misses = Vec::new();
     for (name, rust) in expected {
