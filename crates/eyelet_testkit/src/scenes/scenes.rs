@@ -422,6 +422,7 @@ pub fn accuracy_scenes() -> Vec<TestScene> {
         double_sided(),
         super::non_uniform_scale(),
         super::mirrored_scale(),
+        grazing_specular(),
     ]
 }
 
