@@ -32,6 +32,15 @@ pub struct Capabilities {
     /// lavapipe resolves layer 0 into layer 0 whatever the views say). `None` where the
     /// resolve attachment addresses the layer.
     pub layer_resolve_broken: Option<String>,
+    /// Why the mesh pipelines write each fragment's depth from the fragment stage
+    /// (`@builtin(frag_depth)`, the reversed-Z `near / d` from the interpolated `1 / w`)
+    /// instead of leaving it to the rasterizer: the driver failed the depth probe, whose
+    /// nearer of two planes a hair apart at 400–800 m lost the depth test. wgpu's GL backend
+    /// fails it: it rewrites clip z as `2z − w` and GL's window transform then rounds depth
+    /// to ~6e-8 absolute, so two surfaces 1 mm apart at 100 m tie. `None` where the
+    /// rasterized depth keeps the float's precision (the early depth test stays on).
+    /// Tests and benchmarks set or clear it on a cloned context to force either path.
+    pub depth_precision_lost: Option<String>,
     /// GPU timestamps around the passes (`Features::TIMESTAMP_QUERY`).
     pub timestamps: bool,
     /// Whether `Rgba16Float` can be rendered to and blended (NaN/Inf scans).
@@ -166,6 +175,7 @@ impl GpuContext {
             multiview_broken: None,
             multisample_array: features.contains(wgpu::Features::MULTISAMPLE_ARRAY),
             layer_resolve_broken: None,
+            depth_precision_lost: None,
             timestamps: features.contains(wgpu::Features::TIMESTAMP_QUERY),
             float16_target: f16
                 .allowed_usages
@@ -196,6 +206,7 @@ impl GpuContext {
             caps.multiview_broken = Some(why);
         }
         caps.layer_resolve_broken = crate::probe::layer_resolve(&ctx).err();
+        caps.depth_precision_lost = crate::probe::depth_precision(&ctx).err();
         ctx.caps = caps;
         ctx
     }

@@ -12,6 +12,14 @@
 //! [`layer_resolve`] resolves a 4× MSAA pass into layer 1 of a 2-layer target. The same
 //! lavapipe resolves layer 0 into layer 0 whatever the views say; where it fails, the
 //! renderer resolves each eye by a draw ([`crate::resolve`]).
+//!
+//! [`depth_precision`] draws two planes a hair apart at 400–800 m and checks that the nearer,
+//! drawn second, wins everywhere, as a `Depth32Float` buffer holding reversed-Z's `near / d`
+//! resolves. wgpu's GL backend fails it: it rewrites clip z as `2z − w` (naga's GLSL
+//! `ADJUST_COORDINATE_SPACE`) and GL's window transform `(ndc + 1) / 2` then rounds the depth
+//! to ~6e-8 absolute, where the two planes' depths differ by ~1.5e-9. Where it fails, the
+//! mesh pipelines write the depth from the fragment stage ([`crate::PipelineKey`]'s
+//! `fragment_depth`).
 
 use crate::{GpuContext, RenderError};
 
@@ -231,6 +239,153 @@ pub(crate) fn layer_resolve(ctx: &GpuContext) -> Result<(), String> {
                 ));
             }
         }
+    }
+    Ok(())
+}
+
+/// The near plane distance of the depth probe's clip space (the engine's default view's).
+const DEPTH_PROBE_NEAR: f32 = 0.05;
+
+/// The depth probe's two planes, in the engine's clip space (`z = near`, `w = distance`, so
+/// the depth is `near / d`): instance 0 (red) at 400–800 m, varying over the view, instance 1
+/// (green), drawn after it, nearer by `2⁻¹⁶ d` (6–12 mm). Their depths, 6e-5–1.3e-4, differ
+/// by ~130 float ulps, but by a twentieth of the ~3e-8 step GL's window transform leaves.
+const DEPTH_PROBE_WGSL: &str = "
+struct Out { @builtin(position) clip: vec4<f32>, @location(0) @interpolate(flat) layer: u32 };
+@vertex
+fn vs(@builtin(vertex_index) i: u32, @builtin(instance_index) layer: u32) -> Out {
+    let p = array<vec2<f32>, 6>(vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(1.0, 1.0),
+                                vec2(-1.0, -1.0), vec2(1.0, 1.0), vec2(-1.0, 1.0));
+    var d = 600.0 + 100.0 * p[i].x + 100.0 * p[i].y;
+    if layer == 1u {
+        d = d * (1.0 - 1.0 / 65536.0);
+    }
+    return Out(vec4<f32>(p[i] * d, NEAR, d), layer);
+}
+@fragment
+fn fs(in: Out) -> @location(0) vec4<f32> {
+    return select(vec4(1.0, 0.0, 0.0, 1.0), vec4(0.0, 1.0, 0.0, 1.0), in.layer == 1u);
+}
+";
+
+/// `Ok` if the nearer of two planes whose depths differ by ~130 float ulps (and by far less
+/// than GL's ~3e-8 window-depth step) wins the `Greater` test on every pixel of a 16 × 16
+/// `Depth32Float` target; the reason otherwise. It draws, instead of reading the backend's
+/// name, so a driver that keeps the precision on GL, or loses it elsewhere, is seen as it is.
+pub(crate) fn depth_precision(ctx: &GpuContext) -> Result<(), String> {
+    let device = &ctx.device;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let format = wgpu::TextureFormat::Rgba8Unorm;
+    let size = wgpu::Extent3d {
+        width: 16,
+        height: 16,
+        depth_or_array_layers: 2,
+    };
+    let texture = |format, usage| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("eyelet depth probe"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    };
+    let color = texture(
+        format,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
+    let depth = texture(crate::DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT);
+    let layer0 = |t: &wgpu::Texture| {
+        t.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_array_layer: 0,
+            array_layer_count: Some(1),
+            ..Default::default()
+        })
+    };
+    let source = format!("const NEAR: f32 = {DEPTH_PROBE_NEAR:?};\n{DEPTH_PROBE_WGSL}");
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("eyelet depth probe"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("eyelet depth probe"),
+        layout: None,
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: crate::DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(format.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("eyelet depth probe"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &layer0(&color),
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &layer0(&depth),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipeline);
+        pass.draw(0..6, 0..2);
+    }
+    ctx.queue.submit([encoder.finish()]);
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(format!("the depth probe was refused: {e}"));
+    }
+    let layers =
+        crate::readback::read_layers(ctx, &color).map_err(|e: RenderError| e.to_string())?;
+    color.destroy();
+    depth.destroy();
+    let pixels = layers[0].len() / 4;
+    let near_won = layers[0]
+        .chunks_exact(4)
+        .filter(|px| *px == [0, 255, 0, 255])
+        .count();
+    if near_won < pixels {
+        return Err(format!(
+            "of two planes at 400–800 m, 2^-16 × d apart, the nearer won the depth test on \
+             {near_won} of {pixels} pixels where a float depth buffer resolves all: the \
+             rasterized depth lost reversed-Z's precision (wgpu's GL backend rewrites clip \
+             z as 2z - w), so depth is written from the fragment stage"
+        ));
     }
     Ok(())
 }
