@@ -49,20 +49,24 @@ fn same_draw(a: &DrawItem, b: &DrawItem) -> bool {
 }
 
 impl Plan {
-    /// Sorts `frame`'s items into draws for passes of the given shape.
+    /// Sorts `frame`'s items into draws for passes of the given shape, on a device whose
+    /// light array is bound as `lights` and whose pipelines write depth from the fragment
+    /// stage where `fragment_depth`.
     pub fn build(
         &mut self,
         frame: &GatheredFrame,
         multiview: bool,
         samples: u32,
         format: wgpu::TextureFormat,
-        lights: LightsBinding,
+        (lights, fragment_depth): (LightsBinding, bool),
     ) {
         let items = &frame.items;
         self.batches.clear();
         self.order.clear();
         let key = |item: &DrawItem| {
-            PipelineKey::new(&item.features, multiview, samples, format).with_lights(lights)
+            PipelineKey::new(&item.features, multiview, samples, format)
+                .with_lights(lights)
+                .with_fragment_depth(fragment_depth)
         };
 
         // Opaque and masked: by (pass, features, mesh, texture), then near to far.

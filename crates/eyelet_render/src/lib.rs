@@ -188,6 +188,14 @@ impl Renderer {
         available && (self.settings.sample_count == 1 || caps.multisample_array)
     }
 
+    /// Whether the pipelines write each fragment's depth from the fragment stage: where the
+    /// device's rasterized depth loses reversed-Z's precision
+    /// ([`Capabilities::depth_precision_lost`]).
+    #[must_use]
+    pub fn writes_fragment_depth(&self) -> bool {
+        self.ctx.caps.depth_precision_lost.is_some()
+    }
+
     /// The statistics of the last frame.
     #[must_use]
     pub fn stats(&self) -> &FrameStats {
@@ -272,9 +280,9 @@ impl Renderer {
         }
 
         // Batch.
-        let lights = self.ctx.caps.lights_binding;
+        let device_shape = (self.ctx.caps.lights_binding, self.writes_fragment_depth());
         self.plan
-            .build(frame, multiview, samples, targets.format, lights);
+            .build(frame, multiview, samples, targets.format, device_shape);
 
         // Upload.
         self.scene.free_removed(assets);

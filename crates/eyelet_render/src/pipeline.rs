@@ -1,7 +1,7 @@
 //! Pipelines, cached by a [`PipelineKey`] of structural features only; light kinds and
 //! counts are data. The WGSL is `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl`
 //! behind a short prelude written from the key (vertex attributes, constants, the entry
-//! point, and the texture binding only where the key has a texture).
+//! points, and the texture binding only where the key has a texture).
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -42,6 +42,11 @@ pub struct PipelineKey {
     pub format: wgpu::TextureFormat,
     /// How the light array is bound (a property of the device).
     pub lights: LightsBinding,
+    /// The fragment stage writes the depth (`@builtin(frag_depth)`): where the rasterized
+    /// depth loses reversed-Z's precision
+    /// ([`Capabilities::depth_precision_lost`](crate::Capabilities::depth_precision_lost)).
+    /// It turns off the early depth test, so it is used only there.
+    pub fragment_depth: bool,
 }
 
 impl PipelineKey {
@@ -64,6 +69,7 @@ impl PipelineKey {
             samples,
             format,
             lights: LightsBinding::Uniform,
+            fragment_depth: false,
         }
     }
 
@@ -71,6 +77,15 @@ impl PipelineKey {
     #[must_use]
     pub fn with_lights(self, lights: LightsBinding) -> Self {
         Self { lights, ..self }
+    }
+
+    /// This key with the depth written by the fragment stage or not.
+    #[must_use]
+    pub fn with_fragment_depth(self, fragment_depth: bool) -> Self {
+        Self {
+            fragment_depth,
+            ..self
+        }
     }
 }
 
@@ -124,6 +139,20 @@ pub fn shader_source(key: &PipelineKey) -> String {
         s.push_str(
             "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32) \
              -> VertexOutput {\n    return vertex(in, instance, 0u);\n}\n",
+        );
+    }
+    if key.fragment_depth {
+        s.push_str(
+            "struct FragmentOutput {\n    @location(0) color: vec4<f32>,\n    \
+             @builtin(frag_depth) depth: f32,\n};\n\
+             @fragment\nfn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) \
+             -> FragmentOutput {\n    \
+             return FragmentOutput(fragment(in, front), fragment_depth(in));\n}\n",
+        );
+    } else {
+        s.push_str(
+            "@fragment\nfn fs_main(in: VertexOutput, @builtin(front_facing) front: bool) \
+             -> @location(0) vec4<f32> {\n    return fragment(in, front);\n}\n",
         );
     }
     if key.textured {
@@ -456,7 +485,7 @@ mod tests {
         let mut count = 0;
         for model in models {
             for pass in [DrawPass::Opaque, DrawPass::Mask, DrawPass::Blend] {
-                for bits in 0..32u32 {
+                for bits in 0..64u32 {
                     let features = DrawFeatures {
                         pass,
                         model,
@@ -477,7 +506,8 @@ mod tests {
                         1,
                         wgpu::TextureFormat::Rgba8UnormSrgb,
                     )
-                    .with_lights(lights);
+                    .with_lights(lights)
+                    .with_fragment_depth(bits & 32 != 0);
                     let src = shader_source(&key);
                     let module = naga::front::wgsl::parse_str(&src)
                         .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
@@ -488,10 +518,11 @@ mod tests {
                     .validate(&module)
                     .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
                     assert_eq!(src.contains("texture_2d"), key.textured);
+                    assert_eq!(src.contains("@builtin(frag_depth)"), key.fragment_depth);
                     count += 1;
                 }
             }
         }
-        assert_eq!(count, 4 * 3 * 32);
+        assert_eq!(count, 4 * 3 * 64);
     }
 }
