@@ -34,10 +34,11 @@ pub struct Capabilities {
     pub layer_resolve_broken: Option<String>,
     /// Why the mesh pipelines write each fragment's depth from the fragment stage
     /// (`@builtin(frag_depth)`, the reversed-Z `near / d` from the interpolated `1 / w`)
-    /// instead of leaving it to the rasterizer: the driver failed the depth probe, whose
-    /// nearer of two planes a hair apart at 400–800 m lost the depth test. wgpu's GL backend
-    /// fails it: it rewrites clip z as `2z − w` and GL's window transform then rounds depth
-    /// to ~6e-8 absolute, so two surfaces 1 mm apart at 100 m tie. `None` where the
+    /// instead of leaving it to the rasterizer: the driver failed the depth probe, where the
+    /// nearer of two squares a hair apart at 400–794 m lost the depth test. wgpu's GL backend
+    /// fails it: it rewrites clip z as `2z − w`, so `ndc = 2·near/d − 1` lies near −1 in f32
+    /// steps of ~6e-8, which GL's window transform `(ndc + 1) / 2` carries into the depth:
+    /// two surfaces 1 mm apart at 100 m are then told apart by chance. `None` where the
     /// rasterized depth keeps the float's precision (the early depth test stays on).
     /// Tests and benchmarks set or clear it on a cloned context to force either path.
     pub depth_precision_lost: Option<String>,

@@ -13,11 +13,12 @@
 //! lavapipe resolves layer 0 into layer 0 whatever the views say; where it fails, the
 //! renderer resolves each eye by a draw ([`crate::resolve`]).
 //!
-//! [`depth_precision`] draws two planes a hair apart at 400–800 m and checks that the nearer,
-//! drawn second, wins everywhere, as a `Depth32Float` buffer holding reversed-Z's `near / d`
-//! resolves. wgpu's GL backend fails it: it rewrites clip z as `2z − w` (naga's GLSL
-//! `ADJUST_COORDINATE_SPACE`) and GL's window transform `(ndc + 1) / 2` then rounds the depth
-//! to ~6e-8 absolute, where the two planes' depths differ by ~1.5e-9. Where it fails, the
+//! [`depth_precision`] draws 64 pairs of squares a hair apart at 400–794 m and checks that
+//! the nearer of each, drawn second, wins, as a `Depth32Float` buffer holding reversed-Z's
+//! `near / d` resolves. wgpu's GL backend fails it: it rewrites clip z as `2z − w` (naga's
+//! GLSL `ADJUST_COORDINATE_SPACE`), so `ndc = 2·near/d − 1` lies near −1, where f32 steps
+//! are ~6e-8, and GL's window transform `(ndc + 1) / 2` keeps that absolute step, where the
+//! pairs' depths differ by ~1.5e-9. Where it fails, the
 //! mesh pipelines write the depth from the fragment stage ([`crate::PipelineKey`]'s
 //! `fragment_depth`).
 
@@ -246,21 +247,26 @@ pub(crate) fn layer_resolve(ctx: &GpuContext) -> Result<(), String> {
 /// The near plane distance of the depth probe's clip space (the engine's default view's).
 const DEPTH_PROBE_NEAR: f32 = 0.05;
 
-/// The depth probe's two planes, in the engine's clip space (`z = near`, `w = distance`, so
-/// the depth is `near / d`): instance 0 (red) at 400–800 m, varying over the view, instance 1
-/// (green), drawn after it, nearer by `2⁻¹⁶ d` (6–12 mm). Their depths, 6e-5–1.3e-4, differ
-/// by ~130 float ulps, but by a twentieth of the ~3e-8 step GL's window transform leaves.
+/// The depth probe's 64 pairs of squares, in the engine's clip space (`z = near`,
+/// `w = distance`, so the depth is `near / d`). Each pair fills one 2 × 2-pixel cell of a
+/// 16 × 16 target at its own distance, 400–794 m: instances 0–63 (red) at `d`, then 64–127
+/// (green) nearer by `2⁻¹⁶ d` (6–12 mm). Their depths, 6e-5–1.3e-4, differ by ~130 float
+/// ulps, but by a twentieth of the ~6e-8 step of GL's `ndc = (2·near − d) / d` near −1, whose
+/// rounding then decides each pair by chance: 64 distances make a lucky pass impossible.
 const DEPTH_PROBE_WGSL: &str = "
 struct Out { @builtin(position) clip: vec4<f32>, @location(0) @interpolate(flat) layer: u32 };
 @vertex
-fn vs(@builtin(vertex_index) i: u32, @builtin(instance_index) layer: u32) -> Out {
-    let p = array<vec2<f32>, 6>(vec2(-1.0, -1.0), vec2(1.0, -1.0), vec2(1.0, 1.0),
-                                vec2(-1.0, -1.0), vec2(1.0, 1.0), vec2(-1.0, 1.0));
-    var d = 600.0 + 100.0 * p[i].x + 100.0 * p[i].y;
+fn vs(@builtin(vertex_index) i: u32, @builtin(instance_index) instance: u32) -> Out {
+    let corner = array<vec2<f32>, 6>(vec2(0.0, 0.0), vec2(1.0, 0.0), vec2(1.0, 1.0),
+                                     vec2(0.0, 0.0), vec2(1.0, 1.0), vec2(0.0, 1.0));
+    let cell = instance % 64u;
+    let layer = instance / 64u;
+    let xy = (vec2<f32>(f32(cell % 8u), f32(cell / 8u)) + corner[i]) / 4.0 - 1.0;
+    var d = 400.0 * (1.0 + f32(cell) / 64.0);
     if layer == 1u {
         d = d * (1.0 - 1.0 / 65536.0);
     }
-    return Out(vec4<f32>(p[i] * d, NEAR, d), layer);
+    return Out(vec4<f32>(xy * d, NEAR, d), layer);
 }
 @fragment
 fn fs(in: Out) -> @location(0) vec4<f32> {
@@ -268,9 +274,9 @@ fn fs(in: Out) -> @location(0) vec4<f32> {
 }
 ";
 
-/// `Ok` if the nearer of two planes whose depths differ by ~130 float ulps (and by far less
-/// than GL's ~3e-8 window-depth step) wins the `Greater` test on every pixel of a 16 × 16
-/// `Depth32Float` target; the reason otherwise. It draws, instead of reading the backend's
+/// `Ok` if, of 64 pairs of squares whose depths differ by ~130 float ulps (and by far less
+/// than GL's rounding of them), the nearer, drawn second, wins the `Greater` test on every
+/// pixel of a 16 × 16 `Depth32Float` target; the reason otherwise. It draws, instead of reading the backend's
 /// name, so a driver that keeps the precision on GL, or loses it elsewhere, is seen as it is.
 pub(crate) fn depth_precision(ctx: &GpuContext) -> Result<(), String> {
     let device = &ctx.device;
@@ -364,7 +370,7 @@ pub(crate) fn depth_precision(ctx: &GpuContext) -> Result<(), String> {
             multiview_mask: None,
         });
         pass.set_pipeline(&pipeline);
-        pass.draw(0..6, 0..2);
+        pass.draw(0..6, 0..128);
     }
     ctx.queue.submit([encoder.finish()]);
     if let Some(e) = pollster::block_on(scope.pop()) {
@@ -381,8 +387,9 @@ pub(crate) fn depth_precision(ctx: &GpuContext) -> Result<(), String> {
         .count();
     if near_won < pixels {
         return Err(format!(
-            "of two planes at 400–800 m, 2^-16 × d apart, the nearer won the depth test on \
-             {near_won} of {pixels} pixels where a float depth buffer resolves all: the \
+            "of 64 pairs of squares at 400–794 m, each 2^-16 × d apart, the nearer won the \
+             depth test on {near_won} of {pixels} pixels where a float depth buffer resolves \
+             all: the \
              rasterized depth lost reversed-Z's precision (wgpu's GL backend rewrites clip \
              z as 2z - w), so depth is written from the fragment stage"
         ));
