@@ -44,6 +44,7 @@ impl Plan {
         multiview: bool,
         samples: u32,
         format: wgpu::TextureFormat,
+        fragment_depth: bool,
     ) {
         let items = &frame.items;
         self.draw_order.build(items);
@@ -58,7 +59,8 @@ impl Plan {
         for run in &self.draw_order.runs {
             let item = &items[self.draw_order.items[run.first as usize] as usize];
             self.batches.push(Batch {
-                key: PipelineKey::new(&item.features, multiview, samples, format),
+                key: PipelineKey::new(&item.features, multiview, samples, format)
+                    .with_fragment_depth(fragment_depth),
                 mesh: item.mesh,
                 texture: item.texture,
                 first: run.first,

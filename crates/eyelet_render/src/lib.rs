@@ -198,6 +198,14 @@ impl Renderer {
         available && (self.settings.sample_count == 1 || caps.multisample_array)
     }
 
+    /// Whether the pipelines write each fragment's depth from the fragment stage: where the
+    /// device's rasterized depth loses reversed-Z's precision
+    /// ([`Capabilities::depth_precision_lost`]).
+    #[must_use]
+    pub fn writes_fragment_depth(&self) -> bool {
+        self.ctx.caps.depth_precision_lost.is_some()
+    }
+
     /// The statistics of the last frame.
     #[must_use]
     pub fn stats(&self) -> &FrameStats {
@@ -236,8 +244,13 @@ impl Renderer {
         let multiview = self.uses_multiview();
         self.prepare_attachments(targets, multiview);
 
-        self.plan
-            .build(frame, multiview, self.settings.sample_count, targets.format);
+        self.plan.build(
+            frame,
+            multiview,
+            self.settings.sample_count,
+            targets.format,
+            self.writes_fragment_depth(),
+        );
         let uploaded = self.upload(frame, assets);
         let (encoder, encoded, timer) = self.encode(targets, multiview);
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;

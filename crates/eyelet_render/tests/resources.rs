@@ -9,8 +9,17 @@ use eyelet_scene::*;
 use eyelet_testkit::scenes as test_scenes;
 use glam::Vec3;
 
+/// Held by every test here: they share one device, and the memory test reads wgpu's
+/// device-wide counters, which another test's allocations would move.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn spawn_despawn_cycles_give_back_their_gpu_memory() {
+    let _serial = one_at_a_time();
     let mut s = test_scenes::shading(ShadingModel::Lambert);
     let ctx = ctx();
     let mut r = Renderer::new(ctx, RendererSettings::default());
@@ -80,6 +89,7 @@ fn live_objects(ctx: &GpuContext) -> (isize, isize, isize) {
 
 #[test]
 fn a_device_created_elsewhere_is_accepted() {
+    let _serial = one_at_a_time();
     let c = ctx();
     let wrapped = GpuContext::from_parts(
         c.instance.clone(),
@@ -120,6 +130,7 @@ fn a_device_created_elsewhere_is_accepted() {
 
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
+    let _serial = one_at_a_time();
     let scene = test_scenes::inside_view();
     let c = ctx();
     let mut r = Renderer::new(
