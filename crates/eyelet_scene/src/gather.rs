@@ -17,6 +17,7 @@ use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
 use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec3};
 
+use crate::light::RefusedLights;
 use crate::{
     AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, Material,
     Material3d, Mesh, Mesh3d, PointLight, RenderOrigin, SpotLight, StereoView, Texture,
@@ -241,6 +242,13 @@ type LightQueries<'w, 's> = (
 );
 
 /// Writes the [`GatheredFrame`] for this frame from the culled scene.
+///
+/// A light whose component fails its `validate` (a NaN or infinite intensity, colour,
+/// range or cone angle, a negative intensity or colour, cones out of order) or whose
+/// placement is not finite is left out of the frame, so the scene renders as without it,
+/// and a `tracing` warning names its entity, once while it stays invalid. The frame's other
+/// values (ambient, exposure, views) are checked by [`GatheredFrame::validate`], which both
+/// renderers call.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn gather(
     mut frame: ResMut<GatheredFrame>,
@@ -274,6 +282,7 @@ pub fn gather(
     (directional, point, spot): LightQueries,
     mut seen: Local<(u64, Option<DVec3>)>,
     mut scratch: Local<Vec<GatheredLight>>,
+    mut refused: Local<RefusedLights>,
 ) {
     let frame = &mut *frame;
     let o = origin.origin;
@@ -289,8 +298,10 @@ pub fn gather(
     let lights = &mut *scratch;
     lights.clear();
     let none = (0.0, 0.0);
+    // A light with a value the model has no meaning for is skipped and logged once.
+    let refused = &mut *refused;
     for (e, l, t) in &directional {
-        lights.push(gathered(
+        let g = gathered(
             e,
             light(
                 LightKind::Directional,
@@ -301,23 +312,33 @@ pub fn gather(
                 t,
             ),
             o,
-        ));
+        );
+        if refused.admit(e, "directional", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
     }
     for (e, l, t) in &point {
-        lights.push(gathered(
+        let g = gathered(
             e,
             light(LightKind::Point, l.color, l.intensity, l.range, none, t),
             o,
-        ));
+        );
+        if refused.admit(e, "point", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
     }
     for (e, l, t) in &spot {
         let cones = (l.inner_cone_angle, l.outer_cone_angle);
-        lights.push(gathered(
+        let g = gathered(
             e,
             light(LightKind::Spot, l.color, l.intensity, l.range, cones, t),
             o,
-        ));
+        );
+        if refused.admit(e, "spot", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
     }
+    refused.end_frame();
     lights.sort_by_key(|l| (l.world.kind.index(), l.entity));
     let ambient = ambient.color.as_dvec3() * ambient.intensity as f64;
     frame.changes.lights =

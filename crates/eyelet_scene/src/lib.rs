@@ -31,6 +31,7 @@ mod mesh;
 mod propagate;
 mod texture;
 mod transform;
+mod validate;
 mod view;
 
 pub use assets::{Asset, Assets, Handle, SceneAssets};
@@ -41,12 +42,13 @@ pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatheredFrame, GatheredLight,
     GatheredView, gather, reaches,
 };
-pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
+pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLight, SpotLight};
 pub use material::{AlphaMode, Material, Material3d};
 pub use mesh::{Aabb, Mesh, Mesh3d};
 pub use propagate::propagate_transforms;
 pub use texture::{FilterMode, Sampler, Texture, WrapMode};
 pub use transform::{GlobalTransform, Transform};
+pub use validate::{FrameError, InvalidView};
 pub use view::{Eye, EyeView, RenderOrigin, StereoView, recenter_render_origin};
 
 use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};

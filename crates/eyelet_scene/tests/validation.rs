@@ -1,0 +1,372 @@
+//! Hostile input where it enters the frame: lights with values the model has no meaning for
+//! are skipped (the frame is the frame without them) and logged once; an invalid ambient,
+//! exposure or eye view makes `GatheredFrame::validate` fail naming the field.
+
+use std::fmt::Write as _;
+use std::sync::{Arc, Mutex};
+
+use bevy_ecs::prelude::*;
+use eyelet_scene::*;
+use glam::{DQuat, DVec3, Vec3};
+
+struct Scene {
+    world: World,
+    schedule: Schedule,
+}
+
+impl Scene {
+    /// A cube in front of the default head, lit by a white point light.
+    fn new() -> Self {
+        let mut world = World::new();
+        init_scene(&mut world);
+        let mut schedule = Schedule::default();
+        add_scene_systems(&mut schedule);
+        let mesh = world
+            .resource_mut::<Assets<Mesh>>()
+            .insert(Mesh::cube(0.5))
+            .unwrap();
+        let material = world
+            .resource_mut::<Assets<Material>>()
+            .insert(Material::default())
+            .unwrap();
+        world.spawn((
+            Mesh3d(mesh),
+            Material3d(material),
+            Transform::from_xyz(0.0, 1.6, -2.0),
+        ));
+        world.spawn((white_point(), Transform::from_xyz(1.0, 2.0, -1.0)));
+        Self { world, schedule }
+    }
+
+    fn frame(&mut self) -> GatheredFrame {
+        self.schedule.run(&mut self.world);
+        self.world.resource::<GatheredFrame>().clone()
+    }
+}
+
+fn white_point() -> PointLight {
+    PointLight {
+        color: Vec3::ONE,
+        intensity: 5.0,
+        range: None,
+    }
+}
+
+fn spot(inner: f32, outer: f32) -> SpotLight {
+    SpotLight {
+        color: Vec3::ONE,
+        intensity: 5.0,
+        range: None,
+        inner_cone_angle: inner,
+        outer_cone_angle: outer,
+    }
+}
+
+/// What the renderers see of a frame's lights: everything but the entities.
+fn light_data(f: &GatheredFrame) -> (Vec<eyelet_shading::lighting::f64::Light>, Vec<u32>) {
+    (
+        f.lights.iter().map(|l| l.world).collect(),
+        f.light_indices.clone(),
+    )
+}
+
+/// The warnings logged while `f` runs on this thread (the schedule runs its systems here).
+fn warnings_during(f: impl FnOnce()) -> Vec<String> {
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let subscriber = Warnings(log.clone());
+    tracing::subscriber::with_default(subscriber, f);
+    log.lock().unwrap().clone()
+}
+
+/// A `tracing` subscriber that keeps each warning's fields as one line.
+struct Warnings(Arc<Mutex<Vec<String>>>);
+
+struct Line(String);
+
+impl tracing::field::Visit for Line {
+    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
+        let _ = write!(self.0, "{}={value:?} ", field.name());
+    }
+}
+
+impl tracing::Subscriber for Warnings {
+    fn enabled(&self, metadata: &tracing::Metadata<'_>) -> bool {
+        *metadata.level() <= tracing::Level::WARN
+    }
+    fn new_span(&self, _: &tracing::span::Attributes<'_>) -> tracing::span::Id {
+        tracing::span::Id::from_u64(1)
+    }
+    fn record(&self, _: &tracing::span::Id, _: &tracing::span::Record<'_>) {}
+    fn record_follows_from(&self, _: &tracing::span::Id, _: &tracing::span::Id) {}
+    fn event(&self, event: &tracing::Event<'_>) {
+        let mut line = Line(String::new());
+        event.record(&mut line);
+        self.0.lock().unwrap().push(line.0);
+    }
+    fn enter(&self, _: &tracing::span::Id) {}
+    fn exit(&self, _: &tracing::span::Id) {}
+}
+
+#[test]
+fn a_nan_intensity_light_is_skipped_so_the_frame_equals_the_frame_without_it() {
+    let mut s = Scene::new();
+    let without = s.frame();
+    assert_eq!(without.lights.len(), 1, "the white light is gathered");
+    let nan = PointLight {
+        intensity: f32::NAN,
+        ..white_point()
+    };
+    let bad = s
+        .world
+        .spawn((nan, Transform::from_xyz(0.0, 2.0, -1.0)))
+        .id();
+    let with = s.frame();
+    assert_eq!(
+        light_data(&with),
+        light_data(&without),
+        "expected the frame without the NaN light, got lights {:?}",
+        with.lights
+    );
+    assert!(with.lights.iter().all(|l| l.entity != bad));
+    assert!(with.validate().is_ok(), "{:?}", with.validate());
+}
+
+#[test]
+fn an_invalid_light_is_logged_once_and_again_only_after_it_was_valid() {
+    let mut s = Scene::new();
+    let bad = s
+        .world
+        .spawn((
+            PointLight {
+                intensity: f32::NAN,
+                ..white_point()
+            },
+            Transform::from_xyz(0.0, 2.0, -1.0),
+        ))
+        .id();
+    let logged = warnings_during(|| {
+        for _ in 0..5 {
+            s.frame();
+        }
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one warning over 5 frames, got {logged:?}"
+    );
+    assert!(
+        logged[0].contains(&bad.to_string()) && logged[0].contains("intensity"),
+        "expected the warning to name entity {bad} and `intensity`, got {:?}",
+        logged[0]
+    );
+
+    let logged = warnings_during(|| {
+        s.world.get_mut::<PointLight>(bad).unwrap().intensity = 2.0;
+        assert_eq!(s.frame().lights.len(), 2, "the repaired light is gathered");
+        s.world.get_mut::<PointLight>(bad).unwrap().intensity = f32::INFINITY;
+        s.frame();
+        s.frame();
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one new warning after valid → invalid, got {logged:?}"
+    );
+}
+
+#[test]
+fn lights_with_meaningless_values_are_skipped() {
+    let nan = f32::NAN;
+    let inf = f32::INFINITY;
+    let point = |f: fn(&mut PointLight)| {
+        let mut l = white_point();
+        f(&mut l);
+        l
+    };
+    let points = [
+        ("NaN intensity", point(|l| l.intensity = f32::NAN)),
+        ("infinite intensity", point(|l| l.intensity = f32::INFINITY)),
+        ("negative intensity", point(|l| l.intensity = -1.0)),
+        ("NaN colour", point(|l| l.color.y = f32::NAN)),
+        ("negative colour", point(|l| l.color.x = -0.5)),
+        ("NaN range", point(|l| l.range = Some(f32::NAN))),
+    ];
+    let spots = [
+        ("NaN inner cone", spot(nan, 0.5)),
+        ("NaN outer cone", spot(0.2, nan)),
+        ("negative inner cone", spot(-0.1, 0.5)),
+        ("inner above outer", spot(0.6, 0.5)),
+        ("outer beyond π/2", spot(0.2, 2.0)),
+        ("infinite outer", spot(0.2, inf)),
+    ];
+    let mut cases: Vec<(&str, Box<dyn Fn(&mut World) -> Entity>)> = Vec::new();
+    for (name, l) in points {
+        cases.push((
+            name,
+            Box::new(move |w| w.spawn((l, Transform::default())).id()),
+        ));
+    }
+    for (name, l) in spots {
+        cases.push((
+            name,
+            Box::new(move |w| w.spawn((l, Transform::default())).id()),
+        ));
+    }
+    cases.push((
+        "NaN illuminance",
+        Box::new(|w| {
+            w.spawn(DirectionalLight {
+                color: Vec3::ONE,
+                illuminance: f32::NAN,
+            })
+            .id()
+        }),
+    ));
+    cases.push((
+        "NaN transform",
+        Box::new(|w| {
+            w.spawn((white_point(), Transform::from_xyz(0.0, f64::NAN, 0.0)))
+                .id()
+        }),
+    ));
+    for (name, spawn) in &cases {
+        let mut s = Scene::new();
+        let without = s.frame();
+        let e = spawn(&mut s.world);
+        let with = s.frame();
+        assert!(
+            with.lights.iter().all(|l| l.entity != e),
+            "{name}: expected the light skipped, got it gathered: {:?}",
+            with.lights
+        );
+        assert_eq!(light_data(&with), light_data(&without), "{name}");
+    }
+}
+
+#[test]
+fn edge_values_the_model_defines_are_kept() {
+    let kept = [
+        (
+            "zero intensity",
+            PointLight {
+                intensity: 0.0,
+                ..white_point()
+            },
+        ),
+        (
+            "zero range: unlimited",
+            PointLight {
+                range: Some(0.0),
+                ..white_point()
+            },
+        ),
+        (
+            "infinite range: unlimited",
+            PointLight {
+                range: Some(f32::INFINITY),
+                ..white_point()
+            },
+        ),
+    ];
+    for (name, l) in kept {
+        let mut s = Scene::new();
+        s.world.spawn((l, Transform::default()));
+        assert_eq!(s.frame().lights.len(), 2, "{name}: expected it gathered");
+    }
+    for (inner, outer) in [(0.3, 0.3), (0.0, std::f32::consts::FRAC_PI_2)] {
+        let mut s = Scene::new();
+        s.world.spawn((spot(inner, outer), Transform::default()));
+        assert_eq!(
+            s.frame().lights.len(),
+            2,
+            "cones {inner}..{outer}: expected the spot gathered"
+        );
+    }
+}
+
+#[test]
+fn invalid_ambient_and_exposure_fail_validation_naming_the_field() {
+    let cases: [(&str, fn(&mut World)); 5] = [
+        ("ambient", |w| {
+            w.resource_mut::<AmbientLight>().intensity = f32::NAN
+        }),
+        ("ambient", |w| {
+            w.resource_mut::<AmbientLight>().color.z = -1.0
+        }),
+        ("exposure", |w| w.resource_mut::<Exposure>().0 = f32::NAN),
+        ("exposure", |w| {
+            w.resource_mut::<Exposure>().0 = f32::INFINITY
+        }),
+        ("exposure", |w| w.resource_mut::<Exposure>().0 = -1.0),
+    ];
+    for (field, break_it) in cases {
+        let mut s = Scene::new();
+        break_it(&mut s.world);
+        let err = s.frame().validate().expect_err(field);
+        assert_eq!(err.field(), field, "expected `{field}` named, got: {err}");
+        assert!(err.to_string().contains(field), "{err}");
+    }
+    let mut s = Scene::new();
+    s.world.resource_mut::<Exposure>().0 = 0.0;
+    assert_eq!(
+        s.frame().validate(),
+        Ok(()),
+        "exposure 0 is a fade to black"
+    );
+}
+
+#[test]
+fn invalid_eye_views_fail_validation_naming_the_eye_and_field() {
+    let good = StereoView::default();
+    let nan = f64::NAN;
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let cases: [(&str, fn(&mut StereoView, f64, f64)); 10] = [
+        ("views[0].position", |v, nan, _| v.eyes[0].position.x = nan),
+        ("views[1].orientation", |v, nan, _| {
+            v.eyes[1].orientation = DQuat::from_xyzw(nan, 0.0, 0.0, 1.0);
+        }),
+        ("views[1].orientation", |v, _, _| {
+            v.eyes[1].orientation = DQuat::from_xyzw(0.5, 0.0, 0.0, 1.0);
+        }),
+        ("views[0].fov", |v, nan, _| v.eyes[0].fov.angle_up = nan),
+        ("views[1].fov", |v, _, _| {
+            let f = &mut v.eyes[1].fov;
+            (f.angle_left, f.angle_right) = (f.angle_right, f.angle_left);
+        }),
+        ("views[0].fov", |v, _, _| {
+            let f = &mut v.eyes[0].fov;
+            (f.angle_down, f.angle_up) = (f.angle_up, f.angle_down);
+        }),
+        ("views[0].fov", |v, _, half_pi| {
+            v.eyes[0].fov.angle_right = half_pi
+        }),
+        ("views[0].near", |v, _, _| v.near = 0.0),
+        ("views[0].near", |v, nan, _| v.near = nan),
+        ("views[0].near", |v, _, _| v.near = f64::INFINITY),
+    ];
+    for (field, break_it) in cases {
+        let mut s = Scene::new();
+        let mut view = good;
+        break_it(&mut view, nan, half_pi);
+        s.world.insert_resource(view);
+        let err = s.frame().validate().expect_err(field);
+        assert_eq!(err.field(), field, "expected `{field}` named, got: {err}");
+    }
+    let mut s = Scene::new();
+    s.world.insert_resource(StereoView::from_head(
+        DVec3::new(3.0, 1.6, 2.0),
+        DQuat::from_rotation_y(0.7),
+        0.063,
+        Fov::symmetric(2.0, 1.8),
+    ));
+    assert_eq!(s.frame().validate(), Ok(()), "a turned head is valid");
+}
+
+#[test]
+fn a_hand_built_frame_with_a_nan_light_fails_validation() {
+    let mut s = Scene::new();
+    let mut frame = s.frame();
+    frame.lights[0].world.radiance.x = f64::NAN;
+    let err = frame.validate().expect_err("NaN radiance");
+    assert_eq!(err.field(), "lights[0].radiance", "{err}");
+}
