@@ -13,6 +13,14 @@ pub enum ReferenceError {
     /// The frame does not hold exactly a left and a right view.
     #[error("the frame has {0} views; the reference renders exactly two (left, right)")]
     ViewCount(usize),
+    /// A value of the frame has no meaning: a NaN or infinite ambient or exposure, an eye
+    /// pose that is not finite, an invalid field of view or near plane
+    /// ([`GatheredFrame::validate`](eyelet_scene::GatheredFrame::validate)).
+    #[error("invalid frame: {0}")]
+    Frame(#[from] eyelet_scene::FrameError),
+    /// The view handed to [`render_view`](crate::render_view) is unusable.
+    #[error("invalid view: {0}")]
+    View(#[from] eyelet_scene::InvalidView),
     /// The image size is zero or above [`MAX_DIMENSION`].
     #[error("image size {width}x{height} is outside 1..={MAX_DIMENSION} per side")]
     InvalidSize {

@@ -18,14 +18,17 @@ use crate::{Coverage, EyeImage, MAX_DIMENSION, ReferenceError, RenderSettings, S
 
 /// Renders both eyes of `frame`: `views[0]` is the left eye, `views[1]` the right.
 ///
-/// Refused (nothing drawn) when the frame does not have exactly two views, the size is zero
-/// or above [`MAX_DIMENSION`], the clear colour is not finite, or an item's mesh, material
-/// or texture is not in `assets` or its light list does not fit the frame.
+/// Refused (nothing drawn) when the frame fails
+/// [`GatheredFrame::validate`] (a NaN exposure, an invalid eye pose, …) or does not have
+/// exactly two views, the size is zero or above [`MAX_DIMENSION`], the clear colour is not
+/// finite, or an item's mesh, material or texture is not in `assets` or its light list does
+/// not fit the frame.
 pub fn render(
     frame: &GatheredFrame,
     assets: &SceneAssets,
     settings: &RenderSettings,
 ) -> Result<[EyeImage; 2], ReferenceError> {
+    frame.validate()?;
     let [left, right] = frame.views.as_slice() else {
         return Err(ReferenceError::ViewCount(frame.views.len()));
     };
@@ -39,13 +42,15 @@ pub fn render(
 }
 
 /// Renders `frame` as seen from one `view` (any view, not only the frame's own), with the
-/// same checks as [`render`] except the view count.
+/// same checks as [`render`] except the view count, and `view` checked as the frame's are.
 pub fn render_view(
     frame: &GatheredFrame,
     assets: &SceneAssets,
     settings: &RenderSettings,
     view: &GatheredView,
 ) -> Result<EyeImage, ReferenceError> {
+    frame.validate()?;
+    view.validate()?;
     let clear = check_settings(settings)?;
     let textures = decode_textures(frame, assets)?;
     let items = prepare(frame, assets, &textures)?;
