@@ -47,7 +47,7 @@ pub use lights::MAX_LIGHTS;
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{FrameStats, STATS_KEYS};
-pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures};
+pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures, check_target_format};
 pub use upload::GpuBytes;
 
 /// Why the renderer could not set up or draw a frame.
@@ -69,9 +69,14 @@ pub enum RenderError {
     /// The eye targets cannot be drawn into.
     #[error("invalid eye targets: {0}")]
     InvalidTargets(String),
-    /// The gathered frame cannot be drawn.
+    /// The gathered frame cannot be drawn (its shape: the number of views).
     #[error("invalid frame: {0}")]
     InvalidFrame(String),
+    /// A value of the gathered frame has no meaning: a NaN or infinite ambient or exposure,
+    /// an eye pose that is not finite, an invalid field of view or near plane
+    /// ([`GatheredFrame::validate`]). Nothing is drawn.
+    #[error("invalid frame: {0}")]
+    Frame(#[from] eyelet_scene::FrameError),
     /// The device reported a validation, out-of-memory or lost-device error.
     #[error("GPU error: {0}")]
     Gpu(String),
@@ -214,6 +219,11 @@ impl Renderer {
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
     /// encode, submit. Returns the frame's statistics.
+    ///
+    /// Refused, with nothing drawn: a frame that fails [`GatheredFrame::validate`]
+    /// ([`RenderError::Frame`]) or has other than two views, and targets whose format is
+    /// neither sRGB nor float ([`check_target_format`]) or cannot be rendered to with the
+    /// sample count ([`RenderError::InvalidTargets`]).
     pub fn render(
         &mut self,
         frame: &GatheredFrame,
@@ -221,6 +231,7 @@ impl Renderer {
         targets: &EyeTargets,
     ) -> Result<&FrameStats, RenderError> {
         let start = Instant::now();
+        frame.validate()?;
         if frame.views.len() != 2 {
             return Err(RenderError::InvalidFrame(format!(
                 "a stereo frame needs 2 views, got {}",
@@ -233,6 +244,7 @@ impl Renderer {
                 "sample count {samples} (1 or 4)"
             )));
         }
+        check_target_format(targets.format)?;
         let format_features = self.ctx.adapter.get_texture_format_features(targets.format);
         if !format_features
             .allowed_usages

@@ -17,6 +17,35 @@ use crate::{GpuContext, RenderError};
 /// The depth format of every eye: reversed-Z, cleared to 0, compared with `Greater`.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// `Ok` when the renderer can draw eye targets of `format`, else
+/// [`RenderError::InvalidTargets`] naming it.
+///
+/// The fragment shader writes linear colour, so the target must either encode it for
+/// display (an sRGB format such as `Rgba8UnormSrgb` or `Bgra8UnormSrgb`: the hardware
+/// applies the sRGB curve on write) or keep it linear as it is (`Rgba16Float` or
+/// `Rgba32Float`: NaN/Inf scans, HDR swapchains). A plain UNORM format (`Rgba8Unorm`) would
+/// store the linear values as if they were sRGB-encoded and show a picture too dark; it,
+/// and every other format (SNORM, integer, depth), is refused.
+///
+/// ```
+/// use eyelet_render::check_target_format;
+/// use wgpu::TextureFormat;
+/// assert!(check_target_format(TextureFormat::Bgra8UnormSrgb).is_ok());
+/// assert!(check_target_format(TextureFormat::Rgba16Float).is_ok());
+/// assert!(check_target_format(TextureFormat::Rgba8Unorm).is_err());
+/// ```
+pub fn check_target_format(format: wgpu::TextureFormat) -> Result<(), RenderError> {
+    use wgpu::TextureFormat as F;
+    let float = matches!(format, F::Rgba16Float | F::Rgba32Float);
+    if (format.is_srgb() && !format.is_compressed()) || float {
+        return Ok(());
+    }
+    Err(RenderError::InvalidTargets(format!(
+        "format {format:?}: eye targets must be an sRGB format (the shader writes linear \
+         colour, which it encodes) or Rgba16Float / Rgba32Float (kept linear)"
+    )))
+}
+
 /// The colour targets of one frame, owned by whoever hands them over (the headset's
 /// swapchain image, or an [`EyeTextures`]). The renderer draws into these views and never
 /// assumes it created them.
@@ -26,8 +55,8 @@ pub struct EyeTargets {
     pub layers: [wgpu::TextureView; 2],
     /// A 2D-array view of both layers, for the multiview pass.
     pub array: wgpu::TextureView,
-    /// The views' format (an sRGB format such as `Rgba8UnormSrgb`, or `Rgba16Float` for
-    /// NaN/Inf scans).
+    /// The views' format: an sRGB format such as `Rgba8UnormSrgb`, or `Rgba16Float` for
+    /// NaN/Inf scans ([`check_target_format`] says which).
     pub format: wgpu::TextureFormat,
     /// Width in pixels.
     pub width: u32,
@@ -36,8 +65,10 @@ pub struct EyeTargets {
 }
 
 impl EyeTargets {
-    /// The views of a 2-layer 2D texture created with `RENDER_ATTACHMENT` usage.
+    /// The views of a 2-layer 2D texture created with `RENDER_ATTACHMENT` usage, in a
+    /// format [`check_target_format`] accepts.
     pub fn from_texture(texture: &wgpu::Texture) -> Result<Self, RenderError> {
+        check_target_format(texture.format())?;
         if texture.depth_or_array_layers() != 2 || texture.dimension() != wgpu::TextureDimension::D2
         {
             return Err(RenderError::InvalidTargets(format!(
@@ -97,6 +128,7 @@ impl EyeTextures {
         height: u32,
         format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
+        check_target_format(format)?;
         let max = ctx.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidTargets(format!(
