@@ -154,7 +154,8 @@ impl App {
     }
 
     /// Renders `frames` frames with the mock headset at `size` pixels per eye on a headless
-    /// GPU context and writes them to `out` (see [`eyelet_xr::headless`]).
+    /// GPU context and writes them to `out` (see [`eyelet_xr::headless`]). After each frame
+    /// the world holds that frame's [`FrameStats`] as a resource, for systems of the next.
     pub fn run_headless(
         &mut self,
         frames: u64,

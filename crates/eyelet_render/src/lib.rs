@@ -46,7 +46,7 @@ pub use device::{Capabilities, GpuContext, LightsBinding};
 pub use lights::MAX_LIGHTS;
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
-pub use stats::{FrameStats, STATS_KEYS};
+pub use stats::{CpuParts, FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures, check_target_format};
 pub use upload::GpuBytes;
 
@@ -393,6 +393,10 @@ impl Renderer {
             lights: light_count as u32,
             lights_dropped: (frame.lights.len() - light_count) as u32,
             cpu_ms,
+            cpu_parts: CpuParts {
+                render_ms: cpu_ms,
+                ..CpuParts::default()
+            },
             gpu_ms: time.ms,
             gpu_timer: time.timer,
             gpu_bytes: GpuBytes::default(),

@@ -1,12 +1,13 @@
 //! Frame statistics: what a frame drew, what it skipped and what it uploaded.
 
 use bevy_ecs::resource::Resource;
+use eyelet_scene::SceneTimings;
 use serde::Serialize;
 
 use crate::GpuBytes;
 
 /// The keys every object of a headless run's `stats.json` carries (more may follow).
-pub const STATS_KEYS: [&str; 16] = [
+pub const STATS_KEYS: [&str; 17] = [
     "frame",
     "backend",
     "multiview",
@@ -21,12 +22,14 @@ pub const STATS_KEYS: [&str; 16] = [
     "order_bytes",
     "lights",
     "cpu_ms",
+    "cpu_parts",
     "gpu_ms",
     "gpu_timer",
 ];
 
-/// What the last rendered frame cost and skipped. A bevy resource, also written out by
-/// headless runs (serde).
+/// What the last rendered frame cost and skipped. A bevy resource: the headless runner
+/// (`eyelet_xr::headless`, and so `eyelet::App`) inserts each frame's into the world after
+/// the frame, and writes them all to `stats.json` (serde).
 ///
 /// The byte counts are scene data only: `bytes_uploaded` counts meshes, textures, instances
 /// and lights, `order_bytes` the draw-order lists; the per-eye view uniforms, written every
@@ -66,12 +69,56 @@ pub struct FrameStats {
     pub lights: u32,
     /// Lights left out because the array holds at most [`MAX_LIGHTS`](crate::MAX_LIGHTS).
     pub lights_dropped: u32,
-    /// CPU time from the start of `render` to the submit, milliseconds.
+    /// The frame's CPU time, milliseconds: from the schedule's run (user systems, then
+    /// propagation, bounds, culling, gather) to the renderer's submit, where a frame runner
+    /// filled it ([`add_scene_time`](Self::add_scene_time)); the renderer alone knows only
+    /// its own part and gives `cpu_parts.render_ms`. The parts sum to at most this.
     pub cpu_ms: f64,
+    /// Where `cpu_ms` went.
+    pub cpu_parts: CpuParts,
     /// GPU time, milliseconds (see `gpu_timer`); `None` until known.
     pub gpu_ms: Option<f64>,
     /// `"timestamp"` (GPU timestamp queries) or `"wall"` (submit to completion).
     pub gpu_timer: &'static str,
     /// Live GPU bytes this renderer allocated, after the frame.
     pub gpu_bytes: GpuBytes,
+}
+
+/// The parts of a frame's CPU time, milliseconds. What `cpu_ms` holds beyond their sum is
+/// the user's systems and the render-origin recentre.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct CpuParts {
+    /// Transform propagation.
+    pub propagate_ms: f64,
+    /// World bounds.
+    pub bounds_ms: f64,
+    /// Stereo culling.
+    pub cull_ms: f64,
+    /// Gather.
+    pub gather_ms: f64,
+    /// `Renderer::render` up to the submit: batch, upload, encode.
+    pub render_ms: f64,
+}
+
+impl CpuParts {
+    /// The parts added up, milliseconds.
+    #[must_use]
+    pub fn sum_ms(&self) -> f64 {
+        self.propagate_ms + self.bounds_ms + self.cull_ms + self.gather_ms + self.render_ms
+    }
+}
+
+impl FrameStats {
+    /// Adds the scene's share to statistics the renderer returned: `schedule_ms`, the wall
+    /// time of the schedule's run that gathered this frame, joins `cpu_ms`, and `timings`
+    /// (its scene systems' laps) fill the scene parts.
+    pub fn add_scene_time(&mut self, schedule_ms: f64, timings: &SceneTimings) {
+        self.cpu_parts.propagate_ms = timings.propagate_ms;
+        self.cpu_parts.bounds_ms = timings.bounds_ms;
+        self.cpu_parts.cull_ms = timings.cull_ms;
+        self.cpu_parts.gather_ms = timings.gather_ms;
+        // The laps lie inside the schedule's run; the max keeps the sum ≤ the total even
+        // when a caller times the run more coarsely than the laps.
+        self.cpu_ms = self.cpu_parts.render_ms + schedule_ms.max(timings.total_ms());
+    }
 }

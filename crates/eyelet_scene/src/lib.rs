@@ -4,7 +4,7 @@
 //!
 //! A frame's scene systems run in this order ([`add_scene_systems`]):
 //! [`recenter_render_origin`], [`propagate_transforms`], [`update_bounds`], [`cull`],
-//! [`gather`].
+//! [`gather`]; the time each took lands in [`SceneTimings`].
 //!
 //! ```
 //! use bevy_ecs::prelude::*;
@@ -30,6 +30,7 @@ mod material;
 mod mesh;
 mod propagate;
 mod texture;
+mod timing;
 mod transform;
 mod validate;
 mod view;
@@ -47,6 +48,7 @@ pub use material::{AlphaMode, Material, Material3d};
 pub use mesh::{Aabb, Mesh, Mesh3d};
 pub use propagate::propagate_transforms;
 pub use texture::{FilterMode, Sampler, Texture, WrapMode};
+pub use timing::SceneTimings;
 pub use transform::{GlobalTransform, Transform};
 pub use validate::{FrameError, InvalidView};
 pub use view::{Eye, EyeView, RenderOrigin, StereoView, recenter_render_origin};
@@ -84,17 +86,25 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<StereoView>();
     world.init_resource::<RenderOrigin>();
     world.init_resource::<GatheredFrame>();
+    world.init_resource::<SceneTimings>();
 }
 
-/// Adds the scene systems to `schedule`, in frame order.
+/// Adds the scene systems to `schedule`, in frame order, each followed by a lap of the
+/// clock that writes its time into [`SceneTimings`].
 pub fn add_scene_systems(schedule: &mut Schedule) {
+    use timing::{start_scene_timing, time_bounds, time_cull, time_gather, time_propagate};
     schedule.add_systems(
         (
             recenter_render_origin,
+            start_scene_timing,
             propagate_transforms,
+            time_propagate,
             update_bounds,
+            time_bounds,
             cull,
+            time_cull,
             gather,
+            time_gather,
         )
             .chain(),
     );

@@ -5,18 +5,20 @@
 //! (`begin_frame`), which are written into the world as [`StereoView`], [`Hands`] and
 //! [`FrameTime`]; the schedule runs (user systems, then the scene systems up to gather); the
 //! renderer draws the [`GatheredFrame`] into the headset's eye targets; the headset reads
-//! them back (`end_frame`); the images and statistics are written:
+//! them back (`end_frame`); the frame's [`FrameStats`] go into the world as a resource; the
+//! images and statistics are written:
 //!
 //! - `DIR/frame_NNNN_left.png`, `DIR/frame_NNNN_right.png` (frames from 0, 4 digits);
 //! - `DIR/stats.json`: a JSON array with one [`FrameStats`] object per frame, numbered like
 //!   the images.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use bevy_ecs::schedule::Schedule;
 use bevy_ecs::world::World;
 use eyelet_render::{EyeImage, FrameStats, GpuContext, Renderer, RendererSettings};
-use eyelet_scene::{GatheredFrame, SceneAssets, StereoView};
+use eyelet_scene::{GatheredFrame, SceneAssets, SceneTimings, StereoView};
 
 use crate::{FrameTime, Hands, Headset, MockHeadset, XrError};
 
@@ -76,7 +78,8 @@ pub fn run(
 
 /// One frame: predict, update, render, read back. `None` when the headset skipped the
 /// frame (nothing rendered); otherwise the frame's statistics, numbered as the headset
-/// numbered the frame.
+/// numbered the frame, with `cpu_ms` covering the schedule's run and the render (parts in
+/// `cpu_parts`), and also inserted into `world` as its [`FrameStats`] resource.
 pub fn frame(
     world: &mut World,
     schedule: &mut Schedule,
@@ -93,7 +96,9 @@ pub fn frame(
     world.insert_resource::<StereoView>(views.view);
     world.insert_resource::<Hands>(views.hands);
     world.insert_resource::<FrameTime>(views.time);
+    let start = Instant::now();
     schedule.run(world);
+    let schedule_ms = start.elapsed().as_secs_f64() * 1e3;
     let gathered = world
         .get_resource::<GatheredFrame>()
         .ok_or(XrError::MissingScene)?;
@@ -102,7 +107,10 @@ pub fn frame(
         .render(gathered, &assets, headset.eye_targets())?
         .clone();
     headset.end_frame()?;
+    let timings = world.get_resource::<SceneTimings>().copied();
+    stats.add_scene_time(schedule_ms, &timings.unwrap_or_default());
     stats.frame = views.time.frame;
+    world.insert_resource(stats.clone());
     Ok(Some(stats))
 }
 

@@ -5,7 +5,7 @@
 use std::sync::OnceLock;
 
 use bevy_ecs::prelude::*;
-use eyelet_render::{GpuContext, STATS_KEYS};
+use eyelet_render::{FrameStats, GpuContext, STATS_KEYS};
 use eyelet_scene::*;
 use eyelet_xr::{Headset, MockHeadset, MockRig, Path, XrError};
 use glam::{DVec3, Vec3};
@@ -86,6 +86,19 @@ fn headless_run_of_three_frames_writes_six_pngs_and_stats_with_all_keys() {
         assert_eq!(f["frame"], n as u64);
         assert_eq!(f["backend"], gpu.backend_name());
         assert_eq!(f["visible"], 1);
+        for part in [
+            "propagate_ms",
+            "bounds_ms",
+            "cull_ms",
+            "gather_ms",
+            "render_ms",
+        ] {
+            let ms = f["cpu_parts"][part].as_f64();
+            assert!(
+                ms.is_some_and(|ms| ms >= 0.0),
+                "frame {n}: cpu_parts.{part} is {ms:?}"
+            );
+        }
     }
     // A static scene uploads on its first frame only.
     assert!(frames[0]["bytes_uploaded"].as_u64().unwrap() > 0);
@@ -119,6 +132,50 @@ fn mock_reads_both_eyes_back_and_numbers_frames_from_zero() {
         *world.resource::<StereoView>(),
         MockRig::default().frame(1).view
     );
+}
+
+#[test]
+fn after_a_frame_the_world_holds_its_stats_and_cpu_ms_covers_every_part() {
+    let gpu = gpu();
+    let (mut world, mut schedule) = scene();
+    let mut headset = MockHeadset::new(gpu, MockRig::default(), 32, 32).unwrap();
+    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    assert!(world.get_resource::<FrameStats>().is_none());
+    for n in 0..2 {
+        let stats =
+            eyelet_xr::headless::frame(&mut world, &mut schedule, &mut headset, &mut renderer)
+                .unwrap()
+                .expect("the mock never skips a frame");
+        let held = world.get_resource::<FrameStats>();
+        assert_eq!(
+            held,
+            Some(&stats),
+            "frame {n}: expected the world to hold the frame's stats"
+        );
+        let p = stats.cpu_parts;
+        let parts = [
+            ("propagate", p.propagate_ms),
+            ("bounds", p.bounds_ms),
+            ("cull", p.cull_ms),
+            ("gather", p.gather_ms),
+            ("render", p.render_ms),
+        ];
+        for (name, ms) in parts {
+            assert!(ms > 0.0 && ms.is_finite(), "frame {n}: {name} took {ms} ms");
+        }
+        assert!(
+            p.sum_ms() <= stats.cpu_ms,
+            "frame {n}: expected the parts ({} ms: {p:?}) within cpu_ms ({} ms)",
+            p.sum_ms(),
+            stats.cpu_ms
+        );
+        assert!(
+            stats.cpu_ms > p.render_ms,
+            "frame {n}: cpu_ms {} covers only the render ({} ms)",
+            stats.cpu_ms,
+            p.render_ms
+        );
+    }
 }
 
 #[test]
