@@ -49,6 +49,19 @@ pub enum Error {
     /// The reference renderer refused the frame.
     #[error(transparent)]
     Reference(#[from] eyelet_reference::ReferenceError),
+    /// The accuracy check compared no pixel of these scenes, so it cannot vouch for them.
+    #[error(
+        "no pixel of {} was compared at {size}x{size} pixels per eye (none covered, or \
+         each next to a coverage edge), so an infinite PSNR would pass as a perfect match; use a larger \
+         --size",
+        quoted(scenes)
+    )]
+    NothingCompared {
+        /// The scenes' names.
+        scenes: Vec<String>,
+        /// Pixels per eye side.
+        size: u32,
+    },
     /// The world lacks the scene resources (`eyelet_scene::init_scene` was not called).
     #[error("the world has no scene resources: call eyelet_scene::init_scene on it first")]
     MissingScene,
@@ -68,4 +81,11 @@ pub enum Error {
         /// Why.
         source: image::ImageError,
     },
+}
+
+/// `scene 'a'` or `scenes 'a', 'b'`: names for a message.
+fn quoted(names: &[String]) -> String {
+    let quoted: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    let noun = if names.len() == 1 { "scene" } else { "scenes" };
+    format!("{noun} {}", quoted.join(", "))
 }

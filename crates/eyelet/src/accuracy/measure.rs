@@ -15,6 +15,9 @@ use eyelet_render::compare::{BACKGROUND, Comparison, compare, coverage_id};
 pub struct Metrics {
     /// Compared pixels over covered pixels (1 where nothing is covered).
     pub compared_share: f64,
+    /// Pixels compared, both eyes: with none, the other numbers say nothing (PSNR reads
+    /// infinite), and [`run`](crate::accuracy::run) refuses the scene.
+    pub compared: usize,
     /// `10·log10(255² / MSE)` over the compared RGB samples of both eyes, dB; infinite when
     /// they are equal.
     pub psnr: f64,
@@ -85,6 +88,7 @@ pub fn combine(eyes: &[Comparison]) -> Metrics {
         } else {
             compared as f64 / covered as f64
         },
+        compared,
         psnr: if mse == 0.0 {
             f64::INFINITY
         } else {

@@ -31,6 +31,11 @@ pub const DIFF_GAIN: u32 = 32;
 /// Renders every accuracy scene at `size × size` pixels per eye on `gpu` and with the
 /// reference, writes the images and `accuracy.md` into `out_dir` (created if missing), and
 /// returns the measurements. [`AccuracyReport::table`] is what `eyelet accuracy` prints.
+///
+/// A scene where no pixel could be compared (none covered, or every covered pixel next to
+/// a coverage edge, as at a tiny `size`) has no error to report, and its PSNR would read as
+/// a perfect match: the run fails with [`Error::NothingCompared`] naming it, after writing
+/// `accuracy.md` so the images can be looked at.
 pub fn run(gpu: &GpuContext, size: u32, out_dir: &Path) -> Result<AccuracyReport, Error> {
     std::fs::create_dir_all(out_dir).map_err(|source| Error::Io {
         path: out_dir.to_path_buf(),
@@ -47,6 +52,16 @@ pub fn run(gpu: &GpuContext, size: u32, out_dir: &Path) -> Result<AccuracyReport
         rows,
     };
     report.write_markdown(out_dir)?;
+    let uncompared: Vec<String> = (report.rows.iter())
+        .filter(|r| r.metrics.compared == 0)
+        .map(|r| r.scene.clone())
+        .collect();
+    if !uncompared.is_empty() {
+        return Err(Error::NothingCompared {
+            scenes: uncompared,
+            size,
+        });
+    }
     Ok(report)
 }
 

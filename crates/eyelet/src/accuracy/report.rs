@@ -86,7 +86,11 @@ impl SceneAccuracy {
         [
             self.scene.clone(),
             self.backend.to_string(),
-            format!("{:.1}%", m.compared_share * 100.0),
+            if m.compared == 0 {
+                "none".into()
+            } else {
+                format!("{:.1}%", m.compared_share * 100.0)
+            },
             psnr(m.psnr),
             format!("{:.3}", m.mean),
             m.p999.to_string(),
