@@ -15,13 +15,18 @@ const SHININESS: [f32; 6] = [5.0, 10.0, 25.0, 50.0, 100.0, 200.0];
 
 #[derive(Parser)]
 #[command(about = "Spheres from plastic to metal, Phong above Blinn-Phong (notes, Figure 1.5)")]
-struct Args {
+pub struct Args {
     #[command(flatten)]
-    run: RunArgs,
+    pub run: RunArgs,
 }
 
 fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+    run(Args::parse())
+}
+
+/// Builds the gallery and runs it as `args` say (`tests/readme.rs` calls this with the
+/// README's command line).
+pub fn run(args: Args) -> anyhow::Result<()> {
     let mut app = App::new();
 
     let sphere = app.add_mesh(Mesh::uv_sphere(0.2, 48, 24))?;
