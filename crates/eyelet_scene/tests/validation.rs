@@ -9,6 +9,12 @@ use bevy_ecs::prelude::*;
 use eyelet_scene::*;
 use glam::{DQuat, DVec3, Vec3};
 
+/// Spawns a light into a world and returns it.
+type Spawn = Box<dyn Fn(&mut World) -> Entity>;
+
+/// Puts one invalid value into a `T`.
+type Break<T> = fn(&mut T);
+
 struct Scene {
     world: World,
     schedule: Schedule,
@@ -199,7 +205,7 @@ fn lights_with_meaningless_values_are_skipped() {
         ("outer beyond π/2", spot(0.2, 2.0)),
         ("infinite outer", spot(0.2, inf)),
     ];
-    let mut cases: Vec<(&str, Box<dyn Fn(&mut World) -> Entity>)> = Vec::new();
+    let mut cases: Vec<(&str, Spawn)> = Vec::new();
     for (name, l) in points {
         cases.push((
             name,
@@ -286,7 +292,7 @@ fn edge_values_the_model_defines_are_kept() {
 
 #[test]
 fn invalid_ambient_and_exposure_fail_validation_naming_the_field() {
-    let cases: [(&str, fn(&mut World)); 5] = [
+    let cases: [(&str, Break<World>); 5] = [
         ("ambient", |w| {
             w.resource_mut::<AmbientLight>().intensity = f32::NAN
         }),
@@ -318,36 +324,34 @@ fn invalid_ambient_and_exposure_fail_validation_naming_the_field() {
 #[test]
 fn invalid_eye_views_fail_validation_naming_the_eye_and_field() {
     let good = StereoView::default();
-    let nan = f64::NAN;
-    let half_pi = std::f64::consts::FRAC_PI_2;
-    let cases: [(&str, fn(&mut StereoView, f64, f64)); 10] = [
-        ("views[0].position", |v, nan, _| v.eyes[0].position.x = nan),
-        ("views[1].orientation", |v, nan, _| {
-            v.eyes[1].orientation = DQuat::from_xyzw(nan, 0.0, 0.0, 1.0);
+    let cases: [(&str, Break<StereoView>); 10] = [
+        ("views[0].position", |v| v.eyes[0].position.x = f64::NAN),
+        ("views[1].orientation", |v| {
+            v.eyes[1].orientation = DQuat::from_xyzw(f64::NAN, 0.0, 0.0, 1.0);
         }),
-        ("views[1].orientation", |v, _, _| {
+        ("views[1].orientation", |v| {
             v.eyes[1].orientation = DQuat::from_xyzw(0.5, 0.0, 0.0, 1.0);
         }),
-        ("views[0].fov", |v, nan, _| v.eyes[0].fov.angle_up = nan),
-        ("views[1].fov", |v, _, _| {
+        ("views[0].fov", |v| v.eyes[0].fov.angle_up = f64::NAN),
+        ("views[1].fov", |v| {
             let f = &mut v.eyes[1].fov;
             (f.angle_left, f.angle_right) = (f.angle_right, f.angle_left);
         }),
-        ("views[0].fov", |v, _, _| {
+        ("views[0].fov", |v| {
             let f = &mut v.eyes[0].fov;
             (f.angle_down, f.angle_up) = (f.angle_up, f.angle_down);
         }),
-        ("views[0].fov", |v, _, half_pi| {
-            v.eyes[0].fov.angle_right = half_pi
+        ("views[0].fov", |v| {
+            v.eyes[0].fov.angle_right = std::f64::consts::FRAC_PI_2
         }),
-        ("views[0].near", |v, _, _| v.near = 0.0),
-        ("views[0].near", |v, nan, _| v.near = nan),
-        ("views[0].near", |v, _, _| v.near = f64::INFINITY),
+        ("views[0].near", |v| v.near = 0.0),
+        ("views[0].near", |v| v.near = f64::NAN),
+        ("views[0].near", |v| v.near = f64::INFINITY),
     ];
     for (field, break_it) in cases {
         let mut s = Scene::new();
         let mut view = good;
-        break_it(&mut view, nan, half_pi);
+        break_it(&mut view);
         s.world.insert_resource(view);
         let err = s.frame().validate().expect_err(field);
         assert_eq!(err.field(), field, "expected `{field}` named, got: {err}");
