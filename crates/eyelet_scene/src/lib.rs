@@ -4,7 +4,7 @@
 //!
 //! A frame's scene systems run in this order ([`add_scene_systems`]):
 //! [`recenter_render_origin`], [`propagate_transforms`], [`update_bounds`], [`cull`],
-//! [`gather`].
+//! [`gather`]; the time each took lands in [`SceneTimings`].
 //!
 //! ```
 //! use bevy_ecs::prelude::*;
@@ -33,7 +33,9 @@ mod order;
 mod propagate;
 mod slots;
 mod texture;
+mod timing;
 mod transform;
+mod validate;
 mod view;
 
 pub use assets::{Asset, Assets, Handle, SceneAssets};
@@ -44,7 +46,7 @@ pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
     GatheredLight, GatheredView, gather,
 };
-pub use light::{AmbientLight, DirectionalLight, Exposure, PointLight, SpotLight};
+pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLight, SpotLight};
 pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
 pub use mesh::{Aabb, Mesh, Mesh3d};
@@ -52,7 +54,9 @@ pub use order::{DrawOrder, DrawRun, same_draw};
 pub use propagate::propagate_transforms;
 pub use slots::InstanceSlots;
 pub use texture::{FilterMode, Sampler, Texture, WrapMode};
+pub use timing::SceneTimings;
 pub use transform::{GlobalTransform, Transform};
+pub use validate::{FrameError, InvalidView};
 pub use view::{Eye, EyeView, RenderOrigin, StereoView, recenter_render_origin};
 
 use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};
@@ -90,17 +94,25 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<GatheredFrame>();
     world.init_resource::<InstanceSlots>();
     world.init_resource::<MaxLightsPerItem>();
+    world.init_resource::<SceneTimings>();
 }
 
-/// Adds the scene systems to `schedule`, in frame order.
+/// Adds the scene systems to `schedule`, in frame order, each followed by a lap of the
+/// clock that writes its time into [`SceneTimings`].
 pub fn add_scene_systems(schedule: &mut Schedule) {
+    use timing::{start_scene_timing, time_bounds, time_cull, time_gather, time_propagate};
     schedule.add_systems(
         (
             recenter_render_origin,
+            start_scene_timing,
             propagate_transforms,
+            time_propagate,
             update_bounds,
+            time_bounds,
             cull,
+            time_cull,
             gather,
+            time_gather,
         )
             .chain(),
     );
