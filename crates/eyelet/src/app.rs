@@ -147,6 +147,7 @@ impl App {
     /// Runs as `args` say. Only `--mode headless` exists so far; any other mode is
     /// [`Error::UnsupportedMode`].
     pub fn run(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        install_log();
         match args.mode.as_str() {
             "headless" => self.run_headless(args.frames, args.size, &args.out),
             other => Err(Error::UnsupportedMode(other.to_string())),
@@ -198,4 +199,16 @@ mod tests {
         assert!(parse_size("0").is_err());
         assert!(parse_size("12xq").is_err());
     }
+}
+
+/// Prints the engine's warnings (a skipped light, a light cut from a crowded item) on
+/// stderr, filtered by `RUST_LOG` (default `warn`), unless the program installed its own
+/// `tracing` subscriber first.
+pub fn install_log() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
 }

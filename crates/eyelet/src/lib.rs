@@ -11,7 +11,7 @@
 pub mod accuracy;
 mod app;
 
-pub use app::{App, RunArgs};
+pub use app::{App, RunArgs, install_log};
 pub use eyelet_reference as reference;
 pub use eyelet_render as render;
 pub use eyelet_scene as scene;
@@ -49,6 +49,9 @@ pub enum Error {
     /// The reference renderer refused the frame.
     #[error(transparent)]
     Reference(#[from] eyelet_reference::ReferenceError),
+    /// The alpha-mask probe's reference images could not be rendered.
+    #[error(transparent)]
+    Mask(#[from] eyelet_testkit::mask::MaskError),
     /// The accuracy check compared no pixel of these scenes, so it cannot vouch for them.
     #[error(
         "no pixel of {} was compared at {size}x{size} pixels per eye (none covered, or \

@@ -32,6 +32,7 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
+    eyelet::install_log();
     match Cli::parse().command {
         Command::Accuracy {
             out,

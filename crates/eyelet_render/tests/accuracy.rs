@@ -10,6 +10,7 @@ use common::*;
 use eyelet_render::{EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, StereoMode};
 use eyelet_scene::*;
 use eyelet_testkit::compare::{Thresholds, max_difference};
+use eyelet_testkit::mask::{MaskDecisions, MaskReferences};
 use eyelet_testkit::scenes as test_scenes;
 
 #[test]
@@ -42,7 +43,7 @@ fn no_adapter_is_a_typed_error_that_names_the_fix() {
 #[test]
 fn gpu_matches_the_reference() {
     let mut failures = Vec::new();
-    for scene in test_scenes::accuracy_scenes() {
+    for mut scene in test_scenes::accuracy_scenes() {
         let (gpu, stats) = render_srgb(&scene, RendererSettings::default());
         let reference = reference(&scene, SIZE);
         for eye in 0..2 {
@@ -53,6 +54,21 @@ fn gpu_matches_the_reference() {
             );
             if let Err(e) = c.check(&Thresholds::default()) {
                 failures.push(format!("{} eye {eye}: {e}", scene.name));
+            }
+        }
+        // Mask decisions on the masked items' whole footprint, cut-out contour included.
+        let settings = reference_settings(SIZE);
+        let probe = MaskReferences::render(&mut scene, &settings).expect("mask references");
+        if let Some(p) = probe {
+            let d = (0..2)
+                .map(|eye| p.judge(eye, &reference[eye], &gpu[eye].rgba8))
+                .fold(MaskDecisions::default(), MaskDecisions::plus);
+            eprintln!("[{}] {}: mask decisions {d:?}", stats.backend, scene.name);
+            if d.decided == 0 || d.share() > 0.001 {
+                failures.push(format!(
+                    "{}: {} of {} mask decisions differ (at most 0.1%, and some judged)",
+                    scene.name, d.disagreements, d.decided
+                ));
             }
         }
     }

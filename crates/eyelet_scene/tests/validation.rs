@@ -374,3 +374,40 @@ fn a_hand_built_frame_with_a_nan_light_fails_validation() {
     let err = frame.validate().expect_err("NaN radiance");
     assert_eq!(err.field(), "lights[0].radiance", "{err}");
 }
+
+#[test]
+fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
+    let mut s = Scene::new();
+    s.world.insert_resource(MaxLightsPerItem(1));
+    // A second, fainter light reaches the cube too: the cap of 1 cuts it.
+    let faint = s
+        .world
+        .spawn((
+            PointLight {
+                intensity: 0.5,
+                ..white_point()
+            },
+            Transform::from_xyz(-3.0, 2.0, -1.0),
+        ))
+        .id();
+    let logged = warnings_during(|| {
+        for _ in 0..5 {
+            let f = s.frame();
+            assert_eq!(f.lights_cut, 1, "one light-list entry cut each frame");
+            assert_eq!(f.lights_of(&f.items[0]).len(), 1);
+        }
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one warning over 5 frames, got {logged:?}"
+    );
+    assert!(
+        logged[0].contains(&format!("{faint:?}")) && logged[0].contains("MaxLightsPerItem"),
+        "the warning names the cut light {faint:?} and the cap: {}",
+        logged[0]
+    );
+    let kept = s.frame();
+    let kept_light = kept.lights[kept.lights_of(&kept.items[0])[0] as usize].entity;
+    assert_ne!(kept_light, faint, "the brighter light is the one kept");
+}

@@ -4,8 +4,10 @@
 //! A covered pixel is compared when the reference's coverage (draw item and triangle) is the
 //! same over its whole 3×3 neighbourhood; everything else is left out, and the share of
 //! covered pixels compared is reported so nothing hides behind the mask. Background pixels
-//! whose 3×3 neighbourhood is all background are checked too, but only for alpha-mask
-//! disagreements (a surface drawn where the reference discarded it, or the reverse).
+//! whose 3×3 neighbourhood is all background are checked too, for jumps: an error above
+//! [`JUMP`], a surface where the other image has another one or none. (Alpha-mask decisions
+//! at a cut-out's contour are next to a coverage edge, so they are judged by
+//! [`mask`](crate::mask), on the masked items' whole footprint.)
 //!
 //! The module works on plain RGBA8 pixels and coverage ids ([`coverage_id`]), so it needs
 //! neither renderer.
@@ -15,9 +17,9 @@ use serde::Serialize;
 /// The coverage id of a pixel no surface covers.
 pub const BACKGROUND: u64 = u64::MAX;
 
-/// An error above this many 1/255 steps in any channel is counted as an alpha-mask
-/// disagreement (a surface where the other image has none, or a different one).
-pub const MASK_JUMP: u8 = 64;
+/// An error above this many 1/255 steps in any channel is counted as a jump (a surface
+/// where the other image has none, or a different one).
+pub const JUMP: u8 = 64;
 
 /// The coverage id of `(item, triangle)`; `(u32::MAX, u32::MAX)` is [`BACKGROUND`].
 #[must_use]
@@ -34,7 +36,7 @@ pub struct Comparison {
     pub compared: usize,
     /// `compared / covered` (1 when nothing is covered).
     pub share: f64,
-    /// Background pixels away from any surface, checked for mask disagreements.
+    /// Background pixels away from any surface, checked for jumps.
     pub background_checked: usize,
     /// PSNR over the compared pixels' RGB channels, dB (infinite when identical).
     pub psnr_db: f64,
@@ -46,8 +48,8 @@ pub struct Comparison {
     pub max: [u8; 4],
     /// Where the largest error (over all channels) is, if any pixel differs.
     pub max_at: Option<(u32, u32)>,
-    /// Compared or checked pixels whose error exceeds [`MASK_JUMP`] in some channel.
-    pub mask_disagreements: usize,
+    /// Compared or checked pixels whose error exceeds [`JUMP`] in some channel.
+    pub jumps: usize,
 }
 
 /// Limits a [`Comparison`] must meet.
@@ -57,20 +59,20 @@ pub struct Thresholds {
     pub min_psnr_db: f64,
     /// Largest 99.9th-percentile error in any channel, 1/255 steps.
     pub max_p999: u8,
-    /// Largest share of compared and checked pixels with a mask disagreement.
-    pub max_mask_share: f64,
+    /// Largest share of compared and checked pixels with a jump.
+    pub max_jump_share: f64,
     /// Smallest share of covered pixels compared.
     pub min_share: f64,
 }
 
 impl Default for Thresholds {
-    /// The GPU-vs-reference bar: 50 dB, 2/255 at the 99.9th percentile, 0.1% mask
-    /// disagreements, 90% of covered pixels compared.
+    /// The GPU-vs-reference bar: 50 dB, 2/255 at the 99.9th percentile, 0.1% jumps, 90% of
+    /// covered pixels compared.
     fn default() -> Self {
         Self {
             min_psnr_db: 50.0,
             max_p999: 2,
-            max_mask_share: 0.001,
+            max_jump_share: 0.001,
             min_share: 0.9,
         }
     }
@@ -99,13 +101,9 @@ impl Comparison {
             misses.push(format!("p99.9 error {:?} > {}", self.p999, t.max_p999));
         }
         let checked = (self.compared + self.background_checked).max(1);
-        let mask_share = self.mask_disagreements as f64 / checked as f64;
-        if mask_share > t.max_mask_share {
-            misses.push(format!(
-                "{} mask disagreements ({:.3}%)",
-                self.mask_disagreements,
-                mask_share * 100.0
-            ));
+        let mask_share = self.jumps as f64 / checked as f64;
+        if mask_share > t.max_jump_share {
+            misses.push(format!("{} jumps ({:.3}%)", self.jumps, mask_share * 100.0));
         }
         if self.share < t.min_share {
             misses.push(format!(
@@ -126,7 +124,7 @@ impl std::fmt::Display for Comparison {
         write!(
             f,
             "PSNR {:.1} dB, p99.9 {:?}, max {:?} at {:?}, mean {:.3?}, {}/{} covered compared \
-             ({:.1}%), {} mask disagreements",
+             ({:.1}%), {} jumps",
             self.psnr_db,
             self.p999,
             self.max,
@@ -135,7 +133,7 @@ impl std::fmt::Display for Comparison {
             self.compared,
             self.covered,
             self.share * 100.0,
-            self.mask_disagreements
+            self.jumps
         )
     }
 }
@@ -191,8 +189,8 @@ pub fn compare(
                 continue;
             }
             let e: [u8; 4] = std::array::from_fn(|c| image[i][c].abs_diff(reference[i][c]));
-            let jump = e.iter().any(|&d| d > MASK_JUMP);
-            out.mask_disagreements += jump as usize;
+            let jump = e.iter().any(|&d| d > JUMP);
+            out.jumps += jump as usize;
             if !covered {
                 out.background_checked += 1;
                 continue;
@@ -284,13 +282,13 @@ mod tests {
         assert_eq!(c.compared, 9);
         assert_eq!(c.max, [2, 0, 0, 0]);
         assert_eq!(c.max_at, Some((1, 1)));
-        assert_eq!(c.mask_disagreements, 0);
+        assert_eq!(c.jumps, 0);
         let want = 10.0 * (255.0f64 * 255.0 / (4.0 / 27.0)).log10();
         assert!((c.psnr_db - want).abs() < 1e-9);
     }
 
     #[test]
-    fn a_surface_on_the_background_is_a_mask_disagreement() {
+    fn a_surface_on_the_background_is_a_jump() {
         let cov = vec![BACKGROUND; 9];
         let a = vec![[0u8, 0, 0, 255]; 9];
         let mut b = a.clone();
@@ -298,7 +296,7 @@ mod tests {
         let c = compare(&b, &a, &cov, 3, 3);
         assert_eq!(c.covered, 0);
         assert_eq!(c.background_checked, 9);
-        assert_eq!(c.mask_disagreements, 1);
+        assert_eq!(c.jumps, 1);
         assert!(c.check(&Thresholds::default()).is_err());
     }
 }

@@ -3,12 +3,13 @@
 //! from the reference's coverage edges, 1/255 steps), plus the alpha-mask decisions.
 //!
 //! `compare` leaves out every pixel next to a coverage edge, and a mask's cut-out contour is
-//! one, so decisions that differ right at the cutoff would not show. They are judged here
-//! instead, on the masked item's footprint with the mask turned off ([`MaskProbe`]).
+//! one, so decisions that differ right at the cutoff would not show. They are judged by the
+//! test kit's [`mask`](eyelet_testkit::mask) probe instead, on the masked item's footprint.
 
 use eyelet_reference::{Coverage, EyeImage as ReferenceImage};
 use eyelet_render::EyeImage;
 use eyelet_testkit::compare::{BACKGROUND, Comparison, compare, coverage_id};
+pub use eyelet_testkit::mask::{MaskProbe, abs_diff};
 
 /// The numbers of one scene, both eyes together.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,62 +104,6 @@ pub fn combine(eyes: &[Comparison]) -> Metrics {
     }
 }
 
-/// `|a − b|` of the three colour channels, 1/255 steps.
-#[must_use]
-pub fn abs_diff(a: [u8; 4], b: [u8; 4]) -> [u8; 3] {
-    [
-        a[0].abs_diff(b[0]),
-        a[1].abs_diff(b[1]),
-        a[2].abs_diff(b[2]),
-    ]
-}
-
-/// Whether pixel `i` of `cov` (`width` wide) has the coverage of all its 3×3 neighbours
-/// inside the image.
-fn interior(cov: &[Coverage], width: usize, height: usize, i: usize) -> bool {
-    let (x, y) = (i % width, i / width);
-    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(width - 1));
-    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(height - 1));
-    (y0..=y1).all(|j| (x0..=x1).all(|k| cov[j * width + k] == cov[i]))
-}
-
-/// One eye's reference images for judging alpha-mask decisions.
-pub struct MaskProbe<'a> {
-    /// The frame's own reference image.
-    pub masked: &'a ReferenceImage,
-    /// The same frame with every masked item drawn opaque: the items' whole footprint.
-    pub unmasked: &'a ReferenceImage,
-    /// The same frame without the masked items: what shows through a discarded fragment.
-    pub behind: &'a ReferenceImage,
-    /// The masked items' indices in the frame.
-    pub mask_items: &'a [u32],
-}
-
-impl MaskProbe<'_> {
-    /// Judges the mask decisions of `gpu` (this eye's GPU image) into `metrics`: on pixels
-    /// inside a masked item's unmasked footprint (away from its geometric edges) where the
-    /// surface and what is behind it differ clearly, the GPU kept the fragment when its
-    /// pixel is nearer the surface's colour than the colour behind.
-    pub fn judge(&self, gpu: &[[u8; 4]], metrics: &mut Metrics) {
-        let (w, h) = (self.unmasked.width as usize, self.unmasked.height as usize);
-        let cov = &self.unmasked.coverage;
-        for (i, (&g, &surface)) in gpu.iter().zip(cov).enumerate() {
-            if !self.mask_items.contains(&surface.item) || !interior(cov, w, h, i) {
-                continue;
-            }
-            let (s, b) = (self.unmasked.srgb8[i], self.behind.srgb8[i]);
-            if abs_diff(s, b).into_iter().max().unwrap_or(0) < 16 {
-                continue;
-            }
-            let dist = |p: [u8; 4]| abs_diff(g, p).iter().map(|&d| d as u32).sum::<u32>();
-            let gpu_kept = dist(s) < dist(b);
-            let reference_kept = self.masked.coverage[i] == surface;
-            metrics.mask_decided += 1;
-            metrics.mask_disagreements += u64::from(gpu_kept != reference_kept);
-        }
-    }
-}
-
 /// `|gpu − reference| × gain` per colour channel, clamped, opaque: a picture of where the
 /// error is.
 #[must_use]
@@ -239,9 +184,8 @@ mod tests {
             behind: &behind,
             mask_items: &[0],
         };
-        let mut m = combine(&[]);
-        probe.judge(&gpu, &mut m);
-        assert_eq!((m.mask_decided, m.mask_disagreements), (15, 3));
+        let d = probe.judge(&gpu);
+        assert_eq!((d.decided, d.disagreements), (15, 3));
     }
 
     #[test]

@@ -16,10 +16,11 @@ use std::path::Path;
 
 use eyelet_reference::{EyeImage as ReferenceImage, RenderSettings};
 use eyelet_render::{EyeImage, EyeTextures, GpuContext, Renderer, RendererSettings};
-use eyelet_scene::{AlphaMode, Assets, DrawPass, Material, StereoView, Visibility};
+use eyelet_scene::StereoView;
 use eyelet_testkit::scenes::{TestScene, accuracy_scenes};
 use eyelet_xr::MockRig;
 
+pub use eyelet_testkit::mask::MaskReferences;
 pub use measure::{MaskProbe, Metrics, abs_diff, amplified_difference, combine, compare_eye};
 pub use report::{AccuracyReport, SceneAccuracy};
 
@@ -79,12 +80,20 @@ pub fn file_stem(name: &str) -> String {
     out.trim_matches('_').to_string()
 }
 
+fn reference_settings(size: u32) -> RenderSettings {
+    let mut settings = RenderSettings::new(size, size);
+    settings.clear_color = RendererSettings::default().clear_color;
+    settings
+}
+
 fn reference(scene: &TestScene, size: u32) -> Result<[ReferenceImage; 2], Error> {
     let assets =
         eyelet_reference::SceneAssets::from_world(&scene.world).ok_or(Error::MissingScene)?;
-    let mut settings = RenderSettings::new(size, size);
-    settings.clear_color = RendererSettings::default().clear_color;
-    Ok(eyelet_reference::render(scene.frame(), &assets, &settings)?)
+    Ok(eyelet_reference::render(
+        scene.frame(),
+        &assets,
+        &reference_settings(size),
+    )?)
 }
 
 fn gpu_render(gpu: &GpuContext, scene: &TestScene, size: u32) -> Result<[EyeImage; 2], Error> {
@@ -92,51 +101,6 @@ fn gpu_render(gpu: &GpuContext, scene: &TestScene, size: u32) -> Result<[EyeImag
     let mut renderer = Renderer::new(gpu, RendererSettings::default());
     renderer.render(scene.frame(), &scene.assets(), eyes.targets())?;
     Ok(eyelet_render::read_eyes(gpu, &eyes.texture)?)
-}
-
-/// The reference images a mask decision is judged with.
-struct MaskReferences {
-    /// The masked items' indices in the frame.
-    items: Vec<u32>,
-    /// Both eyes with the masked items drawn opaque.
-    unmasked: [ReferenceImage; 2],
-    /// Both eyes with the masked items hidden.
-    behind: [ReferenceImage; 2],
-}
-
-/// Renders the [`MaskReferences`]; `None` when the frame has no masked item. Leaves the
-/// scene with the masked items hidden.
-fn mask_references(scene: &mut TestScene, size: u32) -> Result<Option<MaskReferences>, Error> {
-    let masked: Vec<_> = (scene.frame().items.iter().enumerate())
-        .filter(|(_, it)| it.features.pass == DrawPass::Mask)
-        .map(|(i, it)| (i as u32, it.entity, it.material))
-        .collect();
-    if masked.is_empty() {
-        return Ok(None);
-    }
-    let mut modes = Vec::with_capacity(masked.len());
-    for (_, _, m) in &masked {
-        scene
-            .world
-            .resource_mut::<Assets<Material>>()
-            .modify(*m, |mat| {
-                modes.push(mat.alpha_mode);
-                mat.alpha_mode = AlphaMode::Opaque;
-            })?;
-    }
-    scene.update();
-    let unmasked = reference(scene, size)?;
-    for ((_, e, m), mode) in masked.iter().zip(modes) {
-        (scene.world.resource_mut::<Assets<Material>>()).modify(*m, |mat| mat.alpha_mode = mode)?;
-        scene.world.entity_mut(*e).insert(Visibility::Hidden);
-    }
-    scene.update();
-    let behind = reference(scene, size)?;
-    Ok(Some(MaskReferences {
-        items: masked.iter().map(|m| m.0).collect(),
-        unmasked,
-        behind,
-    }))
 }
 
 fn measure_scene(
@@ -156,16 +120,12 @@ fn measure_scene(
         compare_eye(&gpu_eyes[0], &ref_eyes[0]),
         compare_eye(&gpu_eyes[1], &ref_eyes[1]),
     ]);
-    let probe = mask_references(&mut scene, size)?;
+    let probe = MaskReferences::render(&mut scene, &reference_settings(size))?;
     for (eye, name) in ["left", "right"].into_iter().enumerate() {
         if let Some(p) = &probe {
-            let mask = MaskProbe {
-                masked: &ref_eyes[eye],
-                unmasked: &p.unmasked[eye],
-                behind: &p.behind[eye],
-                mask_items: &p.items,
-            };
-            mask.judge(&gpu_eyes[eye].rgba8, &mut metrics);
+            let d = p.judge(eye, &ref_eyes[eye], &gpu_eyes[eye].rgba8);
+            metrics.mask_decided += d.decided;
+            metrics.mask_disagreements += d.disagreements;
         }
         let files = report::ImageFiles::new(&stem, name);
         let diff = amplified_difference(&gpu_eyes[eye].rgba8, &ref_eyes[eye].srgb8, DIFF_GAIN);

@@ -64,13 +64,16 @@ pub fn render_f16(scene: &TestScene) -> [EyeImageF32; 2] {
     read_eyes_f32(ctx(), &eyes.texture).expect("readback")
 }
 
-/// The reference's images of `scene`.
-pub fn reference(scene: &TestScene, size: u32) -> [eyelet_reference::EyeImage; 2] {
-    let w = &scene.world;
-    let assets = eyelet_reference::SceneAssets::from_world(w).expect("stores");
+/// The reference's settings for `size × size` eyes, cleared as the GPU renderer clears.
+pub fn reference_settings(size: u32) -> eyelet_reference::RenderSettings {
     let mut settings = eyelet_reference::RenderSettings::new(size, size);
     settings.clear_color = RendererSettings::default().clear_color;
-    eyelet_reference::render(scene.frame(), &assets, &settings)
+    settings
+}
+
+/// The reference's images of `scene`.
+pub fn reference(scene: &TestScene, size: u32) -> [eyelet_reference::EyeImage; 2] {
+    eyelet_testkit::mask::reference(scene, &reference_settings(size))
         .unwrap_or_else(|e| panic!("{}: reference failed: {e}", scene.name))
 }
 
