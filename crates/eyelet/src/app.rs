@@ -188,6 +188,18 @@ impl App {
     }
 }
 
+/// Prints the engine's warnings (a skipped light, a light cut from a crowded item) on
+/// stderr, filtered by `RUST_LOG` (default `warn`), unless the program installed its own
+/// `tracing` subscriber first.
+pub fn install_log() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
 #[cfg(test)]
 mod tests {
     use super::parse_size;
@@ -199,16 +211,4 @@ mod tests {
         assert!(parse_size("0").is_err());
         assert!(parse_size("12xq").is_err());
     }
-}
-
-/// Prints the engine's warnings (a skipped light, a light cut from a crowded item) on
-/// stderr, filtered by `RUST_LOG` (default `warn`), unless the program installed its own
-/// `tracing` subscriber first.
-pub fn install_log() {
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn"));
-    let _ = tracing_subscriber::fmt()
-        .with_env_filter(filter)
-        .with_writer(std::io::stderr)
-        .try_init();
 }

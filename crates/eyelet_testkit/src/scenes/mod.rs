@@ -7,10 +7,10 @@
 //! 90° × 90° field of view) and has already run its systems once.
 //!
 //! This module is the harness ([`TestScene`] and its helpers); the scenes are built in
-//! `scenes.rs`.
+//! `features.rs` and `placement.rs`.
 
+mod features;
 mod placement;
-mod scenes;
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{
@@ -20,11 +20,11 @@ use eyelet_scene::{
 };
 use glam::{DVec3, Vec3};
 
-pub use placement::{mirrored_scale, non_uniform_scale};
-pub use scenes::{
+pub use features::{
     accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, grazing_specular,
     inside_view, many_lights, shading, spot_cone, textured_quad, vertex_colors,
 };
+pub use placement::{mirrored_scale, non_uniform_scale};
 
 /// A world with the scene systems, ready to render after [`update`](Self::update).
 pub struct TestScene {
