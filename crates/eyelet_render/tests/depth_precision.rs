@@ -143,8 +143,9 @@ fn near_share(ctx: &GpuContext, scene: &TestScene, samples: u32) -> f64 {
         ..Default::default()
     };
     let mut r = Renderer::new(ctx, settings);
-    let eyes = eyelet_render::EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8Unorm)
-        .expect("eye textures");
+    let eyes =
+        eyelet_render::EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+            .expect("eye textures");
     r.render(scene.frame(), &scene.assets(), eyes.targets())
         .unwrap_or_else(|e| panic!("{}: render failed: {e}", scene.name));
     let images = read_eyes(ctx, &eyes.texture).expect("readback");
