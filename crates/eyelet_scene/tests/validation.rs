@@ -3,7 +3,6 @@
 //! exposure or eye view makes `GatheredFrame::validate` fail naming the field.
 
 use std::fmt::Write as _;
-use std::sync::{Arc, Mutex};
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
@@ -77,15 +76,29 @@ fn light_data(f: &GatheredFrame) -> (Vec<eyelet_shading::lighting::f64::Light>, 
 }
 
 /// The warnings logged while `f` runs on this thread (the schedule runs its systems here).
+///
+/// One global subscriber keeps each thread's warnings apart. A scoped subscriber
+/// (`with_default`) is not enough: tests on other threads hit the same callsites with no
+/// subscriber, and tracing may cache such a callsite as never enabled, so a warning would
+/// go unseen now and then.
 fn warnings_during(f: impl FnOnce()) -> Vec<String> {
-    let log = Arc::new(Mutex::new(Vec::new()));
-    let subscriber = Warnings(log.clone());
-    tracing::subscriber::with_default(subscriber, f);
-    log.lock().unwrap().clone()
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        tracing::subscriber::set_global_default(Warnings)
+            .expect("no other global subscriber in this test binary");
+    });
+    LOG.with(|log| log.borrow_mut().clear());
+    f();
+    LOG.with(|log| log.borrow_mut().drain(..).collect())
 }
 
-/// A `tracing` subscriber that keeps each warning's fields as one line.
-struct Warnings(Arc<Mutex<Vec<String>>>);
+thread_local! {
+    /// This thread's captured warnings.
+    static LOG: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A `tracing` subscriber that keeps each warning's fields as one line, per thread.
+struct Warnings;
 
 struct Line(String);
 
@@ -107,7 +120,7 @@ impl tracing::Subscriber for Warnings {
     fn event(&self, event: &tracing::Event<'_>) {
         let mut line = Line(String::new());
         event.record(&mut line);
-        self.0.lock().unwrap().push(line.0);
+        LOG.with(|log| log.borrow_mut().push(line.0));
     }
     fn enter(&self, _: &tracing::span::Id) {}
     fn exit(&self, _: &tracing::span::Id) {}
