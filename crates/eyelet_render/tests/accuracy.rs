@@ -222,11 +222,7 @@ fn multiview_and_two_pass_agree() {
     // multiview path still runs when forced, and agrees where no triangle needs clipping.
     if caps.multiview_feature {
         let scene = test_scenes::inside_view();
-        let force = RendererSettings {
-            stereo: StereoMode::ForceMultiview,
-            ..Default::default()
-        };
-        let (a, sa) = render_srgb(&scene, force);
+        let (a, sa) = render_srgb(&scene, force_multiview());
         let (b, _) = render_srgb(&scene, two_pass());
         assert!(sa.multiview && sa.passes == 1, "forced multiview: {sa:?}");
         for eye in 0..2 {
@@ -282,10 +278,7 @@ fn forced_multiview_on_a_clipping_scene_matches_two_passes_or_shows_the_known_fa
         );
         let (_, st) = render_srgb(
             &test_scenes::shading(ShadingModel::BlinnPhong),
-            RendererSettings {
-                stereo: StereoMode::ForceMultiview,
-                ..Default::default()
-            },
+            force_multiview(),
         );
         assert!(
             !st.multiview && st.passes == 2,
@@ -294,11 +287,7 @@ fn forced_multiview_on_a_clipping_scene_matches_two_passes_or_shows_the_known_fa
         return;
     }
     let scene = test_scenes::shading(ShadingModel::BlinnPhong);
-    let force = RendererSettings {
-        stereo: StereoMode::ForceMultiview,
-        ..Default::default()
-    };
-    let (a, sa) = render_srgb(&scene, force);
+    let (a, sa) = render_srgb(&scene, force_multiview());
     let (b, _) = render_srgb(&scene, two_pass());
     assert!(sa.multiview && sa.passes == 1, "forced multiview: {sa:?}");
     let d: Vec<u8> = (0..2)

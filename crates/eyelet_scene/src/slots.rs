@@ -8,6 +8,8 @@
 //!
 //! [`gather`]: crate::gather
 
+use std::collections::BTreeSet;
+
 use bevy_ecs::entity::{Entity, EntityHashMap};
 use bevy_ecs::resource::Resource;
 
@@ -27,7 +29,8 @@ use bevy_ecs::resource::Resource;
 #[derive(Resource, Clone, Debug, Default)]
 pub struct InstanceSlots {
     of: EntityHashMap<u32>,
-    free: Vec<u32>,
+    /// Freed slots below `len`, handed out lowest first so buffers stay dense.
+    free: BTreeSet<u32>,
     len: u32,
 }
 
@@ -37,7 +40,7 @@ impl InstanceSlots {
         if let Some(&s) = self.of.get(&entity) {
             return s;
         }
-        let s = match self.free.pop() {
+        let s = match self.free.pop_first() {
             Some(s) => s,
             None => {
                 self.len += 1;
@@ -59,12 +62,9 @@ impl InstanceSlots {
         let Some(s) = self.of.remove(&entity) else {
             return;
         };
-        // Kept sorted high to low, so `pop` hands out the lowest freed slot and buffers
-        // stay dense.
-        let at = self.free.partition_point(|&f| f > s);
-        self.free.insert(at, s);
-        while self.len > 0 && self.free.first() == Some(&(self.len - 1)) {
-            self.free.remove(0);
+        self.free.insert(s);
+        while self.len > 0 && self.free.last() == Some(&(self.len - 1)) {
+            self.free.pop_last();
             self.len -= 1;
         }
     }

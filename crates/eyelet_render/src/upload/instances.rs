@@ -43,23 +43,29 @@ pub(crate) struct InstanceBytes {
     pub light_lists: u64,
 }
 
-/// What the GPU holds in each slot, as last written (`None`: unknown, write it).
+/// What the GPU holds in each slot, as last written, and the scratch lists that find the
+/// slots to write (kept between frames, so a frame that writes allocates nothing).
 #[derive(Default)]
 pub(crate) struct SlotShadow {
-    pub instances: Vec<Option<GpuInstance>>,
+    pub instances: Vec<GpuInstance>,
+    /// Whether `instances[slot]` is what the GPU holds (false: write it when next drawn).
+    pub instance_known: Vec<bool>,
     /// `stride` words per slot.
     pub lists: Vec<u32>,
     pub list_known: Vec<bool>,
     pub stride: u32,
     /// The frame and material stamps at the last comparison.
     pub seen: Option<(eyelet_scene::FrameStamps, u64)>,
+    dirty_instances: Vec<u32>,
+    dirty_lists: Vec<u32>,
+    list: Vec<u32>,
 }
 
 impl SlotShadow {
     /// Forgets what the GPU holds, so every slot is written when next drawn.
     pub fn forget(&mut self) {
-        self.instances.iter_mut().for_each(|s| *s = None);
-        self.list_known.iter_mut().for_each(|k| *k = false);
+        self.instance_known.fill(false);
+        self.list_known.fill(false);
         self.seen = None;
     }
 }
@@ -87,7 +93,12 @@ impl SceneBuffers {
         frame: &GatheredFrame,
         assets: &SceneAssets,
     ) -> InstanceBytes {
+        // Slots, lists and their stride change only with the frame's stamps (a new entity,
+        // a moved one, a light) or the material store: otherwise nothing to compare.
         let seen = Some((frame.stamps, assets.materials.stamp()));
+        if self.shadow.seen == seen {
+            return InstanceBytes::default();
+        }
         let slots = frame.slots as usize;
         let stride = list_stride(frame).max(self.shadow.stride);
         let tally = &mut self.tally;
@@ -97,30 +108,28 @@ impl SceneBuffers {
         let grown_lists =
             self.light_lists
                 .reserve(&ctx.device, slots as u64 * stride as u64 * 4, tally);
-        let shadow = &mut self.shadow;
-        if grown_instances {
-            shadow.instances.iter_mut().for_each(|s| *s = None);
-        }
-        let relaid = grown_lists || stride != shadow.stride;
-        if relaid {
-            shadow.list_known.iter_mut().for_each(|k| *k = false);
-            shadow.stride = stride;
-        }
         if grown_instances || grown_lists {
             self.rebind(ctx, layouts);
         }
         let shadow = &mut self.shadow;
-        if shadow.seen == seen && !grown_instances && !relaid {
-            return InstanceBytes::default();
+        if grown_instances {
+            shadow.instance_known.fill(false);
+        }
+        if grown_lists || stride != shadow.stride {
+            shadow.list_known.fill(false);
+            shadow.stride = stride;
         }
         shadow.seen = seen;
-        shadow.instances.resize(slots, None);
+        shadow.instances.resize(slots, GpuInstance::default());
+        shadow.instance_known.resize(slots, false);
         shadow.list_known.resize(slots, false);
         shadow.lists.resize(slots * stride as usize, 0);
 
         // Compare every visible item's slot with what the GPU holds.
-        let (mut dirty_instances, mut dirty_lists) = (Vec::new(), Vec::new());
-        let mut list = vec![0u32; stride as usize];
+        let words = stride as usize;
+        shadow.dirty_instances.clear();
+        shadow.dirty_lists.clear();
+        shadow.list.resize(words, 0);
         for item in &frame.items {
             let slot = item.slot as usize;
             let Some(m) = assets.materials.get(item.material) else {
@@ -134,33 +143,32 @@ impl SceneBuffers {
                 ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
                 emissive: m.emissive.extend(0.0).to_array(),
             };
-            if shadow.instances[slot] != Some(instance) {
-                shadow.instances[slot] = Some(instance);
-                dirty_instances.push(item.slot);
+            if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
+                shadow.instances[slot] = instance;
+                shadow.instance_known[slot] = true;
+                shadow.dirty_instances.push(item.slot);
             }
-            pack_list(frame, item, stride, &mut list);
-            let at = slot * stride as usize..(slot + 1) * stride as usize;
-            if !shadow.list_known[slot] || shadow.lists[at.clone()] != list[..] {
-                shadow.lists[at].copy_from_slice(&list);
+            pack_list(frame, item, stride, &mut shadow.list);
+            let at = slot * words..(slot + 1) * words;
+            if !shadow.list_known[slot] || shadow.lists[at.clone()] != shadow.list[..] {
+                shadow.lists[at].copy_from_slice(&shadow.list);
                 shadow.list_known[slot] = true;
-                dirty_lists.push(item.slot);
+                shadow.dirty_lists.push(item.slot);
             }
         }
-        dirty_instances.sort_unstable();
-        dirty_lists.sort_unstable();
+        shadow.dirty_instances.sort_unstable();
+        shadow.dirty_lists.sort_unstable();
 
+        // One write per run of neighbouring slots, straight from the shadow copies.
         let mut bytes = InstanceBytes::default();
         let queue = &ctx.queue;
-        runs(&dirty_instances, |first, n| {
-            let data: Vec<GpuInstance> = (first..first + n)
-                .map(|s| shadow.instances[s as usize].unwrap_or_default())
-                .collect();
-            let b: &[u8] = bytemuck::cast_slice(&data);
+        runs(&shadow.dirty_instances, |first, n| {
+            let data = &shadow.instances[first as usize..(first + n) as usize];
+            let b: &[u8] = bytemuck::cast_slice(data);
             queue.write_buffer(&self.instances.buffer, first as u64 * INSTANCE_SIZE, b);
             bytes.instances += b.len() as u64;
         });
-        let words = stride as usize;
-        runs(&dirty_lists, |first, n| {
+        runs(&shadow.dirty_lists, |first, n| {
             let (a, b) = (first as usize * words, (first + n) as usize * words);
             let data: &[u8] = bytemuck::cast_slice(&shadow.lists[a..b]);
             queue.write_buffer(&self.light_lists.buffer, a as u64 * 4, data);

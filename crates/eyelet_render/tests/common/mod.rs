@@ -107,6 +107,14 @@ pub fn two_pass() -> RendererSettings {
     }
 }
 
+/// Default settings with one multiview pass forced wherever the device has the feature.
+pub fn force_multiview() -> RendererSettings {
+    RendererSettings {
+        stereo: StereoMode::ForceMultiview,
+        ..Default::default()
+    }
+}
+
 /// Whether this binary's device is on the GL backend.
 pub fn is_gl() -> bool {
     ctx().caps.backend == wgpu::Backend::Gl
