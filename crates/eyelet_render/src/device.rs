@@ -3,7 +3,9 @@
 //!
 //! [`GpuContext::headless`] creates its own, on the backend `WGPU_BACKEND` names (`vulkan`,
 //! `gl`) or the best available. [`GpuContext::from_parts`] wraps a device created elsewhere
-//! (OpenXR creates the Vulkan device through `XR_KHR_vulkan_enable2`).
+//! (OpenXR creates the Vulkan device through `XR_KHR_vulkan_enable2`);
+//! [`GpuContext::from_instance`] creates one on an instance made elsewhere (a desktop
+//! window's, which knows the display its surface presents to).
 
 use std::sync::{Arc, Mutex};
 
@@ -117,15 +119,38 @@ impl GpuContext {
         }
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
-        let instance = wgpu::Instance::new(desc);
+        Self::from_instance(wgpu::Instance::new(desc), None).map_err(|e| match e {
+            RenderError::NoAdapter { .. } => RenderError::NoAdapter {
+                backends: format!("{backends:?}"),
+            },
+            e => e,
+        })
+    }
+
+    /// An adapter and device from `instance`, set up as [`headless`](Self::headless) does,
+    /// where the adapter can present to `compatible_surface` when one is given.
+    ///
+    /// For a window: create the instance with the window system's display handle
+    /// (`wgpu::InstanceDescriptor::new_with_display_handle_from_env`; the GL backend cannot
+    /// present through EGL without it), create the surface from that instance, then the
+    /// context here, so the renderer's device and the surface share one instance and
+    /// adapter. Without an adapter this is [`RenderError::NoAdapter`] naming the instance's
+    /// backends.
+    pub fn from_instance(
+        instance: wgpu::Instance,
+        compatible_surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, RenderError> {
         let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
             power_preference: wgpu::PowerPreference::HighPerformance,
             force_fallback_adapter: false,
-            compatible_surface: None,
+            compatible_surface,
             apply_limit_buckets: false,
         }))
         .map_err(|_| RenderError::NoAdapter {
-            backends: format!("{backends:?}"),
+            backends: format!(
+                "{:?}",
+                wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all())
+            ),
         })?;
         let required_features = wanted_features(&adapter);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {

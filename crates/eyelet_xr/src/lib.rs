@@ -21,6 +21,7 @@
 use std::path::PathBuf;
 
 mod clock;
+pub mod desktop;
 pub mod headless;
 mod mock;
 mod rig;
@@ -90,6 +91,12 @@ pub enum XrError {
         /// Why.
         source: std::io::Error,
     },
+    /// No window system to open a desktop window on (no `DISPLAY`, or its server refused).
+    #[error("no display for a desktop window: {0}")]
+    NoDisplay(String),
+    /// A desktop window or its surface failed.
+    #[error("desktop window: {0}")]
+    Window(String),
     /// The statistics could not be serialized.
     #[error("cannot serialize frame statistics: {0}")]
     Json(#[from] serde_json::Error),
