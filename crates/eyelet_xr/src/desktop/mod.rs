@@ -8,11 +8,13 @@
 //! blits each rendered frame.
 
 mod blit;
+mod controls;
 mod events;
 mod mirror;
 mod window;
 
 pub use blit::{Blit, Rect, ViewMode, letterbox};
+pub use controls::{Command, ControlSettings, KeyboardMouse};
 pub use events::Desktop;
 pub use mirror::Mirror;
 pub use window::DesktopWindow;
