@@ -13,7 +13,7 @@ use eyelet_render::{FrameStats, GpuContext};
 use eyelet_scene::{
     Assets, Handle, Material, Mesh, Texture, add_scene_systems, init_scene, recenter_render_origin,
 };
-use eyelet_xr::{FrameTime, Hands, MockHeadset, MockRig, Path};
+use eyelet_xr::{FrameTime, Haptics, Input, MockHeadset, MockRig, Path};
 
 use crate::Error;
 
@@ -78,7 +78,8 @@ impl App {
     pub fn new() -> Self {
         let mut world = World::new();
         init_scene(&mut world);
-        world.init_resource::<Hands>();
+        world.init_resource::<Input>();
+        world.init_resource::<Haptics>();
         world.init_resource::<FrameTime>();
         let mut schedule = Schedule::default();
         add_scene_systems(&mut schedule);

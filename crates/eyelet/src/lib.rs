@@ -24,7 +24,10 @@ pub mod prelude {
     pub use crate::{App, RunArgs};
     pub use bevy_ecs::prelude::*;
     pub use eyelet_scene::*;
-    pub use eyelet_xr::{FrameTime, Hands, Keyframe, MockRig, Path, Pose};
+    pub use eyelet_xr::{
+        Control, ControlKey, FrameTime, Hand, HandInput, HapticPulse, Haptics, Input, Keyframe,
+        MockRig, Path, Pose,
+    };
     pub use glam::{DQuat, DVec3, Vec3, Vec4};
 }
 

@@ -81,7 +81,7 @@ fn a_nan_exposure_ambient_or_eye_pose_is_refused_naming_the_field() {
         }
     }
 
-    let mut view = frame.views[0];
+    let mut view = frame.views[0].clone();
     view.near = 0.0;
     match render_view(&frame, &assets, &settings, &view) {
         Err(ReferenceError::View(e)) => assert_eq!(e.field, "near", "{e}"),

@@ -15,18 +15,18 @@ use bevy_ecs::system::{Local, Query, Res, ResMut};
 use eyelet_shading::lighting::{f32 as l32, f64 as l64};
 use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
-use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec3};
+use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec2, Vec3};
 
 use crate::light::RefusedLights;
 use crate::light_lists::build_list;
 use crate::{
     AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle,
-    InstanceSlots, Material, Material3d, MaxLightsPerItem, Mesh, Mesh3d, PointLight, RenderOrigin,
-    SpotLight, StereoView, Texture, ViewVisibility, WorldBounds,
+    HiddenArea, InstanceSlots, Material, Material3d, MaxLightsPerItem, Mesh, Mesh3d, PointLight,
+    RenderOrigin, SpotLight, StereoView, Texture, ViewVisibility, WorldBounds,
 };
 
 /// One eye's view of the frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GatheredView {
     /// The eye's world position (f64).
     pub position: DVec3,
@@ -44,6 +44,10 @@ pub struct GatheredView {
     pub clip_from_origin: Mat4,
     /// The eye's position relative to the render origin (f32), for the GPU's view vector.
     pub position_from_origin: Vec3,
+    /// The [`HiddenArea`](crate::HiddenArea) of this eye as triangles in normalized device
+    /// coordinates, three corners each: covered with depth at the near plane before the
+    /// scene. Empty when the headset hides nothing.
+    pub hidden: Vec<Vec2>,
 }
 
 /// Which merge pass an item is drawn in.
@@ -197,7 +201,12 @@ impl GatheredFrame {
     }
 }
 
-fn gathered_view(eye: &crate::EyeView, near: f64, origin: DVec3) -> GatheredView {
+fn gathered_view(
+    eye: &crate::EyeView,
+    hidden: &crate::HiddenMesh,
+    near: f64,
+    origin: DVec3,
+) -> GatheredView {
     let view_from_world = DMat4::from(eye.world_from_view().inverse());
     let clip_from_view = reverse_z_infinite(&eye.fov, near);
     let clip_from_world = clip_from_view * view_from_world;
@@ -211,6 +220,7 @@ fn gathered_view(eye: &crate::EyeView, near: f64, origin: DVec3) -> GatheredView
         clip_from_world,
         clip_from_origin,
         position_from_origin: (eye.position - origin).as_vec3(),
+        hidden: hidden.ndc_triangles(&eye.fov),
     }
 }
 
@@ -286,8 +296,9 @@ pub struct GatherMemory {
 pub fn gather(
     mut frame: ResMut<GatheredFrame>,
     mut slots: ResMut<InstanceSlots>,
-    (view, origin, ambient, exposure, cap): (
+    (view, hidden, origin, ambient, exposure, cap): (
         Res<StereoView>,
+        Res<HiddenArea>,
         Res<RenderOrigin>,
         Res<AmbientLight>,
         Res<Exposure>,
@@ -313,9 +324,12 @@ pub fn gather(
     let memory = &mut *memory;
     let o = origin.origin;
     frame.views.clear();
-    frame
-        .views
-        .extend(view.eyes.iter().map(|eye| gathered_view(eye, view.near, o)));
+    frame.views.extend(
+        view.eyes
+            .iter()
+            .zip(&hidden.eyes)
+            .map(|(eye, hidden)| gathered_view(eye, hidden, view.near, o)),
+    );
     let head = view.head_position();
     let forward = view.head_forward();
 

@@ -25,6 +25,7 @@ mod assets;
 mod bounds;
 mod cull;
 mod gather;
+mod hidden_area;
 mod light;
 pub mod light_lists;
 mod material;
@@ -46,6 +47,7 @@ pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
     GatheredLight, GatheredView, gather,
 };
+pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
 pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLight, SpotLight};
 pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
@@ -90,6 +92,7 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<AmbientLight>();
     world.init_resource::<Exposure>();
     world.init_resource::<StereoView>();
+    world.init_resource::<HiddenArea>();
     world.init_resource::<RenderOrigin>();
     world.init_resource::<GatheredFrame>();
     world.init_resource::<InstanceSlots>();

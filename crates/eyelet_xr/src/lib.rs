@@ -21,31 +21,57 @@
 use std::path::PathBuf;
 
 mod clock;
+mod controls;
+pub mod frame_loop;
 pub mod headless;
+mod input;
 mod mock;
+pub mod record;
 mod rig;
 mod script;
+mod session;
 
 pub use clock::FrameClock;
-pub use eyelet_render::{EyeImage, EyeTargets};
+pub use controls::{Control, ControlKey, sample_controls};
+pub use eyelet_render::{EyeImage, EyeTargets, GpuContext};
+pub use eyelet_scene::{HiddenArea, HiddenMesh};
+pub use frame_loop::{EyeSink, FrameLoop, Step};
+pub use input::{Hand, HandInput, HapticPulse, Haptics, Input};
 pub use mock::MockHeadset;
+pub use record::{Recorder, Recording};
 pub use rig::{
-    DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, Hands, LEFT_EYE_FOV, MockRig,
-    RIGHT_EYE_FOV, mirrored,
+    DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, LEFT_EYE_FOV, MockRig, RIGHT_EYE_FOV,
+    mirrored,
 };
 pub use script::{Keyframe, Path, Pose};
+pub use session::{SessionAction, SessionMachine, SessionState};
+
+/// What [`Headset::begin_frame`] found. Returned by value once a frame: boxing the views
+/// would cost an allocation per frame for nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum FrameBegin {
+    /// Render this frame: draw into [`Headset::eye_targets`], then call
+    /// [`Headset::end_frame`].
+    Render(FrameViews),
+    /// The runtime says not to render this frame (a session not yet visible, a dropped
+    /// frame); still call [`Headset::end_frame`].
+    Skip(FrameTime),
+    /// The session is over: leave the frame loop (no `end_frame`).
+    Exit,
+}
 
 /// A display the engine renders both eyes for: it predicts where the eyes will be when the
 /// frame is shown, owns the 2-layer colour texture the renderer draws into, and takes the
-/// image back when the frame is done.
+/// image back when the frame is done. The OpenXR headset, the desktop flatscreen window and
+/// the scripted mock all are one; [`FrameLoop`] drives any of them the same way.
 ///
-/// A frame is `begin_frame`, then (where it gave views) rendering into `eye_targets`, then
-/// `end_frame`. Call `end_frame` after every `begin_frame`, also when it gave `None`
-/// (a runtime that asks to skip a frame still expects it ended).
+/// A frame is `begin_frame`, then (on [`FrameBegin::Render`]) rendering into
+/// `eye_targets`, then `end_frame`, which is also due after [`FrameBegin::Skip`].
 pub trait Headset {
-    /// Waits for the next frame and predicts its eye poses, fields of view, hands and display
-    /// time; `None` when nothing should be rendered this frame (a session not yet visible).
-    fn begin_frame(&mut self) -> Result<Option<FrameViews>, XrError>;
+    /// Waits for the next frame and predicts its eye poses, fields of view, input and
+    /// display time.
+    fn begin_frame(&mut self) -> Result<FrameBegin, XrError>;
 
     /// The colour views the renderer draws this frame into: layer 0 left, layer 1 right.
     /// The headset owns them (a swapchain image, or a texture of its own).
@@ -54,6 +80,20 @@ pub trait Headset {
     /// Hands the rendered frame over: to the compositor, to a window, or (the mock) back to
     /// the CPU.
     fn end_frame(&mut self) -> Result<(), XrError>;
+
+    /// A new hidden-area mesh: at the first frame and after the runtime changed it, else
+    /// `None` (the last one still holds).
+    fn hidden_area_update(&mut self) -> Option<HiddenArea> {
+        None
+    }
+
+    /// Vibrates controllers (a no-op where there are none).
+    fn haptics(&mut self, _pulses: &[HapticPulse]) -> Result<(), XrError> {
+        Ok(())
+    }
+
+    /// A short name for logs ("mock", "openxr: Monado: Simulated HMD", "flatscreen").
+    fn name(&self) -> String;
 }
 
 /// Why a headset or the headless runner failed.
@@ -89,6 +129,14 @@ pub enum XrError {
         path: PathBuf,
         /// Why.
         source: std::io::Error,
+    },
+    /// A recording file was refused.
+    #[error("recording {path}: {reason}")]
+    Recording {
+        /// The file.
+        path: PathBuf,
+        /// What was wrong with it.
+        reason: String,
     },
     /// The statistics could not be serialized.
     #[error("cannot serialize frame statistics: {0}")]

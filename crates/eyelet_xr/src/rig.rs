@@ -3,10 +3,12 @@
 //! tested without a GPU; [`MockHeadset`](crate::MockHeadset) adds the eye targets.
 
 use bevy_ecs::resource::Resource;
-use eyelet_scene::{EyeView, Fov, StereoView};
+use eyelet_scene::{EyeView, Fov, HiddenArea, StereoView};
 use glam::{DQuat, DVec3};
 
-use crate::{FrameClock, Path, Pose, XrError};
+use crate::{
+    ControlKey, FrameClock, HandInput, Input, Path, Pose, SessionState, XrError, sample_controls,
+};
 
 /// The default interpupillary distance, metres (the adult median).
 pub const DEFAULT_IPD: f64 = 0.063;
@@ -37,16 +39,6 @@ pub const fn mirrored(fov: Fov) -> Fov {
     }
 }
 
-/// The controller poses of a frame, in world space; `None` where a hand is not tracked.
-/// Written by the headset each frame, before the user's systems run.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
-pub struct Hands {
-    /// The left controller's grip pose.
-    pub left: Option<Pose>,
-    /// The right controller's grip pose.
-    pub right: Option<Pose>,
-}
-
 /// Which frame is being rendered and when it will be shown, written by the headset each
 /// frame: user systems animate from `display_time`, not from a wall clock, so the mock's
 /// runs are reproducible.
@@ -67,8 +59,8 @@ pub struct FrameViews {
     pub time: FrameTime,
     /// Both eyes' poses and fields of view.
     pub view: StereoView,
-    /// The controllers.
-    pub hands: Hands,
+    /// The head, the hands and their controls.
+    pub input: Input,
 }
 
 /// The scripted head, hands, eyes and timing of the mock headset.
@@ -83,6 +75,8 @@ pub struct MockRig {
     pub head: Path,
     /// Left and right hand, relative to the head.
     pub hands: [Option<Path>; 2],
+    /// The hands' triggers, grips, sticks and buttons over time.
+    pub controls: Vec<ControlKey>,
     /// Distance between the eyes, metres.
     pub ipd: f64,
     /// Left and right eye fields of view.
@@ -91,6 +85,14 @@ pub struct MockRig {
     pub near: f64,
     /// When frames are displayed.
     pub clock: FrameClock,
+    /// Session states the runtime reports before frame `n`, in order. Empty: the session
+    /// goes IDLE, READY, SYNCHRONIZED, VISIBLE, FOCUSED before frame 0.
+    pub session: Vec<(u64, SessionState)>,
+    /// Frames the runtime says not to render (`shouldRender` false).
+    pub dropped_frames: Vec<u64>,
+    /// Hidden areas from frame `n` on (a runtime's visibility-mask change event); empty: no
+    /// hidden area.
+    pub hidden_area: Vec<(u64, HiddenArea)>,
 }
 
 impl Default for MockRig {
@@ -117,10 +119,14 @@ impl MockRig {
         Self {
             head,
             hands: [hand(-0.2), hand(0.2)],
+            controls: Vec::new(),
             ipd: DEFAULT_IPD,
             fov: [LEFT_EYE_FOV, RIGHT_EYE_FOV],
             near: 0.05,
             clock: FrameClock::default(),
+            session: Vec::new(),
+            dropped_frames: Vec::new(),
+            hidden_area: Vec::new(),
         }
     }
 
@@ -141,7 +147,7 @@ impl MockRig {
         {
             return bad("the clock needs a finite t0 and a finite positive period");
         }
-        Ok(())
+        self.controls.iter().try_for_each(ControlKey::validate)
     }
 
     /// Both eyes at `time` seconds: `ipd` apart along the head's right axis, centred on the
@@ -164,23 +170,29 @@ impl MockRig {
         }
     }
 
-    /// The hands at `time` seconds, in world space.
+    /// The head, the hands (world space; the grip and aim poses are the same) and their
+    /// controls at `time` seconds. An untracked hand reads all zero.
     #[must_use]
-    pub fn hands_at(&self, time: f64) -> Hands {
+    pub fn input_at(&self, time: f64) -> Input {
         let head = self.head.sample(time);
         let hand = |path: &Option<Path>| {
-            path.as_ref().map(|p| {
+            path.as_ref().map_or(HandInput::default(), |p| {
                 let local = p.sample(time);
-                Pose::new(
+                let pose = Pose::new(
                     head.transform_point(local.position),
                     (head.orientation * local.orientation).normalize(),
-                )
+                );
+                HandInput {
+                    tracked: true,
+                    grip: pose,
+                    aim: pose,
+                    ..HandInput::default()
+                }
             })
         };
-        Hands {
-            left: hand(&self.hands[0]),
-            right: hand(&self.hands[1]),
-        }
+        let mut hands = [hand(&self.hands[0]), hand(&self.hands[1])];
+        sample_controls(&self.controls, time, &mut hands);
+        Input { head, hands }
     }
 
     /// Everything predicted for frame `n`.
@@ -199,7 +211,7 @@ impl MockRig {
                 delta,
             },
             view: self.view_at(t),
-            hands: self.hands_at(t),
+            input: self.input_at(t),
         }
     }
 }

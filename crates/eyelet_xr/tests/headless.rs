@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use bevy_ecs::prelude::*;
 use eyelet_render::{FrameStats, GpuContext, STATS_KEYS};
 use eyelet_scene::*;
-use eyelet_xr::{Headset, MockHeadset, MockRig, Path, XrError};
+use eyelet_xr::{FrameBegin, FrameLoop, Headset, MockHeadset, MockRig, Path, Step, XrError};
 use glam::{DVec3, Vec3};
 
 /// One device per test binary: many GL/EGL instances in one process are fragile.
@@ -110,13 +110,10 @@ fn mock_reads_both_eyes_back_and_numbers_frames_from_zero() {
     let gpu = gpu();
     let (mut world, mut schedule) = scene();
     let mut headset = MockHeadset::new(gpu, MockRig::default(), 32, 32).unwrap();
-    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    let mut frame_loop = FrameLoop::new(gpu, Default::default());
     assert!(headset.images().is_none());
     for n in 0..2 {
-        let stats =
-            eyelet_xr::headless::frame(&mut world, &mut schedule, &mut headset, &mut renderer)
-                .unwrap()
-                .expect("the mock never skips a frame");
+        let stats = rendered(frame_loop.step(&mut world, &mut schedule, &mut headset, None));
         assert_eq!(stats.frame, n);
         let [left, right] = headset.images().expect("end_frame read the eyes back");
         assert_eq!(
@@ -139,13 +136,10 @@ fn after_a_frame_the_world_holds_its_stats_and_cpu_ms_covers_every_part() {
     let gpu = gpu();
     let (mut world, mut schedule) = scene();
     let mut headset = MockHeadset::new(gpu, MockRig::default(), 32, 32).unwrap();
-    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    let mut frame_loop = FrameLoop::new(gpu, Default::default());
     assert!(world.get_resource::<FrameStats>().is_none());
     for n in 0..2 {
-        let stats =
-            eyelet_xr::headless::frame(&mut world, &mut schedule, &mut headset, &mut renderer)
-                .unwrap()
-                .expect("the mock never skips a frame");
+        let stats = rendered(frame_loop.step(&mut world, &mut schedule, &mut headset, None));
         let held = world.get_resource::<FrameStats>();
         assert_eq!(
             held,
@@ -183,7 +177,7 @@ fn mock_refuses_frames_out_of_order_and_bad_sizes() {
     let gpu = gpu();
     let mut headset = MockHeadset::new(gpu, MockRig::default(), 16, 16).unwrap();
     assert!(matches!(headset.end_frame(), Err(XrError::FrameOrder(_))));
-    assert!(headset.begin_frame().unwrap().is_some());
+    assert!(matches!(headset.begin_frame(), Ok(FrameBegin::Render(_))));
     assert!(matches!(headset.begin_frame(), Err(XrError::FrameOrder(_))));
     assert!(MockHeadset::new(gpu, MockRig::default(), 0, 16).is_err());
     let rig = MockRig {
@@ -196,25 +190,11 @@ fn mock_refuses_frames_out_of_order_and_bad_sizes() {
     ));
 }
 
-/// A headset that asks to skip one frame, as an OpenXR runtime does when the frame would not
-/// be shown.
-struct SkipsFrame {
-    inner: MockHeadset,
-    skip: u64,
-    calls: u64,
-}
-
-impl Headset for SkipsFrame {
-    fn begin_frame(&mut self) -> Result<Option<eyelet_xr::FrameViews>, XrError> {
-        let views = self.inner.begin_frame()?;
-        self.calls += 1;
-        Ok(views.filter(|_| self.calls - 1 != self.skip))
-    }
-    fn eye_targets(&self) -> &eyelet_render::EyeTargets {
-        self.inner.eye_targets()
-    }
-    fn end_frame(&mut self) -> Result<(), XrError> {
-        self.inner.end_frame()
+/// The frame's statistics, or a failure saying what the step did instead.
+fn rendered(step: Result<Step, XrError>) -> FrameStats {
+    match step {
+        Ok(Step::Rendered(stats)) => stats,
+        other => panic!("expected a rendered frame, got {other:?}"),
     }
 }
 
@@ -222,16 +202,16 @@ impl Headset for SkipsFrame {
 fn a_change_made_during_a_skipped_frame_reaches_the_next_rendered_frame() {
     let gpu = gpu();
     let (mut world, mut schedule) = scene();
-    let inner = MockHeadset::new(gpu, MockRig::default(), 48, 48).unwrap();
-    let mut headset = SkipsFrame {
-        inner,
-        skip: 1,
-        calls: 0,
+    // The runtime says not to render frame 1, as OpenXR does when it would not be shown.
+    let rig = MockRig {
+        dropped_frames: vec![1],
+        ..MockRig::default()
     };
-    let mut renderer = eyelet_render::Renderer::new(gpu, Default::default());
+    let mut headset = MockHeadset::new(gpu, rig, 48, 48).unwrap();
+    let mut frame_loop = FrameLoop::new(gpu, Default::default());
     // The mean column of the red sphere's pixels in the left eye.
-    let red_column = |h: &SkipsFrame| {
-        let [left, _] = h.inner.images().expect("read back");
+    let red_column = |h: &MockHeadset| {
+        let [left, _] = h.images().expect("read back");
         let xs: Vec<f64> = (0..left.rgba8.len())
             .filter(|&i| left.rgba8[i][0] as i32 > left.rgba8[i][1] as i32 + 60)
             .map(|i| (i % left.width as usize) as f64)
@@ -239,19 +219,22 @@ fn a_change_made_during_a_skipped_frame_reaches_the_next_rendered_frame() {
         assert!(!xs.is_empty(), "the red sphere is out of view");
         xs.iter().sum::<f64>() / xs.len() as f64
     };
-    let mut next = |world: &mut World, schedule: &mut Schedule, h: &mut SkipsFrame| {
-        eyelet_xr::headless::frame(world, schedule, h, &mut renderer).unwrap()
+    let mut next = |world: &mut World, schedule: &mut Schedule, h: &mut MockHeadset| {
+        frame_loop.step(world, schedule, h, None)
     };
-    next(&mut world, &mut schedule, &mut headset).expect("frame 0 is rendered");
+    rendered(next(&mut world, &mut schedule, &mut headset));
     let before = red_column(&headset);
 
     // The sphere moves right while the headset skips frame 1.
     let mut spheres = world.query_filtered::<&mut Transform, With<Mesh3d>>();
     spheres.single_mut(&mut world).unwrap().translation.x += 0.5;
     let skipped = next(&mut world, &mut schedule, &mut headset);
-    assert!(skipped.is_none(), "frame 1 was skipped");
+    assert!(
+        matches!(skipped, Ok(Step::Skipped(t)) if t.frame == 1),
+        "expected frame 1 skipped, got {skipped:?}"
+    );
 
-    let stats = next(&mut world, &mut schedule, &mut headset).expect("frame 2 is rendered");
+    let stats = rendered(next(&mut world, &mut schedule, &mut headset));
     let after = red_column(&headset);
     assert!(
         after > before + 3.0,

@@ -1,6 +1,6 @@
 //! The mock headset's script, eyes and clock: pure functions of time, tested without a GPU.
 
-use eyelet_xr::{FrameClock, Keyframe, MockRig, Path, Pose, RIGHT_EYE_FOV, mirrored};
+use eyelet_xr::{FrameClock, Hand, Keyframe, MockRig, Path, Pose, RIGHT_EYE_FOV, mirrored};
 use glam::{DQuat, DVec3};
 use std::f64::consts::FRAC_PI_2;
 
@@ -131,8 +131,9 @@ fn hands_follow_the_head() {
         FRAC_PI_2,
         1.0,
     ));
-    let start = rig.hands_at(0.0).right.unwrap();
-    let end = rig.hands_at(1.0).right.unwrap();
+    let start = rig.input_at(0.0).hand(Hand::Right).grip;
+    let end = rig.input_at(1.0).hand(Hand::Right).grip;
+    assert!(rig.input_at(1.0).hand(Hand::Right).tracked);
     // The right hand starts right of and in front of the head; after a quarter turn to the
     // left it is in front (−X) and to the right (−Z) of the turned head.
     assert!(start.position.distance(DVec3::new(0.2, 1.2, -0.35)) < 1e-12);
