@@ -1,0 +1,102 @@
+//! The mock headset as a test double of an OpenXR runtime: a session that starts late and
+//! ends by itself, dropped frames, per-eye sizes, haptics, through the one frame loop.
+
+use std::sync::OnceLock;
+
+use bevy_ecs::prelude::*;
+use eyelet_render::GpuContext;
+use eyelet_scene::*;
+use eyelet_xr::{
+    FrameLoop, Hand, HapticPulse, Haptics, Input, MockHeadset, MockRig, SessionState as S, Step,
+};
+
+fn gpu() -> &'static GpuContext {
+    static GPU: OnceLock<GpuContext> = OnceLock::new();
+    GPU.get_or_init(|| {
+        GpuContext::headless().unwrap_or_else(|e| panic!("these tests need a GPU adapter: {e}"))
+    })
+}
+
+fn scene() -> (World, Schedule) {
+    let mut world = World::new();
+    init_scene(&mut world);
+    world.init_resource::<Input>();
+    world.init_resource::<Haptics>();
+    let mut schedule = Schedule::default();
+    add_scene_systems(&mut schedule);
+    (world, schedule)
+}
+
+/// What each step did: 'R' rendered, 's' skipped, 'X' exit.
+fn run(headset: &mut MockHeadset, world: &mut World, schedule: &mut Schedule, n: usize) -> String {
+    let mut frame_loop = FrameLoop::new(gpu(), Default::default());
+    (0..n)
+        .map(
+            |_| match frame_loop.step(world, schedule, headset, None).unwrap() {
+                Step::Rendered(_) => 'R',
+                Step::Skipped(_) => 's',
+                Step::Exit => 'X',
+            },
+        )
+        .collect()
+}
+
+#[test]
+fn a_session_that_becomes_visible_late_skips_until_then_and_exits_when_told() {
+    let rig = MockRig {
+        session: vec![
+            (0, S::Idle),
+            (1, S::Ready),
+            (1, S::Synchronized),
+            (3, S::Visible),
+            (4, S::Focused),
+            (6, S::Visible),
+            (6, S::Synchronized),
+            (6, S::Stopping),
+            (7, S::Idle),
+            (7, S::Exiting),
+        ],
+        dropped_frames: vec![4],
+        ..MockRig::default()
+    };
+    let mut headset = MockHeadset::new(gpu(), rig, 16, 16).unwrap();
+    let (mut world, mut schedule) = scene();
+    // 0: idle, 1-2: synchronized (not shown), 3: visible, 4: dropped, 5: focused,
+    // 6: stopping, 7: exiting.
+    let steps = run(&mut headset, &mut world, &mut schedule, 8);
+    assert_eq!(
+        steps, "sssRsRsX",
+        "expected frames rendered only while visible"
+    );
+    assert!(headset.session().unexpected().is_empty());
+    assert!(!headset.session().is_running());
+}
+
+#[test]
+fn per_eye_sizes_make_one_texture_of_the_larger_sides() {
+    let headset =
+        MockHeadset::with_eye_sizes(gpu(), MockRig::default(), [(40, 30), (36, 32)]).unwrap();
+    let t = eyelet_xr::Headset::eye_targets(&headset);
+    assert_eq!((t.width, t.height), (40, 32));
+    assert_eq!(headset.eye_sizes(), [(40, 30), (36, 32)]);
+}
+
+#[test]
+fn haptic_pulses_systems_ask_for_reach_the_mock_with_their_frame() {
+    let (mut world, mut schedule) = scene();
+    schedule.add_systems(
+        (|time: Res<eyelet_xr::FrameTime>, mut haptics: ResMut<Haptics>| {
+            if time.frame == 1 {
+                haptics.pulse(HapticPulse::short(Hand::Left));
+            }
+        })
+        .before(recenter_render_origin),
+    );
+    let mut headset = MockHeadset::new(gpu(), MockRig::default(), 16, 16).unwrap();
+    assert_eq!(run(&mut headset, &mut world, &mut schedule, 3), "RRR");
+    assert_eq!(
+        headset.haptics_log(),
+        &[(1, HapticPulse::short(Hand::Left))]
+    );
+    assert!(world.resource::<Haptics>().pending().is_empty(), "drained");
+}
