@@ -12,16 +12,30 @@ mod support;
 
 use std::process::ExitCode;
 
+use bevy_ecs::prelude::*;
 use eyelet_render::{EyeTargets, GpuContext};
+use eyelet_scene::*;
 use eyelet_xr::desktop::{
     Blit, Desktop, Mirror, ViewMode, dpi::PhysicalSize, winit_window::Window,
 };
+use eyelet_xr::desktop::{
+    DesktopOptions, FlatscreenHeadset, FlatscreenSettings, RunEnd, run_flatscreen, run_mirror,
+};
+use eyelet_xr::{FrameLoop, Hand, MockHeadset, MockRig, Step};
+use glam::Vec3;
 use support::{Frame, X11, expected_window, eye_pattern, first_difference};
 
 /// Pixels per eye: small, as every GPU test here.
 const EYE: (u32, u32) = (96, 64);
 
 type Check = fn(&mut Desktop, &GpuContext, &X11) -> Result<(), String>;
+
+/// Each check with its name.
+macro_rules! checks {
+    ($($check:ident),* $(,)?) => {
+        &[$((stringify!($check), $check as Check)),*]
+    };
+}
 
 fn main() -> ExitCode {
     let server = match support::Xvfb::ensure() {
@@ -31,6 +45,7 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    server.watchdog(std::time::Duration::from_secs(300));
     let run = || -> Result<(u32, u32), String> {
         let mut desktop = Desktop::new().map_err(|e| e.to_string())?;
         let gpu = desktop
@@ -42,22 +57,20 @@ fn main() -> ExitCode {
             gpu.backend_name()
         );
         let x11 = X11::connect()?;
-        let checks: &[(&str, Check)] = &[
-            (
-                "blit_keeps_bytes_into_srgb_and_unorm_targets",
-                blit_keeps_bytes_into_srgb_and_unorm_targets,
-            ),
-            (
-                "mirror_blit_shows_each_mode_exactly",
-                mirror_blit_shows_each_mode_exactly,
-            ),
-            (
-                "resize_letterboxes_and_zero_size_skips",
-                resize_letterboxes_and_zero_size_skips,
-            ),
+        let checks: &[(&str, Check)] = checks![
+            blit_keeps_bytes_into_srgb_and_unorm_targets,
+            mirror_blit_shows_each_mode_exactly,
+            resize_letterboxes_and_zero_size_skips,
+            flatscreen_window_shows_its_eye_images,
+            mirror_of_the_mock_shows_its_eye_images,
+            x_keys_and_buttons_move_the_head_and_pull_the_trigger,
+            run_flatscreen_renders_frames_then_ends_on_close,
+            run_mirror_renders_the_mock_then_ends_on_close,
         ];
         let (mut passed, mut failed) = (0, 0);
-        for (name, check) in checks {
+        // `desktop_window NAME` runs the checks whose names contain NAME.
+        let filter = std::env::args().nth(1).unwrap_or_default();
+        for (name, check) in checks.iter().filter(|(n, _)| n.contains(filter.as_str())) {
             match check(&mut desktop, &gpu, &x11) {
                 Ok(()) => {
                     println!("test {name} ... ok");
@@ -199,7 +212,7 @@ fn mirror_blit_shows_each_mode_exactly(
         let window = open(desktop, size)?;
         let mut mirror = Mirror::new(gpu, window.clone(), mode).map_err(|e| e.to_string())?;
         let want = expected_window(&eyes.images, mode, size);
-        let got = x11.until_shown(desktop, &window, &want, || {
+        let got = x11.until_shown(desktop, support::x11_window(&window)?, &want, || {
             mirror.show(gpu, &eyes.targets).map_err(|e| e.to_string())
         })?;
         if let Some(d) = first_difference(&want, &got) {
@@ -232,7 +245,7 @@ fn resize_letterboxes_and_zero_size_skips(
         ));
     }
     let want = expected_window(&eyes.images, ViewMode::Left, wide);
-    let got = x11.until_shown(desktop, &window, &want, || {
+    let got = x11.until_shown(desktop, support::x11_window(&window)?, &want, || {
         mirror.show(gpu, &eyes.targets).map_err(|e| e.to_string())
     })?;
     if let Some(d) = first_difference(&want, &got) {
@@ -242,6 +255,304 @@ fn resize_letterboxes_and_zero_size_skips(
     let shown = mirror.show(gpu, &eyes.targets).map_err(|e| e.to_string())?;
     if shown {
         return Err("a zero-size (minimized) window presented a frame; expected none".into());
+    }
+    Ok(())
+}
+
+/// A lit sphere left of centre and a box to the right in front of the default head, so the
+/// eyes differ and left, right and top, bottom are told apart.
+fn scene() -> (World, Schedule) {
+    let mut world = World::new();
+    init_scene(&mut world);
+    let sphere = world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::uv_sphere(0.4, 24, 12))
+        .unwrap();
+    let cube = world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.5))
+        .unwrap();
+    let red = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material::new(ShadingModel::Phong, Vec3::new(0.8, 0.1, 0.1)))
+        .unwrap();
+    let green = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material::new(
+            ShadingModel::Lambert,
+            Vec3::new(0.1, 0.7, 0.2),
+        ))
+        .unwrap();
+    world.spawn((
+        Mesh3d(sphere),
+        Material3d(red),
+        Transform::from_xyz(-0.4, 1.8, -2.0),
+    ));
+    world.spawn((
+        Mesh3d(cube),
+        Material3d(green),
+        Transform::from_xyz(0.5, 1.3, -2.5),
+    ));
+    world.spawn((
+        PointLight {
+            color: Vec3::ONE,
+            intensity: 6.0,
+            range: None,
+        },
+        Transform::from_xyz(1.0, 2.5, 0.0),
+    ));
+    let mut schedule = Schedule::default();
+    add_scene_systems(&mut schedule);
+    (world, schedule)
+}
+
+fn frames_of(images: &[eyelet_render::EyeImage; 2]) -> [Frame; 2] {
+    images.clone().map(|i| Frame {
+        width: i.width,
+        height: i.height,
+        rgba: i.rgba8,
+    })
+}
+
+fn flatscreen(gpu: &GpuContext) -> Result<FlatscreenHeadset, String> {
+    let mut headset = FlatscreenHeadset::new(
+        gpu,
+        FlatscreenSettings {
+            width: EYE.0,
+            height: EYE.1,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    headset.set_read_back(true);
+    Ok(headset)
+}
+
+/// The flatscreen renders the scene in stereo through the frame loop and the window shows
+/// the eye images it rendered, in each view mode (the head stands still, so every frame
+/// renders the same images).
+fn flatscreen_window_shows_its_eye_images(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    x11: &X11,
+) -> Result<(), String> {
+    let (mut world, mut schedule) = scene();
+    let mut headset = flatscreen(gpu)?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    for mode in [ViewMode::Left, ViewMode::Right, ViewMode::Both] {
+        let mut mirror = Mirror::open(desktop, gpu, "eyelet flatscreen test", EYE, mode)
+            .map_err(|e| e.to_string())?;
+        let id = support::x11_window(mirror.window().window())?;
+        frames
+            .step(&mut world, &mut schedule, &mut headset, Some(&mut mirror))
+            .map_err(|e| e.to_string())?;
+        let images = headset
+            .images()
+            .cloned()
+            .ok_or("the flatscreen read nothing back")?;
+        let [left, right] = frames_of(&images);
+        if left == right {
+            return Err("the flatscreen's two eyes rendered the same image: not stereo".into());
+        }
+        let size = mode.content_size(EYE.0, EYE.1);
+        let want = expected_window(&[left, right], mode, size);
+        let got = x11.until_shown(desktop, id, &want, || {
+            frames
+                .step(&mut world, &mut schedule, &mut headset, Some(&mut mirror))
+                .map(|s| matches!(s, Step::Rendered(_)))
+                .map_err(|e| e.to_string())
+        })?;
+        if let Some(d) = first_difference(&want, &got) {
+            return Err(format!(
+                "flatscreen {mode:?}: the window differs from the eye images: {d}"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A mirror of the mock headset shows the eye images the mock read back, both side by side.
+fn mirror_of_the_mock_shows_its_eye_images(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    x11: &X11,
+) -> Result<(), String> {
+    let (mut world, mut schedule) = scene();
+    let size = (80, 60);
+    let mut mock =
+        MockHeadset::new(gpu, MockRig::default(), size.0, size.1).map_err(|e| e.to_string())?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let mut mirror = Mirror::open(desktop, gpu, "eyelet mirror test", size, ViewMode::Both)
+        .map_err(|e| e.to_string())?;
+    let id = support::x11_window(mirror.window().window())?;
+    let mut images = None;
+    for _ in 0..10 {
+        mirror
+            .step(&mut frames, &mut world, &mut schedule, &mut mock)
+            .map_err(|e| e.to_string())?;
+        images = mock.images().cloned();
+        if images.is_some() {
+            break;
+        }
+    }
+    let images = frames_of(&images.ok_or("the mock rendered no frame in 10")?);
+    let want = expected_window(&images, ViewMode::Both, (size.0 * 2, size.1));
+    let got = x11.until_shown(desktop, id, &want, || {
+        mirror
+            .step(&mut frames, &mut world, &mut schedule, &mut mock)
+            .map(|s| matches!(s, Step::Rendered(_)))
+            .map_err(|e| e.to_string())
+    })?;
+    if let Some(d) = first_difference(&want, &got) {
+        return Err(format!(
+            "mirror of the mock: the window differs from its eyes: {d}"
+        ));
+    }
+    Ok(())
+}
+
+/// Keys and buttons sent through the X server (XTEST) reach the flatscreen's controls: W
+/// walks the head forward, the left button pulls the right hand's trigger, moving the
+/// pointer right turns the head right.
+fn x_keys_and_buttons_move_the_head_and_pull_the_trigger(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    x11: &X11,
+) -> Result<(), String> {
+    let (mut world, mut schedule) = scene();
+    let mut headset = flatscreen(gpu)?;
+    headset.set_read_back(false);
+    let start = headset.settings().start.position;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let mut mirror = Mirror::open(desktop, gpu, "eyelet input test", EYE, ViewMode::Left)
+        .map_err(|e| e.to_string())?;
+    let id = support::x11_window(mirror.window().window())?;
+    let mut run_until =
+        |what: &str, done: &dyn Fn(&FlatscreenHeadset) -> bool| -> Result<(), String> {
+            let t = std::time::Instant::now();
+            while t.elapsed() < std::time::Duration::from_secs(5) {
+                mirror
+                    .pump(desktop, gpu, |e| headset.controls_mut().window_event(e))
+                    .map_err(|e| e.to_string())?;
+                mirror
+                    .step(&mut frames, &mut world, &mut schedule, &mut headset)
+                    .map_err(|e| e.to_string())?;
+                if done(&headset) {
+                    return Ok(());
+                }
+                std::thread::sleep(std::time::Duration::from_millis(10));
+            }
+            let input = headset.last_views().map(|v| v.input);
+            Err(format!("expected {what}; after 5 s the input is {input:?}"))
+        };
+    run_until("a first frame", &|_| true)?;
+    x11.focus_and_point(id, EYE.0 as i16 / 2, EYE.1 as i16 / 2)?;
+    run_until("the pointer in the window", &|_| true)?;
+    x11.key(support::KEYCODE_W, true)?;
+    x11.button(1, true)?;
+    let walked = |h: &FlatscreenHeadset| {
+        h.last_views().is_some_and(|v| {
+            v.input.head.position.z < start.z - 0.05 && v.input.hand(Hand::Right).trigger == 1.0
+        })
+    };
+    run_until(
+        "the head walked forward (−Z) with the trigger pulled",
+        &walked,
+    )?;
+    x11.key(support::KEYCODE_W, false)?;
+    x11.button(1, false)?;
+    run_until("the trigger released", &|h: &FlatscreenHeadset| {
+        h.last_views()
+            .is_some_and(|v| v.input.hand(Hand::Right).trigger == 0.0)
+    })?;
+    x11.focus_and_point(id, EYE.0 as i16 / 2 + 30, EYE.1 as i16 / 2)?;
+    run_until(
+        "the head turned right (forward +X)",
+        &|h: &FlatscreenHeadset| {
+            h.last_views()
+                .is_some_and(|v| v.input.head.forward().x > 0.05)
+        },
+    )
+}
+
+/// `run_flatscreen` renders the frames asked for and returns; with no frame limit, closing
+/// the window (the window manager's delete message) ends it with `Ok(Closed)`.
+fn run_flatscreen_renders_frames_then_ends_on_close(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    _: &X11,
+) -> Result<(), String> {
+    let (mut world, mut schedule) = scene();
+    let mut headset = flatscreen(gpu)?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let mut options = DesktopOptions {
+        title: "eyelet run test".into(),
+        frames: 3,
+        ..Default::default()
+    };
+    let end = run_flatscreen(
+        desktop,
+        &mut frames,
+        &mut world,
+        &mut schedule,
+        &mut headset,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
+    let last = headset.last_views().map(|v| v.time.frame);
+    if end != RunEnd::Frames || last != Some(2) {
+        return Err(format!(
+            "3 frames: expected Frames after frame 2, got {end:?} after {last:?}"
+        ));
+    }
+    options.frames = 0;
+    options.title = "eyelet close test".into();
+    let closer = support::close_when_open(&options.title);
+    let end = run_flatscreen(
+        desktop,
+        &mut frames,
+        &mut world,
+        &mut schedule,
+        &mut headset,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
+    closer.join().map_err(|_| "the closing thread panicked")??;
+    if end != RunEnd::Closed {
+        return Err(format!("closing the window: expected Closed, got {end:?}"));
+    }
+    Ok(())
+}
+
+/// `run_mirror` drives the mock from the window's loop until the window is closed.
+fn run_mirror_renders_the_mock_then_ends_on_close(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    _: &X11,
+) -> Result<(), String> {
+    let (mut world, mut schedule) = scene();
+    let mut mock = MockHeadset::new(gpu, MockRig::default(), 64, 64).map_err(|e| e.to_string())?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let options = DesktopOptions {
+        title: "eyelet mirror close test".into(),
+        ..Default::default()
+    };
+    let closer = support::close_when_open(&options.title);
+    let end = run_mirror(
+        desktop,
+        &mut frames,
+        &mut world,
+        &mut schedule,
+        &mut mock,
+        &options,
+    )
+    .map_err(|e| e.to_string())?;
+    closer.join().map_err(|_| "the closing thread panicked")??;
+    if end != RunEnd::Closed || mock.next_frame() == 0 {
+        return Err(format!(
+            "expected Closed after some frames, got {end:?} after {} frames",
+            mock.next_frame()
+        ));
     }
     Ok(())
 }

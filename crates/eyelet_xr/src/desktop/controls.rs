@@ -99,7 +99,8 @@ impl KeyboardMouse {
 
     /// Feeds a window event: keys, cursor motion, mouse buttons, focus. Returns the command
     /// it asks for, if any. Losing focus releases every key and button (their releases go
-    /// to another window).
+    /// to another window); entering the window or gaining focus re-anchors the cursor, so
+    /// the head does not jump by where the pointer was meanwhile.
     pub fn window_event(&mut self, event: &WindowEvent) -> Option<Command> {
         match event {
             WindowEvent::KeyboardInput { event, .. } => {
@@ -109,7 +110,11 @@ impl KeyboardMouse {
                 self.cursor_moved(position.x, position.y);
                 None
             }
-            WindowEvent::CursorLeft { .. } => {
+            // Travel outside the window, or before it had focus, is no look: the next
+            // position inside only anchors (the pointer may enter far from where it left).
+            WindowEvent::CursorLeft { .. }
+            | WindowEvent::CursorEntered { .. }
+            | WindowEvent::Focused(true) => {
                 self.cursor = None;
                 None
             }
@@ -300,6 +305,19 @@ mod tests {
         press(&mut c, KeyCode::KeyW, ElementState::Pressed);
         let moved = c.advance(1.0).position - head.position;
         assert!(near(moved, want * 1.5), "{moved:?}");
+    }
+
+    #[test]
+    fn entering_the_window_re_anchors_the_cursor_without_a_jump() {
+        let mut c = at_origin();
+        c.window_event(&cursor(512.0, 384.0));
+        c.window_event(&WindowEvent::CursorEntered {
+            device_id: DeviceId::dummy(),
+        });
+        c.window_event(&cursor(48.0, 32.0));
+        assert_eq!(c.advance(0.0).orientation, DQuat::IDENTITY);
+        c.window_event(&cursor(58.0, 32.0));
+        assert!(c.advance(0.0).forward().x > 0.0, "moving right turns right");
     }
 
     #[test]

@@ -3,13 +3,57 @@
 //! flatscreen headset's eyes, so the window shows exactly what the eyes were given.
 
 use std::sync::Arc;
+use std::time::Duration;
 
+use bevy_ecs::schedule::Schedule;
+use bevy_ecs::world::World;
 use eyelet_render::{EyeTargets, GpuContext};
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, WindowEvent};
+use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::Window;
 
-use super::blit::{Blit, ViewMode};
+use super::blit::{Blit, ViewMode, letterbox};
+use super::controls::Command;
+use super::events::Desktop;
 use super::window::DesktopWindow;
-use crate::XrError;
+use crate::{EyeSink, FrameLoop, Headset, Step, XrError};
+
+/// The largest window opened for the eyes, pixels: bigger eye images are shown scaled down.
+const MAX_WINDOW: (u32, u32) = (1600, 900);
+
+/// How long [`Mirror::pump`] waits for events while the window is minimized (nothing is
+/// presented then, so there is no vsync to pace the loop).
+const MINIMIZED_WAIT: Duration = Duration::from_millis(50);
+
+/// What the window asked for in a [`Mirror::pump`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WindowState {
+    /// Open, with an area: render and present.
+    Open,
+    /// Open but minimized (no area): nothing is presented.
+    Minimized,
+    /// The user closed it: end the run.
+    Closed,
+}
+
+/// The toggle key of a mirror with no keyboard controls: Tab or V, once per press.
+#[must_use]
+pub fn toggle_key(event: &WindowEvent) -> Option<Command> {
+    match event {
+        WindowEvent::KeyboardInput { event, .. }
+            if event.state == ElementState::Pressed
+                && !event.repeat
+                && matches!(
+                    event.physical_key,
+                    PhysicalKey::Code(KeyCode::Tab | KeyCode::KeyV)
+                ) =>
+        {
+            Some(Command::ToggleView)
+        }
+        _ => None,
+    }
+}
 
 /// A window that shows the eye images of each rendered frame: the left eye, the right eye,
 /// or both side by side ([`ViewMode`], cycled by [`toggle`](Self::toggle)), letterboxed.
@@ -33,6 +77,31 @@ impl Mirror {
             mode,
             presented: 0,
         })
+    }
+
+    /// Opens a window titled `title` sized for eyes of `eye_size` pixels shown as `mode` (at
+    /// scale 1 where that fits on a screen, else scaled down keeping the aspect), and a
+    /// mirror into it.
+    pub fn open(
+        desktop: &mut Desktop,
+        gpu: &GpuContext,
+        title: &str,
+        eye_size: (u32, u32),
+        mode: ViewMode,
+    ) -> Result<Self, XrError> {
+        let content = mode.content_size(eye_size.0, eye_size.1);
+        let fits = content.0 <= MAX_WINDOW.0 && content.1 <= MAX_WINDOW.1;
+        let size = if fits {
+            content
+        } else {
+            letterbox(MAX_WINDOW, content).map_or(content, |r| (r.width, r.height))
+        };
+        let window = desktop.open_window(
+            Window::default_attributes()
+                .with_title(title)
+                .with_inner_size(PhysicalSize::new(size.0, size.1)),
+        )?;
+        Self::new(gpu, window, mode)
     }
 
     /// The window and its surface.
@@ -69,6 +138,54 @@ impl Mirror {
         self.window.resize(gpu, width, height);
     }
 
+    /// Handles what the window system sent this window: close, resize (a zero size while
+    /// minimized), the toggle key; every other event of this window goes to `input` (the
+    /// flatscreen's keyboard and mouse, or [`toggle_key`]), whose [`Command`] is applied.
+    /// Waits a little for events while minimized, else not at all.
+    pub fn pump(
+        &mut self,
+        desktop: &mut Desktop,
+        gpu: &GpuContext,
+        mut input: impl FnMut(&WindowEvent) -> Option<Command>,
+    ) -> Result<WindowState, XrError> {
+        let wait = (self.window.size() == (0, 0)).then_some(MINIMIZED_WAIT);
+        let id = self.window.window().id();
+        for (window, event) in desktop.pump(Some(wait.unwrap_or(Duration::ZERO)))? {
+            if window != id {
+                continue;
+            }
+            match event {
+                WindowEvent::CloseRequested | WindowEvent::Destroyed => {
+                    tracing::info!("window closed");
+                    return Ok(WindowState::Closed);
+                }
+                WindowEvent::Resized(size) => self.resize(gpu, size.width, size.height),
+                event => {
+                    if input(&event) == Some(Command::ToggleView) {
+                        self.toggle();
+                    }
+                }
+            }
+        }
+        Ok(if self.window.size() == (0, 0) {
+            WindowState::Minimized
+        } else {
+            WindowState::Open
+        })
+    }
+
+    /// One frame of `world` with `headset` through `frame_loop`, this mirror seeing the eye
+    /// images ([`FrameLoop::step`] with this mirror as its sink).
+    pub fn step(
+        &mut self,
+        frame_loop: &mut FrameLoop,
+        world: &mut World,
+        schedule: &mut Schedule,
+        headset: &mut dyn Headset,
+    ) -> Result<Step, XrError> {
+        frame_loop.step(world, schedule, headset, Some(self))
+    }
+
     /// Blits `targets` (this frame's eye images, already rendered) into the window and
     /// presents it. `false` when nothing was presented: the window is minimized, occluded,
     /// or its surface was outdated (reconfigured for the next frame).
@@ -96,5 +213,12 @@ impl Mirror {
         gpu.queue.present(frame);
         self.presented += 1;
         Ok(true)
+    }
+}
+
+impl EyeSink for Mirror {
+    /// Blits the eyes into the window and presents it (nothing while minimized).
+    fn eyes_rendered(&mut self, gpu: &GpuContext, targets: &EyeTargets) -> Result<(), XrError> {
+        self.show(gpu, targets).map(drop)
     }
 }

@@ -10,13 +10,17 @@
 mod blit;
 mod controls;
 mod events;
+mod flatscreen;
 mod mirror;
+mod run;
 mod window;
 
 pub use blit::{Blit, Rect, ViewMode, letterbox};
 pub use controls::{Command, ControlSettings, KeyboardMouse};
 pub use events::Desktop;
-pub use mirror::Mirror;
+pub use flatscreen::{FlatscreenHeadset, FlatscreenSettings, RIGHT_HAND_OFFSET};
+pub use mirror::{Mirror, WindowState, toggle_key};
+pub use run::{DesktopOptions, RunEnd, run_flatscreen, run_mirror};
 pub use window::DesktopWindow;
 /// winit's window types, for opening windows with [`Desktop::open_window`].
 pub use winit::{dpi, event, keyboard, window as winit_window};

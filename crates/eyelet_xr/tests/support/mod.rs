@@ -4,7 +4,6 @@
 #![allow(dead_code)] // each test binary uses part of it
 
 use std::process::{Child, Command, Stdio};
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use eyelet_render::{EyeTargets, GpuContext};
@@ -15,6 +14,7 @@ use winit::raw_window_handle::{HasWindowHandle, RawWindowHandle};
 use x11rb::connection::Connection;
 use x11rb::protocol::xproto::{ConnectionExt, ImageFormat, ImageOrder};
 use x11rb::rust_connection::RustConnection;
+use x11rb::wrapper::ConnectionExt as _;
 
 /// How long a window may take to show a presented frame before a check gives up.
 const SHOW_TIMEOUT: Duration = Duration::from_secs(5);
@@ -98,6 +98,26 @@ impl Xvfb {
     }
 }
 
+impl Xvfb {
+    /// Ends the process with a failure after `limit` unless it ended before: a check that
+    /// hangs (a window that never closes) fails the run instead of stalling CI. Stops the
+    /// Xvfb this binary started first.
+    pub fn watchdog(&self, limit: Duration) {
+        let pid = self.0.as_ref().map(Child::id);
+        std::thread::spawn(move || {
+            std::thread::sleep(limit);
+            eprintln!("desktop_window: still running after {limit:?}: a check hung");
+            println!("0 passed, 1 failed");
+            if let Some(pid) = pid {
+                let _ = Command::new("kill")
+                    .args(["-TERM", &pid.to_string()])
+                    .status();
+            }
+            std::process::exit(1);
+        });
+    }
+}
+
 impl Drop for Xvfb {
     fn drop(&mut self) {
         // SIGTERM first, so the server removes its lock file and socket; SIGKILL if it
@@ -138,8 +158,7 @@ impl X11 {
     }
 
     /// The window's pixels as the X server holds them.
-    pub fn read(&self, window: &Window) -> Result<Frame, String> {
-        let id = x11_window(window)?;
+    pub fn read(&self, id: u32) -> Result<Frame, String> {
         let err = |e: &dyn std::fmt::Display| format!("X GetImage of window {id:#x}: {e}");
         let geometry = self
             .conn
@@ -221,7 +240,7 @@ impl X11 {
     pub fn until_shown(
         &self,
         desktop: &mut Desktop,
-        window: &Arc<Window>,
+        window: u32,
         want: &Frame,
         mut show: impl FnMut() -> Result<bool, String>,
     ) -> Result<Frame, String> {
@@ -428,5 +447,133 @@ pub fn blit_offscreen(
         width: size.0,
         height: size.1,
         rgba,
+    })
+}
+
+/// The X keycode of the W key (evdev scancode 17 + 8), which winit reads as `KeyCode::KeyW`
+/// whatever the keymap.
+pub const KEYCODE_W: u8 = 25;
+
+impl X11 {
+    /// Gives `window` the keyboard focus and moves the pointer to `(x, y)` inside it.
+    pub fn focus_and_point(&self, window: u32, x: i16, y: i16) -> Result<(), String> {
+        use x11rb::protocol::xproto::InputFocus;
+        use x11rb::protocol::xtest::ConnectionExt as _;
+        let e = |e: &dyn std::fmt::Display| format!("XTEST pointer: {e}");
+        let translated = self
+            .conn
+            .translate_coordinates(window, self.root(), x, y)
+            .map_err(|x| e(&x))?
+            .reply()
+            .map_err(|x| e(&x))?;
+        self.conn
+            .set_input_focus(InputFocus::POINTER_ROOT, window, x11rb::CURRENT_TIME)
+            .map_err(|x| e(&x))?;
+        self.conn
+            .xtest_fake_input(
+                x11rb::protocol::xproto::MOTION_NOTIFY_EVENT,
+                0,
+                x11rb::CURRENT_TIME,
+                self.root(),
+                translated.dst_x,
+                translated.dst_y,
+                0,
+            )
+            .map_err(|x| e(&x))?;
+        self.conn.sync().map_err(|x| e(&x))
+    }
+
+    /// Presses or releases key `keycode` through XTEST.
+    pub fn key(&self, keycode: u8, down: bool) -> Result<(), String> {
+        use x11rb::protocol::xproto::{KEY_PRESS_EVENT, KEY_RELEASE_EVENT};
+        let kind = if down {
+            KEY_PRESS_EVENT
+        } else {
+            KEY_RELEASE_EVENT
+        };
+        self.fake(kind, keycode)
+    }
+
+    /// Presses or releases mouse button `button` (1 left, 3 right) through XTEST.
+    pub fn button(&self, button: u8, down: bool) -> Result<(), String> {
+        use x11rb::protocol::xproto::{BUTTON_PRESS_EVENT, BUTTON_RELEASE_EVENT};
+        let kind = if down {
+            BUTTON_PRESS_EVENT
+        } else {
+            BUTTON_RELEASE_EVENT
+        };
+        self.fake(kind, button)
+    }
+
+    fn fake(&self, kind: u8, detail: u8) -> Result<(), String> {
+        use x11rb::protocol::xtest::ConnectionExt as _;
+        let e = |e: &dyn std::fmt::Display| format!("XTEST input: {e}");
+        self.conn
+            .xtest_fake_input(kind, detail, x11rb::CURRENT_TIME, self.root(), 0, 0, 0)
+            .map_err(|x| e(&x))?;
+        self.conn.sync().map_err(|x| e(&x))
+    }
+
+    fn root(&self) -> u32 {
+        self.conn.setup().roots[0].root
+    }
+}
+
+/// On another thread and connection: waits for a top-level window titled `title`, lets it
+/// run for a moment, then asks it to close as a window manager would (a `WM_PROTOCOLS`
+/// client message carrying `WM_DELETE_WINDOW`).
+pub fn close_when_open(title: &str) -> std::thread::JoinHandle<Result<(), String>> {
+    use x11rb::protocol::xproto::{AtomEnum, ClientMessageEvent, EventMask};
+    let title = title.as_bytes().to_vec();
+    std::thread::spawn(move || {
+        let e = |e: &dyn std::fmt::Display| {
+            let message = format!("closing the window: {e}");
+            // Printed now: the run it should end goes on until it is closed.
+            eprintln!("{message}");
+            message
+        };
+        let (conn, screen) = x11rb::connect(None).map_err(|x| e(&x))?;
+        let root = conn.setup().roots[screen].root;
+        let atom = |name: &[u8]| -> Result<u32, String> {
+            Ok(conn
+                .intern_atom(false, name)
+                .map_err(|x| e(&x))?
+                .reply()
+                .map_err(|x| e(&x))?
+                .atom)
+        };
+        let protocols = atom(b"WM_PROTOCOLS")?;
+        let delete = atom(b"WM_DELETE_WINDOW")?;
+        let net_name = atom(b"_NET_WM_NAME")?;
+        let start = Instant::now();
+        let window = loop {
+            if start.elapsed() > Duration::from_secs(10) {
+                return Err(e(&"no window with that title appeared in 10 s"));
+            }
+            let tree = conn
+                .query_tree(root)
+                .map_err(|x| e(&x))?
+                .reply()
+                .map_err(|x| e(&x))?;
+            let titled = tree.children.iter().copied().find(|&w| {
+                [u32::from(AtomEnum::WM_NAME), net_name].iter().any(|&p| {
+                    conn.get_property(false, w, p, AtomEnum::ANY, 0, 256)
+                        .ok()
+                        .and_then(|c| c.reply().ok())
+                        .is_some_and(|r| r.value == title)
+                })
+            });
+            if let Some(w) = titled {
+                break w;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        std::thread::sleep(Duration::from_millis(300));
+        let message = ClientMessageEvent::new(32, window, protocols, [delete, 0, 0, 0, 0]);
+        conn.send_event(false, window, EventMask::NO_EVENT, message)
+            .map_err(|x| e(&x))?;
+        // A round trip, not a flush: a connection closed right after its last request
+        // may have that request dropped by the server.
+        conn.sync().map_err(|x| e(&x))
     })
 }
