@@ -49,6 +49,7 @@
 
 mod clip;
 mod error;
+mod hidden;
 pub mod image;
 mod interpolate;
 mod merge;

@@ -88,6 +88,14 @@ impl Target {
         self.coverage[i] = coverage;
     }
 
+    /// Marks `(x, y)` hidden: depth at the near plane (reversed-Z 1), which no fragment
+    /// passes, and [`Coverage::HIDDEN`].
+    pub fn hide(&mut self, x: u32, y: u32) {
+        let i = self.index(x, y);
+        self.depth[i] = 1.0;
+        self.coverage[i] = Coverage::HIDDEN;
+    }
+
     /// The finished image.
     #[must_use]
     pub fn into_image(self) -> EyeImage {

@@ -217,6 +217,7 @@ fn render_prepared(
     clear: DVec4,
 ) -> EyeImage {
     let mut target = Target::new(settings.width, settings.height, clear);
+    crate::hidden::cover_hidden_area(&mut target, view);
     for item in items {
         let clip = crate::vertex::clip_positions(&item.world, &view.clip_from_world);
         for (t, tri) in item.mesh.indices().chunks_exact(3).enumerate() {

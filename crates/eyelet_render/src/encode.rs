@@ -1,11 +1,12 @@
-//! Encode: the frame's draws recorded into render passes, opaque and masked batches first,
-//! then blended ones back to front (the order [`Plan`] gives).
+//! Encode: the frame's draws recorded into render passes: the hidden area first, then
+//! opaque and masked batches, then blended ones back to front (the order [`Plan`] gives).
 //!
 //! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
 //! eye layer binds the view uniforms at that eye's dynamic offset (each followed by its
 //! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver)).
 
 use crate::batch::Plan;
+use crate::hidden_area::HiddenArea;
 use crate::pipeline::PipelineCache;
 use crate::targets::{EyeTargets, OwnedAttachments, PassAttachments};
 use crate::upload::SceneBuffers;
@@ -21,6 +22,10 @@ pub(crate) struct EncodeInput<'a> {
     pub clear: wgpu::Color,
     /// One multiview pass instead of one pass per eye.
     pub multiview: bool,
+    /// Samples per pixel of the passes' attachments.
+    pub samples: u32,
+    /// The hidden area, drawn first in each pass.
+    pub hidden: &'a HiddenArea,
     /// Timestamps at the start of the first and the end of the last pass.
     pub timestamps: Option<&'a wgpu::QuerySet>,
 }
@@ -41,7 +46,7 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
     let mut out = Encoded::default();
     if input.multiview {
         if let Some(both) = input.attachments.both(input.targets) {
-            pass(encoder, input, &both, 0, (true, true), &mut out);
+            pass(encoder, input, &both, (None, 0), (true, true), &mut out);
         }
     } else {
         let resolver = input.attachments.resolver.as_ref();
@@ -49,7 +54,14 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
             let att = input.attachments.eye(input.targets, eye);
             let offset = if eye == 0 { 0 } else { input.scene.view_slot };
             let last = eye == 1 && resolver.is_none();
-            pass(encoder, input, &att, offset, (eye == 0, last), &mut out);
+            pass(
+                encoder,
+                input,
+                &att,
+                (Some(eye), offset),
+                (eye == 0, last),
+                &mut out,
+            );
             if let Some(r) = resolver {
                 // The eye's samples averaged into its layer (the pass could not resolve there).
                 let timestamps = input.timestamps.filter(|_| eye == 1).map(|q| {
@@ -70,7 +82,7 @@ fn pass(
     encoder: &mut wgpu::CommandEncoder,
     input: &EncodeInput,
     att: &PassAttachments,
-    view_offset: u32,
+    (eye, view_offset): (Option<usize>, u32),
     (first, last): (bool, bool),
     out: &mut Encoded,
 ) {
@@ -111,6 +123,8 @@ fn pass(
             .then(|| std::num::NonZeroU32::new(0b11).expect("nonzero")),
     });
     out.passes += 1;
+    let shape = (input.multiview, input.samples, input.targets.format);
+    input.hidden.draw(&mut rp, shape, eye);
     rp.set_bind_group(0, &input.scene.frame_group, &[view_offset]);
     let mut bound_pipeline = None;
     let mut bound_mesh = None;

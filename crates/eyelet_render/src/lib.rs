@@ -24,6 +24,7 @@
 mod batch;
 mod device;
 mod encode;
+mod hidden_area;
 mod lights;
 mod pipeline;
 mod probe;
@@ -89,12 +90,18 @@ struct Uploaded {
     instances: upload::InstanceBytes,
     order: u64,
     lights: u64,
+    /// The hidden area's vertices.
+    hidden: u64,
 }
 
 impl Uploaded {
     /// Everything but the draw order (which `FrameStats::order_bytes` counts apart).
     fn total(&self) -> u64 {
-        self.assets + self.instances.instances + self.instances.light_lists + self.lights
+        self.assets
+            + self.instances.instances
+            + self.instances.light_lists
+            + self.lights
+            + self.hidden
     }
 }
 
@@ -144,6 +151,7 @@ pub struct Renderer {
     scene: upload::SceneBuffers,
     plan: batch::Plan,
     attachments: Option<targets::OwnedAttachments>,
+    hidden: hidden_area::HiddenArea,
     timer: Option<submit::GpuTimer>,
     last_wall: Arc<Mutex<Option<f64>>>,
     stats: FrameStats,
@@ -165,6 +173,7 @@ impl Renderer {
             scene,
             plan: batch::Plan::default(),
             attachments: None,
+            hidden: hidden_area::HiddenArea::default(),
             timer,
             last_wall: Arc::default(),
             stats: FrameStats::default(),
@@ -261,7 +270,14 @@ impl Renderer {
             targets.format,
             self.writes_fragment_depth(),
         );
-        let uploaded = self.upload(frame, assets);
+        let mut uploaded = self.upload(frame, assets);
+        let shape = (multiview, self.settings.sample_count, targets.format);
+        uploaded.hidden = self.hidden.prepare(&self.ctx, frame, shape);
+        let hidden_pixels = if frame.views.iter().any(|v| !v.hidden.is_empty()) {
+            self.hidden.hidden_pixels(targets.width, targets.height)
+        } else {
+            0
+        };
         let (encoder, encoded, timer) = self.encode(targets, multiview);
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
         let time = submit::submit(
@@ -301,6 +317,7 @@ impl Renderer {
             lights: frame.lights.len() as u32,
             light_list_entries: frame.light_indices.len() as u32,
             lights_cut: frame.lights_cut,
+            hidden_pixels,
             cpu_ms,
             cpu_parts: CpuParts {
                 render_ms: cpu_ms,
@@ -449,6 +466,8 @@ impl Renderer {
                     a: c.w,
                 },
                 multiview,
+                samples: self.settings.sample_count,
+                hidden: &self.hidden,
                 timestamps: timer.map(|t| &t.query_set),
             },
         );

@@ -7,7 +7,7 @@ use serde::Serialize;
 use crate::GpuBytes;
 
 /// The keys every object of a headless run's `stats.json` carries (more may follow).
-pub const STATS_KEYS: [&str; 22] = [
+pub const STATS_KEYS: [&str; 23] = [
     "frame",
     "backend",
     "multiview",
@@ -26,6 +26,7 @@ pub const STATS_KEYS: [&str; 22] = [
     "order_bytes",
     "lights",
     "light_list_entries",
+    "hidden_pixels",
     "cpu_ms",
     "cpu_parts",
     "gpu_ms",
@@ -85,6 +86,9 @@ pub struct FrameStats {
     pub light_list_entries: u32,
     /// Light-list entries left out by [`MaxLightsPerItem`](eyelet_scene::MaxLightsPerItem).
     pub lights_cut: u32,
+    /// Pixel centres of both eyes in the headset's hidden area, covered before the scene
+    /// and never shaded (0 without a visibility mask).
+    pub hidden_pixels: u64,
     /// The frame's CPU time, milliseconds: from the schedule's run (user systems, then
     /// propagation, bounds, culling, gather) to the renderer's submit, where a frame runner
     /// filled it ([`add_scene_time`](Self::add_scene_time)); the renderer alone knows only

@@ -31,8 +31,9 @@ pub trait EyeSink {
     fn eyes_rendered(&mut self, gpu: &GpuContext, targets: &EyeTargets) -> Result<(), XrError>;
 }
 
-/// What one [`FrameLoop::step`] did.
+/// What one [`FrameLoop::step`] did (returned by value once a frame: no box).
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum Step {
     /// A frame was rendered and handed to the headset; its statistics.
     Rendered(FrameStats),

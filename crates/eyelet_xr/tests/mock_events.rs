@@ -100,3 +100,48 @@ fn haptic_pulses_systems_ask_for_reach_the_mock_with_their_frame() {
     );
     assert!(world.resource::<Haptics>().pending().is_empty(), "drained");
 }
+
+/// A hidden triangle over the lower-left corner of each eye's view, `c` wide in tangent
+/// units (the default fields of view reach about tan 0.8 each way).
+fn corner(c: f32) -> HiddenArea {
+    let mesh = || {
+        HiddenMesh::new(
+            vec![
+                glam::Vec2::new(-1.0, -1.0),
+                glam::Vec2::new(-1.0 + c, -1.0),
+                glam::Vec2::new(-1.0, -1.0 + c),
+            ],
+            vec![0, 1, 2],
+        )
+        .unwrap()
+    };
+    HiddenArea {
+        eyes: [mesh(), mesh()],
+    }
+}
+
+#[test]
+fn the_scripted_hidden_area_reaches_the_renderer_and_its_change_event_replaces_it() {
+    let rig = MockRig {
+        hidden_area: vec![(0, corner(0.6)), (2, corner(1.2))],
+        ..MockRig::default()
+    };
+    let mut headset = MockHeadset::new(gpu(), rig, 32, 32).unwrap();
+    let (mut world, mut schedule) = scene();
+    let mut frame_loop = FrameLoop::new(gpu(), Default::default());
+    let hidden: Vec<u64> = (0..4)
+        .map(
+            |_| match frame_loop.step(&mut world, &mut schedule, &mut headset, None) {
+                Ok(Step::Rendered(s)) => s.hidden_pixels,
+                other => panic!("expected a rendered frame, got {other:?}"),
+            },
+        )
+        .collect();
+    assert!(hidden[0] > 0, "frame 0 hides pixels: {hidden:?}");
+    assert_eq!(hidden[0], hidden[1], "{hidden:?}");
+    assert!(
+        hidden[2] > 2 * hidden[1],
+        "the bigger mask from frame 2: {hidden:?}"
+    );
+    assert_eq!(*world.resource::<HiddenArea>(), corner(1.2));
+}

@@ -1,0 +1,163 @@
+//! The headset's hidden area (OpenXR's visibility mask): covered before the scene, its pixels
+//! keep the clear colour on the GPU as in the reference, the rest of the image matches the
+//! reference, and `FrameStats::hidden_pixels` counts what was never shaded.
+
+mod common;
+
+use common::*;
+use eyelet_reference::Coverage;
+use eyelet_render::RendererSettings;
+use eyelet_scene::*;
+use eyelet_testkit::compare::Thresholds;
+use eyelet_testkit::scenes::TestScene;
+use glam::{DVec3, Vec2, Vec3};
+
+/// The four corners of the tangent square `[-t, t]²`, each cut by a triangle `c` wide.
+fn corners(t: f32, c: f32) -> HiddenMesh {
+    let mut v = Vec::new();
+    for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+        v.push(Vec2::new(sx * t, sy * t));
+        v.push(Vec2::new(sx * (t - c), sy * t));
+        v.push(Vec2::new(sx * t, sy * (t - c)));
+    }
+    HiddenMesh::new(v, (0..12).collect()).unwrap()
+}
+
+/// A wall with a sphere before it, and the hidden area `hidden`. The wall stays inside both
+/// frusta: clipped triangles are what Mesa 22's lavapipe gets wrong in a multiview pass (see
+/// the accuracy tests), which is not what this checks.
+fn scene(hidden: Option<HiddenArea>) -> TestScene {
+    let mut s = TestScene::new("hidden area");
+    s.add(
+        Mesh::quad(4.0, 4.0),
+        blinn(Vec3::new(0.6, 0.6, 0.5)),
+        Transform::from_xyz(0.0, 1.6, -2.5),
+    );
+    s.add(
+        Mesh::uv_sphere(0.5, 32, 16),
+        blinn(Vec3::new(0.8, 0.2, 0.1)),
+        Transform::from_xyz(0.0, 1.6, -1.5),
+    );
+    s.point_light(DVec3::new(0.5, 2.5, 0.0), Vec3::ONE, 6.0, None);
+    if let Some(h) = hidden {
+        s.world.insert_resource(h);
+    }
+    s.update();
+    s
+}
+
+fn mask() -> HiddenArea {
+    // The default view is 90° each way: the tangent square is [-1, 1]². The eyes differ.
+    HiddenArea {
+        eyes: [corners(1.0, 0.5), corners(1.0, 0.7)],
+    }
+}
+
+fn check(settings: RendererSettings, what: &str) {
+    let s = scene(Some(mask()));
+    let (gpu, stats) = render_srgb(&s, settings);
+    let reference = reference(&s, SIZE);
+    let clear = reference_clear();
+    let mut hidden = 0;
+    for eye in 0..2 {
+        let c = compare_eye(&gpu[eye], &reference[eye]);
+        // The sphere's many small triangles leave fewer pixels away from edges.
+        let bar = Thresholds {
+            min_share: 0.8,
+            ..Thresholds::default()
+        };
+        c.check(&bar)
+            .unwrap_or_else(|e| panic!("{what}, eye {eye}: {e}"));
+        for (i, cov) in reference[eye].coverage.iter().enumerate() {
+            if *cov == Coverage::HIDDEN {
+                hidden += 1;
+                let (x, y) = (i as u32 % SIZE, i as u32 / SIZE);
+                // Away from the mask's edges the GPU left the clear colour.
+                let inside = [(-2i32, 0i32), (2, 0), (0, -2), (0, 2)]
+                    .iter()
+                    .all(|(dx, dy)| {
+                        let (nx, ny) = (x as i32 + dx, y as i32 + dy);
+                        nx < 0
+                            || ny < 0
+                            || nx >= SIZE as i32
+                            || ny >= SIZE as i32
+                            || reference[eye].coverage[(ny as u32 * SIZE + nx as u32) as usize]
+                                == Coverage::HIDDEN
+                    });
+                if inside {
+                    assert_eq!(
+                        gpu[eye].rgba8[i], clear,
+                        "{what}, eye {eye}: hidden pixel ({x}, {y}) was shaded"
+                    );
+                }
+            }
+        }
+    }
+    // Four corner triangles per eye with legs of 0.25 and 0.35 of the image's side.
+    let expected =
+        (4.0 * (0.25f64.powi(2) + 0.35f64.powi(2)) / 2.0 * f64::from(SIZE * SIZE)) as i64;
+    assert!(
+        (hidden - expected).abs() < 200,
+        "{what}: expected about {expected} hidden pixels in the reference, got {hidden}"
+    );
+    let counted = stats.hidden_pixels as i64;
+    assert!(
+        (counted - hidden).abs() <= 4 * SIZE as i64 / 8,
+        "{what}: FrameStats counts {counted} hidden pixels, the reference {hidden}"
+    );
+}
+
+/// The clear colour as the sRGB8 value both renderers store.
+fn reference_clear() -> [u8; 4] {
+    let mut empty = TestScene::new("empty");
+    empty.update();
+    reference(&empty, 4)[0].srgb8[0]
+}
+
+#[test]
+fn hidden_pixels_keep_the_clear_colour_and_the_rest_matches_the_reference_in_two_passes() {
+    check(two_pass(), "two passes");
+}
+
+#[test]
+fn hidden_pixels_keep_the_clear_colour_in_one_multiview_pass() {
+    // Where the driver fails the multiview probe (Mesa 22's lavapipe puts clipped
+    // triangles of view 1 into layer 0, and the mask's corners touch the clip volume's
+    // edges), the renderer never uses multiview, so there is nothing to check.
+    let caps = &ctx().caps;
+    if !caps.multiview {
+        assert!(
+            is_gl() || caps.multiview_broken.is_some(),
+            "a Vulkan device without multiview and without a probe failure: {caps:?}"
+        );
+        eprintln!(
+            "multiview is not used on this device ({:?}): the two-pass tests cover the hidden area",
+            caps.multiview_broken
+        );
+        return;
+    }
+    check(force_multiview(), "multiview");
+}
+
+#[test]
+fn hidden_pixels_keep_the_clear_colour_with_msaa() {
+    check(
+        RendererSettings {
+            sample_count: 4,
+            ..two_pass()
+        },
+        "4x MSAA",
+    );
+}
+
+#[test]
+fn without_a_hidden_area_nothing_is_hidden_and_nothing_extra_is_drawn() {
+    let with = scene(Some(mask()));
+    let without = scene(None);
+    let (_, a) = render_srgb(&with, two_pass());
+    let (_, b) = render_srgb(&without, two_pass());
+    assert_eq!(b.hidden_pixels, 0);
+    assert!(a.hidden_pixels > 0);
+    // The hidden area is not a batch of the scene: the same draws either way.
+    assert_eq!((a.draw_calls, a.batches), (b.draw_calls, b.batches));
+}
