@@ -4,7 +4,7 @@ use eyelet::prelude::*;
 use eyelet::render::GpuContext;
 
 #[test]
-fn app_runs_headless_frames_and_refuses_modes_that_do_not_exist() {
+fn app_runs_headless_frames_and_refuses_an_endless_headless_run() {
     let gpu =
         GpuContext::headless().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
     let mut app = App::new();
@@ -38,14 +38,8 @@ fn app_runs_headless_frames_and_refuses_modes_that_do_not_exist() {
     let z = app.world().resource::<StereoView>().head_position().z;
     assert!((z + 1.0 / 90.0).abs() < 1e-9, "{z}");
 
-    let args = RunArgs {
-        mode: "openxr".into(),
-        frames: 1,
-        out: dir.clone(),
-        size: (8, 8),
-    };
-    let err = app.run(&args).unwrap_err();
-    assert!(matches!(err, eyelet::Error::UnsupportedMode(_)));
-    assert!(err.to_string().contains("only `--mode headless`"), "{err}");
+    // Headless with a frame count of 0 would never end: refused, naming the flags.
+    let err = app.run(&RunArgs::headless(0, (8, 8), &dir)).unwrap_err();
+    assert!(err.to_string().contains("--frames 0"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

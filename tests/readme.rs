@@ -73,7 +73,7 @@ fn the_readme_main_job_writes_both_eyes_of_each_frame_and_stats_json() {
     let argv = example_args(&job, &out);
     let args = shininess_gallery::Args::try_parse_from(&argv)
         .unwrap_or_else(|e| panic!("the README's arguments {argv:?} do not parse: {e}"));
-    let (frames, (width, height)) = (args.run.frames, args.run.size);
+    let (frames, (width, height)) = (args.run.frames, args.run.eye_size());
     assert!(frames > 0, "the README's job renders no frame: {job:?}");
     shininess_gallery::run(args).unwrap_or_else(|e| panic!("{job:?} failed: {e:#}"));
 

@@ -4,8 +4,6 @@
 //! An example is its scene set-up plus `App::run`; everything between (the headset, the
 //! renderer, the files written) lives here and in eyelet_xr.
 
-use std::path::PathBuf;
-
 use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};
 use bevy_ecs::system::ScheduleSystem;
 use bevy_ecs::world::World;
@@ -13,40 +11,10 @@ use eyelet_render::{FrameStats, GpuContext};
 use eyelet_scene::{
     Assets, Handle, Material, Mesh, Texture, add_scene_systems, init_scene, recenter_render_origin,
 };
-use eyelet_xr::{FrameTime, Haptics, Input, MockHeadset, MockRig, Path};
+use eyelet_xr::{FrameTime, Haptics, Input, MockHeadset, MockRig, Path, Recorder, Recording};
 
 use crate::Error;
-
-/// The command-line flags every eyelet example shares (flatten them into a clap parser).
-#[derive(clap::Args, Clone, Debug, PartialEq, Eq)]
-pub struct RunArgs {
-    /// How to run: `headless` (the mock headset, images to --out) is the only mode so far.
-    #[arg(long, default_value = "headless")]
-    pub mode: String,
-    /// How many frames to render.
-    #[arg(long, default_value_t = 90)]
-    pub frames: u64,
-    /// Where headless runs write `frame_NNNN_{left,right}.png` and `stats.json`.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
-    /// Pixels per eye: `N` (square) or `WxH`.
-    #[arg(long, default_value = "256", value_parser = parse_size)]
-    pub size: (u32, u32),
-}
-
-/// Parses `N` or `WxH` into a non-zero pixel size.
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let num = |t: &str| match t.trim().parse::<u32>() {
-        Ok(n) if n > 0 => Ok(n),
-        _ => Err(format!(
-            "size '{s}' must be N or WxH with positive integers"
-        )),
-    };
-    match s.split_once(['x', 'X']) {
-        Some((w, h)) => Ok((num(w)?, num(h)?)),
-        None => num(s).map(|n| (n, n)),
-    }
-}
+use crate::runner::{Mode, RunArgs, display, say};
 
 /// A scene and the systems that animate it, ready to run with a headset.
 ///
@@ -145,14 +113,94 @@ impl App {
         self
     }
 
-    /// Runs as `args` say. Only `--mode headless` exists so far; any other mode is
-    /// [`Error::UnsupportedMode`].
+    /// Runs as `args` say (see [`RunArgs`]): on an OpenXR headset, in a desktop window or
+    /// headless with the mock headset; `--mode auto` takes the first that is there and says
+    /// why in one line per choice. Returns the statistics of the frames rendered.
     pub fn run(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
         install_log();
-        match args.mode.as_str() {
-            "headless" => self.run_headless(args.frames, args.size, &args.out),
-            other => Err(Error::UnsupportedMode(other.to_string())),
+        match args.mode {
+            Mode::Headless => self.run_headless_args(args),
+            Mode::Xr => self.run_xr(args),
+            Mode::Desktop => self.run_desktop(args),
+            Mode::Auto if args.replay.is_some() => {
+                say("mode auto: --replay given, so replaying it headless");
+                self.run_headless_args(args)
+            }
+            Mode::Auto => {
+                match self.run_xr(args) {
+                    Err(Error::XrUnavailable(why)) => {
+                        say(&format!(
+                            "mode auto: no OpenXR headset ({why}); trying a desktop window"
+                        ));
+                    }
+                    done => return done,
+                }
+                match display() {
+                    Ok(display) => {
+                        say(&format!("mode auto: opening a desktop window on {display}"));
+                        self.run_desktop(args)
+                    }
+                    Err(why) => {
+                        say(&format!(
+                            "mode auto: {why}, so running the mock headset headless into {}",
+                            args.out.display()
+                        ));
+                        self.run_headless_args(args)
+                    }
+                }
+            }
         }
+    }
+
+    /// `--mode headless`: the mock headset (or `--replay`), images and stats into `--out`,
+    /// recorded with `--record`.
+    fn run_headless_args(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        if args.frames == 0 && args.replay.is_none() {
+            return Err(Error::Args(
+                "--frames 0 (until closed) needs a window or a headset; a headless run needs a \
+                 frame count or a --replay"
+                    .into(),
+            ));
+        }
+        let gpu = GpuContext::headless()?;
+        let mut headset = match &args.replay {
+            Some(path) => MockHeadset::replay(&gpu, Recording::read(path)?)?,
+            None => {
+                let (w, h) = args.eye_size();
+                MockHeadset::new(&gpu, self.rig.clone(), w, h)?
+            }
+        };
+        let recorder = match &args.record {
+            Some(path) => {
+                let t = eyelet_xr::Headset::eye_targets(&headset);
+                Some(Recorder::create(path, (t.width, t.height))?)
+            }
+            None => None,
+        };
+        Ok(eyelet_xr::headless::run_recording(
+            &gpu,
+            &mut self.world,
+            &mut self.schedule,
+            &mut headset,
+            args.frames,
+            &args.out,
+            recorder,
+        )?)
+    }
+
+    /// `--mode xr`: an OpenXR headset. [`Error::XrUnavailable`] when there is none.
+    fn run_xr(&mut self, _args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        Err(Error::XrUnavailable(
+            "this build has no OpenXR headset yet".into(),
+        ))
+    }
+
+    /// `--mode desktop`: the flatscreen window.
+    fn run_desktop(&mut self, _args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        display().map_err(Error::DesktopUnavailable)?;
+        Err(Error::DesktopUnavailable(
+            "this build has no desktop window yet".into(),
+        ))
     }
 
     /// Renders `frames` frames with the mock headset at `size` pixels per eye on a headless
@@ -199,17 +247,4 @@ pub fn install_log() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .try_init();
-}
-
-#[cfg(test)]
-mod tests {
-    use super::parse_size;
-
-    #[test]
-    fn size_parses_square_and_rectangular_and_refuses_zero() {
-        assert_eq!(parse_size("256"), Ok((256, 256)));
-        assert_eq!(parse_size("320x200"), Ok((320, 200)));
-        assert!(parse_size("0").is_err());
-        assert!(parse_size("12xq").is_err());
-    }
 }

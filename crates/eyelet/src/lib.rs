@@ -10,18 +10,21 @@
 
 pub mod accuracy;
 mod app;
+pub mod demo;
+mod runner;
 
-pub use app::{App, RunArgs, install_log};
+pub use app::{App, install_log};
 pub use eyelet_reference as reference;
 pub use eyelet_render as render;
 pub use eyelet_scene as scene;
 pub use eyelet_shading as shading;
 pub use eyelet_xr as xr;
+pub use runner::{Mode, RunArgs};
 
 /// What an example needs in one import: the scene model, the app, the headset script and the
 /// ECS and math types they are written with.
 pub mod prelude {
-    pub use crate::{App, RunArgs};
+    pub use crate::{App, Mode, RunArgs};
     pub use bevy_ecs::prelude::*;
     pub use eyelet_scene::*;
     pub use eyelet_xr::{
@@ -34,12 +37,16 @@ pub mod prelude {
 /// Why an [`App`] run or the accuracy check failed.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// `--mode` named a mode that does not exist yet.
-    #[error(
-        "mode '{0}' is not available: only `--mode headless` (the mock headset, images \
-         written to --out) is implemented so far; OpenXR and desktop modes are not"
-    )]
-    UnsupportedMode(String),
+    /// `--mode xr` found no headset: no OpenXR loader, no runtime, or no HMD (one line
+    /// saying which).
+    #[error("no OpenXR headset: {0}")]
+    XrUnavailable(String),
+    /// `--mode desktop` cannot open a window (no display).
+    #[error("no desktop window: {0}")]
+    DesktopUnavailable(String),
+    /// The flags do not fit together.
+    #[error("{0}")]
+    Args(String),
     /// A mesh, material or texture was refused.
     #[error(transparent)]
     Asset(#[from] eyelet_scene::AssetError),

@@ -1,5 +1,6 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
-//! against the reference renderer.
+//! against the reference renderer; `eyelet demo` runs a small scene on a headset, in a
+//! window or headless.
 
 use std::path::PathBuf;
 
@@ -29,11 +30,33 @@ enum Command {
         #[arg(long)]
         min_psnr: Option<f64>,
     },
+    /// Run a small lit scene with the runner's modes (`--mode auto|xr|desktop|headless`): a
+    /// check that this machine's headset or window works.
+    Demo {
+        #[command(flatten)]
+        run: eyelet::RunArgs,
+    },
 }
 
-fn main() -> anyhow::Result<()> {
+/// Errors end the program with status 1 and one line (the error and its causes), without a
+/// backtrace: the line says what to fix.
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     eyelet::install_log();
     match Cli::parse().command {
+        Command::Demo { run } => {
+            let stats = eyelet::demo::app()?.run(&run)?;
+            println!("rendered {} frames", stats.len());
+        }
         Command::Accuracy {
             out,
             size,

@@ -1,0 +1,152 @@
+//! The runner's modes from the command line (`eyelet demo`, a child process per run so each
+//! gets its own environment): `--mode auto` falls back to the mock headset with one line per
+//! choice, `--mode xr` and `--mode desktop` fail with one clear line where there is no
+//! headset or display, and `--record` / `--replay` reproduce a run exactly.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("eyelet_runner_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `eyelet demo ARGS` with no display and an OpenXR runtime that does not exist.
+fn demo(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .arg("demo")
+        .args(args)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env("XR_RUNTIME_JSON", "/nonexistent/openxr_runtime.json")
+        .output()
+        .expect("eyelet runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn png(dir: &Path, frame: u32, eye: &str) -> Vec<u8> {
+    let p = dir.join(format!("frame_{frame:04}_{eye}.png"));
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn auto_without_headset_or_display_falls_back_to_the_mock_saying_why_at_each_step() {
+    let out = dir("auto");
+    let run = demo(&[
+        "--frames",
+        "2",
+        "--size",
+        "32",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&run);
+    assert!(
+        run.status.success(),
+        "expected status 0, got {}: {err}",
+        run.status
+    );
+    let choices: Vec<&str> = err
+        .lines()
+        .filter(|l| l.starts_with("eyelet: mode auto"))
+        .collect();
+    assert_eq!(choices.len(), 2, "expected two choice lines, got: {err}");
+    assert!(choices[0].contains("no OpenXR headset"), "{}", choices[0]);
+    assert!(
+        choices[1].contains("no display") && choices[1].contains("mock headset"),
+        "{}",
+        choices[1]
+    );
+    png(&out, 1, "right");
+}
+
+#[test]
+fn xr_mode_without_a_runtime_exits_non_zero_with_one_clear_line() {
+    let run = demo(&["--mode", "xr", "--frames", "2"]);
+    let err = stderr(&run);
+    assert!(
+        !run.status.success(),
+        "expected a failure, got status 0: {err}"
+    );
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.contains("XDG_RUNTIME_DIR"))
+        .collect();
+    assert_eq!(lines.len(), 1, "expected one line, got: {err}");
+    assert!(
+        lines[0].starts_with("error: no OpenXR headset: "),
+        "{}",
+        lines[0]
+    );
+}
+
+#[test]
+fn desktop_mode_without_a_display_exits_non_zero_naming_it() {
+    let run = demo(&["--mode", "desktop", "--frames", "2"]);
+    let err = stderr(&run);
+    assert!(!run.status.success(), "expected a failure: {err}");
+    assert!(err.contains("no desktop window: no display"), "{err}");
+}
+
+#[test]
+fn a_recorded_headless_run_replays_to_the_same_images_and_a_bad_recording_is_refused() {
+    let (a, b) = (dir("rec"), dir("replay"));
+    let file = a.join("walk.eyrec");
+    let run = demo(&[
+        "--mode",
+        "headless",
+        "--frames",
+        "3",
+        "--size",
+        "40x24",
+        "--out",
+        a.to_str().unwrap(),
+        "--record",
+        file.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let run = demo(&[
+        "--replay",
+        file.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains("replaying it headless"),
+        "{}",
+        stderr(&run)
+    );
+    for n in 0..3 {
+        for eye in ["left", "right"] {
+            assert!(
+                png(&a, n, eye) == png(&b, n, eye),
+                "frame {n} {eye} differs"
+            );
+        }
+    }
+    assert!(
+        !b.join("frame_0003_left.png").exists(),
+        "the replay ends with the recording"
+    );
+
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() - 7]).unwrap();
+    let run = demo(&[
+        "--replay",
+        file.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    assert!(
+        stderr(&run).contains("truncated: frame 2 has"),
+        "{}",
+        stderr(&run)
+    );
+}
