@@ -111,8 +111,8 @@ impl SessionMachine {
     }
 
     /// The app wants to quit (it calls `xrRequestExitSession` while running): the runtime
-    /// answers with `STOPPING`, then `IDLE`, then `EXITING`. Not running, the app may leave
-    /// at once: the answer is then [`SessionAction::Exit`].
+    /// answers with `STOPPING` (end the session), then `IDLE`, then `EXITING` (leave). Not
+    /// running, the app may leave at once: the answer is then [`SessionAction::Exit`].
     pub fn request_exit(&mut self) -> SessionAction {
         self.exit_requested = true;
         if self.running {
@@ -144,7 +144,6 @@ impl SessionMachine {
                 self.running = false;
                 SessionAction::End
             }
-            S::Idle if self.exit_requested && !self.running => SessionAction::Exit,
             S::Exiting | S::LossPending => {
                 self.running = false;
                 SessionAction::Exit

@@ -119,7 +119,7 @@ fn loss_pending_exits_from_any_state_and_stops_running() {
 }
 
 #[test]
-fn an_exit_request_while_running_waits_for_stopping_then_exits_at_idle() {
+fn an_exit_request_while_running_ends_at_stopping_and_exits_at_exiting() {
     let mut m = SessionMachine::new();
     drive(
         &mut m,
@@ -143,7 +143,7 @@ fn an_exit_request_while_running_waits_for_stopping_then_exits_at_idle() {
             SessionAction::None,
             SessionAction::None,
             SessionAction::End,
-            SessionAction::Exit,
+            SessionAction::None,
             SessionAction::Exit
         ]
     );
