@@ -23,6 +23,7 @@ use std::path::PathBuf;
 mod clock;
 pub mod headless;
 mod mock;
+pub mod openxr;
 mod rig;
 mod script;
 
@@ -93,4 +94,26 @@ pub enum XrError {
     /// The statistics could not be serialized.
     #[error("cannot serialize frame statistics: {0}")]
     Json(#[from] serde_json::Error),
+    /// Neither `libopenxr_loader.so` nor `libopenxr_loader.so.1` could be opened.
+    #[error("no OpenXR loader: install libopenxr-loader1")]
+    NoOpenXrLoader,
+    /// The OpenXR loader found no runtime (no active runtime, or `XR_RUNTIME_JSON` names
+    /// a manifest that cannot be read or loaded).
+    #[error("no OpenXR runtime: set XR_RUNTIME_JSON or install one")]
+    NoOpenXrRuntime,
+    /// An OpenXR call failed with the runtime's result code.
+    #[error("OpenXR {call} failed: {result}")]
+    OpenXr {
+        /// The function (`"xrCreateSession"`).
+        call: &'static str,
+        /// The runtime's answer.
+        result: ::openxr::sys::Result,
+    },
+    /// The OpenXR runtime lacks something the engine needs (an extension, a stereo view
+    /// configuration, an sRGB swapchain format, a Vulkan version in range).
+    #[error("the OpenXR runtime cannot be used: {0}")]
+    OpenXrUnsupported(String),
+    /// Creating the Vulkan instance or device through OpenXR, or lifting it into wgpu, failed.
+    #[error("Vulkan through OpenXR: {0}")]
+    Vulkan(String),
 }
