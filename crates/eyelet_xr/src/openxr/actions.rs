@@ -58,7 +58,11 @@ pub fn binding_table() -> Vec<(&'static str, Vec<Suggestion>)> {
     let poses = [(0, "/input/grip/pose"), (1, "/input/aim/pose")];
     let haptic = (7, "/output/haptic");
     let mut simple = both(&poses);
-    simple.extend(both(&[(2, "/input/select/click"), (5, "/input/menu/click"), haptic]));
+    simple.extend(both(&[
+        (2, "/input/select/click"),
+        (5, "/input/menu/click"),
+        haptic,
+    ]));
     let analog = [
         (2, "/input/trigger/value"),
         (3, "/input/squeeze/value"),
@@ -183,8 +187,14 @@ impl Actions {
             let i = hand.index();
             let sub = self.hands[i];
             let f = |a: &xr::Action<f32>| -> Result<f32, XrError> {
-                let s = a.state(session, sub).map_err(xr_err("xrGetActionStateFloat"))?;
-                Ok(if s.is_active { s.current_state.clamp(0.0, 1.0) } else { 0.0 })
+                let s = a
+                    .state(session, sub)
+                    .map_err(xr_err("xrGetActionStateFloat"))?;
+                Ok(if s.is_active {
+                    s.current_state.clamp(0.0, 1.0)
+                } else {
+                    0.0
+                })
             };
             let b = |a: &xr::Action<bool>| -> Result<bool, XrError> {
                 let s = a
@@ -214,8 +224,16 @@ impl Actions {
                 .aim
                 .is_active(session, sub)
                 .map_err(xr_err("xrGetActionStatePose"))?;
-            let grip = if active { locate(&self.grip_spaces[i])? } else { None };
-            let aim = if aim_active { locate(&self.aim_spaces[i])? } else { None };
+            let grip = if active {
+                locate(&self.grip_spaces[i])?
+            } else {
+                None
+            };
+            let aim = if aim_active {
+                locate(&self.aim_spaces[i])?
+            } else {
+                None
+            };
             *input.hand_mut(hand) = HandInput {
                 tracked: grip.is_some(),
                 grip: grip.unwrap_or_default(),
@@ -288,9 +306,7 @@ mod tests {
                     let want = (action, format!("{hand}{suffix}"));
                     assert!(bindings.contains(&want), "{profile} lacks {want:?}");
                 }
-                let trigger = bindings
-                    .iter()
-                    .any(|(a, p)| *a == 2 && p.starts_with(hand));
+                let trigger = bindings.iter().any(|(a, p)| *a == 2 && p.starts_with(hand));
                 assert!(trigger, "{profile}: no trigger for {hand}");
             }
         }

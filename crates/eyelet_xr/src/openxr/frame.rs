@@ -320,9 +320,7 @@ impl Headset for OpenXrHeadset {
             return Ok(FrameBegin::Exit);
         }
         let state = self.frame_waiter.wait().map_err(xr_err("xrWaitFrame"))?;
-        self.frame_stream
-            .begin()
-            .map_err(xr_err("xrBeginFrame"))?;
+        self.frame_stream.begin().map_err(xr_err("xrBeginFrame"))?;
         let t = state.predicted_display_time;
         let time = self.frame_time(t);
         let located = if state.should_render {

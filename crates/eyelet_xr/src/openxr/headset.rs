@@ -336,7 +336,10 @@ mod tests {
 
     #[test]
     fn eye_size_defaults_to_recommended_and_refuses_out_of_range() {
-        assert_eq!(eye_size(None, (320, 240), (1920, 1080)).unwrap(), (320, 240));
+        assert_eq!(
+            eye_size(None, (320, 240), (1920, 1080)).unwrap(),
+            (320, 240)
+        );
         assert_eq!(
             eye_size(Some((640, 480)), (320, 240), (1920, 1080)).unwrap(),
             (640, 480)
