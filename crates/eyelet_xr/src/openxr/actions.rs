@@ -41,7 +41,7 @@ pub struct Actions {
     set: xr::ActionSet,
 }
 
-/// One suggested binding: (action index in [`Actions::binding_table`], path).
+/// One suggested binding: (action number, as [`binding_table`] numbers them; path).
 type Suggestion = (usize, String);
 
 /// The suggested bindings of each interaction profile, as (profile, [(action, path)]) with
@@ -98,30 +98,14 @@ impl Actions {
         let set = instance
             .create_action_set("eyelet", "eyelet controls", 0)
             .map_err(xr_err("xrCreateActionSet"))?;
-        let err = xr_err("xrCreateAction");
-        let grip = set.create_action("grip_pose", "Grip pose", &hands);
-        let grip = grip.map_err(err)?;
-        let aim = set
-            .create_action("aim_pose", "Aim pose", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let trigger = set
-            .create_action("trigger", "Trigger", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let squeeze = set
-            .create_action("squeeze", "Squeeze", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let thumbstick = set
-            .create_action("thumbstick", "Thumbstick", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let primary = set
-            .create_action("primary", "Primary button", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let secondary = set
-            .create_action("secondary", "Secondary button", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
-        let haptic = set
-            .create_action("haptic", "Haptic pulse", &hands)
-            .map_err(xr_err("xrCreateAction"))?;
+        let grip = create(&set, "grip_pose", "Grip pose", &hands)?;
+        let aim = create(&set, "aim_pose", "Aim pose", &hands)?;
+        let trigger = create(&set, "trigger", "Trigger", &hands)?;
+        let squeeze = create(&set, "squeeze", "Squeeze", &hands)?;
+        let thumbstick = create(&set, "thumbstick", "Thumbstick", &hands)?;
+        let primary = create(&set, "primary", "Primary button", &hands)?;
+        let secondary = create(&set, "secondary", "Secondary button", &hands)?;
+        let haptic = create(&set, "haptic", "Haptic pulse", &hands)?;
         for (profile, suggestions) in binding_table() {
             let paths = suggestions
                 .iter()
@@ -286,6 +270,17 @@ impl Actions {
         }
         Ok(())
     }
+}
+
+/// One action of `T` for both hands.
+fn create<T: xr::ActionTy>(
+    set: &xr::ActionSet,
+    name: &str,
+    localized: &str,
+    hands: &[xr::Path; 2],
+) -> Result<xr::Action<T>, XrError> {
+    set.create_action(name, localized, hands)
+        .map_err(xr_err("xrCreateAction"))
 }
 
 #[cfg(test)]

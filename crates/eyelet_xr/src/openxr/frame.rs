@@ -386,3 +386,27 @@ impl Headset for OpenXrHeadset {
         format!("openxr: {}", self.system.name)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_spec_state_maps_and_unknown_ones_are_ignored() {
+        use xr::SessionState as X;
+        let all = [
+            (X::IDLE, SessionState::Idle),
+            (X::READY, SessionState::Ready),
+            (X::SYNCHRONIZED, SessionState::Synchronized),
+            (X::VISIBLE, SessionState::Visible),
+            (X::FOCUSED, SessionState::Focused),
+            (X::STOPPING, SessionState::Stopping),
+            (X::LOSS_PENDING, SessionState::LossPending),
+            (X::EXITING, SessionState::Exiting),
+        ];
+        for (x, s) in all {
+            assert_eq!(session_state(x), Some(s));
+        }
+        assert_eq!(session_state(X::UNKNOWN), None);
+    }
+}
