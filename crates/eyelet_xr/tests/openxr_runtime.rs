@@ -420,3 +420,48 @@ fn haptics_reach_the_runtime_and_hands_are_tracked_when_simulated() {
         }
     }
 }
+
+/// The app may drop the headset before the renderer it lent its device to: the session,
+/// swapchains and spaces go at once, the Vulkan device only when wgpu lets go of it too.
+/// (Runs after the shared run: one `XrInstance` at a time.)
+#[test]
+fn the_headset_may_be_dropped_before_the_renderer() {
+    if skip() {
+        return;
+    }
+    let _ = run();
+    let mut headset = OpenXrHeadset::new(&OpenXrSettings {
+        actions: false,
+        ..Default::default()
+    })
+    .expect("a second session after the first was torn down");
+    let gpu = headset.gpu().clone();
+    let mut frame_loop = FrameLoop::new(&gpu, RendererSettings::default());
+    let (mut world, mut schedule) = scene();
+    let mut rendered = 0;
+    for _ in 0..100 {
+        if rendered == 3 {
+            break;
+        }
+        if let Step::Rendered(_) = frame_loop
+            .step(&mut world, &mut schedule, &mut headset, None)
+            .expect("a frame")
+        {
+            rendered += 1;
+        }
+    }
+    assert_eq!(rendered, 3);
+    drop(headset);
+    // The device still works for whoever holds it.
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 256,
+        usage: wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    gpu.queue.write_buffer(&buffer, 0, &[7; 256]);
+    gpu.queue.submit([]);
+    gpu.wait_idle().expect("the device outlives the session");
+    drop(frame_loop);
+    drop(gpu);
+}
