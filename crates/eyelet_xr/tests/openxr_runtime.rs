@@ -27,6 +27,8 @@ use glam::{DVec3, Vec2, Vec3};
 const FRAMES: usize = 60;
 /// Rendered frames whose eye images are read back and compared with the reference.
 const CHECKED: [usize; 3] = [5, 30, 59];
+/// The rendered frame after which the world is recentred on the head.
+const RECENTRE_AT: usize = 40;
 
 /// One checked frame: per eye, the comparison with the reference, and (shaded, of) hidden
 /// pixels.
@@ -49,6 +51,8 @@ struct Run {
     tracked: [bool; 2],
     /// The last rendered frame's input.
     input: Input,
+    /// The head in the frames before and after a recentring (world space).
+    recentred: Option<(eyelet_xr::Pose, eyelet_xr::Pose)>,
     /// A haptic pulse was sent (through the loop's `Haptics`) once FOCUSED, without error.
     pulsed: bool,
 }
@@ -154,6 +158,7 @@ fn session_run() -> Result<Run, XrError> {
         checks: Vec::new(),
         tracked: [false; 2],
         input: Input::default(),
+        recentred: None,
         pulsed: false,
     };
     let mut sink = Readback::default();
@@ -181,6 +186,12 @@ fn session_run() -> Result<Run, XrError> {
         let input = *world.resource::<Input>();
         for h in 0..2 {
             run.tracked[h] |= input.hands[h].tracked;
+        }
+        if run.rendered == RECENTRE_AT {
+            headset.recentre();
+        }
+        if run.rendered == RECENTRE_AT + 1 {
+            run.recentred = Some((run.input.head, input.head));
         }
         run.input = input;
         if let Some(images) = sink.images.take() {
@@ -464,4 +475,31 @@ fn the_headset_may_be_dropped_before_the_renderer() {
     gpu.wait_idle().expect("the device outlives the session");
     drop(frame_loop);
     drop(gpu);
+}
+
+#[test]
+fn recentring_moves_the_world_origin_under_the_head() {
+    if skip() {
+        return;
+    }
+    let (before, after) = run().recentred.expect("the run recentred");
+    eprintln!(
+        "head before {:?}, after {:?}",
+        before.position, after.position
+    );
+    // The simulated head wobbles by a few centimetres between frames (50 ms apart).
+    let level = |p: &eyelet_xr::Pose| {
+        let f = p.orientation * DVec3::NEG_Z;
+        DVec3::new(f.x, 0.0, f.z).normalize()
+    };
+    assert!(
+        after.position.x.abs() < 0.05 && after.position.z.abs() < 0.05,
+        "{after:?}"
+    );
+    assert!((after.position.y - before.position.y).abs() < 0.05);
+    assert!(
+        level(&after).dot(DVec3::NEG_Z) > 0.998,
+        "{:?}",
+        level(&after)
+    );
 }

@@ -173,6 +173,21 @@ impl OpenXrHeadset {
         t
     }
 
+    /// Recreates the world space recentred on the last located head (between frames: the
+    /// old space is in no pending layer).
+    fn apply_recentre(&mut self) -> Result<(), XrError> {
+        let offset = super::headset::recentred_offset(&self.world_offset, &self.input.head);
+        self.world_space =
+            super::headset::reference_space(&self.session, self.world_space_type, &offset)?;
+        self.world_offset = offset;
+        self.recentred += 1;
+        tracing::info!(
+            "OpenXR: world recentred on the head ({:?})",
+            offset.position
+        );
+        Ok(())
+    }
+
     /// Both eyes located at `time`; `None` when the runtime cannot track the head.
     fn locate(&self, time: xr::Time) -> Result<Option<([xr::View; 2], StereoView)>, XrError> {
         let (flags, views) = self
@@ -318,6 +333,9 @@ impl Headset for OpenXrHeadset {
         }
         if self.exited || !self.wait_until_running()? {
             return Ok(FrameBegin::Exit);
+        }
+        if std::mem::take(&mut self.recentre_pending) {
+            self.apply_recentre()?;
         }
         let state = self.frame_waiter.wait().map_err(xr_err("xrWaitFrame"))?;
         self.frame_stream.begin().map_err(xr_err("xrBeginFrame"))?;

@@ -7,12 +7,15 @@ use eyelet_render::{EyeTargets, GpuContext};
 use eyelet_scene::HiddenArea;
 use openxr as xr;
 
+use glam::{DQuat, DVec3};
+
 use super::actions::Actions;
+use super::convert;
 use super::instance::XrSystem;
 use super::loader::xr_err;
 use super::swapchain::{self, Kind, XrSwapchain};
 use super::vulkan::{self, DeviceGuard};
-use crate::{SessionMachine, SessionState, XrError};
+use crate::{Pose, SessionMachine, SessionState, XrError};
 
 /// How the OpenXR headset is set up.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,6 +93,10 @@ pub struct OpenXrHeadset {
     pub(super) machine: SessionMachine,
     pub(super) events: xr::EventDataBuffer,
     pub(super) world_space_type: xr::ReferenceSpaceType,
+    /// The world's origin in the reference space (`xrCreateReferenceSpace`'s
+    /// `poseInReferenceSpace`).
+    pub(super) world_offset: Pose,
+    pub(super) recentre_pending: bool,
     pub(super) near: f64,
     pub(super) frame: Option<InFrame>,
     pub(super) next_frame: u64,
@@ -155,7 +162,8 @@ impl OpenXrHeadset {
             )?),
             _ => None,
         };
-        let (world_space, world_space_type) = world_space(&session)?;
+        let (world_space_type, world_offset) = world_space_type(&session)?;
+        let world_space = reference_space(&session, world_space_type, &world_offset)?;
         let view_space = session
             .create_reference_space(xr::ReferenceSpaceType::VIEW, xr::Posef::IDENTITY)
             .map_err(xr_err("xrCreateReferenceSpace"))?;
@@ -190,6 +198,8 @@ impl OpenXrHeadset {
             machine: SessionMachine::new(),
             events: xr::EventDataBuffer::new(),
             world_space_type,
+            world_offset,
+            recentre_pending: false,
             near: settings.near,
             frame: None,
             next_frame: 0,
@@ -236,12 +246,21 @@ impl OpenXrHeadset {
         self.depth.is_some()
     }
 
-    /// How many times the runtime announced that the world's reference space moves
-    /// (`XrEventDataReferenceSpaceChangePending`: the user recentred, or the play area
-    /// changed).
+    /// How many times the world was recentred: by [`recentre`](Self::recentre), or by the
+    /// runtime (`XrEventDataReferenceSpaceChangePending` for the world's space: the user
+    /// recentred from the runtime's menu, or the play area changed).
     #[must_use]
     pub fn recentre_count(&self) -> u32 {
         self.recentred
+    }
+
+    /// Recentres the world on the user: from the next frame the world's origin is on the
+    /// floor below the head as it was at the last located frame, and the world's −Z is where
+    /// the head looked, turned level. (A recentring the runtime does itself, from its own
+    /// menu, arrives as `XrEventDataReferenceSpaceChangePending` and is followed without
+    /// this; see [`recentre_count`](Self::recentre_count).)
+    pub fn recentre(&mut self) {
+        self.recentre_pending = true;
     }
 
     /// The acquired colour image (between a rendered `begin_frame` and `end_frame`), for
@@ -309,30 +328,104 @@ fn eye_size(
 
 /// The world's reference space: `STAGE` (floor at y = 0) where the runtime has it, else
 /// `LOCAL` lowered by the default eye height, so that a scene built for a standing user
-/// (floor at 0, eyes at about 1.6 m) looks the same.
-fn world_space(
+/// (floor at 0, eyes at about 1.6 m) looks the same; and the world's origin in it.
+fn world_space_type(
     session: &xr::Session<xr::Vulkan>,
-) -> Result<(xr::Space, xr::ReferenceSpaceType), XrError> {
+) -> Result<(xr::ReferenceSpaceType, Pose), XrError> {
     let spaces = session
         .enumerate_reference_spaces()
         .map_err(xr_err("xrEnumerateReferenceSpaces"))?;
-    let (ty, pose) = if spaces.contains(&xr::ReferenceSpaceType::STAGE) {
-        (xr::ReferenceSpaceType::STAGE, xr::Posef::IDENTITY)
+    Ok(if spaces.contains(&xr::ReferenceSpaceType::STAGE) {
+        (xr::ReferenceSpaceType::STAGE, Pose::IDENTITY)
     } else {
         tracing::info!("OpenXR: no STAGE space, using LOCAL with the floor 1.6 m below");
-        let mut pose = xr::Posef::IDENTITY;
-        pose.position.y = -(crate::DEFAULT_EYE_HEIGHT as f32);
-        (xr::ReferenceSpaceType::LOCAL, pose)
+        let floor = DVec3::new(0.0, -crate::DEFAULT_EYE_HEIGHT, 0.0);
+        (
+            xr::ReferenceSpaceType::LOCAL,
+            Pose::new(floor, DQuat::IDENTITY),
+        )
+    })
+}
+
+/// A reference space of `ty` whose origin sits at `offset` in it.
+pub(super) fn reference_space(
+    session: &xr::Session<xr::Vulkan>,
+    ty: xr::ReferenceSpaceType,
+    offset: &Pose,
+) -> Result<xr::Space, XrError> {
+    session
+        .create_reference_space(ty, convert::to_posef(offset))
+        .map_err(xr_err("xrCreateReferenceSpace"))
+}
+
+/// The world origin after recentring on `head` (a pose in the world of `offset`): on the
+/// floor below the head, its −Z the head's forward direction turned level (yaw only, so the
+/// floor stays level). A head looking straight up or down keeps the current heading.
+#[must_use]
+pub fn recentred_offset(offset: &Pose, head: &Pose) -> Pose {
+    let forward = head.orientation * DVec3::NEG_Z;
+    let level = DVec3::new(forward.x, 0.0, forward.z);
+    let yaw = if level.length_squared() > 1e-8 {
+        (-level.x).atan2(-level.z)
+    } else {
+        0.0
     };
-    let space = session
-        .create_reference_space(ty, pose)
-        .map_err(xr_err("xrCreateReferenceSpace"))?;
-    Ok((space, ty))
+    let local = Pose::new(
+        DVec3::new(head.position.x, 0.0, head.position.z),
+        DQuat::from_rotation_y(yaw),
+    );
+    Pose::new(
+        offset.transform_point(local.position),
+        (offset.orientation * local.orientation).normalize(),
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn recentring_puts_the_origin_under_the_head_facing_its_level_forward() {
+        let head = Pose::new(
+            DVec3::new(0.7, 1.62, -0.4),
+            DQuat::from_rotation_y(0.9) * DQuat::from_rotation_x(-0.3),
+        );
+        let offset = recentred_offset(&Pose::IDENTITY, &head);
+        assert!(
+            offset
+                .position
+                .abs_diff_eq(DVec3::new(0.7, 0.0, -0.4), 1e-12)
+        );
+        assert!(
+            offset
+                .orientation
+                .abs_diff_eq(DQuat::from_rotation_y(0.9), 1e-12)
+        );
+        // The head in the new world: above its origin, looking down the new −Z (level).
+        let world = |p: DVec3| offset.orientation.inverse() * (p - offset.position);
+        let at = world(head.position);
+        assert!(at.abs_diff_eq(DVec3::new(0.0, 1.62, 0.0), 1e-12), "{at}");
+        let f = offset.orientation.inverse() * (head.orientation * DVec3::NEG_Z);
+        assert!(f.x.abs() < 1e-12 && f.z < 0.0, "{f}");
+        // Composes with a previous offset (LOCAL lowered to the floor, or a recentring).
+        let lowered = Pose::new(DVec3::new(0.0, -1.6, 0.0), DQuat::IDENTITY);
+        let again = recentred_offset(&lowered, &head);
+        assert!(
+            again
+                .position
+                .abs_diff_eq(DVec3::new(0.7, -1.6, -0.4), 1e-12)
+        );
+        // Looking straight down keeps the heading.
+        let down = Pose::new(
+            DVec3::ZERO,
+            DQuat::from_rotation_x(-std::f64::consts::FRAC_PI_2),
+        );
+        assert!(
+            recentred_offset(&Pose::IDENTITY, &down)
+                .orientation
+                .abs_diff_eq(DQuat::IDENTITY, 1e-9)
+        );
+    }
 
     #[test]
     fn eye_size_defaults_to_recommended_and_refuses_out_of_range() {
