@@ -49,6 +49,8 @@ struct Run {
     /// of how many.
     checks: Vec<FrameCheck>,
     tracked: [bool; 2],
+    /// `FrameStats::hidden_pixels` of the last rendered frame (both eyes).
+    hidden_pixels: u64,
     /// The last rendered frame's input.
     input: Input,
     /// The head in the frames before and after a recentring (world space).
@@ -158,6 +160,7 @@ fn session_run() -> Result<Run, XrError> {
         checks: Vec::new(),
         tracked: [false; 2],
         input: Input::default(),
+        hidden_pixels: 0,
         recentred: None,
         pulsed: false,
     };
@@ -175,7 +178,7 @@ fn session_run() -> Result<Run, XrError> {
             run.pulsed = true;
         }
         match frame_loop.step(&mut world, &mut schedule, &mut headset, Some(&mut sink)) {
-            Ok(Step::Rendered(_)) => {}
+            Ok(Step::Rendered(stats)) => run.hidden_pixels = stats.hidden_pixels,
             Ok(Step::Skipped(_)) => {
                 run.skipped += 1;
                 continue;
@@ -227,14 +230,14 @@ fn srgb8(linear: f64) -> u8 {
 }
 
 /// Whether pixel `(x, y)`'s centre is inside an NDC triangle of `tris` by more than a
-/// pixel (`inner`), or touches one at all (`!inner`).
-fn in_hidden(tris: &[Vec2], x: u32, y: u32, w: u32, h: u32, inner: bool) -> bool {
+/// pixel and a half (well inside the hidden area, whatever the rasterizer's rule at edges).
+fn in_hidden(tris: &[Vec2], x: u32, y: u32, w: u32, h: u32) -> bool {
     let p = Vec2::new(
         (x as f32 + 0.5) / w as f32 * 2.0 - 1.0,
         1.0 - (y as f32 + 0.5) / h as f32 * 2.0,
     );
     let px = 2.0 / w.min(h) as f32;
-    let margin = if inner { -1.5 * px } else { 1.5 * px };
+    let margin = 1.5 * px;
     tris.chunks_exact(3).any(|t| {
         let edge = |a: Vec2, b: Vec2| {
             let e = b - a;
@@ -263,8 +266,8 @@ fn check_frame(world: &World, images: &[EyeImage; 2], clear: glam::DVec4) -> Fra
     for eye in 0..2 {
         let tris = &frame.views[eye].hidden;
         let gpu = &images[eye].rgba8;
-        let mut want = reference[eye].srgb8.clone();
-        let mut coverage: Vec<u64> = reference[eye]
+        let want = &reference[eye].srgb8;
+        let coverage: Vec<u64> = reference[eye]
             .coverage
             .iter()
             .map(|c| {
@@ -278,20 +281,15 @@ fn check_frame(world: &World, images: &[EyeImage; 2], clear: glam::DVec4) -> Fra
         for y in 0..h {
             for x in 0..w {
                 let i = (y * w + x) as usize;
-                if in_hidden(tris, x, y, w, h, true) {
+                if in_hidden(tris, x, y, w, h) {
                     hidden[eye].1 += 1;
                     if gpu[i][..3] != clear8 {
                         hidden[eye].0 += 1;
                     }
                 }
-                // The reference draws no hidden area: leave its pixels (and a margin) out.
-                if in_hidden(tris, x, y, w, h, false) {
-                    want[i] = gpu[i];
-                    coverage[i] = BACKGROUND;
-                }
             }
         }
-        comparisons[eye] = compare(gpu, &want, &coverage, w, h);
+        comparisons[eye] = compare(gpu, want, &coverage, w, h);
     }
     (comparisons, hidden)
 }
@@ -384,8 +382,6 @@ fn the_visibility_mask_reaches_the_gathered_views() {
 }
 
 #[test]
-#[ignore = "the renderer does not draw eyelet_scene::HiddenArea into depth yet (issue 7's renderer part); \
-            the mask reaches the gathered views (the_visibility_mask_reaches_the_gathered_views)"]
 fn hidden_pixels_stay_at_the_clear_colour() {
     if skip() {
         return;
@@ -398,6 +394,17 @@ fn hidden_pixels_stay_at_the_clear_colour() {
             assert_eq!(*shaded, 0, "frame {n} eye {eye}: hidden pixels were shaded");
         }
     }
+    let pixels = u64::from(run.eye_size.0 * run.eye_size.1) * 2;
+    eprintln!(
+        "FrameStats::hidden_pixels: {} of {pixels} ({:.1}%) never shaded",
+        run.hidden_pixels,
+        run.hidden_pixels as f64 * 100.0 / pixels as f64
+    );
+    let inner: usize = run.checks[0].1.iter().map(|h| h.1).sum();
+    assert!(
+        run.hidden_pixels >= inner as u64,
+        "the renderer counts at least the pixels well inside the mask ({inner})"
+    );
 }
 
 #[test]
