@@ -83,6 +83,81 @@ fn xr_mode_without_a_runtime_exits_non_zero_with_one_clear_line() {
         "{}",
         lines[0]
     );
+    // With the loader installed (CI installs it) the line names the missing runtime.
+    let expected = if loader_installed() {
+        "no OpenXR runtime: set XR_RUNTIME_JSON or install one"
+    } else {
+        "no OpenXR loader"
+    };
+    assert!(
+        lines[0].contains(expected),
+        "expected '{expected}' in: {}",
+        lines[0]
+    );
+}
+
+/// Whether Debian's OpenXR loader is on this machine.
+fn loader_installed() -> bool {
+    [
+        "/usr/lib/x86_64-linux-gnu",
+        "/usr/lib/aarch64-linux-gnu",
+        "/usr/lib",
+        "/usr/local/lib",
+    ]
+    .iter()
+    .any(|d| Path::new(d).join("libopenxr_loader.so.1").exists())
+}
+
+#[test]
+fn xr_mode_on_a_real_runtime_renders_the_frames_asked_and_exits_zero() {
+    let Some(runtime) = std::env::var_os("XR_RUNTIME_JSON") else {
+        eprintln!("XR_RUNTIME_JSON not set: OpenXR runtime tests did not run");
+        return;
+    };
+    let out = dir("xr");
+    let file = out.join("xr.eyrec");
+    let run = Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args([
+            "demo",
+            "--mode",
+            "auto",
+            "--frames",
+            "30",
+            "--record",
+            file.to_str().unwrap(),
+        ])
+        .env("XR_RUNTIME_JSON", runtime)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("eyelet runs");
+    let err = stderr(&run);
+    assert!(run.status.success(), "expected status 0: {err}");
+    assert!(err.contains("eyelet: mode xr: openxr"), "{err}");
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("rendered 30 frames"), "{stdout}");
+    // The session on the headset, replayed headless, renders every recorded frame.
+    let replay = out.join("replay");
+    let run = demo(&[
+        "--replay",
+        file.to_str().unwrap(),
+        "--out",
+        replay.to_str().unwrap(),
+        "--frames",
+        "0",
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    let frames = std::fs::read_dir(&replay)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with("_left.png")
+        })
+        .count();
+    assert_eq!(frames, 30, "expected the 30 recorded frames replayed");
 }
 
 #[test]

@@ -7,11 +7,16 @@
 use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};
 use bevy_ecs::system::ScheduleSystem;
 use bevy_ecs::world::World;
+use eyelet_render::RendererSettings;
 use eyelet_render::{FrameStats, GpuContext};
 use eyelet_scene::{
     Assets, Handle, Material, Mesh, Texture, add_scene_systems, init_scene, recenter_render_origin,
 };
-use eyelet_xr::{FrameTime, Haptics, Input, MockHeadset, MockRig, Path, Recorder, Recording};
+use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
+use eyelet_xr::{
+    FrameLoop, FrameTime, Haptics, Headset, Input, MockHeadset, MockRig, Path, Recorder, Recording,
+    Step, XrError,
+};
 
 use crate::Error;
 use crate::runner::{Mode, RunArgs, display, say};
@@ -172,7 +177,7 @@ impl App {
         };
         let recorder = match &args.record {
             Some(path) => {
-                let t = eyelet_xr::Headset::eye_targets(&headset);
+                let t = headset.eye_targets();
                 Some(Recorder::create(path, (t.width, t.height))?)
             }
             None => None,
@@ -188,11 +193,45 @@ impl App {
         )?)
     }
 
-    /// `--mode xr`: an OpenXR headset. [`Error::XrUnavailable`] when there is none.
-    fn run_xr(&mut self, _args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
-        Err(Error::XrUnavailable(
-            "this build has no OpenXR headset yet".into(),
-        ))
+    /// `--mode xr`: an OpenXR headset, until `--frames` frames were rendered (then the app
+    /// asks the runtime to end the session and runs until it has) or the session ends.
+    /// [`Error::XrUnavailable`] when there is no loader, runtime or headset.
+    fn run_xr(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        let settings = OpenXrSettings {
+            eye_size: args.size,
+            ..OpenXrSettings::default()
+        };
+        let mut headset = OpenXrHeadset::new(&settings).map_err(|e| match e {
+            XrError::NoOpenXrLoader | XrError::NoOpenXrRuntime | XrError::OpenXrUnsupported(_) => {
+                Error::XrUnavailable(e.to_string())
+            }
+            e => e.into(),
+        })?;
+        let (w, h) = headset.eye_size();
+        say(&format!("mode xr: {} at {w}x{h} per eye", headset.name()));
+        let gpu = headset.gpu().clone();
+        let mut frame_loop = FrameLoop::new(&gpu, RendererSettings::default());
+        if let Some(path) = &args.record {
+            frame_loop.record(Recorder::create(path, (w, h))?);
+        }
+        let mut all = Vec::new();
+        let mut exiting = false;
+        loop {
+            match frame_loop.step(&mut self.world, &mut self.schedule, &mut headset, None)? {
+                Step::Exit => break,
+                Step::Skipped(_) => {}
+                Step::Rendered(stats) => all.push(stats),
+            }
+            if !exiting && args.frames > 0 && all.len() as u64 >= args.frames {
+                // Frames go on until the runtime has stopped the session.
+                headset.request_exit()?;
+                exiting = true;
+            }
+        }
+        if let Some(recorder) = frame_loop.take_recorder() {
+            recorder.finish()?;
+        }
+        Ok(all)
     }
 
     /// `--mode desktop`: the flatscreen window.

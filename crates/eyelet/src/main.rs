@@ -41,6 +41,14 @@ enum Command {
 /// Errors end the program with status 1 and one line (the error and its causes), without a
 /// backtrace: the line says what to fix.
 fn main() -> std::process::ExitCode {
+    // The OpenXR loader prints its own errors on stderr (four lines when no runtime is
+    // installed) unless told otherwise; eyelet's one line says what is missing. A user who
+    // wants the loader's diagnostics sets XR_LOADER_DEBUG themselves.
+    if std::env::var_os("XR_LOADER_DEBUG").is_none() {
+        // SAFETY: the first statement of `main`, before any thread exists, so nothing reads
+        // the environment while it changes.
+        unsafe { std::env::set_var("XR_LOADER_DEBUG", "none") };
+    }
     match run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
