@@ -45,7 +45,7 @@ pub use device::{Capabilities, GpuContext};
 pub use pipeline::{PipelineKey, shader_source};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
-pub use targets::{DEPTH_FORMAT, EyeTargets, EyeTextures, check_target_format};
+pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
 pub use upload::{GpuBytes, INSTANCE_SIZE};
 
 /// Why the renderer could not set up or draw a frame.

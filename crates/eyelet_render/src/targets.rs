@@ -62,9 +62,74 @@ pub struct EyeTargets {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
+    /// A depth target the frame's depth is kept in (an OpenXR depth swapchain image for
+    /// `XR_KHR_composition_layer_depth`); `None`: the renderer's own, discarded after the
+    /// pass. Used where the renderer draws one sample per pixel.
+    pub depth: Option<DepthTargets>,
+}
+
+/// The views of a 2-layer [`DEPTH_FORMAT`] texture the renderer stores each eye's reversed-Z
+/// depth in (`near / distance`: 1 at the near plane, 0 at infinity).
+#[derive(Clone, Debug)]
+pub struct DepthTargets {
+    /// One 2D view per eye.
+    pub layers: [wgpu::TextureView; 2],
+    /// Both layers, for the multiview pass.
+    pub array: wgpu::TextureView,
+}
+
+fn layer_views(
+    texture: &wgpu::Texture,
+    label: &str,
+) -> ([wgpu::TextureView; 2], wgpu::TextureView) {
+    let layer = |i: u32| {
+        texture.create_view(&wgpu::TextureViewDescriptor {
+            label: Some(label),
+            dimension: Some(wgpu::TextureViewDimension::D2),
+            base_array_layer: i,
+            array_layer_count: Some(1),
+            ..Default::default()
+        })
+    };
+    let array = texture.create_view(&wgpu::TextureViewDescriptor {
+        label: Some(label),
+        dimension: Some(wgpu::TextureViewDimension::D2Array),
+        base_array_layer: 0,
+        array_layer_count: Some(2),
+        ..Default::default()
+    });
+    ([layer(0), layer(1)], array)
 }
 
 impl EyeTargets {
+    /// These targets keeping their depth in `texture`: 2 layers of [`DEPTH_FORMAT`], the
+    /// colour's size, `RENDER_ATTACHMENT` usage.
+    pub fn with_depth(self, texture: &wgpu::Texture) -> Result<Self, RenderError> {
+        if texture.format() != DEPTH_FORMAT
+            || texture.depth_or_array_layers() != 2
+            || (texture.width(), texture.height()) != (self.width, self.height)
+            || !texture
+                .usage()
+                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+        {
+            return Err(RenderError::InvalidTargets(format!(
+                "a depth target must be a {}x{}x2 {DEPTH_FORMAT:?} RENDER_ATTACHMENT texture, got \
+                 {}x{}x{} {:?}",
+                self.width,
+                self.height,
+                texture.width(),
+                texture.height(),
+                texture.depth_or_array_layers(),
+                texture.format()
+            )));
+        }
+        let (layers, array) = layer_views(texture, "eye depth layer");
+        Ok(Self {
+            depth: Some(DepthTargets { layers, array }),
+            ..self
+        })
+    }
+
     /// The views of a 2-layer 2D texture created with `RENDER_ATTACHMENT` usage, in a
     /// format [`check_target_format`] accepts.
     pub fn from_texture(texture: &wgpu::Texture) -> Result<Self, RenderError> {
@@ -85,27 +150,14 @@ impl EyeTargets {
                 "eye targets need RENDER_ATTACHMENT usage".into(),
             ));
         }
-        let layer = |i: u32| {
-            texture.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("eye layer"),
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: i,
-                array_layer_count: Some(1),
-                ..Default::default()
-            })
-        };
+        let (layers, array) = layer_views(texture, "eye layer");
         Ok(Self {
-            layers: [layer(0), layer(1)],
-            array: texture.create_view(&wgpu::TextureViewDescriptor {
-                label: Some("eye layers"),
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                base_array_layer: 0,
-                array_layer_count: Some(2),
-                ..Default::default()
-            }),
+            layers,
+            array,
             format: texture.format(),
             width: texture.width(),
             height: texture.height(),
+            depth: None,
         })
     }
 }
@@ -170,6 +222,8 @@ pub(crate) struct PassAttachments<'a> {
     pub resolve: Option<&'a wgpu::TextureView>,
     /// Depth.
     pub depth: &'a wgpu::TextureView,
+    /// Whether the depth is kept after the pass (a target's [`DepthTargets`]).
+    pub store_depth: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -352,11 +406,21 @@ impl OwnedAttachments {
                 color: &m[eye],
                 resolve: self.resolver.is_none().then_some(&targets.layers[eye]),
                 depth: &self.depth_layers[eye],
+                store_depth: false,
             },
-            None => PassAttachments {
-                color: &targets.layers[eye],
-                resolve: None,
-                depth: &self.depth_layers[eye],
+            None => match &targets.depth {
+                Some(d) => PassAttachments {
+                    color: &targets.layers[eye],
+                    resolve: None,
+                    depth: &d.layers[eye],
+                    store_depth: true,
+                },
+                None => PassAttachments {
+                    color: &targets.layers[eye],
+                    resolve: None,
+                    depth: &self.depth_layers[eye],
+                    store_depth: false,
+                },
             },
         }
     }
@@ -369,11 +433,13 @@ impl OwnedAttachments {
                 color: m,
                 resolve: Some(&targets.array),
                 depth,
+                store_depth: false,
             },
             None => PassAttachments {
                 color: &targets.array,
                 resolve: None,
-                depth,
+                depth: targets.depth.as_ref().map_or(depth, |d| &d.array),
+                store_depth: targets.depth.is_some(),
             },
         })
     }

@@ -109,6 +109,7 @@ fn eye_targets_must_be_srgb_or_float() {
         format: unorm,
         width: 8,
         height: 8,
+        depth: None,
     };
     let mut r = Renderer::new(c, RendererSettings::default());
     match r.render(scene.frame(), &scene.assets(), &targets) {

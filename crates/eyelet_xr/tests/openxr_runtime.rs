@@ -57,6 +57,8 @@ struct Run {
     recentred: Option<(eyelet_xr::Pose, eyelet_xr::Pose)>,
     /// A haptic pulse was sent (through the loop's `Haptics`) once FOCUSED, without error.
     pulsed: bool,
+    /// The submitted depth at each eye's centre, at the checked frames.
+    depth: Vec<[f32; 2]>,
 }
 
 fn skip() -> bool {
@@ -124,15 +126,70 @@ fn scene() -> (World, Schedule) {
 struct Readback {
     want: bool,
     images: Option<[EyeImage; 2]>,
+    /// The depth swapchain image's value at the centre of each eye.
+    depth: Option<[f32; 2]>,
 }
 
 impl EyeSink for Readback {
     fn eyes_rendered(&mut self, gpu: &GpuContext, targets: &EyeTargets) -> Result<(), XrError> {
         if self.want {
             self.images = Some(read_eyes(gpu, targets.array.texture())?);
+            if let Some(d) = &targets.depth {
+                self.depth = Some(depth_at_centre(
+                    gpu,
+                    d.array.texture(),
+                    targets.width,
+                    targets.height,
+                ));
+            }
         }
         Ok(())
     }
+}
+
+/// Both layers' depth at the centre pixel, copied out of the acquired depth image (a depth
+/// copy takes whole layers).
+fn depth_at_centre(gpu: &GpuContext, texture: &wgpu::Texture, w: u32, h: u32) -> [f32; 2] {
+    let row = (w * 4).div_ceil(256) * 256;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: u64::from(row * h * 2),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::DepthOnly,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 2,
+        },
+    );
+    gpu.queue.submit([encoder.finish()]);
+    buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
+    let data = buffer.slice(..).get_mapped_range().expect("mapped");
+    let at = |layer: u32| {
+        let o = (layer * row * h + h / 2 * row + w / 2 * 4) as usize;
+        f32::from_le_bytes(data[o..o + 4].try_into().expect("4 bytes"))
+    };
+    [at(0), at(1)]
 }
 
 fn session_run() -> Result<Run, XrError> {
@@ -163,6 +220,7 @@ fn session_run() -> Result<Run, XrError> {
         hidden_pixels: 0,
         recentred: None,
         pulsed: false,
+        depth: Vec::new(),
     };
     let mut sink = Readback::default();
     // 60 rendered frames (bounded: the null compositor runs at 20 Hz).
@@ -197,6 +255,9 @@ fn session_run() -> Result<Run, XrError> {
             run.recentred = Some((run.input.head, input.head));
         }
         run.input = input;
+        if let Some(d) = sink.depth.take() {
+            run.depth.push(d);
+        }
         if let Some(images) = sink.images.take() {
             run.checks.push(check_frame(&world, &images, clear));
         }
@@ -320,6 +381,19 @@ fn reaches_focused_and_renders_60_frames_with_projection_and_depth_layers() {
         run.submits_depth,
         "the runtime offers XR_KHR_composition_layer_depth and D32_SFLOAT: depth is submitted"
     );
+    // The submitted depth is the scene's: the wall ahead, not the cleared infinity (0).
+    assert_eq!(
+        run.depth.len(),
+        CHECKED.len(),
+        "depth read at each checked frame"
+    );
+    for d in &run.depth {
+        assert!(
+            d.iter().all(|&z| z > 1e-3 && z <= 1.0),
+            "expected the wall's reversed-Z depth (near / distance) at the centre, got {d:?}"
+        );
+    }
+    eprintln!("submitted depth at the centre: {:?}", run.depth);
 }
 
 #[test]

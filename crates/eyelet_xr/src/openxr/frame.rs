@@ -226,35 +226,6 @@ impl OpenXrHeadset {
         Ok(())
     }
 
-    /// Clears the acquired depth image to 0 (reversed-Z infinity): the renderer keeps its
-    /// own depth, see [`OpenXrSettings::submit_depth`](super::OpenXrSettings::submit_depth).
-    fn clear_depth(&self, encoder: &mut wgpu::CommandEncoder) {
-        let Some(texture) = self.depth.as_ref().and_then(|d| d.texture()) else {
-            return;
-        };
-        for layer in 0..2 {
-            let view = texture.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2),
-                base_array_layer: layer,
-                array_layer_count: Some(1),
-                ..Default::default()
-            });
-            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("openxr depth clear"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(0.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-        }
-    }
-
     /// Ends a rendered frame: layouts restored, images released, one projection layer.
     fn end_rendered(&mut self, time: xr::Time, views: [xr::View; 2]) -> Result<(), XrError> {
         let mut encoder = self
@@ -263,7 +234,7 @@ impl OpenXrHeadset {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("openxr release"),
             });
-        self.clear_depth(&mut encoder);
+        self.frame_targets = None;
         self.color.restore_layout(&mut encoder);
         if let Some(d) = &self.depth {
             d.restore_layout(&mut encoder);
@@ -361,6 +332,13 @@ impl Headset for OpenXrHeadset {
         if let Some(d) = &mut self.depth {
             d.acquire()?;
         }
+        self.frame_targets = match (
+            self.color.targets(),
+            self.depth.as_ref().and_then(|d| d.texture()),
+        ) {
+            (Some(colour), Some(depth)) => Some(colour.clone().with_depth(depth)?),
+            _ => None,
+        };
         Ok(FrameBegin::Render(FrameViews {
             time,
             view,

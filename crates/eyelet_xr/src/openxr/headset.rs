@@ -27,10 +27,9 @@ pub struct OpenXrSettings {
     /// Near plane, metres (the far plane is at infinity).
     pub near: f64,
     /// Submit a depth swapchain with each projection layer where the runtime has
-    /// `XR_KHR_composition_layer_depth`. The renderer keeps its own depth attachment, so the
-    /// submitted image is cleared to 0 (reversed-Z: everything at infinity) each frame until
-    /// the renderer can draw into a depth target it is given; off by default, because a
-    /// compositor that reprojects with it would take every pixel as infinitely far.
+    /// `XR_KHR_composition_layer_depth`: the renderer keeps the frame's reversed-Z depth in
+    /// it (one sample per pixel; with MSAA the image stays cleared, at infinity), so the
+    /// compositor can reproject with it.
     pub submit_depth: bool,
     /// Create the controller actions (both hands).
     pub actions: bool,
@@ -42,7 +41,7 @@ impl Default for OpenXrSettings {
             app_name: "eyelet".into(),
             eye_size: None,
             near: 0.05,
-            submit_depth: false,
+            submit_depth: true,
             actions: true,
         }
     }
@@ -79,6 +78,9 @@ pub(super) enum InFrame {
 /// textures, the swapchains, actions and spaces, the session, then wgpu's handles and the
 /// Vulkan device and instance (when wgpu lets go of them too), and last the `XrInstance`.
 pub struct OpenXrHeadset {
+    /// This frame's colour views with the acquired depth image (when depth is submitted):
+    /// declared before the swapchains, since its views hold their images' textures.
+    pub(super) frame_targets: Option<EyeTargets>,
     pub(super) color: XrSwapchain,
     pub(super) depth: Option<XrSwapchain>,
     pub(super) actions: Option<Actions>,
@@ -202,6 +204,7 @@ impl OpenXrHeadset {
             recentre_pending: false,
             near: settings.near,
             frame: None,
+            frame_targets: None,
             next_frame: 0,
             first_time: None,
             last_display_time: 0.0,
@@ -287,8 +290,9 @@ impl OpenXrHeadset {
     }
 
     pub(super) fn eye_targets_any(&self) -> &EyeTargets {
-        self.color
-            .targets()
+        self.frame_targets
+            .as_ref()
+            .or_else(|| self.color.targets())
             .or_else(|| self.color.any_targets())
             .expect("checked at creation: the colour swapchain has images")
     }

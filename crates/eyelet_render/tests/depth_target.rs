@@ -1,0 +1,136 @@
+//! A depth target handed over with the eye targets (an OpenXR depth swapchain image) keeps
+//! the frame's reversed-Z depth, `near / distance`, in both layers, one pass per eye or
+//! multiview; a target of the wrong size or format is refused.
+
+mod common;
+
+use common::*;
+use eyelet_render::{DEPTH_FORMAT, EyeTextures, RenderError, Renderer, RendererSettings};
+use eyelet_scene::*;
+use eyelet_testkit::scenes::TestScene;
+use glam::Vec3;
+
+const N: u32 = 64;
+
+fn depth_texture(size: u32) -> wgpu::Texture {
+    ctx().device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("test depth"),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 2,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
+/// Both layers' depth values, row by row.
+fn read_depth(texture: &wgpu::Texture) -> Vec<Vec<f32>> {
+    let c = ctx();
+    let row = (N * 4).div_ceil(256) * 256;
+    let buffer = c.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: u64::from(row * N * 2),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = c.device.create_command_encoder(&Default::default());
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::DepthOnly,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(N),
+            },
+        },
+        wgpu::Extent3d {
+            width: N,
+            height: N,
+            depth_or_array_layers: 2,
+        },
+    );
+    c.queue.submit([encoder.finish()]);
+    buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    c.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+    let data = buffer.slice(..).get_mapped_range().expect("mapped");
+    (0..2)
+        .map(|layer| {
+            (0..N * N)
+                .map(|i| {
+                    let (x, y) = (i % N, i / N);
+                    let at = (layer * N * row + y * row + x * 4) as usize;
+                    f32::from_le_bytes(data[at..at + 4].try_into().unwrap())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn check(settings: RendererSettings, what: &str) {
+    if is_gl() {
+        // OpenGL ES cannot read a depth texture back (its glReadPixels has no depth), and
+        // the depth swapchains this is for are OpenXR's, on Vulkan.
+        eprintln!("GL: the depth target cannot be read back here; checked on Vulkan");
+        return;
+    }
+    let mut s = TestScene::new("depth target");
+    // A wall 2 m in front of the eyes, facing them, filling the centre of the view.
+    s.add(
+        Mesh::quad(2.0, 2.0),
+        blinn(Vec3::splat(0.5)),
+        Transform::from_xyz(0.0, 1.6, -2.0),
+    );
+    s.update();
+    let eyes = EyeTextures::new(ctx(), N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    let depth = depth_texture(N);
+    let targets = eyes.targets().clone().with_depth(&depth).unwrap();
+    let mut r = Renderer::new(ctx(), settings);
+    r.render(s.frame(), &s.assets(), &targets).unwrap();
+    let near = s.frame().views[0].near as f32;
+    for (eye, layer) in read_depth(&depth).iter().enumerate() {
+        let centre = layer[(N / 2 * N + N / 2) as usize];
+        let expected = near / 2.0;
+        assert!(
+            (centre - expected).abs() < 1e-4 * expected,
+            "{what}, eye {eye}: expected depth {expected} at the centre, got {centre}"
+        );
+        // The corners see past the wall: infinity, 0.
+        assert_eq!(layer[0], 0.0, "{what}, eye {eye}: corner depth");
+    }
+}
+
+#[test]
+fn a_handed_depth_target_keeps_near_over_distance_in_two_passes() {
+    check(two_pass(), "two passes");
+}
+
+#[test]
+fn a_handed_depth_target_keeps_near_over_distance_in_multiview() {
+    if !ctx().caps.multiview_feature {
+        assert!(is_gl(), "only GL lacks multiview here");
+        return;
+    }
+    check(force_multiview(), "multiview");
+}
+
+#[test]
+fn a_depth_target_of_another_size_or_format_is_refused() {
+    let eyes = EyeTextures::new(ctx(), N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    let small = depth_texture(N / 2);
+    match eyes.targets().clone().with_depth(&small) {
+        Err(RenderError::InvalidTargets(m)) => assert!(m.contains("64x64x2"), "{m}"),
+        other => panic!("expected a refusal, got {:?}", other.map(|_| ())),
+    }
+}
