@@ -278,6 +278,8 @@ type Touched = Or<(
 pub struct GatherMemory {
     seen: Option<(u64, u64, DVec3)>,
     reported_cut: EntityHashSet,
+    /// Entities whose mesh or material handle did not resolve, reported once each.
+    reported_missing: EntityHashSet,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     ranked: Vec<(f64, u32)>,
@@ -416,9 +418,24 @@ pub fn gather(
         let slot = slots.slot_of(entity);
         let (Some(mesh), Some(material)) = (meshes.get(mesh3d.0), materials.get(material3d.0))
         else {
+            // Not drawn, but never silently: said once while it lasts.
+            if memory.reported_missing.insert(entity) {
+                tracing::warn!(
+                    ?entity,
+                    "not drawn: its {} was removed from the asset store",
+                    if meshes.contains(mesh3d.0) {
+                        "material"
+                    } else {
+                        "mesh"
+                    }
+                );
+            }
             frame.culled += 1;
             continue;
         };
+        if !memory.reported_missing.is_empty() {
+            memory.reported_missing.remove(&entity);
+        }
         if !visible.0 {
             frame.culled += 1;
             continue;

@@ -26,6 +26,7 @@ mod bounds;
 mod cull;
 mod gather;
 mod hidden_area;
+mod in_use;
 mod light;
 pub mod light_lists;
 mod material;
@@ -48,6 +49,7 @@ pub use gather::{
     GatheredLight, GatheredView, gather,
 };
 pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
+pub use in_use::{remove_material, remove_mesh, remove_texture};
 pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLight, SpotLight};
 pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
@@ -81,6 +83,16 @@ pub enum AssetError {
     UnknownHandle {
         /// The store's asset kind.
         kind: &'static str,
+    },
+    /// The asset is still used: removing it would make what uses it vanish.
+    #[error("the {kind} is still used by {users} {by}: change or remove them first")]
+    InUse {
+        /// The asset kind.
+        kind: &'static str,
+        /// How many use it.
+        users: usize,
+        /// What uses it (`"entities"`, `"materials"`).
+        by: &'static str,
     },
 }
 

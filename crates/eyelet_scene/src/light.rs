@@ -46,6 +46,16 @@ pub struct DirectionalLight {
     pub illuminance: f32,
 }
 
+impl Default for DirectionalLight {
+    /// White, 1 lux: a Lambert surface facing it at kd 1 shows 1 (before exposure).
+    fn default() -> Self {
+        Self {
+            color: Vec3::ONE,
+            illuminance: 1.0,
+        }
+    }
+}
+
 /// A light at the entity's position shining in all directions.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 #[require(Transform)]
@@ -56,6 +66,23 @@ pub struct PointLight {
     pub intensity: f32,
     /// Metres beyond which it gives nothing (`None`: unlimited, inverse square only).
     pub range: Option<f32>,
+}
+
+impl Default for PointLight {
+    /// White, 1 candela, unlimited range.
+    ///
+    /// ```
+    /// use eyelet_scene::PointLight;
+    /// let lantern = PointLight { intensity: 2.0, range: Some(6.0), ..Default::default() };
+    /// assert_eq!(lantern.color, glam::Vec3::ONE);
+    /// ```
+    fn default() -> Self {
+        Self {
+            color: Vec3::ONE,
+            intensity: 1.0,
+            range: None,
+        }
+    }
 }
 
 /// A point light limited to a cone around the entity's −Z axis, with a smooth edge between
@@ -73,6 +100,32 @@ pub struct SpotLight {
     pub inner_cone_angle: f32,
     /// Half-angle (radians) outside which it gives nothing.
     pub outer_cone_angle: f32,
+}
+
+impl Default for SpotLight {
+    /// White, 1 candela, unlimited range, full inside 0.3 rad (17°) fading out to π/4 (45°),
+    /// the cone angles of KHR_lights_punctual's defaults (0 and π/4) with a visible core.
+    /// A spot shines along its entity's −Z: aim it with
+    /// [`Transform::looking_at`](crate::Transform::looking_at).
+    ///
+    /// ```
+    /// use eyelet_scene::{SpotLight, Transform};
+    /// use glam::DVec3;
+    /// let spot = (
+    ///     SpotLight { intensity: 8.0, ..Default::default() },
+    ///     Transform::from_xyz(0.0, 3.0, 0.0).looking_at(DVec3::new(0.0, 0.0, -2.0), DVec3::Y),
+    /// );
+    /// assert!(spot.0.inner_cone_angle < spot.0.outer_cone_angle);
+    /// ```
+    fn default() -> Self {
+        Self {
+            color: Vec3::ONE,
+            intensity: 1.0,
+            range: None,
+            inner_cone_angle: 0.3,
+            outer_cone_angle: std::f32::consts::FRAC_PI_4,
+        }
+    }
 }
 
 /// Why [`gather`](crate::gather) leaves a light out of the frame: a field holds a value the

@@ -424,3 +424,89 @@ fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
     let kept_light = kept.lights[kept.lights_of(&kept.items[0])[0] as usize].entity;
     assert_ne!(kept_light, faint, "the brighter light is the one kept");
 }
+
+#[test]
+fn a_used_asset_is_not_removed_and_a_removed_one_is_reported_once_not_silently_dropped() {
+    let mut s = Scene::new();
+    let (mesh, material) = {
+        let mut q = s.world.query::<(&Mesh3d, &Material3d)>();
+        let (m, mat) = q.single(&s.world).unwrap();
+        (m.0, mat.0)
+    };
+    assert_eq!(
+        remove_mesh(&mut s.world, mesh),
+        Err(AssetError::InUse {
+            kind: "mesh",
+            users: 1,
+            by: "entities"
+        })
+    );
+    assert!(matches!(
+        remove_material(&mut s.world, material),
+        Err(AssetError::InUse { users: 1, .. })
+    ));
+    assert_eq!(
+        s.frame().items.len(),
+        1,
+        "refused removals leave the cube drawn"
+    );
+
+    // Removed behind the scene's back, straight from the store: not drawn, said once.
+    s.world.resource_mut::<Assets<Mesh>>().remove(mesh);
+    let warnings = warnings_during(|| {
+        assert!(s.frame().items.is_empty());
+        assert!(s.frame().items.is_empty());
+    });
+    let about: Vec<_> = warnings
+        .iter()
+        .filter(|w| w.contains("was removed"))
+        .collect();
+    assert_eq!(
+        about.len(),
+        1,
+        "expected one warning naming the mesh, got {warnings:?}"
+    );
+    assert!(about[0].contains("mesh"), "{}", about[0]);
+}
+
+#[test]
+fn a_texture_a_material_samples_is_not_removed() {
+    let mut world = World::new();
+    init_scene(&mut world);
+    let texture = world
+        .resource_mut::<Assets<Texture>>()
+        .insert(Texture::new(1, 1, vec![255; 4], Sampler::default()).unwrap())
+        .unwrap();
+    let material = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material {
+            base_color_texture: Some(texture),
+            ..Material::default()
+        })
+        .unwrap();
+    assert!(matches!(
+        remove_texture(&mut world, texture),
+        Err(AssetError::InUse {
+            by: "materials",
+            ..
+        })
+    ));
+    remove_material(&mut world, material).expect("no entity uses the material");
+    remove_texture(&mut world, texture).expect("no material samples the texture now");
+    assert!(matches!(
+        remove_texture(&mut world, texture),
+        Err(AssetError::UnknownHandle { kind: "texture" })
+    ));
+}
+
+#[test]
+fn light_components_have_defaults_so_struct_update_syntax_works() {
+    let p = PointLight {
+        intensity: 3.0,
+        ..Default::default()
+    };
+    assert_eq!((p.color, p.range), (Vec3::ONE, None));
+    let s = SpotLight::default();
+    assert!(s.validate().is_ok() && s.inner_cone_angle < s.outer_cone_angle);
+    assert!(DirectionalLight::default().validate().is_ok());
+}
