@@ -1,5 +1,5 @@
 //! README.md's main job, as the first line of its first code block writes it, run through
-//! the example's own code (`examples/shininess_gallery.rs`, compiled into this test) with the
+//! the example's own code (`examples/lantern_cave.rs`, compiled into this test) with the
 //! README's arguments parsed by the example's own parser; only `--out` is moved to a
 //! temporary folder (and `--frames` capped at 3). What it wrote is then checked: the PNGs of
 //! both eyes and `stats.json`.
@@ -7,14 +7,14 @@
 //! The README is read with `include_str!`, so an edit to it rebuilds and reruns this test.
 
 #[allow(dead_code)] // its `main` parses this process's arguments: the test calls `run`
-#[path = "../examples/shininess_gallery.rs"]
-mod shininess_gallery;
+#[path = "../examples/lantern_cave.rs"]
+mod lantern_cave;
 
 use clap::Parser;
 use eyelet::render::STATS_KEYS;
 
 /// The example this test includes, which the README's main job must name.
-const EXAMPLE: &str = "shininess_gallery";
+const EXAMPLE: &str = "lantern_cave";
 
 /// The README's main job: the words of the first line of its first code block, without its
 /// trailing comment.
@@ -71,11 +71,13 @@ fn the_readme_main_job_writes_both_eyes_of_each_frame_and_stats_json() {
     let out = std::env::temp_dir().join(format!("eyelet_readme_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let argv = example_args(&job, &out);
-    let args = shininess_gallery::Args::try_parse_from(&argv)
+    let args = lantern_cave::Args::try_parse_from(&argv)
         .unwrap_or_else(|e| panic!("the README's arguments {argv:?} do not parse: {e}"));
     let (frames, (width, height)) = (args.run.frames, args.run.eye_size());
     assert!(frames > 0, "the README's job renders no frame: {job:?}");
-    shininess_gallery::run(args).unwrap_or_else(|e| panic!("{job:?} failed: {e:#}"));
+    lantern_cave::build()
+        .and_then(|mut app| app.run(&args.run))
+        .unwrap_or_else(|e| panic!("{job:?} failed: {e:#}"));
 
     for n in 0..frames {
         for eye in ["left", "right"] {
@@ -84,17 +86,22 @@ fn the_readme_main_job_writes_both_eyes_of_each_frame_and_stats_json() {
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
                 .to_rgba8();
             assert_eq!(img.dimensions(), (width, height), "{}", path.display());
-            // The red spheres, lit: a good share of the picture is clearly red.
-            let red = img
+            // The crystals glow: some pixels are clearly coloured (cyan, violet or green),
+            // and the cave is dark: most are not bright.
+            let glowing = img
                 .pixels()
-                .filter(|p| p[0] as i32 > p[2] as i32 + 40)
+                .filter(|p| p[0].max(p[1]).max(p[2]) as i32 - p[0].min(p[1]).min(p[2]) as i32 > 60)
                 .count();
-            let share = red as f64 / (width * height) as f64;
+            let bright = img
+                .pixels()
+                .filter(|p| p[0].max(p[1]).max(p[2]) > 200)
+                .count();
+            let n = (width * height) as usize;
             assert!(
-                share > 0.02,
-                "{}: expected lit red spheres on over 2% of the pixels, got {:.2}%",
-                path.display(),
-                share * 100.0
+                glowing > n / 500 && bright < n / 4,
+                "{}: expected glowing crystals ({glowing} coloured pixels of {n}) in a dark cave \
+                 ({bright} bright)",
+                path.display()
             );
         }
     }
@@ -107,8 +114,7 @@ fn the_readme_main_job_writes_both_eyes_of_each_frame_and_stats_json() {
             assert!(f.get(key).is_some(), "frame {n} lacks `{key}`: {f}");
         }
         assert_eq!(f["frame"], n as u64, "frame numbers");
-        assert_eq!(f["visible"], 12, "frame {n}: 2 rows of 6 spheres in view");
-        assert_eq!(f["lights"], 2, "frame {n}: the two coloured point lights");
+        assert_eq!(f["lights"], 32, "frame {n}: the lantern and 31 crystals");
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -28,8 +28,8 @@ pub mod prelude {
     pub use bevy_ecs::prelude::*;
     pub use eyelet_scene::*;
     pub use eyelet_xr::{
-        Control, ControlKey, FrameTime, Hand, HandInput, HapticPulse, Haptics, Input, Keyframe,
-        MockRig, Path, Pose,
+        Control, ControlKey, FrameClock, FrameTime, Hand, HandInput, HapticPulse, Haptics, Input,
+        Keyframe, MockRig, Path, Pose,
     };
     pub use glam::{DQuat, DVec3, Vec3, Vec4};
 }
