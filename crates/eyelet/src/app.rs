@@ -15,7 +15,7 @@ use eyelet_scene::{
 use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
 use eyelet_xr::{
     FrameLoop, FrameTime, Haptics, Headset, Input, MockHeadset, MockRig, Path, Recorder, Recording,
-    Step, XrError,
+    Step, TrackingOrigin, XrError,
 };
 
 use crate::Error;
@@ -53,6 +53,7 @@ impl App {
         init_scene(&mut world);
         world.init_resource::<Input>();
         world.init_resource::<Haptics>();
+        world.init_resource::<TrackingOrigin>();
         world.init_resource::<FrameTime>();
         let mut schedule = Schedule::default();
         add_scene_systems(&mut schedule);

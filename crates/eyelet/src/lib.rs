@@ -29,7 +29,7 @@ pub mod prelude {
     pub use eyelet_scene::*;
     pub use eyelet_xr::{
         Control, ControlKey, FrameClock, FrameTime, Hand, HandInput, HapticPulse, Haptics, Input,
-        Keyframe, MockRig, Path, Pose,
+        Keyframe, MockRig, Path, Pose, TrackingOrigin,
     };
     pub use glam::{DQuat, DVec3, Vec3, Vec4};
 }

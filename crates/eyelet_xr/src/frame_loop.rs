@@ -3,7 +3,8 @@
 //! runner, the desktop window and the OpenXR session all call it.
 //!
 //! Per frame, in the order of DESIGN.md's frame: the headset predicts the views
-//! (`begin_frame`), which are written into the world as [`StereoView`], [`Input`] and
+//! (`begin_frame`), which are placed in the world through the [`TrackingOrigin`] (where the
+//! world has one) and written into it as [`StereoView`], [`Input`] and
 //! [`FrameTime`] (and [`HiddenArea`] when the headset has a new one); the schedule runs
 //! (user systems, then the scene systems up to gather); the renderer draws the
 //! [`GatheredFrame`] into the headset's eye targets; an [`EyeSink`] (a mirror window) sees
@@ -19,7 +20,7 @@ use eyelet_render::{EyeTargets, FrameStats, GpuContext, Renderer, RendererSettin
 use eyelet_scene::{GatheredFrame, HiddenArea, SceneAssets, SceneTimings, StereoView};
 
 use crate::record::Recorder;
-use crate::{FrameBegin, FrameTime, Haptics, Headset, Input, XrError};
+use crate::{FrameBegin, FrameTime, Haptics, Headset, Input, TrackingOrigin, XrError};
 
 /// Sees the eye images of each rendered frame after the scene is drawn into the headset's
 /// eye targets and before `end_frame` hands them back: a mirror window blits them here (for
@@ -109,6 +110,11 @@ impl FrameLoop {
             }
             FrameBegin::Render(views) => views,
         };
+        // The headset's poses are in its tracking space; the recording keeps them so.
+        let tracked = views;
+        let views = world
+            .get_resource::<TrackingOrigin>()
+            .map_or(views, |origin| origin.place_views(&views));
         if let Some(hidden) = headset.hidden_area_update() {
             world.insert_resource::<HiddenArea>(hidden);
         }
@@ -132,7 +138,7 @@ impl FrameLoop {
         self.send_haptics(world, headset)?;
         headset.end_frame()?;
         if let Some(recorder) = &mut self.recorder {
-            recorder.push(&views)?;
+            recorder.push(&tracked)?;
         }
         let timings = world.get_resource::<SceneTimings>().copied();
         stats.add_scene_time(schedule_ms, &timings.unwrap_or_default());

@@ -27,6 +27,7 @@ pub mod headless;
 mod input;
 mod mock;
 pub mod openxr;
+mod origin;
 pub mod record;
 mod rig;
 mod script;
@@ -39,6 +40,7 @@ pub use eyelet_scene::{HiddenArea, HiddenMesh};
 pub use frame_loop::{EyeSink, FrameLoop, Step};
 pub use input::{Hand, HandInput, HapticPulse, Haptics, Input};
 pub use mock::MockHeadset;
+pub use origin::TrackingOrigin;
 pub use record::{Recorder, Recording};
 pub use rig::{
     DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, LEFT_EYE_FOV, MockRig, RIGHT_EYE_FOV,

@@ -145,3 +145,49 @@ fn the_scripted_hidden_area_reaches_the_renderer_and_its_change_event_replaces_i
     );
     assert_eq!(*world.resource::<HiddenArea>(), corner(1.2));
 }
+
+#[test]
+fn the_tracking_origin_places_head_eyes_and_hands_in_the_world_and_recordings_keep_tracking_space()
+{
+    let (mut world, mut schedule) = scene();
+    let origin = eyelet_xr::Pose::from_yaw(
+        glam::DVec3::new(5.0, 0.0, -3.0),
+        std::f64::consts::FRAC_PI_2,
+    );
+    world.insert_resource(eyelet_xr::TrackingOrigin(origin));
+    let rig = MockRig::default();
+    let raw = rig.frame(0);
+    let mut headset = MockHeadset::new(gpu(), rig, 16, 16).unwrap();
+    let mut frame_loop = FrameLoop::new(gpu(), Default::default());
+    let path = std::env::temp_dir().join(format!("eyelet_origin_{}.eyrec", std::process::id()));
+    frame_loop.record(eyelet_xr::Recorder::create(&path, (16, 16)).unwrap());
+    assert!(matches!(
+        frame_loop.step(&mut world, &mut schedule, &mut headset, None),
+        Ok(Step::Rendered(_))
+    ));
+    let head = world.resource::<Input>().head;
+    let expected = origin.transform_point(raw.input.head.position);
+    assert!(
+        head.position.distance(expected) < 1e-12,
+        "head at {}, expected {expected}",
+        head.position
+    );
+    // Turned a quarter left: the head looks down −X.
+    assert!(
+        head.forward().distance(glam::DVec3::NEG_X) < 1e-12,
+        "{}",
+        head.forward()
+    );
+    let eye = world.resource::<StereoView>().eyes[1].position;
+    assert!(eye.distance(origin.transform_point(raw.view.eyes[1].position)) < 1e-12);
+    let grip = world.resource::<Input>().hand(Hand::Right).grip.position;
+    assert!(
+        grip.distance(origin.transform_point(raw.input.hand(Hand::Right).grip.position)) < 1e-12
+    );
+    frame_loop.take_recorder().unwrap().finish().unwrap();
+    let rec = eyelet_xr::Recording::read(&path).unwrap();
+    assert_eq!(
+        rec.frames[0], raw,
+        "the recording holds the headset's own poses"
+    );
+}
