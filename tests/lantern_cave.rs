@@ -8,9 +8,10 @@
 #[path = "../examples/lantern_cave.rs"]
 mod lantern_cave;
 
+mod common;
+
 use eyelet::prelude::*;
-use eyelet::render::{EyeTextures, GpuContext, Renderer, RendererSettings, read_eyes_f32};
-use eyelet_testkit::compare::{BACKGROUND, Thresholds, compare, coverage_id};
+use eyelet_testkit::compare::Thresholds;
 use lantern_cave::{Crystal, Grip, Lantern};
 
 const SIZE: u32 = 96;
@@ -23,7 +24,7 @@ struct Trace(Vec<(DVec3, DVec3, DVec3, Option<DVec3>)>);
 
 #[test]
 fn the_cave_walk_carries_the_lantern_moves_a_crystal_and_matches_the_reference() {
-    let gpu = GpuContext::headless().unwrap_or_else(|e| panic!("needs a GPU adapter: {e}"));
+    let gpu = common::gpu();
     let mut app = lantern_cave::build().unwrap();
     app.world_mut().init_resource::<Trace>();
     app.add_systems(
@@ -110,56 +111,22 @@ fn the_cave_walk_carries_the_lantern_moves_a_crystal_and_matches_the_reference()
         last.bytes_uploaded
     );
 
-    // The last frame: GPU (as written) against the f64 reference.
-    let world = app.world();
-    let frame = world.resource::<GatheredFrame>();
-    let assets = SceneAssets::from_world(world).unwrap();
-    let mut settings = eyelet::reference::RenderSettings::new(SIZE, SIZE);
-    settings.clear_color = RendererSettings::default().clear_color;
-    let reference = eyelet::reference::render(frame, &assets, &settings).unwrap();
-    let mut eyes = Vec::new();
-    for (e, eye) in ["left", "right"].iter().enumerate() {
-        let png = image::open(dir.join(format!("frame_{:04}_{eye}.png", FRAMES - 1)))
-            .unwrap()
-            .to_rgba8();
-        let gpu_px: Vec<[u8; 4]> = png.pixels().map(|p| p.0).collect();
-        let r = &reference[e];
-        let coverage: Vec<u64> = r
-            .coverage
-            .iter()
-            .map(|c| {
-                if c.is_covered() {
-                    coverage_id(c.item, c.triangle)
-                } else {
-                    BACKGROUND
-                }
-            })
-            .collect();
-        let c = compare(&gpu_px, &r.srgb8, &coverage, SIZE, SIZE);
-        c.check(&Thresholds {
-            min_share: 0.8,
-            ..Thresholds::default()
-        })
-        .unwrap_or_else(|m| panic!("{eye} eye against the reference: {m}"));
-        eprintln!("{eye}: {c}");
-        eyes.push(gpu_px);
-    }
-    assert!(
-        eyes[0] != eyes[1],
-        "the two eyes are the same image: no stereo disparity"
-    );
-
-    // No NaN or infinity in a float target.
-    let float = EyeTextures::new(&gpu, SIZE, SIZE, wgpu::TextureFormat::Rgba16Float).unwrap();
-    Renderer::new(&gpu, RendererSettings::default())
-        .render(frame, &assets, float.targets())
-        .unwrap();
-    for (e, img) in read_eyes_f32(&gpu, &float.texture)
-        .unwrap()
+    // The last frame: GPU (as written) against the f64 reference; stereo; finite.
+    let images = common::written(&dir, FRAMES - 1);
+    let bar = Thresholds {
+        min_share: 0.8,
+        ..Thresholds::default()
+    };
+    for (eye, c) in common::check_against_reference(app.world(), &images, SIZE, &bar)
         .iter()
         .enumerate()
     {
-        assert_eq!(img.non_finite(), 0, "eye {e}: NaN or infinite pixels");
+        eprintln!("eye {eye}: {c}");
     }
+    assert!(
+        images[0] != images[1],
+        "the two eyes are the same image: no stereo disparity"
+    );
+    common::assert_finite(app.world(), SIZE);
     let _ = std::fs::remove_dir_all(&dir);
 }
