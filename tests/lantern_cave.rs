@@ -54,7 +54,7 @@ fn the_cave_walk_carries_the_lantern_moves_a_crystal_and_matches_the_reference()
         .position;
     let dir = std::env::temp_dir().join(format!("eyelet_cave_{}", std::process::id()));
     let stats = app
-        .run_headless_on(&gpu, FRAMES, (SIZE, SIZE), &dir)
+        .run_headless_on(gpu, FRAMES, (SIZE, SIZE), &dir)
         .unwrap();
     assert_eq!(stats.len() as u64, FRAMES);
 
