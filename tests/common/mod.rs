@@ -35,6 +35,28 @@ pub fn check_against_reference(
     size: u32,
     bar: &Thresholds,
 ) -> [Comparison; 2] {
+    check(world, images, size, bar, true)
+}
+
+/// [`check_against_reference`] leaving out only pixels next to another draw item, not next
+/// to another triangle of the same item: for finely tessellated smooth meshes seen small,
+/// where nearly every pixel touches a triangle edge and the shading is continuous across it.
+pub fn check_against_reference_by_item(
+    world: &World,
+    images: &[Vec<[u8; 4]>; 2],
+    size: u32,
+    bar: &Thresholds,
+) -> [Comparison; 2] {
+    check(world, images, size, bar, false)
+}
+
+fn check(
+    world: &World,
+    images: &[Vec<[u8; 4]>; 2],
+    size: u32,
+    bar: &Thresholds,
+    by_triangle: bool,
+) -> [Comparison; 2] {
     let frame = world.resource::<GatheredFrame>();
     let assets = SceneAssets::from_world(world).expect("scene stores");
     let mut settings = eyelet::reference::RenderSettings::new(size, size);
@@ -47,7 +69,7 @@ pub fn check_against_reference(
             .iter()
             .map(|c| {
                 if c.is_covered() {
-                    coverage_id(c.item, c.triangle)
+                    coverage_id(c.item, if by_triangle { c.triangle } else { 0 })
                 } else {
                     BACKGROUND
                 }
