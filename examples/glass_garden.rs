@@ -43,6 +43,7 @@ fn main() -> anyhow::Result<()> {
 pub fn build() -> Result<App, eyelet::Error> {
     let mut app = App::new();
     *app.rig_mut() = script();
+    app.clear_color(glam::DVec4::new(0.45, 0.62, 0.85, 1.0));
     ground(&mut app)?;
     panes(&mut app)?;
     leaves(&mut app)?;

@@ -40,9 +40,9 @@ fn the_scripted_visit_teleports_twice_and_matches_the_reference() {
         "expected the origin about {most} m ahead along the ground after two pushes, got {moved}"
     );
     let images = common::written(&dir, 59);
-    common::check_against_reference(app.world(), &images, SIZE, &bar());
+    common::check_against_reference(&app, &images, SIZE, &bar());
     assert!(images[0] != images[1], "no stereo disparity");
-    common::assert_finite(app.world(), SIZE);
+    common::assert_finite(&app, SIZE);
     let last = stats.last().unwrap();
     assert!(last.batches <= 8, "{} batches for 3 meshes", last.batches);
     let _ = std::fs::remove_dir_all(&dir);
@@ -69,7 +69,7 @@ fn blended_panes_match_the_reference_from_three_head_positions() {
             .count();
         assert!(blended >= 3, "place {i}: only {blended} panes in view");
         let images = common::written(&dir, 0);
-        let c = common::check_against_reference(app.world(), &images, SIZE, &bar());
+        let c = common::check_against_reference(&app, &images, SIZE, &bar());
         eprintln!("place {i}: {} / {}", c[0], c[1]);
         let _ = std::fs::remove_dir_all(&dir);
     }

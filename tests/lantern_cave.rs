@@ -117,7 +117,7 @@ fn the_cave_walk_carries_the_lantern_moves_a_crystal_and_matches_the_reference()
         min_share: 0.8,
         ..Thresholds::default()
     };
-    for (eye, c) in common::check_against_reference(app.world(), &images, SIZE, &bar)
+    for (eye, c) in common::check_against_reference(&app, &images, SIZE, &bar)
         .iter()
         .enumerate()
     {
@@ -127,6 +127,6 @@ fn the_cave_walk_carries_the_lantern_moves_a_crystal_and_matches_the_reference()
         images[0] != images[1],
         "the two eyes are the same image: no stereo disparity"
     );
-    common::assert_finite(app.world(), SIZE);
+    common::assert_finite(&app, SIZE);
     let _ = std::fs::remove_dir_all(&dir);
 }

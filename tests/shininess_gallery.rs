@@ -63,9 +63,9 @@ fn the_gallery_walk_swaps_the_models_once_and_matches_the_reference() {
         ..Thresholds::default()
     };
     // The spheres are smooth and seen small: nearly every pixel touches a triangle edge.
-    common::check_against_reference_by_item(app.world(), &images, SIZE, &bar);
+    common::check_against_reference_by_item(&app, &images, SIZE, &bar);
     assert!(images[0] != images[1], "no stereo disparity");
-    common::assert_finite(app.world(), SIZE);
+    common::assert_finite(&app, SIZE);
     let last = stats.last().unwrap();
     assert!(last.visible >= 12, "{} items in view", last.visible);
     // Spheres: one mesh in two pipelines; plaques: one mesh, six textures. Not 18 objects.

@@ -28,39 +28,40 @@ pub fn written(dir: &std::path::Path, n: u64) -> [Vec<[u8; 4]>; 2] {
 }
 
 /// Compares `images` (both eyes, `size × size`) with the reference's rendering of the frame
-/// `world` last gathered; panics naming the eye and the misses below `bar`.
+/// `app` last gathered, cleared as the app clears; panics naming the eye and the misses below `bar`.
 pub fn check_against_reference(
-    world: &World,
+    app: &App,
     images: &[Vec<[u8; 4]>; 2],
     size: u32,
     bar: &Thresholds,
 ) -> [Comparison; 2] {
-    check(world, images, size, bar, true)
+    check(app, images, size, bar, true)
 }
 
 /// [`check_against_reference`] leaving out only pixels next to another draw item, not next
 /// to another triangle of the same item: for finely tessellated smooth meshes seen small,
 /// where nearly every pixel touches a triangle edge and the shading is continuous across it.
 pub fn check_against_reference_by_item(
-    world: &World,
+    app: &App,
     images: &[Vec<[u8; 4]>; 2],
     size: u32,
     bar: &Thresholds,
 ) -> [Comparison; 2] {
-    check(world, images, size, bar, false)
+    check(app, images, size, bar, false)
 }
 
 fn check(
-    world: &World,
+    app: &App,
     images: &[Vec<[u8; 4]>; 2],
     size: u32,
     bar: &Thresholds,
     by_triangle: bool,
 ) -> [Comparison; 2] {
+    let world = app.world();
     let frame = world.resource::<GatheredFrame>();
     let assets = SceneAssets::from_world(world).expect("scene stores");
     let mut settings = eyelet::reference::RenderSettings::new(size, size);
-    settings.clear_color = RendererSettings::default().clear_color;
+    settings.clear_color = app.renderer_settings().clear_color;
     let reference = eyelet::reference::render(frame, &assets, &settings).expect("reference");
     [0, 1].map(|e| {
         let r = &reference[e];
@@ -82,10 +83,11 @@ fn check(
     })
 }
 
-/// Renders the frame `world` last gathered into an `Rgba16Float` target and asserts no
+/// Renders the frame `app` last gathered into an `Rgba16Float` target and asserts no
 /// pixel is NaN or infinite.
-pub fn assert_finite(world: &World, size: u32) {
+pub fn assert_finite(app: &App, size: u32) {
     let gpu = gpu();
+    let world = app.world();
     let frame = world.resource::<GatheredFrame>();
     let assets = SceneAssets::from_world(world).expect("scene stores");
     let float = EyeTextures::new(gpu, size, size, wgpu::TextureFormat::Rgba16Float).unwrap();

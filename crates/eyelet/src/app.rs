@@ -36,6 +36,7 @@ pub struct App {
     world: World,
     schedule: Schedule,
     rig: MockRig,
+    renderer: RendererSettings,
 }
 
 impl Default for App {
@@ -61,6 +62,7 @@ impl App {
             world,
             schedule,
             rig: MockRig::default(),
+            renderer: RendererSettings::default(),
         }
     }
 
@@ -106,6 +108,23 @@ impl App {
             .world
             .resource_mut::<Assets<Texture>>()
             .insert(texture)?)
+    }
+
+    /// The renderer's settings for every mode.
+    #[must_use]
+    pub fn renderer_settings(&self) -> &RendererSettings {
+        &self.renderer
+    }
+
+    /// The renderer's settings for every mode (MSAA, the clear colour, stereo mode).
+    pub fn renderer_settings_mut(&mut self) -> &mut RendererSettings {
+        &mut self.renderer
+    }
+
+    /// Sets the colour where nothing is drawn (the sky), linear RGBA.
+    pub fn clear_color(&mut self, color: glam::DVec4) -> &mut Self {
+        self.renderer.clear_color = color;
+        self
     }
 
     /// The mock headset's script (head and hand paths, IPD, fields of view, clock).
@@ -176,21 +195,18 @@ impl App {
                 MockHeadset::new(&gpu, self.rig.clone(), w, h)?
             }
         };
-        let recorder = match &args.record {
-            Some(path) => {
-                let t = headset.eye_targets();
-                Some(Recorder::create(path, (t.width, t.height))?)
-            }
-            None => None,
-        };
-        Ok(eyelet_xr::headless::run_recording(
-            &gpu,
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
+        if let Some(path) = &args.record {
+            let t = headset.eye_targets();
+            frame_loop.record(Recorder::create(path, (t.width, t.height))?);
+        }
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,
             args.frames,
             &args.out,
-            recorder,
         )?)
     }
 
@@ -211,7 +227,7 @@ impl App {
         let (w, h) = headset.eye_size();
         say(&format!("mode xr: {} at {w}x{h} per eye", headset.name()));
         let gpu = headset.gpu().clone();
-        let mut frame_loop = FrameLoop::new(&gpu, RendererSettings::default());
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
         if let Some(path) = &args.record {
             frame_loop.record(Recorder::create(path, (w, h))?);
         }
@@ -266,8 +282,9 @@ impl App {
         out: &std::path::Path,
     ) -> Result<Vec<FrameStats>, Error> {
         let mut headset = MockHeadset::new(gpu, self.rig.clone(), size.0, size.1)?;
-        Ok(eyelet_xr::headless::run(
-            gpu,
+        let mut frame_loop = FrameLoop::new(gpu, self.renderer);
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,

@@ -14,7 +14,7 @@ use bevy_ecs::schedule::Schedule;
 use bevy_ecs::world::World;
 use eyelet_render::{EyeImage, FrameStats, GpuContext, RendererSettings};
 
-use crate::{FrameLoop, MockHeadset, Recorder, Step, XrError};
+use crate::{FrameLoop, MockHeadset, Step, XrError};
 
 /// The path of frame `frame`'s image of one eye (`"left"` or `"right"`) under `dir`.
 #[must_use]
@@ -43,27 +43,24 @@ pub fn run(
     frames: u64,
     out_dir: &Path,
 ) -> Result<Vec<FrameStats>, XrError> {
-    run_recording(gpu, world, schedule, headset, frames, out_dir, None)
+    let mut frame_loop = FrameLoop::new(gpu, RendererSettings::default());
+    run_loop(&mut frame_loop, world, schedule, headset, frames, out_dir)
 }
 
-/// [`run`], also recording every rendered frame with `recorder` (finished at the end).
-pub fn run_recording(
-    gpu: &GpuContext,
+/// [`run`] with a frame loop the caller set up (its renderer settings, a recorder, which
+/// this finishes at the end).
+pub fn run_loop(
+    frame_loop: &mut FrameLoop,
     world: &mut World,
     schedule: &mut Schedule,
     headset: &mut MockHeadset,
     frames: u64,
     out_dir: &Path,
-    recorder: Option<Recorder>,
 ) -> Result<Vec<FrameStats>, XrError> {
     std::fs::create_dir_all(out_dir).map_err(|source| XrError::Io {
         path: out_dir.to_path_buf(),
         source,
     })?;
-    let mut frame_loop = FrameLoop::new(gpu, RendererSettings::default());
-    if let Some(recorder) = recorder {
-        frame_loop.record(recorder);
-    }
     // Not `with_capacity(frames)`: the count comes from the command line.
     let mut all = Vec::new();
     let mut i = 0;

@@ -142,14 +142,17 @@ fn images(
     let gpu = gpu();
     let (mut world, mut schedule) = scene();
     let dir = temp(out);
-    let stats = eyelet_xr::headless::run_recording(
-        gpu,
+    let mut frame_loop = eyelet_xr::FrameLoop::new(gpu, Default::default());
+    if let Some(rec) = rec {
+        frame_loop.record(rec);
+    }
+    let stats = eyelet_xr::headless::run_loop(
+        &mut frame_loop,
         &mut world,
         &mut schedule,
         headset,
         frames,
         &dir,
-        rec,
     )
     .unwrap();
     stats
