@@ -104,6 +104,7 @@ impl FrameLoop {
                 schedule.run(world);
                 self.send_haptics(world, headset)?;
                 headset.end_frame()?;
+                world.clear_trackers();
                 // Nothing is lost: the renderer compares the gathered frame's change stamps,
                 // which keep this frame's changes for the next rendered one.
                 return Ok(Step::Skipped(time));
@@ -144,6 +145,9 @@ impl FrameLoop {
         stats.add_scene_time(schedule_ms, &timings.unwrap_or_default());
         stats.frame = views.time.frame;
         world.insert_resource(stats.clone());
+        // As bevy's App does after each update: removal records and change ticks read this
+        // frame are dropped, or every despawn's record would stay for good.
+        world.clear_trackers();
         Ok(Step::Rendered(stats))
     }
 

@@ -191,3 +191,43 @@ fn the_tracking_origin_places_head_eyes_and_hands_in_the_world_and_recordings_ke
         "the recording holds the headset's own poses"
     );
 }
+
+#[test]
+fn the_frame_loop_clears_removal_records_each_frame_so_churn_does_not_pile_up() {
+    let (mut world, mut schedule) = scene();
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.2))
+        .unwrap();
+    let material = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material::default())
+        .unwrap();
+    let mut headset = MockHeadset::new(gpu(), MockRig::default(), 16, 16).unwrap();
+    let mut frame_loop = FrameLoop::new(gpu(), Default::default());
+    for n in 0..5 {
+        let e = world
+            .spawn((
+                Mesh3d(mesh),
+                Material3d(material),
+                Transform::from_xyz(0.0, 1.6, -2.0),
+            ))
+            .id();
+        frame_loop
+            .step(&mut world, &mut schedule, &mut headset, None)
+            .unwrap();
+        world.despawn(e);
+        frame_loop
+            .step(&mut world, &mut schedule, &mut headset, None)
+            .unwrap();
+        let kept = world.removed::<Mesh3d>().count();
+        assert_eq!(
+            kept, 0,
+            "after churn cycle {n}: {kept} removal records kept"
+        );
+        assert!(
+            world.resource::<GatheredFrame>().items.is_empty(),
+            "cycle {n}: the despawned cube is gone"
+        );
+    }
+}
