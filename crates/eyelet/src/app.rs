@@ -4,49 +4,22 @@
 //! An example is its scene set-up plus `App::run`; everything between (the headset, the
 //! renderer, the files written) lives here and in eyelet_xr.
 
-use std::path::PathBuf;
-
 use bevy_ecs::schedule::{IntoScheduleConfigs, Schedule};
 use bevy_ecs::system::ScheduleSystem;
 use bevy_ecs::world::World;
+use eyelet_render::RendererSettings;
 use eyelet_render::{FrameStats, GpuContext};
 use eyelet_scene::{
     Assets, Handle, Material, Mesh, Texture, add_scene_systems, init_scene, recenter_render_origin,
 };
-use eyelet_xr::{FrameTime, Haptics, Input, MockHeadset, MockRig, Path};
+use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
+use eyelet_xr::{
+    FrameLoop, FrameTime, Haptics, Headset, Input, MockHeadset, MockRig, Path, Recorder, Recording,
+    Step, TrackingOrigin, XrError,
+};
 
 use crate::Error;
-
-/// The command-line flags every eyelet example shares (flatten them into a clap parser).
-#[derive(clap::Args, Clone, Debug, PartialEq, Eq)]
-pub struct RunArgs {
-    /// How to run: `headless` (the mock headset, images to --out) is the only mode so far.
-    #[arg(long, default_value = "headless")]
-    pub mode: String,
-    /// How many frames to render.
-    #[arg(long, default_value_t = 90)]
-    pub frames: u64,
-    /// Where headless runs write `frame_NNNN_{left,right}.png` and `stats.json`.
-    #[arg(long, default_value = "out")]
-    pub out: PathBuf,
-    /// Pixels per eye: `N` (square) or `WxH`.
-    #[arg(long, default_value = "256", value_parser = parse_size)]
-    pub size: (u32, u32),
-}
-
-/// Parses `N` or `WxH` into a non-zero pixel size.
-fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let num = |t: &str| match t.trim().parse::<u32>() {
-        Ok(n) if n > 0 => Ok(n),
-        _ => Err(format!(
-            "size '{s}' must be N or WxH with positive integers"
-        )),
-    };
-    match s.split_once(['x', 'X']) {
-        Some((w, h)) => Ok((num(w)?, num(h)?)),
-        None => num(s).map(|n| (n, n)),
-    }
-}
+use crate::runner::{Mode, RunArgs, display, say};
 
 /// A scene and the systems that animate it, ready to run with a headset.
 ///
@@ -63,6 +36,7 @@ pub struct App {
     world: World,
     schedule: Schedule,
     rig: MockRig,
+    renderer: RendererSettings,
 }
 
 impl Default for App {
@@ -80,6 +54,7 @@ impl App {
         init_scene(&mut world);
         world.init_resource::<Input>();
         world.init_resource::<Haptics>();
+        world.init_resource::<TrackingOrigin>();
         world.init_resource::<FrameTime>();
         let mut schedule = Schedule::default();
         add_scene_systems(&mut schedule);
@@ -87,6 +62,7 @@ impl App {
             world,
             schedule,
             rig: MockRig::default(),
+            renderer: RendererSettings::default(),
         }
     }
 
@@ -134,6 +110,23 @@ impl App {
             .insert(texture)?)
     }
 
+    /// The renderer's settings for every mode.
+    #[must_use]
+    pub fn renderer_settings(&self) -> &RendererSettings {
+        &self.renderer
+    }
+
+    /// The renderer's settings for every mode (MSAA, the clear colour, stereo mode).
+    pub fn renderer_settings_mut(&mut self) -> &mut RendererSettings {
+        &mut self.renderer
+    }
+
+    /// Sets the colour where nothing is drawn (the sky), linear RGBA.
+    pub fn clear_color(&mut self, color: glam::DVec4) -> &mut Self {
+        self.renderer.clear_color = color;
+        self
+    }
+
     /// The mock headset's script (head and hand paths, IPD, fields of view, clock).
     pub fn rig_mut(&mut self) -> &mut MockRig {
         &mut self.rig
@@ -145,14 +138,125 @@ impl App {
         self
     }
 
-    /// Runs as `args` say. Only `--mode headless` exists so far; any other mode is
-    /// [`Error::UnsupportedMode`].
+    /// Runs as `args` say (see [`RunArgs`]): on an OpenXR headset, in a desktop window or
+    /// headless with the mock headset; `--mode auto` takes the first that is there and says
+    /// why in one line per choice. Returns the statistics of the frames rendered.
     pub fn run(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
         install_log();
-        match args.mode.as_str() {
-            "headless" => self.run_headless(args.frames, args.size, &args.out),
-            other => Err(Error::UnsupportedMode(other.to_string())),
+        match args.mode {
+            Mode::Headless => self.run_headless_args(args),
+            Mode::Xr => self.run_xr(args),
+            Mode::Desktop => self.run_desktop(args),
+            Mode::Auto if args.replay.is_some() => {
+                say("mode auto: --replay given, so replaying it headless");
+                self.run_headless_args(args)
+            }
+            Mode::Auto => {
+                match self.run_xr(args) {
+                    Err(Error::XrUnavailable(why)) => {
+                        say(&format!(
+                            "mode auto: no OpenXR headset ({why}); trying a desktop window"
+                        ));
+                    }
+                    done => return done,
+                }
+                match display() {
+                    Ok(display) => {
+                        say(&format!("mode auto: opening a desktop window on {display}"));
+                        self.run_desktop(args)
+                    }
+                    Err(why) => {
+                        say(&format!(
+                            "mode auto: {why}, so running the mock headset headless into {}",
+                            args.out.display()
+                        ));
+                        self.run_headless_args(args)
+                    }
+                }
+            }
         }
+    }
+
+    /// `--mode headless`: the mock headset (or `--replay`), images and stats into `--out`,
+    /// recorded with `--record`.
+    fn run_headless_args(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        if args.frames == 0 && args.replay.is_none() {
+            return Err(Error::Args(
+                "--frames 0 (until closed) needs a window or a headset; a headless run needs a \
+                 frame count or a --replay"
+                    .into(),
+            ));
+        }
+        let gpu = GpuContext::headless()?;
+        let mut headset = match &args.replay {
+            Some(path) => MockHeadset::replay(&gpu, Recording::read(path)?)?,
+            None => {
+                let (w, h) = args.eye_size();
+                MockHeadset::new(&gpu, self.rig.clone(), w, h)?
+            }
+        };
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
+        if let Some(path) = &args.record {
+            let t = headset.eye_targets();
+            frame_loop.record(Recorder::create(path, (t.width, t.height))?);
+        }
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
+            &mut self.world,
+            &mut self.schedule,
+            &mut headset,
+            args.frames,
+            &args.out,
+        )?)
+    }
+
+    /// `--mode xr`: an OpenXR headset, until `--frames` frames were rendered (then the app
+    /// asks the runtime to end the session and runs until it has) or the session ends.
+    /// [`Error::XrUnavailable`] when there is no loader, runtime or headset.
+    fn run_xr(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        let settings = OpenXrSettings {
+            eye_size: args.size,
+            ..OpenXrSettings::default()
+        };
+        let mut headset = OpenXrHeadset::new(&settings).map_err(|e| match e {
+            XrError::NoOpenXrLoader | XrError::NoOpenXrRuntime | XrError::OpenXrUnsupported(_) => {
+                Error::XrUnavailable(e.to_string())
+            }
+            e => e.into(),
+        })?;
+        let (w, h) = headset.eye_size();
+        say(&format!("mode xr: {} at {w}x{h} per eye", headset.name()));
+        let gpu = headset.gpu().clone();
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
+        if let Some(path) = &args.record {
+            frame_loop.record(Recorder::create(path, (w, h))?);
+        }
+        let mut all = Vec::new();
+        let mut exiting = false;
+        loop {
+            match frame_loop.step(&mut self.world, &mut self.schedule, &mut headset, None)? {
+                Step::Exit => break,
+                Step::Skipped(_) => {}
+                Step::Rendered(stats) => all.push(stats),
+            }
+            if !exiting && args.frames > 0 && all.len() as u64 >= args.frames {
+                // Frames go on until the runtime has stopped the session.
+                headset.request_exit()?;
+                exiting = true;
+            }
+        }
+        if let Some(recorder) = frame_loop.take_recorder() {
+            recorder.finish()?;
+        }
+        Ok(all)
+    }
+
+    /// `--mode desktop`: the flatscreen window.
+    fn run_desktop(&mut self, _args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+        display().map_err(Error::DesktopUnavailable)?;
+        Err(Error::DesktopUnavailable(
+            "this build has no desktop window yet".into(),
+        ))
     }
 
     /// Renders `frames` frames with the mock headset at `size` pixels per eye on a headless
@@ -178,8 +282,9 @@ impl App {
         out: &std::path::Path,
     ) -> Result<Vec<FrameStats>, Error> {
         let mut headset = MockHeadset::new(gpu, self.rig.clone(), size.0, size.1)?;
-        Ok(eyelet_xr::headless::run(
-            gpu,
+        let mut frame_loop = FrameLoop::new(gpu, self.renderer);
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,
@@ -199,17 +304,4 @@ pub fn install_log() {
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .try_init();
-}
-
-#[cfg(test)]
-mod tests {
-    use super::parse_size;
-
-    #[test]
-    fn size_parses_square_and_rectangular_and_refuses_zero() {
-        assert_eq!(parse_size("256"), Ok((256, 256)));
-        assert_eq!(parse_size("320x200"), Ok((320, 200)));
-        assert!(parse_size("0").is_err());
-        assert!(parse_size("12xq").is_err());
-    }
 }

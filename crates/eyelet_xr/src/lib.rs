@@ -27,6 +27,8 @@ pub mod frame_loop;
 pub mod headless;
 mod input;
 mod mock;
+pub mod openxr;
+mod origin;
 pub mod record;
 mod rig;
 mod script;
@@ -39,6 +41,7 @@ pub use eyelet_scene::{HiddenArea, HiddenMesh};
 pub use frame_loop::{EyeSink, FrameLoop, Step};
 pub use input::{Hand, HandInput, HapticPulse, Haptics, Input};
 pub use mock::MockHeadset;
+pub use origin::TrackingOrigin;
 pub use record::{Recorder, Recording};
 pub use rig::{
     DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, LEFT_EYE_FOV, MockRig, RIGHT_EYE_FOV,
@@ -148,4 +151,26 @@ pub enum XrError {
     /// The statistics could not be serialized.
     #[error("cannot serialize frame statistics: {0}")]
     Json(#[from] serde_json::Error),
+    /// Neither `libopenxr_loader.so` nor `libopenxr_loader.so.1` could be opened.
+    #[error("no OpenXR loader: install libopenxr-loader1")]
+    NoOpenXrLoader,
+    /// The OpenXR loader found no runtime (no active runtime, or `XR_RUNTIME_JSON` names
+    /// a manifest that cannot be read or loaded).
+    #[error("no OpenXR runtime: set XR_RUNTIME_JSON or install one")]
+    NoOpenXrRuntime,
+    /// An OpenXR call failed with the runtime's result code.
+    #[error("OpenXR {call} failed: {result}")]
+    OpenXr {
+        /// The function (`"xrCreateSession"`).
+        call: &'static str,
+        /// The runtime's answer.
+        result: ::openxr::sys::Result,
+    },
+    /// The OpenXR runtime lacks something the engine needs (an extension, a stereo view
+    /// configuration, an sRGB swapchain format, a Vulkan version in range).
+    #[error("the OpenXR runtime cannot be used: {0}")]
+    OpenXrUnsupported(String),
+    /// Creating the Vulkan instance or device through OpenXR, or lifting it into wgpu, failed.
+    #[error("Vulkan through OpenXR: {0}")]
+    Vulkan(String),
 }
