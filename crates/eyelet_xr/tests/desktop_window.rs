@@ -66,6 +66,7 @@ fn main() -> ExitCode {
             x_keys_and_buttons_move_the_head_and_pull_the_trigger,
             run_flatscreen_renders_frames_then_ends_on_close,
             run_mirror_renders_the_mock_then_ends_on_close,
+            run_mirror_steps_on_until_the_session_ends_after_an_exit_request,
         ];
         let (mut passed, mut failed) = (0, 0);
         // `desktop_window NAME` runs the checks whose names contain NAME.
@@ -490,7 +491,7 @@ fn run_flatscreen_renders_frames_then_ends_on_close(
         frames: 3,
         ..Default::default()
     };
-    let end = run_flatscreen(
+    let run = run_flatscreen(
         desktop,
         &mut frames,
         &mut world,
@@ -500,9 +501,12 @@ fn run_flatscreen_renders_frames_then_ends_on_close(
     )
     .map_err(|e| e.to_string())?;
     let last = headset.last_views().map(|v| v.time.frame);
-    if end != RunEnd::Frames || last != Some(2) {
+    let stats_frame = run.last.as_ref().map(|s| s.frame);
+    if run.end != RunEnd::Frames || run.rendered != 3 || last != Some(2) || stats_frame != Some(2) {
         return Err(format!(
-            "3 frames: expected Frames after frame 2, got {end:?} after {last:?}"
+            "3 frames: expected Frames, 3 rendered, the last frame 2; got {:?}, {}, \
+             headset {last:?}, stats {stats_frame:?}",
+            run.end, run.rendered
         ));
     }
     options.frames = 0;
@@ -516,7 +520,8 @@ fn run_flatscreen_renders_frames_then_ends_on_close(
         &mut headset,
         &options,
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?
+    .end;
     closer.join().map_err(|_| "the closing thread panicked")??;
     if end != RunEnd::Closed {
         return Err(format!("closing the window: expected Closed, got {end:?}"));
@@ -545,13 +550,62 @@ fn run_mirror_renders_the_mock_then_ends_on_close(
         &mut schedule,
         &mut mock,
         &options,
+        |_| Ok(false),
     )
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| e.to_string())?
+    .end;
     closer.join().map_err(|_| "the closing thread panicked")??;
     if end != RunEnd::Closed || mock.next_frame() == 0 {
         return Err(format!(
             "expected Closed after some frames, got {end:?} after {} frames",
             mock.next_frame()
+        ));
+    }
+    Ok(())
+}
+
+/// After the frames asked for, a headset that ends its session itself (`request_exit` says
+/// `true`, as OpenXR's does) is stepped on until it exits: here the mock's script stops and
+/// exits at frame 8.
+fn run_mirror_steps_on_until_the_session_ends_after_an_exit_request(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    _: &X11,
+) -> Result<(), String> {
+    use eyelet_xr::SessionState as S;
+    let (mut world, mut schedule) = scene();
+    let mut rig = MockRig::default();
+    rig.session = [S::Idle, S::Ready, S::Synchronized, S::Visible, S::Focused]
+        .map(|s| (0, s))
+        .into_iter()
+        .chain([(8, S::Stopping), (8, S::Exiting)])
+        .collect();
+    let mut mock = MockHeadset::new(gpu, rig, 64, 64).map_err(|e| e.to_string())?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let options = DesktopOptions {
+        title: "eyelet mirror exit test".into(),
+        frames: 3,
+        ..Default::default()
+    };
+    let mut requests = 0;
+    let run = run_mirror(
+        desktop,
+        &mut frames,
+        &mut world,
+        &mut schedule,
+        &mut mock,
+        &options,
+        |_| {
+            requests += 1;
+            Ok(true)
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    if (run.end, run.rendered, requests) != (RunEnd::Frames, 8, 1) {
+        return Err(format!(
+            "expected Frames after 8 rendered frames and one exit request, got {:?} after {} \
+             with {requests} requests",
+            run.end, run.rendered
         ));
     }
     Ok(())

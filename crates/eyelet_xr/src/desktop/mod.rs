@@ -20,7 +20,7 @@ pub use controls::{Command, ControlSettings, KeyboardMouse};
 pub use events::Desktop;
 pub use flatscreen::{FlatscreenHeadset, FlatscreenSettings, RIGHT_HAND_OFFSET};
 pub use mirror::{Mirror, WindowState, toggle_key};
-pub use run::{DesktopOptions, RunEnd, run_flatscreen, run_mirror};
+pub use run::{DesktopOptions, DesktopRun, RunEnd, run_flatscreen, run_mirror};
 pub use window::DesktopWindow;
 /// winit's window types, for opening windows with [`Desktop::open_window`].
 pub use winit::{dpi, event, keyboard, window as winit_window};
