@@ -574,12 +574,14 @@ fn run_mirror_steps_on_until_the_session_ends_after_an_exit_request(
 ) -> Result<(), String> {
     use eyelet_xr::SessionState as S;
     let (mut world, mut schedule) = scene();
-    let mut rig = MockRig::default();
-    rig.session = [S::Idle, S::Ready, S::Synchronized, S::Visible, S::Focused]
-        .map(|s| (0, s))
-        .into_iter()
-        .chain([(8, S::Stopping), (8, S::Exiting)])
-        .collect();
+    let rig = MockRig {
+        session: [S::Idle, S::Ready, S::Synchronized, S::Visible, S::Focused]
+            .map(|s| (0, s))
+            .into_iter()
+            .chain([(8, S::Stopping), (8, S::Exiting)])
+            .collect(),
+        ..MockRig::default()
+    };
     let mut mock = MockHeadset::new(gpu, rig, 64, 64).map_err(|e| e.to_string())?;
     let mut frames = FrameLoop::new(gpu, Default::default());
     let options = DesktopOptions {
