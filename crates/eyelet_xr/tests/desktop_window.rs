@@ -67,6 +67,7 @@ fn main() -> ExitCode {
             run_flatscreen_renders_frames_then_ends_on_close,
             run_mirror_renders_the_mock_then_ends_on_close,
             run_mirror_steps_on_until_the_session_ends_after_an_exit_request,
+            flatscreen_recording_replays_headless_to_what_the_window_showed,
         ];
         let (mut passed, mut failed) = (0, 0);
         // `desktop_window NAME` runs the checks whose names contain NAME.
@@ -609,6 +610,128 @@ fn run_mirror_steps_on_until_the_session_ends_after_an_exit_request(
              with {requests} requests",
             run.end, run.rendered
         ));
+    }
+    Ok(())
+}
+
+/// A flatscreen run recorded while the head walks and turns, replayed headless with the
+/// mock, gives the images the window showed, frame by frame (read back from the X server).
+fn flatscreen_recording_replays_headless_to_what_the_window_showed(
+    desktop: &mut Desktop,
+    gpu: &GpuContext,
+    x11: &X11,
+) -> Result<(), String> {
+    use eyelet_xr::desktop::{event::ElementState, keyboard::KeyCode, keyboard::PhysicalKey};
+    use eyelet_xr::{Recorder, Recording};
+    let path = std::env::temp_dir().join(format!("eyelet_desktop_{}.rec", std::process::id()));
+    let (mut world, mut schedule) = scene();
+    let mut headset = flatscreen(gpu)?;
+    let mut frames = FrameLoop::new(gpu, Default::default());
+    let mut mirror = Mirror::open(desktop, gpu, "eyelet record test", EYE, ViewMode::Both)
+        .map_err(|e| e.to_string())?;
+    let id = support::x11_window(mirror.window().window())?;
+    let size = ViewMode::Both.content_size(EYE.0, EYE.1);
+    // Until the window is mapped and shows what is presented (the head stands still).
+    let step = |frames: &mut FrameLoop,
+                world: &mut World,
+                schedule: &mut Schedule,
+                headset: &mut FlatscreenHeadset,
+                mirror: &mut Mirror|
+     -> Result<Frame, String> {
+        frames
+            .step(world, schedule, headset, Some(mirror))
+            .map_err(|e| e.to_string())?;
+        let images = headset.images().cloned().ok_or("no eye images read back")?;
+        Ok(expected_window(&frames_of(&images), ViewMode::Both, size))
+    };
+    let want = step(
+        &mut frames,
+        &mut world,
+        &mut schedule,
+        &mut headset,
+        &mut mirror,
+    )?;
+    let got = x11.until_shown(desktop, id, &want, || {
+        step(
+            &mut frames,
+            &mut world,
+            &mut schedule,
+            &mut headset,
+            &mut mirror,
+        )
+        .map(|_| true)
+    })?;
+    if let Some(d) = first_difference(&want, &got) {
+        return Err(format!(
+            "before recording, the window never showed the eyes: {d}"
+        ));
+    }
+    frames.record(Recorder::create(&path, EYE).map_err(|e| e.to_string())?);
+    let controls = headset.controls_mut();
+    controls.key(
+        PhysicalKey::Code(KeyCode::KeyW),
+        ElementState::Pressed,
+        false,
+    );
+    let mut shown = Vec::new();
+    for i in 0..5 {
+        headset.controls_mut().mouse_motion(15.0, -4.0);
+        if i == 2 {
+            let c = headset.controls_mut();
+            c.mouse_button(
+                eyelet_xr::desktop::event::MouseButton::Left,
+                ElementState::Pressed,
+            );
+        }
+        let want = step(
+            &mut frames,
+            &mut world,
+            &mut schedule,
+            &mut headset,
+            &mut mirror,
+        )?;
+        let got = x11.wait_for(id, &want)?;
+        if let Some(d) = first_difference(&want, &got) {
+            return Err(format!(
+                "recorded frame {i}: the window differs from the eyes: {d}"
+            ));
+        }
+        shown.push(got);
+    }
+    frames
+        .take_recorder()
+        .ok_or("the frame loop lost its recorder")?
+        .finish()
+        .map_err(|e| e.to_string())?;
+    drop(mirror);
+    let recording = Recording::read(&path).map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_file(&path);
+    if recording.frames.len() != 5 {
+        return Err(format!(
+            "expected 5 recorded frames, got {}",
+            recording.frames.len()
+        ));
+    }
+    let (mut world, mut schedule) = scene();
+    let mut mock = MockHeadset::replay(gpu, recording).map_err(|e| e.to_string())?;
+    let mut replay = FrameLoop::new(gpu, Default::default());
+    for (i, window) in shown.iter().enumerate() {
+        replay
+            .step(&mut world, &mut schedule, &mut mock, None)
+            .map_err(|e| e.to_string())?;
+        let images = mock
+            .images()
+            .cloned()
+            .ok_or("the replay read nothing back")?;
+        let replayed = expected_window(&frames_of(&images), ViewMode::Both, size);
+        if let Some(d) = first_difference(window, &replayed) {
+            return Err(format!(
+                "frame {i} replayed headless differs from the window: {d}"
+            ));
+        }
+    }
+    if shown.windows(2).any(|w| w[0] == w[1]) {
+        return Err("the head moved but two recorded frames look the same".into());
     }
     Ok(())
 }

@@ -577,3 +577,18 @@ pub fn close_when_open(title: &str) -> std::thread::JoinHandle<Result<(), String
         conn.sync().map_err(|x| e(&x))
     })
 }
+
+impl X11 {
+    /// Reads the window back until it shows `want` (what was just presented, without
+    /// presenting again) or 2 s pass; returns the last image read.
+    pub fn wait_for(&self, window: u32, want: &Frame) -> Result<Frame, String> {
+        let start = Instant::now();
+        loop {
+            let got = self.read(window)?;
+            if got == *want || start.elapsed() > Duration::from_secs(2) {
+                return Ok(got);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}
