@@ -71,10 +71,28 @@ impl ApplicationHandler for Pump {
 
 impl Desktop {
     /// Connects to the window system (the X server `DISPLAY` names). Refused with
-    /// [`XrError::NoDisplay`] when there is none, or when an event loop was already created
-    /// in this process (winit allows one: keep this `Desktop` and open windows on it).
+    /// [`XrError::NoDisplay`] when there is none (one line: what `DISPLAY` says and what
+    /// the connection said), and with [`XrError::Window`] when an event loop was already
+    /// created in this process (winit allows one: keep this `Desktop` and open windows on
+    /// it).
     pub fn new() -> Result<Self, XrError> {
-        let event_loop = EventLoop::new().map_err(|e| XrError::NoDisplay(e.to_string()))?;
+        let display = std::env::var("DISPLAY").unwrap_or_default();
+        let event_loop = EventLoop::new().map_err(|e| match e {
+            winit::error::EventLoopError::RecreationAttempt => XrError::Window(
+                "an event loop was already created in this process (winit allows one): keep \
+                 that Desktop and open windows on it"
+                    .into(),
+            ),
+            _ if display.is_empty() => {
+                XrError::NoDisplay("DISPLAY is not set (no X server to open a window on)".into())
+            }
+            e => {
+                // winit's message leads with its source file: keep what the connection said.
+                let text = e.to_string();
+                let why = text.rsplit_once(": ").map_or(text.as_str(), |(_, why)| why);
+                XrError::NoDisplay(format!("cannot open DISPLAY={display}: {why}"))
+            }
+        })?;
         Ok(Self {
             event_loop,
             pump: Pump::default(),

@@ -49,7 +49,27 @@ macro_rules! checks {
     };
 }
 
+/// The argument that makes this binary only try to connect to the display it is given and
+/// print what [`Desktop::new`] said (see [`no_display_is_refused_in_one_clear_line`]).
+pub const PROBE_NO_DISPLAY: &str = "--probe-no-display";
+
 fn main() -> ExitCode {
+    if std::env::args().nth(1).as_deref() == Some(PROBE_NO_DISPLAY) {
+        return match Desktop::new() {
+            Err(e @ eyelet_xr::XrError::NoDisplay(_)) => {
+                println!("{e}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                println!("another error: {e}");
+                ExitCode::FAILURE
+            }
+            Ok(_) => {
+                println!("connected");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let server = match Xvfb::ensure() {
         Ok(s) => s,
         Err(e) => {
@@ -80,6 +100,7 @@ fn main() -> ExitCode {
             run_mirror_renders_the_mock_then_ends_on_close,
             run_mirror_steps_on_until_the_session_ends_after_an_exit_request,
             flatscreen_recording_replays_headless_to_what_the_window_showed,
+            no_display_is_refused_in_one_clear_line,
         ];
         let (mut passed, mut failed) = (0, 0);
         // `desktop_window NAME` runs the checks whose names contain NAME.

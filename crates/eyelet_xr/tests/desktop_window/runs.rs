@@ -203,3 +203,33 @@ pub(crate) fn run_mirror_steps_on_until_the_session_ends_after_an_exit_request(
     }
     Ok(())
 }
+
+/// Without an X server to connect to, [`Desktop::new`] is refused with
+/// `XrError::NoDisplay`, one line naming the problem (run in a child process: this one has
+/// its event loop already).
+pub(crate) fn no_display_is_refused_in_one_clear_line(
+    _: &mut Desktop,
+    _: &GpuContext,
+    _: &X11,
+) -> Result<(), String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let out = Command::new(exe)
+        .arg(crate::PROBE_NO_DISPLAY)
+        .env("DISPLAY", ":4242")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .map_err(|e| e.to_string())?;
+    let said = String::from_utf8_lossy(&out.stdout);
+    let line = said.trim();
+    if !out.status.success()
+        || !line.starts_with("no display for a desktop window")
+        || line.lines().count() != 1
+    {
+        return Err(format!(
+            "with DISPLAY=:4242 expected one line 'no display for a desktop window: ...', got \
+             status {} and {line:?}",
+            out.status
+        ));
+    }
+    Ok(())
+}
