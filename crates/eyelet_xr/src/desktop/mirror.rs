@@ -22,8 +22,8 @@ use crate::{EyeSink, FrameLoop, Headset, Step, XrError};
 /// The largest window opened for the eyes, pixels: bigger eye images are shown scaled down.
 const MAX_WINDOW: (u32, u32) = (1600, 900);
 
-/// How long [`Mirror::pump`] waits for events while the window is minimized (nothing is
-/// presented then, so there is no vsync to pace the loop).
+/// How long [`Mirror::pump`] waits for events while the window is minimized, by default
+/// (nothing is presented then, so no vsync paces a flatscreen loop).
 const MINIMIZED_WAIT: Duration = Duration::from_millis(50);
 
 /// What the window asked for in a [`Mirror::pump`].
@@ -63,6 +63,7 @@ pub struct Mirror {
     blit: Blit,
     mode: ViewMode,
     presented: u64,
+    minimized_wait: Duration,
 }
 
 impl Mirror {
@@ -76,6 +77,7 @@ impl Mirror {
             blit,
             mode,
             presented: 0,
+            minimized_wait: MINIMIZED_WAIT,
         })
     }
 
@@ -127,6 +129,13 @@ impl Mirror {
         tracing::info!("mirror shows {:?}", self.mode);
     }
 
+    /// How long [`pump`](Self::pump) waits for events while the window is minimized: 50 ms
+    /// by default, for a loop the window paces; zero where a headset paces the loop (a
+    /// runtime's frame timing must not wait on a minimized mirror).
+    pub fn set_minimized_wait(&mut self, wait: Duration) {
+        self.minimized_wait = wait;
+    }
+
     /// How many frames were presented.
     #[must_use]
     pub fn presented(&self) -> u64 {
@@ -141,16 +150,22 @@ impl Mirror {
     /// Handles what the window system sent this window: close, resize (a zero size while
     /// minimized), the toggle key; every other event of this window goes to `input` (the
     /// flatscreen's keyboard and mouse, or [`toggle_key`]), whose [`Command`] is applied.
-    /// Waits a little for events while minimized, else not at all.
+    /// Waits for events only while minimized (see
+    /// [`set_minimized_wait`](Self::set_minimized_wait)).
     pub fn pump(
         &mut self,
         desktop: &mut Desktop,
         gpu: &GpuContext,
         mut input: impl FnMut(&WindowEvent) -> Option<Command>,
     ) -> Result<WindowState, XrError> {
-        let wait = (self.window.size() == (0, 0)).then_some(MINIMIZED_WAIT);
+        let minimized = self.window.size() == (0, 0);
+        let wait = if minimized {
+            self.minimized_wait
+        } else {
+            Duration::ZERO
+        };
         let id = self.window.window().id();
-        for (window, event) in desktop.pump(Some(wait.unwrap_or(Duration::ZERO)))? {
+        for (window, event) in desktop.pump(Some(wait))? {
             if window != id {
                 continue;
             }

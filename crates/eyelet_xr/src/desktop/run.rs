@@ -180,7 +180,11 @@ impl Loop<'_> {
         let targets = headset.eye_targets();
         let size = (targets.width, targets.height);
         let title = &self.options.title;
-        let mut mirror = Some(Mirror::open(desktop, &gpu, title, size, self.options.view)?);
+        let mut mirror = Mirror::open(desktop, &gpu, title, size, self.options.view)?;
+        if !self.pause_when_minimized {
+            mirror.set_minimized_wait(std::time::Duration::ZERO);
+        }
+        let mut mirror = Some(mirror);
         let mut run = DesktopRun {
             end: RunEnd::SessionEnded,
             rendered: 0,

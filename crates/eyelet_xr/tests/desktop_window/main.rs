@@ -21,8 +21,7 @@ use bevy_ecs::prelude::*;
 use eyelet_render::{EyeTargets, GpuContext};
 use eyelet_scene::*;
 use eyelet_xr::desktop::{
-    Blit, Desktop, Mirror, ViewMode, dpi::PhysicalSize, event::WindowEvent, letterbox,
-    winit_window::Window,
+    Blit, Desktop, Mirror, ViewMode, dpi::PhysicalSize, letterbox, winit_window::Window,
 };
 use eyelet_xr::desktop::{
     DesktopOptions, FlatscreenHeadset, FlatscreenSettings, RunEnd, run_flatscreen, run_mirror,

@@ -67,7 +67,14 @@ pub(crate) fn resize_letterboxes_and_zero_size_skips(
     let mut mirror = Mirror::new(gpu, window.clone(), ViewMode::Left).map_err(|e| e.to_string())?;
     let wide = (EYE.0 * 2, EYE.1);
     let _ = window.request_inner_size(PhysicalSize::new(wide.0, wide.1));
-    wait_for_resize(desktop, &window, wide, |w, h| mirror.resize(gpu, w, h))?;
+    // The mirror's own event handling sees the resize and reconfigures the surface.
+    let start = Instant::now();
+    while mirror.window().size() != wide && start.elapsed() < SHOW_TIMEOUT {
+        mirror
+            .pump(desktop, gpu, |_| None)
+            .map_err(|e| e.to_string())?;
+        std::thread::sleep(Duration::from_millis(10));
+    }
     if mirror.window().size() != wide {
         return Err(format!(
             "after the resize the surface is {:?}, expected {wide:?}",

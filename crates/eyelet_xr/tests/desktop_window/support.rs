@@ -28,35 +28,6 @@ impl Frame {
     }
 }
 
-/// Pumps events until `window` reports a resize to `size`, calling `on_resize` for every
-/// resize it reports.
-pub fn wait_for_resize(
-    desktop: &mut Desktop,
-    window: &Window,
-    size: (u32, u32),
-    mut on_resize: impl FnMut(u32, u32),
-) -> Result<(), String> {
-    let start = Instant::now();
-    let mut last = None;
-    while start.elapsed() < SHOW_TIMEOUT {
-        for (id, event) in desktop
-            .pump(Some(Duration::from_millis(10)))
-            .map_err(|e| e.to_string())?
-        {
-            if let (true, WindowEvent::Resized(s)) = (id == window.id(), event) {
-                on_resize(s.width, s.height);
-                last = Some((s.width, s.height));
-                if last == Some(size) {
-                    return Ok(());
-                }
-            }
-        }
-    }
-    Err(format!(
-        "the window did not report a resize to {size:?} (last: {last:?})"
-    ))
-}
-
 /// A pattern that covers every 8-bit value in each channel and differs between the eyes
 /// and between the top and bottom rows.
 pub fn eye_pattern(size: (u32, u32), eye: u8) -> Frame {
