@@ -1,0 +1,262 @@
+//! glTF 2.0 scenes into eyelet: [`load`] reads a `.gltf` (external or embedded buffers and
+//! images) or `.glb` into a [`GltfScene`], plain data checked through and through, without
+//! touching a World; [`GltfScene::spawn`] then puts its meshes, materials and textures into
+//! the asset stores and its nodes into the World as `ChildOf` entities with their `Name`s,
+//! all or nothing.
+//!
+//! Stages, one module each: `read` (file, `.glb` container, JSON, extensions, buffers),
+//! `accessor` (layout checks, typed reads), `mesh` (primitives), `material`
+//! (metallic-roughness to Blinn-Phong), `texture` (images and samplers), `lights`
+//! (`KHR_lights_punctual`), `scene` (nodes and scenes), `spawn` (into the World).
+//!
+//! Bad input is a [`GltfError`] naming the file, the JSON pointer and the problem; it never
+//! panics, and sizes are checked against [`limits`] before anything is allocated.
+//!
+//! ```no_run
+//! use bevy_ecs::world::World;
+//! let scene = eyelet_gltf::load("Box.glb")?;
+//! let mut world = World::new();
+//! eyelet_scene::init_scene(&mut world);
+//! let spawned = scene.spawn(&mut world)?;
+//! println!("{} nodes under {:?}", spawned.nodes.len(), spawned.root);
+//! # Ok::<(), eyelet_gltf::GltfError>(())
+//! ```
+
+mod accessor;
+mod error;
+mod lights;
+pub mod limits;
+mod material;
+mod mesh;
+mod read;
+mod scene;
+mod spawn;
+mod texture;
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use eyelet_scene::{Aabb, Texture};
+use glam::{DAffine3, DVec3, Vec3};
+
+pub use error::{ErrorKind, GltfError};
+pub use lights::{GltfLight, Light};
+pub use material::{GltfMaterial, UvTransform, blinn_phong_from_pbr, default_material};
+pub use mesh::Primitive;
+pub use read::SUPPORTED_EXTENSIONS;
+pub use scene::{GltfNode, SceneRoots};
+pub use spawn::SpawnedScene;
+pub use texture::sampler;
+
+use error::At;
+
+/// A glTF mesh: its name and its drawable primitives (skipped ones left out).
+#[derive(Clone, Debug)]
+pub struct GltfMesh {
+    /// The mesh's `name`, if any.
+    pub name: Option<String>,
+    /// The triangle primitives.
+    pub primitives: Vec<Primitive>,
+}
+
+/// A loaded glTF file: everything checked and converted, nothing in a World yet.
+#[derive(Clone, Debug)]
+pub struct GltfScene {
+    /// The file it came from.
+    pub file: PathBuf,
+    /// Nodes, indexed as in the file.
+    pub nodes: Vec<GltfNode>,
+    /// Meshes, indexed as in the file.
+    pub meshes: Vec<GltfMesh>,
+    /// Materials, indexed as in the file.
+    pub materials: Vec<GltfMaterial>,
+    /// Decoded base colour textures (one per glTF texture a material uses as such).
+    pub textures: Vec<Texture>,
+    /// Lights, indexed as in `KHR_lights_punctual`.
+    pub lights: Vec<GltfLight>,
+    /// The scenes (one made of all parentless nodes when the file has none).
+    pub scenes: Vec<SceneRoots>,
+    /// The scene [`spawn`](Self::spawn) puts in the World: the file's `scene`, else 0.
+    pub default_scene: usize,
+    /// The file's `extensionsUsed`.
+    pub extensions_used: Vec<String>,
+}
+
+/// What a scene holds, for a summary line (`eyelet view` prints it).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Summary {
+    /// Nodes in the scene.
+    pub nodes: usize,
+    /// Distinct meshes the scene's nodes use.
+    pub meshes: usize,
+    /// Primitives drawn (a mesh used by two nodes counts twice).
+    pub primitives: usize,
+    /// Triangles drawn.
+    pub triangles: usize,
+    /// Materials in the file.
+    pub materials: usize,
+    /// Textures decoded.
+    pub textures: usize,
+    /// Light-carrying nodes in the scene.
+    pub lights: usize,
+}
+
+/// Loads a `.gltf` or `.glb` file and everything it refers to. See the crate docs.
+pub fn load(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
+    let path = path.as_ref();
+    load_inner(path).map_err(|e| e.in_file(path))
+}
+
+fn load_inner(path: &Path) -> Result<GltfScene, At> {
+    let bytes = read::read_file(path, "")?;
+    let binary = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let parsed = read::parse(&bytes, dir, binary)?;
+    drop(bytes);
+    if !parsed.ignored_extensions.is_empty() {
+        tracing::warn!(
+            "{}: ignoring extensions eyelet does not support: {}",
+            path.display(),
+            parsed.ignored_extensions.join(", ")
+        );
+    }
+    let doc = &parsed.doc;
+    accessor::check_layout(doc)?;
+    let lights = lights::load_lights(doc)?;
+    let nodes = scene::load_nodes(doc)?;
+    let scenes = scene::load_scenes(doc, &nodes)?;
+    let buffers = read::load_buffers(&parsed)?;
+    let images = texture::find_images(&parsed, &buffers)?;
+
+    // Materials, registering each glTF texture they use as a base colour texture.
+    let mut texture_of: HashMap<usize, usize> = HashMap::new();
+    let mut used_textures: Vec<usize> = Vec::new();
+    let mut ignored = Vec::new();
+    let mut materials = Vec::new();
+    for m in doc.materials() {
+        let mut slot = |t: usize| {
+            *texture_of.entry(t).or_insert_with(|| {
+                used_textures.push(t);
+                used_textures.len() - 1
+            })
+        };
+        materials.push(material::load_material(&m, &mut slot, &mut ignored)?);
+    }
+    if !ignored.is_empty() {
+        tracing::warn!(
+            "{}: not drawn yet, ignored: {}",
+            path.display(),
+            ignored.join(", ")
+        );
+    }
+    let mut textures = Vec::with_capacity(used_textures.len());
+    for &t in &used_textures {
+        let tex = doc.textures().nth(t).expect("validated index");
+        let image = tex.source().index();
+        textures.push(texture::decode(
+            &images[image],
+            image,
+            texture::sampler(&tex.sampler()),
+        )?);
+    }
+
+    let mut meshes = Vec::new();
+    for m in doc.meshes() {
+        let mut primitives = Vec::new();
+        for p in m.primitives() {
+            let uv = match p.material().index() {
+                Some(i) => mesh::UvUse {
+                    set: materials[i].uv_set,
+                    transform: materials[i].uv_transform,
+                },
+                None => mesh::UvUse::default(),
+            };
+            if let Some(prim) = mesh::load_primitive(&m, &p, &buffers, uv)? {
+                primitives.push(prim);
+            }
+        }
+        meshes.push(GltfMesh {
+            name: m.name().map(str::to_string),
+            primitives,
+        });
+    }
+    let default_scene = doc.default_scene().map_or(0, |s| s.index());
+    Ok(GltfScene {
+        file: path.to_path_buf(),
+        nodes,
+        meshes,
+        materials,
+        textures,
+        lights,
+        scenes,
+        default_scene,
+        extensions_used: parsed.extensions_used.clone(),
+    })
+}
+
+impl GltfScene {
+    /// Calls `visit(node, placement)` for each node of scene `scene`, parents first, with its
+    /// placement relative to the scene's root. Does nothing for a scene that does not exist.
+    pub fn walk(&self, scene: usize, visit: &mut dyn FnMut(usize, DAffine3)) {
+        if let Some(s) = self.scenes.get(scene) {
+            scene::walk(&self.nodes, &s.roots, DAffine3::IDENTITY, visit);
+        }
+    }
+
+    /// What scene `scene` holds.
+    #[must_use]
+    pub fn summary(&self, scene: usize) -> Summary {
+        let mut s = Summary {
+            materials: self.materials.len(),
+            textures: self.textures.len(),
+            ..Summary::default()
+        };
+        let mut meshes = std::collections::HashSet::new();
+        self.walk(scene, &mut |i, _| {
+            s.nodes += 1;
+            if self.nodes[i].light.is_some() {
+                s.lights += 1;
+            }
+            if let Some(m) = self.nodes[i].mesh {
+                meshes.insert(m);
+                s.primitives += self.meshes[m].primitives.len();
+                s.triangles += self.meshes[m]
+                    .primitives
+                    .iter()
+                    .map(|p| p.mesh.triangle_count())
+                    .sum::<usize>();
+            }
+        });
+        s.meshes = meshes.len();
+        s
+    }
+
+    /// The box around scene `scene`'s primitives, relative to the scene's root (the corners
+    /// of each primitive's box, placed); `None` when it draws nothing.
+    #[must_use]
+    pub fn bounds(&self, scene: usize) -> Option<(DVec3, DVec3)> {
+        let mut out: Option<(DVec3, DVec3)> = None;
+        self.walk(scene, &mut |i, placed| {
+            let Some(m) = self.nodes[i].mesh else { return };
+            for p in &self.meshes[m].primitives {
+                let Aabb { min, max } = p.mesh.aabb();
+                for k in 0..8 {
+                    let pick = |bit: usize, a: f32, b: f32| if k & bit == 0 { a } else { b };
+                    let corner = Vec3::new(
+                        pick(1, min.x, max.x),
+                        pick(2, min.y, max.y),
+                        pick(4, min.z, max.z),
+                    );
+                    let w = placed.transform_point3(corner.as_dvec3());
+                    out = Some(match out {
+                        Some((lo, hi)) => (lo.min(w), hi.max(w)),
+                        None => (w, w),
+                    });
+                }
+            }
+        });
+        out
+    }
+}

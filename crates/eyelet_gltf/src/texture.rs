@@ -1,0 +1,173 @@
+//! Images and textures: every image's bytes found (a file beside the glTF, a `data:` URI or
+//! a buffer view) and its header checked against [`MAX_TEXELS`](crate::limits::MAX_TEXELS)
+//! before decoding; the images base colour textures use are decoded (PNG or JPEG) into
+//! sRGB RGBA8 [`Texture`]s with their sampler's wrap and filter modes.
+//!
+//! eyelet's textures have one level: the mipmap part of a minification filter is dropped
+//! (`LINEAR_MIPMAP_LINEAR` samples as `LINEAR`).
+
+use std::io::Cursor;
+
+use eyelet_scene::{FilterMode, Sampler, Texture, WrapMode};
+use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+
+use crate::error::{At, ErrorKind, fail};
+use crate::limits::{MAX_FILE_BYTES, MAX_TEXELS, MAX_TEXTURE_SIDE};
+use crate::read::{Parsed, read_uri};
+
+/// An image's encoded bytes, found and size-checked.
+pub(crate) struct EncodedImage {
+    bytes: Vec<u8>,
+    format: image::ImageFormat,
+    width: u32,
+    height: u32,
+}
+
+/// Finds and checks every image of the document (a missing or oversized one is an error
+/// even when no texture uses it).
+pub(crate) fn find_images(parsed: &Parsed, buffers: &[Vec<u8>]) -> Result<Vec<EncodedImage>, At> {
+    let json = parsed.doc.as_json();
+    let mut out = Vec::with_capacity(json.images.len());
+    for (i, img) in json.images.iter().enumerate() {
+        let ptr = format!("/images/{i}");
+        let (bytes, mime) = match (&img.uri, &img.buffer_view) {
+            (Some(uri), _) => read_uri(&parsed.dir, uri, MAX_FILE_BYTES, &format!("{ptr}/uri"))
+                .map_err(|mut e| {
+                    if e.kind == ErrorKind::Buffer {
+                        e.kind = ErrorKind::Image;
+                    }
+                    e
+                })?,
+            (None, Some(view)) => {
+                let Some(view) = parsed.doc.views().nth(view.value()) else {
+                    return fail(
+                        ErrorKind::Reference,
+                        format!("{ptr}/bufferView"),
+                        "no such buffer view",
+                    );
+                };
+                let data = &buffers[view.buffer().index()];
+                let bytes = data[view.offset()..view.offset() + view.length()].to_vec();
+                (bytes, img.mime_type.as_ref().map(|m| m.0.clone()))
+            }
+            (None, None) => {
+                return fail(
+                    ErrorKind::Image,
+                    ptr,
+                    "image has neither a uri nor a bufferView",
+                );
+            }
+        };
+        out.push(check_image(bytes, mime.as_deref(), &ptr)?);
+    }
+    Ok(out)
+}
+
+fn check_image(bytes: Vec<u8>, mime: Option<&str>, ptr: &str) -> Result<EncodedImage, At> {
+    let format = match image::guess_format(&bytes) {
+        Ok(f @ (image::ImageFormat::Png | image::ImageFormat::Jpeg)) => f,
+        Ok(other) => {
+            return fail(
+                ErrorKind::Image,
+                ptr,
+                format!("{other:?} image: eyelet reads PNG and JPEG"),
+            );
+        }
+        Err(_) => {
+            return fail(
+                ErrorKind::Image,
+                ptr,
+                format!(
+                    "not a PNG or JPEG image (declared {})",
+                    mime.unwrap_or("no MIME type")
+                ),
+            );
+        }
+    };
+    let (width, height) = image::ImageReader::with_format(Cursor::new(&bytes), format)
+        .into_dimensions()
+        .map_err(|e| {
+            At::new(
+                ErrorKind::Image,
+                ptr,
+                format!("unreadable {format:?} header: {e}"),
+            )
+        })?;
+    if width == 0 || height == 0 {
+        return fail(ErrorKind::Image, ptr, format!("image is {width}×{height}"));
+    }
+    if width > MAX_TEXTURE_SIDE
+        || height > MAX_TEXTURE_SIDE
+        || width as u64 * height as u64 > MAX_TEXELS
+    {
+        return fail(
+            ErrorKind::Limit,
+            ptr,
+            format!(
+                "image header says {width}×{height} ({} bytes of RGBA8), over the limits of {MAX_TEXTURE_SIDE} a side and {MAX_TEXELS} texels; not decoded",
+                width as u64 * height as u64 * 4
+            ),
+        );
+    }
+    Ok(EncodedImage {
+        bytes,
+        format,
+        width,
+        height,
+    })
+}
+
+/// Decodes image `index` (already size-checked) into an sRGB RGBA8 texture with `sampler`.
+pub(crate) fn decode(img: &EncodedImage, index: usize, sampler: Sampler) -> Result<Texture, At> {
+    let ptr = format!("/images/{index}");
+    let mut reader = image::ImageReader::with_format(Cursor::new(&img.bytes), img.format);
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_TEXTURE_SIDE);
+    limits.max_image_height = Some(MAX_TEXTURE_SIDE);
+    limits.max_alloc = Some(MAX_TEXELS * 8);
+    reader.limits(limits);
+    let decoded = reader.decode().map_err(|e| {
+        At::new(
+            ErrorKind::Image,
+            ptr.clone(),
+            format!("cannot decode {:?}: {e}", img.format),
+        )
+    })?;
+    let rgba = decoded.into_rgba8();
+    if rgba.dimensions() != (img.width, img.height) {
+        return fail(
+            ErrorKind::Image,
+            ptr,
+            "decoded size differs from the header's",
+        );
+    }
+    let (w, h) = rgba.dimensions();
+    Texture::new(w, h, rgba.into_raw(), sampler)
+        .map_err(|e| At::new(ErrorKind::Image, ptr, e.to_string()))
+}
+
+/// A glTF sampler as eyelet's [`Sampler`] (glTF's defaults: repeat, linear).
+#[must_use]
+pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
+    let wrap = |w: WrappingMode| match w {
+        WrappingMode::ClampToEdge => WrapMode::ClampToEdge,
+        WrappingMode::MirroredRepeat => WrapMode::MirroredRepeat,
+        WrappingMode::Repeat => WrapMode::Repeat,
+    };
+    let mag = match s.mag_filter() {
+        Some(MagFilter::Nearest) => FilterMode::Nearest,
+        _ => FilterMode::Linear,
+    };
+    let min = match s.min_filter() {
+        Some(
+            MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear,
+        ) => FilterMode::Nearest,
+        _ => FilterMode::Linear,
+    };
+    Sampler {
+        wrap_u: wrap(s.wrap_s()),
+        wrap_v: wrap(s.wrap_t()),
+        mag_filter: mag,
+        min_filter: min,
+    }
+}
