@@ -107,14 +107,28 @@ pub fn load(path: impl AsRef<Path>) -> Result<GltfScene, GltfError> {
     load_inner(path).map_err(|e| e.in_file(path))
 }
 
+/// Loads a `.gltf` or `.glb` from its bytes; `file` names it in errors and its directory is
+/// where relative URIs resolve.
+///
+/// ```
+/// let err = eyelet_gltf::load_slice(b"{]", "broken.gltf".as_ref()).unwrap_err();
+/// assert_eq!(err.kind, eyelet_gltf::ErrorKind::Json);
+/// ```
+pub fn load_slice(bytes: &[u8], file: &Path) -> Result<GltfScene, GltfError> {
+    from_bytes(bytes, file).map_err(|e| e.in_file(file))
+}
+
 fn load_inner(path: &Path) -> Result<GltfScene, At> {
     let bytes = read::read_file(path, "")?;
+    from_bytes(&bytes, path)
+}
+
+fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
     let binary = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
     let dir = path.parent().unwrap_or(Path::new("."));
-    let parsed = read::parse(&bytes, dir, binary)?;
-    drop(bytes);
+    let parsed = read::parse(bytes, dir, binary)?;
     if !parsed.ignored_extensions.is_empty() {
         tracing::warn!(
             "{}: ignoring extensions eyelet does not support: {}",
@@ -153,7 +167,13 @@ fn load_inner(path: &Path) -> Result<GltfScene, At> {
     }
     let mut textures = Vec::with_capacity(used_textures.len());
     for &t in &used_textures {
-        let tex = doc.textures().nth(t).expect("validated index");
+        let Some(tex) = doc.textures().nth(t) else {
+            return error::fail(
+                ErrorKind::Reference,
+                format!("/textures/{t}"),
+                "no such texture",
+            );
+        };
         let image = tex.source().index();
         textures.push(texture::decode(
             &images[image],

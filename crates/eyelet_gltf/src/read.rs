@@ -67,12 +67,11 @@ pub(crate) fn parse(bytes: &[u8], dir: &Path, binary: bool) -> Result<Parsed, At
         .map_err(|e| At::new(ErrorKind::Json, "", format!("invalid JSON: {e}")))?;
     check_version(&value)?;
     let (extensions_used, ignored_extensions) = check_extensions(&value)?;
+    check_position_indices(&value)?;
     let root: json::Root = serde_json::from_value(value)
         .map_err(|e| At::new(ErrorKind::Json, "", format!("not a glTF document: {e}")))?;
-    let doc = gltf::Document::from_json(root).map_err(|e| match e {
-        gltf::Error::Validation(errors) => validation_error(&errors),
-        other => At::new(ErrorKind::Json, "", other.to_string()),
-    })?;
+    validate(&root)?;
+    let doc = gltf::Document::from_json_without_validation(root);
     Ok(Parsed {
         doc,
         blob,
@@ -80,6 +79,70 @@ pub(crate) fn parse(bytes: &[u8], dir: &Path, binary: bool) -> Result<Parsed, At
         ignored_extensions,
         extensions_used,
     })
+}
+
+/// The `gltf` crate's schema validation, less what it asks beyond the spec: an accessor
+/// without a `bufferView` is valid (all zeros, or sparse); a primitive without `POSITION` is
+/// skipped later with a warning; and a `POSITION` accessor without `min`/`max` is loaded
+/// (its bounds are computed) with a warning.
+fn validate(root: &json::Root) -> Result<(), At> {
+    use json::validation::{Error, Validate};
+    let mut errors = Vec::new();
+    let mut lenient = Vec::new();
+    root.validate(root, json::Path::new, &mut |path, error| {
+        let p = path();
+        let s = p.as_str();
+        let optional_view = s.starts_with("accessors[") && s.ends_with("].bufferView");
+        let bounds = s.ends_with("[\"POSITION\"].min") || s.ends_with("[\"POSITION\"].max");
+        let no_position = s.ends_with("attributes[\"POSITION\"]");
+        if error == Error::Missing && (optional_view || no_position) {
+            return;
+        }
+        if error == Error::Missing && bounds {
+            lenient.push(pointer_from_path(s));
+            return;
+        }
+        errors.push((p, error));
+    });
+    if !lenient.is_empty() {
+        tracing::warn!(
+            "POSITION accessors without min/max (bounds computed instead): {}",
+            lenient.join(", ")
+        );
+    }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(validation_error(&errors))
+    }
+}
+
+/// `gltf-json`'s validation indexes `accessors` with each `POSITION` before it checks the
+/// index (and would panic on a bad one): check them first.
+fn check_position_indices(value: &serde_json::Value) -> Result<(), At> {
+    let accessors = value
+        .get("accessors")
+        .and_then(|a| a.as_array())
+        .map_or(0, Vec::len);
+    let meshes = value.get("meshes").and_then(|m| m.as_array());
+    for (m, mesh) in meshes.into_iter().flatten().enumerate() {
+        let prims = mesh.get("primitives").and_then(|p| p.as_array());
+        for (p, prim) in prims.into_iter().flatten().enumerate() {
+            let Some(pos) = prim.pointer("/attributes/POSITION") else {
+                continue;
+            };
+            if pos.as_u64().is_none_or(|i| i as usize >= accessors) {
+                return fail(
+                    ErrorKind::Reference,
+                    format!("/meshes/{m}/primitives/{p}/attributes/POSITION"),
+                    format!(
+                        "invalid reference or value: POSITION is {pos}, but there are {accessors} accessors (Index out of bounds)"
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 fn validation_error(errors: &[(json::Path, json::validation::Error)]) -> At {

@@ -40,6 +40,7 @@ pub(crate) fn load_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, At> {
     let n = doc.nodes().len();
     let mut parent: Vec<Option<usize>> = vec![None; n];
     let mut nodes = Vec::with_capacity(n);
+    let lights = doc.lights().map_or(0, |l| l.len());
     for node in doc.nodes() {
         let i = node.index();
         let ptr = format!("/nodes/{i}");
@@ -63,7 +64,7 @@ pub(crate) fn load_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, At> {
             name: node.name().map(str::to_string),
             transform: transform(&node.transform(), &ptr)?,
             mesh: node.mesh().map(|m| m.index()),
-            light: node.light().map(|l| l.index()),
+            light: light_of(doc, i, lights, &ptr)?,
             children,
         });
     }
@@ -83,6 +84,37 @@ pub(crate) fn load_nodes(doc: &gltf::Document) -> Result<Vec<GltfNode>, At> {
         }
     }
     Ok(nodes)
+}
+
+/// The light index a node's `KHR_lights_punctual` names, checked (read from the JSON:
+/// `gltf`'s `Node::light` unwraps it).
+fn light_of(
+    doc: &gltf::Document,
+    node: usize,
+    lights: usize,
+    ptr: &str,
+) -> Result<Option<usize>, At> {
+    let json = doc
+        .as_json()
+        .nodes
+        .get(node)
+        .and_then(|n| n.extensions.as_ref());
+    let Some(index) = json
+        .and_then(|e| e.khr_lights_punctual.as_ref())
+        .map(|l| l.light.value())
+    else {
+        return Ok(None);
+    };
+    if index >= lights {
+        return fail(
+            ErrorKind::Reference,
+            format!("{ptr}/extensions/KHR_lights_punctual/light"),
+            format!(
+                "light {index} does not exist: the file has {lights} lights (Index out of bounds)"
+            ),
+        );
+    }
+    Ok(Some(index))
 }
 
 /// The scenes' root lists; a file without scenes gets one of all parentless nodes.
