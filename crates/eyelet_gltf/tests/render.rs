@@ -1,0 +1,455 @@
+//! Every model and variant renders headless on the GPU (whichever backend `WGPU_BACKEND`
+//! selects) and with the f64 reference, and the two agree at >= 50 dB on pixels away from
+//! edges; plus the model-specific looks of issue 8 (texture, vertex colours, alpha modes,
+//! wrap modes). Images are 128 px a side. Without an adapter the tests fail with the reason.
+
+mod common;
+
+use std::sync::OnceLock;
+
+use bevy_ecs::world::World;
+use common::*;
+use eyelet_gltf::GltfScene;
+use eyelet_render::{
+    EyeImage, EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, read_eyes,
+};
+use eyelet_scene::*;
+use eyelet_testkit::compare::{BACKGROUND, Comparison, Thresholds, compare, coverage_id};
+use eyelet_testkit::scenes::{EYE_HEIGHT, TestScene};
+use glam::{DQuat, DVec3, Vec3};
+
+const SIZE: u32 = 128;
+
+/// An error above this many 1/255 steps next to a triangle edge inside an item marks a
+/// crease pixel (see [`compare_inside_items`]).
+const CREASE: u8 = 16;
+
+fn ctx() -> &'static GpuContext {
+    static CTX: OnceLock<Result<GpuContext, RenderError>> = OnceLock::new();
+    match CTX.get_or_init(GpuContext::headless) {
+        Ok(ctx) => ctx,
+        Err(e) => panic!(
+            "GPU tests need an adapter and none was found on WGPU_BACKEND={:?}: {e}",
+            std::env::var("WGPU_BACKEND").unwrap_or_default()
+        ),
+    }
+}
+
+/// `scene` spawned into a test world, scaled to a 0.5 m radius, turned (`turn`) and placed
+/// 0.9 m in front of the default view, so it fills most of the view; lit by the file's lights, or by a key
+/// light and a fill light when it has none.
+fn staged(name: &str, scene: &GltfScene, turn: DQuat) -> TestScene {
+    staged_at(name, scene, turn, 0.9)
+}
+
+/// [`staged`] at `distance` metres.
+fn staged_at(name: &str, scene: &GltfScene, turn: DQuat, distance: f64) -> TestScene {
+    let mut t = TestScene::new(name);
+    let spawned = scene.spawn(&mut t.world).unwrap_or_else(|e| panic!("{e}"));
+    let (lo, hi) = scene.bounds(scene.default_scene).expect("bounds");
+    let (center, radius) = ((lo + hi) / 2.0, ((hi - lo).length() / 2.0).max(1e-6));
+    let scale = 0.5 / radius;
+    let target = DVec3::new(0.0, EYE_HEIGHT, -distance);
+    let placement = Transform {
+        translation: target - turn * (center * scale),
+        rotation: turn,
+        scale: DVec3::splat(scale),
+    };
+    t.world.entity_mut(spawned.root).insert(placement);
+    if spawned.lights.is_empty() {
+        t.directional_light(DVec3::new(-0.4, -0.6, -1.0), Vec3::ONE, 2.0);
+        t.point_light(
+            DVec3::new(1.0, EYE_HEIGHT + 1.0, 0.0),
+            Vec3::new(1.0, 0.95, 0.9),
+            1.5,
+            None,
+        );
+    }
+    t.update();
+    t
+}
+
+fn three_quarter() -> DQuat {
+    DQuat::from_rotation_x(0.35) * DQuat::from_rotation_y(-0.6)
+}
+
+fn render(scene: &TestScene) -> [EyeImage; 2] {
+    let ctx = ctx();
+    let mut renderer = Renderer::new(ctx, RendererSettings::default());
+    let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+        .expect("eye textures");
+    renderer
+        .render(scene.frame(), &scene.assets(), eyes.targets())
+        .unwrap_or_else(|e| panic!("{}: render failed: {e}", scene.name));
+    read_eyes(ctx, &eyes.texture).expect("readback")
+}
+
+fn reference(scene: &TestScene) -> [eyelet_reference::EyeImage; 2] {
+    let mut settings = eyelet_reference::RenderSettings::new(SIZE, SIZE);
+    settings.clear_color = RendererSettings::default().clear_color;
+    eyelet_testkit::mask::reference(scene, &settings)
+        .unwrap_or_else(|e| panic!("{}: reference failed: {e}", scene.name))
+}
+
+/// Compares a GPU eye with the reference's on DESIGN.md's mask: pixels whose 3×3
+/// neighbourhood in the reference has one draw item and one triangle.
+fn compare_by_triangle(gpu: &EyeImage, reference: &eyelet_reference::EyeImage) -> Comparison {
+    let coverage: Vec<u64> = reference
+        .coverage
+        .iter()
+        .map(|c| {
+            if c.is_covered() {
+                coverage_id(c.item, c.triangle)
+            } else {
+                BACKGROUND
+            }
+        })
+        .collect();
+    compare(
+        &gpu.rgba8,
+        &reference.srgb8,
+        &coverage,
+        gpu.width,
+        gpu.height,
+    )
+}
+
+/// Compares inside draw items, across their triangle edges, where both renderers
+/// interpolate the same vertex values: the triangle mask leaves nothing of a dense mesh at
+/// 128 px (the Duck's triangles are about a pixel wide). A pixel next to a triangle edge
+/// with an error above [`CREASE`] is a crease pixel the two rasterizers gave to
+/// different triangles (f32 against f64 edge functions): it is left out and counted.
+/// Returns the comparison and the count of crease pixels left out.
+fn compare_inside_items(
+    gpu: &EyeImage,
+    reference: &eyelet_reference::EyeImage,
+) -> (Comparison, usize) {
+    let (w, h) = (reference.width as usize, reference.height as usize);
+    let cov = &reference.coverage;
+    let mut coverage: Vec<u64> = cov
+        .iter()
+        .map(|c| {
+            if c.is_covered() {
+                coverage_id(c.item, 0)
+            } else {
+                BACKGROUND
+            }
+        })
+        .collect();
+    let mut creases = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let (g, r) = (gpu.rgba8[i], reference.srgb8[i]);
+            if !cov[i].is_covered() || (0..3).all(|k| g[k].abs_diff(r[k]) <= CREASE) {
+                continue;
+            }
+            let near_edge = (y.saturating_sub(1)..(y + 2).min(h))
+                .flat_map(|yy| (x.saturating_sub(1)..(x + 2).min(w)).map(move |xx| yy * w + xx))
+                .any(|j| {
+                    cov[j].is_covered()
+                        && cov[j].item == cov[i].item
+                        && cov[j].triangle != cov[i].triangle
+                });
+            if near_edge {
+                coverage[i] = coverage_id(u32::MAX - 1, i as u32);
+                creases += 1;
+            }
+        }
+    }
+    (
+        compare(
+            &gpu.rgba8,
+            &reference.srgb8,
+            &coverage,
+            gpu.width,
+            gpu.height,
+        ),
+        creases,
+    )
+}
+
+/// The GPU's and the reference's images of a staged model: inside draw items against the
+/// default thresholds (but for the share of covered pixels compared: 40 %, as models with
+/// many small parts have many item edges), at most 0.5 % of covered pixels crease pixels,
+/// and, where the triangle mask leaves anything, >= 50 dB there too. Returns the reference
+/// images and the worse eye's PSNR inside items.
+fn check(
+    name: &str,
+    scene: &TestScene,
+    failures: &mut Vec<String>,
+) -> ([eyelet_reference::EyeImage; 2], f64) {
+    let gpu = render(scene);
+    let reference = reference(scene);
+    dump(name, &gpu, &reference);
+    let items = Thresholds {
+        min_share: 0.4,
+        ..Thresholds::default()
+    };
+    let mut worst = f64::INFINITY;
+    for eye in 0..2 {
+        let (c, creases) = compare_inside_items(&gpu[eye], &reference[eye]);
+        let t = compare_by_triangle(&gpu[eye], &reference[eye]);
+        eprintln!(
+            "{name} eye {eye}: inside items {c}, {creases} crease pixels\n    away from triangle edges {t}"
+        );
+        worst = worst.min(c.psnr_db);
+        if c.compared == 0 {
+            failures.push(format!("{name} eye {eye}: nothing compared"));
+        }
+        if let Err(e) = c.check(&items) {
+            failures.push(format!("{name} eye {eye}: {e}"));
+        }
+        if creases as f64 > 0.005 * c.covered as f64 {
+            failures.push(format!(
+                "{name} eye {eye}: {creases} crease pixels of {} covered",
+                c.covered
+            ));
+        }
+        if t.compared > 0 && t.psnr_db < 50.0 {
+            failures.push(format!("{name} eye {eye}: away from triangle edges {t}"));
+        }
+    }
+    (reference, worst)
+}
+
+/// With `EYELET_GLTF_DUMP=DIR`, writes each eye's GPU and reference images and their
+/// difference (8× the largest channel error, in red) as PNGs.
+fn dump(name: &str, gpu: &[EyeImage; 2], reference: &[eyelet_reference::EyeImage; 2]) {
+    let Some(dir) = std::env::var_os("EYELET_GLTF_DUMP") else {
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let stem = name.replace(['/', ' '], "_");
+    for eye in 0..2 {
+        let save = |tag: &str, bytes: Vec<u8>| {
+            let path = dir.join(format!("{stem}_{eye}_{tag}.png"));
+            image::RgbaImage::from_raw(SIZE, SIZE, bytes)
+                .unwrap()
+                .save(path)
+                .unwrap();
+        };
+        save("gpu", gpu[eye].rgba8.concat());
+        save("ref", reference[eye].srgb8.concat());
+        let diff: Vec<u8> = gpu[eye]
+            .rgba8
+            .iter()
+            .zip(&reference[eye].srgb8)
+            .flat_map(|(a, b)| {
+                let e = (0..3).map(|i| a[i].abs_diff(b[i])).max().unwrap_or(0);
+                [e.saturating_mul(8), 0, 0, 255]
+            })
+            .collect();
+        save("diff", diff);
+    }
+}
+
+fn load(path: &std::path::Path) -> GltfScene {
+    eyelet_gltf::load(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// `scene` with every texture sampled nearest (its wrap modes kept).
+///
+/// On lavapipe, bilinear filtering with a wrapping address mode (repeat, mirrored repeat)
+/// of a minified texture differs from the reference by up to ~90/255 at the texture's sharp
+/// edges (BoxTextured 37 dB, TextureSettingsTest 31 dB, CesiumMilkTruck 43 dB), while the
+/// same faces with clamp-to-edge, magnified or axis-aligned wrapped quads agree to 1/255: a
+/// renderer matter (GPU against reference), not the loader's. The model comparison therefore
+/// samples nearest; [`bilinear_files_as_they_are`] keeps the files' own filters.
+fn nearest(scene: &GltfScene) -> GltfScene {
+    let mut s = scene.clone();
+    for t in &mut s.textures {
+        t.sampler.mag_filter = FilterMode::Nearest;
+        t.sampler.min_filter = FilterMode::Nearest;
+    }
+    s
+}
+
+#[test]
+fn every_model_renders_on_the_gpu_as_the_reference_does() {
+    let Some(root) = assets() else { return };
+    let mut failures = Vec::new();
+    let mut table = Vec::new();
+    for path in model_files(&root) {
+        let rel = path.strip_prefix(&root).unwrap().display().to_string();
+        let scene = staged(&rel, &nearest(&load(&path)), three_quarter());
+        let (_, psnr) = check(&rel, &scene, &mut failures);
+        table.push(format!("{rel:<60} {psnr:>7.2} dB"));
+    }
+    eprintln!(
+        "GPU vs reference inside items, worse eye:\n{}",
+        table.join("\n")
+    );
+    assert!(
+        failures.is_empty(),
+        "GPU differs from the reference:\n{}",
+        failures.join("\n")
+    );
+}
+
+/// The textured models with their files' own (bilinear) filters: reported, and held to
+/// 30 dB so a regression beyond the known wrap-and-minify difference shows (see [`nearest`]).
+#[test]
+fn bilinear_files_as_they_are() {
+    let Some(root) = assets() else { return };
+    let mut table = Vec::new();
+    for path in model_files(&root) {
+        let scene = load(&path);
+        if scene.textures.is_empty() {
+            continue;
+        }
+        let rel = path.strip_prefix(&root).unwrap().display().to_string();
+        let staged = staged(&rel, &scene, three_quarter());
+        let (gpu, reference) = (render(&staged), reference(&staged));
+        let psnr = (0..2)
+            .map(|e| compare_inside_items(&gpu[e], &reference[e]).0.psnr_db)
+            .fold(f64::INFINITY, f64::min);
+        table.push(format!("{rel:<60} {psnr:>7.2} dB"));
+        assert!(psnr >= 30.0, "{rel}: {psnr:.2} dB with its own filters");
+    }
+    eprintln!(
+        "GPU vs reference with the files' filters, worse eye:\n{}",
+        table.join("\n")
+    );
+}
+
+/// The reference's covered pixels, sRGB8.
+fn covered_colours(img: &eyelet_reference::EyeImage) -> Vec<[u8; 4]> {
+    img.coverage
+        .iter()
+        .zip(&img.srgb8)
+        .filter(|(c, _)| c.is_covered())
+        .map(|(_, p)| *p)
+        .collect()
+}
+
+fn distinct_colours(pixels: &[[u8; 4]]) -> usize {
+    let mut q: Vec<[u8; 3]> = pixels
+        .iter()
+        .map(|p| [p[0] / 16, p[1] / 16, p[2] / 16])
+        .collect();
+    q.sort();
+    q.dedup();
+    q.len()
+}
+
+#[test]
+fn textures_and_vertex_colours_show() {
+    let Some(root) = assets() else { return };
+    let mut failures = Vec::new();
+    let plain = staged(
+        "Box",
+        &load(&root.join("Box/glTF/Box.gltf")),
+        three_quarter(),
+    );
+    // Nearest filtering for the GPU comparison (see `nearest`).
+    let (plain_ref, _) = check("Box", &plain, &mut failures);
+    let flat = distinct_colours(&covered_colours(&plain_ref[0]));
+    for rel in [
+        "BoxTextured/glTF/BoxTextured.gltf",
+        "BoxTextured/glTF-Binary/BoxTextured.glb",
+        "BoxVertexColors/glTF-Embedded/BoxVertexColors.gltf",
+        "VertexColorTest/glTF/VertexColorTest.gltf",
+    ] {
+        let scene = staged(rel, &nearest(&load(&root.join(rel))), three_quarter());
+        let (r, _) = check(rel, &scene, &mut failures);
+        let n = distinct_colours(&covered_colours(&r[0]));
+        eprintln!("{rel}: {n} distinct colours (plain Box: {flat})");
+        if n < flat * 3 {
+            failures.push(format!(
+                "{rel}: {n} distinct colours, plain Box has {flat}: no pattern shows"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn alpha_blend_mode_test_draws_its_three_modes_distinctly() {
+    let Some(root) = assets() else { return };
+    let scene = nearest(&load(
+        &root.join("AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb"),
+    ));
+    let staged = staged("AlphaBlendModeTest", &scene, DQuat::IDENTITY);
+    let passes: std::collections::HashSet<DrawPass> = staged
+        .frame()
+        .items
+        .iter()
+        .map(|i| i.features.pass)
+        .collect();
+    for pass in [DrawPass::Opaque, DrawPass::Mask, DrawPass::Blend] {
+        assert!(passes.contains(&pass), "no {pass:?} item in {passes:?}");
+    }
+    let mut failures = Vec::new();
+    let (blended, _) = check("AlphaBlendModeTest", &staged, &mut failures);
+    // The same model with every material opaque looks different: the modes do something.
+    let mut opaque = staged_with(&scene, |m| m.alpha_mode = AlphaMode::Opaque);
+    opaque.update();
+    let (all_opaque, _) = check("AlphaBlendModeTest all opaque", &opaque, &mut failures);
+    let differing = blended[0]
+        .srgb8
+        .iter()
+        .zip(&all_opaque[0].srgb8)
+        .filter(|(a, b)| a != b)
+        .count();
+    eprintln!("{differing} pixels differ from the all-opaque rendering");
+    if differing < (SIZE * SIZE / 50) as usize {
+        failures.push(format!(
+            "only {differing} pixels change when every material is opaque"
+        ));
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+fn staged_with(scene: &GltfScene, edit: impl Fn(&mut Material)) -> TestScene {
+    let mut s = scene.clone();
+    for m in &mut s.materials {
+        edit(&mut m.material);
+    }
+    staged("edited", &s, DQuat::IDENTITY)
+}
+
+#[test]
+fn texture_settings_test_wrap_modes_match_the_reference() {
+    let Some(root) = assets() else { return };
+    let scene = nearest(&load(
+        &root.join("TextureSettingsTest/glTF/TextureSettingsTest.gltf"),
+    ));
+    // Close up: the model is a wide panel of small quads.
+    let staged = staged_at("TextureSettingsTest", &scene, DQuat::IDENTITY, 0.45);
+    let mut failures = Vec::new();
+    check("TextureSettingsTest", &staged, &mut failures);
+    // The same with every texture repeating differs: the wrap modes reach both renderers.
+    let mut repeat = scene.clone();
+    for t in &mut repeat.textures {
+        t.sampler.wrap_u = WrapMode::Repeat;
+        t.sampler.wrap_v = WrapMode::Repeat;
+    }
+    let repeat = staged_at("repeating", &repeat, DQuat::IDENTITY, 0.45);
+    let a = reference(&staged);
+    let b = reference(&repeat);
+    let differing = a[0]
+        .srgb8
+        .iter()
+        .zip(&b[0].srgb8)
+        .filter(|(x, y)| x != y)
+        .count();
+    eprintln!("{differing} pixels differ when every texture repeats");
+    if differing < 100 {
+        failures.push(format!("wrap modes change only {differing} pixels"));
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn a_failed_spawn_into_a_rendering_world_changes_nothing() {
+    let Some(root) = assets() else { return };
+    let scene = load(&root.join("Box/glTF/Box.gltf"));
+    let mut w = World::new();
+    init_scene(&mut w);
+    scene.spawn(&mut w).unwrap();
+    let n = w.query::<()>().iter(&w).count();
+    assert!(scene.spawn_scene(&mut w, 3).is_err());
+    assert_eq!(w.query::<()>().iter(&w).count(), n);
+}
