@@ -6,12 +6,15 @@
 //! - [`shading`]: the lighting model and projections;
 //! - [`crate::reference`]: the f64 CPU reference renderer, the oracle;
 //! - [`render`]: the wgpu renderer;
-//! - [`xr`]: headsets (the mock headset and the headless runner).
+//! - [`xr`]: headsets (the mock headset and the headless runner);
+//! - [`gltf`]: glTF 2.0 files into assets and entities ([`view`] is `eyelet view`).
 
 pub mod accuracy;
 mod app;
+pub mod view;
 
 pub use app::{App, RunArgs, install_log};
+pub use eyelet_gltf as gltf;
 pub use eyelet_reference as reference;
 pub use eyelet_render as render;
 pub use eyelet_scene as scene;
@@ -40,6 +43,9 @@ pub enum Error {
     /// A mesh, material or texture was refused.
     #[error(transparent)]
     Asset(#[from] eyelet_scene::AssetError),
+    /// A glTF file was refused.
+    #[error(transparent)]
+    Gltf(#[from] eyelet_gltf::GltfError),
     /// The headset or the headless runner failed.
     #[error(transparent)]
     Xr(#[from] eyelet_xr::XrError),

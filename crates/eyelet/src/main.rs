@@ -1,5 +1,5 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
-//! against the reference renderer.
+//! against the reference renderer; `eyelet view PATH` shows a glTF file.
 
 use std::path::PathBuf;
 
@@ -29,6 +29,17 @@ enum Command {
         #[arg(long)]
         min_psnr: Option<f64>,
     },
+    /// Load a glTF 2.0 file (.gltf or .glb), frame it, light it when it has no lights,
+    /// print what it holds and run it (headless: eye images and stats.json in --out).
+    View {
+        /// The .gltf or .glb file.
+        path: PathBuf,
+        /// Which of the file's scenes (default: the file's `scene`, else 0).
+        #[arg(long)]
+        scene: Option<usize>,
+        #[command(flatten)]
+        run: eyelet::RunArgs,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,6 +63,10 @@ fn main() -> anyhow::Result<()> {
                 );
                 std::process::exit(1);
             }
+        }
+        Command::View { path, scene, run } => {
+            eyelet::view::run(&path, scene, &run)
+                .with_context(|| format!("eyelet view {}", path.display()))?;
         }
     }
     Ok(())
