@@ -278,7 +278,8 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
         table.push(format!("{rel:<60} {psnr:>7.2} dB"));
     }
     eprintln!(
-        "GPU vs reference inside items, worse eye:\n{}",
+        "GPU ({:?}) vs reference inside items, worse eye:\n{}",
+        ctx().caps.backend,
         table.join("\n")
     );
     assert!(
