@@ -4,10 +4,11 @@
 //! the asset stores and its nodes into the World as `ChildOf` entities with their `Name`s,
 //! all or nothing.
 //!
-//! Stages, one module each: `read` (file, `.glb` container, JSON, extensions, buffers),
-//! `accessor` (layout checks, typed reads), `mesh` (primitives), `material`
-//! (metallic-roughness to Blinn-Phong), `texture` (images and samplers), `lights`
-//! (`KHR_lights_punctual`), `scene` (nodes and scenes), `spawn` (into the World).
+//! Stages, one module each, in the order a load runs them: `read` (file, `.glb`
+//! container, buffers), `validate` (version, extensions, schema), `accessor` (layout
+//! checks, typed reads), `lights` (`KHR_lights_punctual`), `scene` (nodes and scenes),
+//! `texture` (images and samplers), `material` (metallic-roughness to Blinn-Phong), `mesh`
+//! (primitives), then `spawn` (into the World).
 //!
 //! Bad input is a [`GltfError`] naming the file, the JSON pointer and the problem; it never
 //! panics, and sizes are checked against [`limits`] before anything is allocated.
@@ -32,6 +33,7 @@ mod read;
 mod scene;
 mod spawn;
 mod texture;
+mod validate;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -43,10 +45,10 @@ pub use error::{ErrorKind, GltfError};
 pub use lights::{GltfLight, Light};
 pub use material::{GltfMaterial, UvTransform, blinn_phong_from_pbr, default_material};
 pub use mesh::Primitive;
-pub use read::SUPPORTED_EXTENSIONS;
 pub use scene::{GltfNode, SceneRoots};
 pub use spawn::SpawnedScene;
 pub use texture::sampler;
+pub use validate::SUPPORTED_EXTENSIONS;
 
 use error::At;
 
