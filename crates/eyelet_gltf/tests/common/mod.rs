@@ -2,6 +2,8 @@
 //! file's JSON promises (computed here independently of the loader), and warning capture.
 #![allow(dead_code)]
 
+pub mod sample;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
