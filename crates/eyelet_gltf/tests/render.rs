@@ -251,11 +251,13 @@ fn load(path: &std::path::Path) -> GltfScene {
 
 /// `scene` with every texture sampled nearest (its wrap modes kept).
 ///
-/// On lavapipe, bilinear filtering with a wrapping address mode (repeat, mirrored repeat)
-/// of a minified texture differs from the reference by up to ~90/255 at the texture's sharp
-/// edges (BoxTextured 37 dB, TextureSettingsTest 31 dB, CesiumMilkTruck 43 dB), while the
-/// same faces with clamp-to-edge, magnified or axis-aligned wrapped quads agree to 1/255: a
-/// renderer matter (GPU against reference), not the loader's. The model comparison therefore
+/// With the files' own bilinear filters, the textured models differ from the reference by
+/// up to ~90/255 at their textures' sharp edges (BoxTextured 37-39 dB, TextureSettingsTest
+/// 34 dB, CesiumMilkTruck 46 dB, on lavapipe and llvmpipe alike) where the textures are
+/// minified several texels to a pixel; magnified, and on single screen-facing or tilted
+/// quads minified up to 96:1 with any wrap mode, the two agree to 1/255. The cause is not
+/// pinned down (a renderer matter, GPU against reference, not the loader's); mipmaps, which
+/// remove the minification, are the remaining item. The model comparison therefore
 /// samples nearest; [`bilinear_files_as_they_are`] keeps the files' own filters.
 fn nearest(scene: &GltfScene) -> GltfScene {
     let mut s = scene.clone();
@@ -290,7 +292,7 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
 }
 
 /// The textured models with their files' own (bilinear) filters: reported, and held to
-/// 30 dB so a regression beyond the known wrap-and-minify difference shows (see [`nearest`]).
+/// 30 dB so a regression beyond the known minification difference shows (see [`nearest`]).
 #[test]
 fn bilinear_files_as_they_are() {
     let Some(root) = assets() else { return };
