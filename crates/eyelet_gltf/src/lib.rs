@@ -167,6 +167,7 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
             ignored.join(", ")
         );
     }
+    check_budgets(doc, &used_textures, &images)?;
     let mut textures = Vec::with_capacity(used_textures.len());
     for &t in &used_textures {
         let Some(tex) = doc.textures().nth(t) else {
@@ -196,6 +197,18 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
                 None => mesh::UvUse::default(),
             };
             if let Some(prim) = mesh::load_primitive(&m, &p, &buffers, uv)? {
+                let textured = prim
+                    .material
+                    .is_some_and(|i| materials[i].base_color_texture.is_some());
+                if textured && prim.mesh.uvs().is_none() {
+                    tracing::warn!(
+                        "{}: /meshes/{}/primitives/{}: its material has a texture but the primitive has no TEXCOORD_{}; drawn untextured",
+                        path.display(),
+                        m.index(),
+                        p.index(),
+                        uv.set
+                    );
+                }
                 primitives.push(prim);
             }
         }
@@ -216,6 +229,51 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
         default_scene,
         extensions_used: parsed.extensions_used.clone(),
     })
+}
+
+/// Refuses a file whose primitives together read more than
+/// [`MAX_TOTAL_ELEMENTS`](limits::MAX_TOTAL_ELEMENTS) accessor elements, or whose decoded
+/// base colour textures would hold more than [`MAX_TOTAL_TEXELS`](limits::MAX_TOTAL_TEXELS).
+fn check_budgets(
+    doc: &gltf::Document,
+    textures: &[usize],
+    images: &[texture::EncodedImage],
+) -> Result<(), At> {
+    let mut elements = 0u64;
+    for m in doc.meshes() {
+        for p in m.primitives() {
+            elements += p.attributes().map(|(_, a)| a.count() as u64).sum::<u64>();
+            elements += p.indices().map_or(0, |a| a.count() as u64);
+        }
+    }
+    if elements > limits::MAX_TOTAL_ELEMENTS {
+        return error::fail(
+            ErrorKind::Limit,
+            "/meshes",
+            format!(
+                "the primitives read {elements} accessor elements in all, over the limit of {}",
+                limits::MAX_TOTAL_ELEMENTS
+            ),
+        );
+    }
+    let mut texels = 0u64;
+    for &t in textures {
+        let image = doc.textures().nth(t).map(|t| t.source().index());
+        texels += image
+            .and_then(|i| images.get(i))
+            .map_or(0, texture::EncodedImage::texels);
+    }
+    if texels > limits::MAX_TOTAL_TEXELS {
+        return error::fail(
+            ErrorKind::Limit,
+            "/textures",
+            format!(
+                "the textures would decode to {texels} texels in all, over the limit of {}",
+                limits::MAX_TOTAL_TEXELS
+            ),
+        );
+    }
+    Ok(())
 }
 
 impl GltfScene {

@@ -184,10 +184,10 @@ impl GltfScene {
             }
             let Some(m) = node.mesh else { continue };
             for (k, p) in self.meshes[m].primitives.iter().enumerate() {
-                let material = p.material.map_or_else(
-                    || s.default.expect("stored when needed"),
-                    |i| s.materials[i],
-                );
+                // `store` put the default material in when any primitive lacks one.
+                let Some(material) = p.material.map(|i| s.materials[i]).or(s.default) else {
+                    continue;
+                };
                 let prim = world.spawn((
                     Name::new(format!("{name} primitive {k}")),
                     Mesh3d(s.meshes[m][k]),

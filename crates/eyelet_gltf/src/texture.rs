@@ -23,6 +23,13 @@ pub(crate) struct EncodedImage {
     height: u32,
 }
 
+impl EncodedImage {
+    /// Texels once decoded.
+    pub(crate) fn texels(&self) -> u64 {
+        self.width as u64 * self.height as u64
+    }
+}
+
 /// Finds and checks every image of the document (a missing or oversized one is an error
 /// even when no texture uses it).
 pub(crate) fn find_images(parsed: &Parsed, buffers: &[Vec<u8>]) -> Result<Vec<EncodedImage>, At> {

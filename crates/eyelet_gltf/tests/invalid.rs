@@ -293,6 +293,17 @@ fn absurd_counts_and_lengths_are_refused_before_allocating() {
         (ErrorKind::Limit, "/accessors/0"),
         "{err}"
     );
+    // Many primitives sharing one large accessor without a buffer view: no bytes in the
+    // file, gigabytes read.
+    let mut doc = triangle(TRI);
+    doc["accessors"][0] = json!({"componentType": 5126, "count": 10_000_000u64, "type": "VEC3", "min": [0, 0, 0], "max": [0, 0, 0]});
+    doc["meshes"][0]["primitives"] = json!(vec![json!({"attributes": {"POSITION": 0}}); 20]);
+    let err = load_json("shared_accessor.gltf", &doc).unwrap_err();
+    assert_eq!(
+        (err.kind, err.pointer.as_str()),
+        (ErrorKind::Limit, "/meshes"),
+        "{err}"
+    );
     let mut doc = triangle(TRI);
     doc["buffers"][0]["byteLength"] = json!(1u64 << 40);
     let err = load_json("absurd_buffer.gltf", &doc).unwrap_err();
