@@ -218,6 +218,28 @@ fn sphere_lights_are_the_files_kinds_and_values() {
     );
     assert!(world.get::<SpotLight>(spawned.nodes[3].unwrap()).is_some());
     assert!(world.get::<PointLight>(spawned.nodes[4].unwrap()).is_some());
+    // The saber shines along its node's rotated −Z (the file's quaternion), its children too.
+    let mut schedule = bevy_ecs::schedule::Schedule::default();
+    add_scene_systems(&mut schedule);
+    schedule.run(&mut world);
+    let q = glam::DQuat::from_xyzw(
+        -0.13959079166529637,
+        -0.6590063691119785,
+        -0.12632793024247307,
+        0.7281938412213848,
+    )
+    .normalize();
+    for node in [1, 2, 3, 4] {
+        let forward = world
+            .get::<GlobalTransform>(spawned.nodes[node].unwrap())
+            .unwrap()
+            .forward();
+        assert!(
+            (forward - q * glam::DVec3::NEG_Z).length() < 1e-6,
+            "node {node} shines along {forward}, not {}",
+            q * glam::DVec3::NEG_Z
+        );
+    }
 }
 
 #[test]
