@@ -249,21 +249,18 @@ fn load(path: &std::path::Path) -> GltfScene {
     eyelet_gltf::load(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// `scene` with every texture sampled nearest (its wrap modes kept).
+/// `scene` with every texture's minification filter set to its magnification filter.
 ///
-/// With the files' own bilinear filters, the textured models differ from the reference by
-/// up to ~90/255 at their textures' sharp edges (BoxTextured 37-39 dB, TextureSettingsTest
-/// 34 dB, CesiumMilkTruck 46 dB, on lavapipe and llvmpipe alike) where the textures are
-/// minified several texels to a pixel; magnified, and on single screen-facing or tilted
-/// quads minified up to 96:1 with any wrap mode, the two agree to 1/255. The cause is not
-/// pinned down (a renderer matter, GPU against reference, not the loader's); mipmaps, which
-/// remove the minification, are the remaining item. The model comparison therefore
-/// samples nearest; [`bilinear_files_as_they_are`] keeps the files' own filters.
-fn nearest(scene: &GltfScene) -> GltfScene {
+/// The reference has no derivatives, so it always filters with `mag_filter`
+/// (`eyelet_reference`'s `sample` module says so); the GPU minifies with `min_filter`. The
+/// sample files minify with NEAREST_MIPMAP_LINEAR (nearest within a level) and magnify
+/// LINEAR, so as they are the two renderers filter the minified faces differently (34-46 dB,
+/// see [`files_samplers_as_they_are`]). With `min_filter = mag_filter` they filter alike and
+/// the comparison measures the GPU's error.
+fn min_as_mag(scene: &GltfScene) -> GltfScene {
     let mut s = scene.clone();
     for t in &mut s.textures {
-        t.sampler.mag_filter = FilterMode::Nearest;
-        t.sampler.min_filter = FilterMode::Nearest;
+        t.sampler.min_filter = t.sampler.mag_filter;
     }
     s
 }
@@ -275,7 +272,7 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
     let mut table = Vec::new();
     for path in model_files(&root) {
         let rel = path.strip_prefix(&root).unwrap().display().to_string();
-        let scene = staged(&rel, &nearest(&load(&path)), three_quarter());
+        let scene = staged(&rel, &min_as_mag(&load(&path)), three_quarter());
         let (_, psnr) = check(&rel, &scene, &mut failures);
         table.push(format!("{rel:<60} {psnr:>7.2} dB"));
     }
@@ -291,10 +288,10 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
     );
 }
 
-/// The textured models with their files' own (bilinear) filters: reported, and held to
-/// 30 dB so a regression beyond the known minification difference shows (see [`nearest`]).
+/// The textured models with their files' own samplers: reported, and held to 30 dB so a
+/// regression beyond the known min-filter difference shows (see [`min_as_mag`]).
 #[test]
-fn bilinear_files_as_they_are() {
+fn files_samplers_as_they_are() {
     let Some(root) = assets() else { return };
     let mut table = Vec::new();
     for path in model_files(&root) {
@@ -309,10 +306,10 @@ fn bilinear_files_as_they_are() {
             .map(|e| compare_inside_items(&gpu[e], &reference[e]).0.psnr_db)
             .fold(f64::INFINITY, f64::min);
         table.push(format!("{rel:<60} {psnr:>7.2} dB"));
-        assert!(psnr >= 30.0, "{rel}: {psnr:.2} dB with its own filters");
+        assert!(psnr >= 30.0, "{rel}: {psnr:.2} dB with its own samplers");
     }
     eprintln!(
-        "GPU vs reference with the files' filters, worse eye:\n{}",
+        "GPU vs reference with the files' samplers, worse eye:\n{}",
         table.join("\n")
     );
 }
@@ -346,7 +343,7 @@ fn textures_and_vertex_colours_show() {
         &load(&root.join("Box/glTF/Box.gltf")),
         three_quarter(),
     );
-    // Nearest filtering for the GPU comparison (see `nearest`).
+    // Minified as magnified, as the reference filters (see `min_as_mag`).
     let (plain_ref, _) = check("Box", &plain, &mut failures);
     let flat = distinct_colours(&covered_colours(&plain_ref[0]));
     for rel in [
@@ -355,7 +352,7 @@ fn textures_and_vertex_colours_show() {
         "BoxVertexColors/glTF-Embedded/BoxVertexColors.gltf",
         "VertexColorTest/glTF/VertexColorTest.gltf",
     ] {
-        let scene = staged(rel, &nearest(&load(&root.join(rel))), three_quarter());
+        let scene = staged(rel, &min_as_mag(&load(&root.join(rel))), three_quarter());
         let (r, _) = check(rel, &scene, &mut failures);
         let n = distinct_colours(&covered_colours(&r[0]));
         eprintln!("{rel}: {n} distinct colours (plain Box: {flat})");
@@ -371,7 +368,7 @@ fn textures_and_vertex_colours_show() {
 #[test]
 fn alpha_blend_mode_test_draws_its_three_modes_distinctly() {
     let Some(root) = assets() else { return };
-    let scene = nearest(&load(
+    let scene = min_as_mag(&load(
         &root.join("AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb"),
     ));
     let staged = staged("AlphaBlendModeTest", &scene, DQuat::IDENTITY);
@@ -416,7 +413,7 @@ fn staged_with(scene: &GltfScene, edit: impl Fn(&mut Material)) -> TestScene {
 #[test]
 fn texture_settings_test_wrap_modes_match_the_reference() {
     let Some(root) = assets() else { return };
-    let scene = nearest(&load(
+    let scene = min_as_mag(&load(
         &root.join("TextureSettingsTest/glTF/TextureSettingsTest.gltf"),
     ));
     // Close up: the model is a wide panel of small quads.
