@@ -62,6 +62,26 @@ pub struct GltfMesh {
 }
 
 /// A loaded glTF file: everything checked and converted, nothing in a World yet.
+///
+/// ```
+/// let triangle = r#"{
+///     "asset": {"version": "2.0"},
+///     "scenes": [{"nodes": [0]}], "nodes": [{"name": "tri", "mesh": 0}],
+///     "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+///     "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+///                    "min": [0, 0, 0], "max": [1, 1, 0]}],
+///     "bufferViews": [{"buffer": 0, "byteLength": 36}],
+///     "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]
+/// }"#;
+/// let scene = eyelet_gltf::load_slice(triangle.as_bytes(), "tri.gltf".as_ref())?;
+/// let s = scene.summary(scene.default_scene);
+/// assert_eq!((s.nodes, s.primitives, s.triangles), (1, 1, 1));
+/// let (lo, hi) = scene.bounds(0).unwrap();
+/// assert_eq!((lo, hi), (glam::DVec3::ZERO, glam::DVec3::new(1.0, 1.0, 0.0)));
+/// // No NORMAL in the file: flat normals, facing the counter-clockwise side.
+/// assert_eq!(scene.meshes[0].primitives[0].mesh.normals()[0], glam::Vec3::Z);
+/// # Ok::<(), eyelet_gltf::GltfError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct GltfScene {
     /// The file it came from.
