@@ -31,7 +31,9 @@ fn view_command_prints_what_box_holds_and_writes_eye_images_and_stats() {
     let got = Command::new(env!("CARGO_BIN_EXE_eyelet"))
         .arg("view")
         .arg(root.join("Box/glTF-Binary/Box.glb"))
-        .args(["--frames", "2", "--size", "48", "--out"])
+        .args([
+            "--mode", "headless", "--frames", "2", "--size", "48", "--out",
+        ])
         .arg(&out)
         .output()
         .expect("the eyelet binary runs");
@@ -75,7 +77,7 @@ fn view_command_refuses_a_broken_file_naming_it() {
     let got = Command::new(env!("CARGO_BIN_EXE_eyelet"))
         .arg("view")
         .arg(&file)
-        .args(["--frames", "1", "--out"])
+        .args(["--mode", "headless", "--frames", "1", "--out"])
         .arg(out_dir("broken"))
         .output()
         .expect("the eyelet binary runs");

@@ -1,5 +1,6 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
-//! against the reference renderer; `eyelet view PATH` shows a glTF file.
+//! against the reference renderer; `eyelet demo` runs a small scene on a headset, in a
+//! window or headless; `eyelet view PATH` shows a glTF file.
 
 use std::path::PathBuf;
 
@@ -29,8 +30,15 @@ enum Command {
         #[arg(long)]
         min_psnr: Option<f64>,
     },
+    /// Run a small lit scene with the runner's modes (`--mode auto|xr|desktop|headless`): a
+    /// check that this machine's headset or window works.
+    Demo {
+        #[command(flatten)]
+        run: eyelet::RunArgs,
+    },
     /// Load a glTF 2.0 file (.gltf or .glb), frame it, light it when it has no lights,
-    /// print what it holds and run it (headless: eye images and stats.json in --out).
+    /// print what it holds and run it with the runner's modes (headless: eye images and
+    /// stats.json in --out).
     View {
         /// The .gltf or .glb file.
         path: PathBuf,
@@ -42,9 +50,33 @@ enum Command {
     },
 }
 
-fn main() -> anyhow::Result<()> {
+/// Errors end the program with status 1 and one line (the error and its causes), without a
+/// backtrace: the line says what to fix.
+fn main() -> std::process::ExitCode {
+    // The OpenXR loader prints its own errors on stderr (four lines when no runtime is
+    // installed) unless told otherwise; eyelet's one line says what is missing. A user who
+    // wants the loader's diagnostics sets XR_LOADER_DEBUG themselves.
+    if std::env::var_os("XR_LOADER_DEBUG").is_none() {
+        // SAFETY: the first statement of `main`, before any thread exists, so nothing reads
+        // the environment while it changes.
+        unsafe { std::env::set_var("XR_LOADER_DEBUG", "none") };
+    }
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     eyelet::install_log();
     match Cli::parse().command {
+        Command::Demo { run } => {
+            let stats = eyelet::demo::app()?.run(&run)?;
+            println!("rendered {} frames", stats.len());
+        }
         Command::Accuracy {
             out,
             size,

@@ -25,6 +25,8 @@ mod assets;
 mod bounds;
 mod cull;
 mod gather;
+mod hidden_area;
+mod in_use;
 mod light;
 pub mod light_lists;
 mod material;
@@ -46,6 +48,8 @@ pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
     GatheredLight, GatheredView, gather,
 };
+pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
+pub use in_use::{remove_material, remove_mesh, remove_texture};
 pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLight, SpotLight};
 pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
@@ -80,6 +84,16 @@ pub enum AssetError {
         /// The store's asset kind.
         kind: &'static str,
     },
+    /// The asset is still used: removing it would make what uses it vanish.
+    #[error("the {kind} is still used by {users} {by}: change or remove them first")]
+    InUse {
+        /// The asset kind.
+        kind: &'static str,
+        /// How many use it.
+        users: usize,
+        /// What uses it (`"entities"`, `"materials"`).
+        by: &'static str,
+    },
 }
 
 /// Inserts the resources the scene systems read, each at its default unless already there.
@@ -90,6 +104,7 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<AmbientLight>();
     world.init_resource::<Exposure>();
     world.init_resource::<StereoView>();
+    world.init_resource::<HiddenArea>();
     world.init_resource::<RenderOrigin>();
     world.init_resource::<GatheredFrame>();
     world.init_resource::<InstanceSlots>();
