@@ -1,7 +1,9 @@
 //! Every model and variant renders headless on the GPU (whichever backend `WGPU_BACKEND`
 //! selects) and with the f64 reference, and the two agree at >= 50 dB on pixels away from
-//! edges; plus the model-specific looks of issue 8 (texture, vertex colours, alpha modes,
-//! wrap modes). Images are 128 px a side. Without an adapter the tests fail with the reason.
+//! edges, with the files' own samplers (minified faces use `min_filter` in both: the
+//! reference picks the filter from each pixel's 2×2-quad UV footprint); plus the
+//! model-specific looks of issue 8 (texture, vertex colours, alpha modes, wrap modes).
+//! Images are 128 px a side. Without an adapter the tests fail with the reason.
 
 mod common;
 
@@ -249,22 +251,6 @@ fn load(path: &std::path::Path) -> GltfScene {
     eyelet_gltf::load(path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// `scene` with every texture's minification filter set to its magnification filter.
-///
-/// The reference has no derivatives, so it always filters with `mag_filter`
-/// (`eyelet_reference`'s `sample` module says so); the GPU minifies with `min_filter`. The
-/// sample files minify with NEAREST_MIPMAP_LINEAR (nearest within a level) and magnify
-/// LINEAR, so as they are the two renderers filter the minified faces differently (34-46 dB,
-/// see [`files_samplers_as_they_are`]). With `min_filter = mag_filter` they filter alike and
-/// the comparison measures the GPU's error.
-fn min_as_mag(scene: &GltfScene) -> GltfScene {
-    let mut s = scene.clone();
-    for t in &mut s.textures {
-        t.sampler.min_filter = t.sampler.mag_filter;
-    }
-    s
-}
-
 #[test]
 fn every_model_renders_on_the_gpu_as_the_reference_does() {
     let Some(root) = assets() else { return };
@@ -272,7 +258,7 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
     let mut table = Vec::new();
     for path in model_files(&root) {
         let rel = path.strip_prefix(&root).unwrap().display().to_string();
-        let scene = staged(&rel, &min_as_mag(&load(&path)), three_quarter());
+        let scene = staged(&rel, &load(&path), three_quarter());
         let (_, psnr) = check(&rel, &scene, &mut failures);
         table.push(format!("{rel:<60} {psnr:>7.2} dB"));
     }
@@ -285,32 +271,6 @@ fn every_model_renders_on_the_gpu_as_the_reference_does() {
         failures.is_empty(),
         "GPU differs from the reference:\n{}",
         failures.join("\n")
-    );
-}
-
-/// The textured models with their files' own samplers: reported, and held to 30 dB so a
-/// regression beyond the known min-filter difference shows (see [`min_as_mag`]).
-#[test]
-fn files_samplers_as_they_are() {
-    let Some(root) = assets() else { return };
-    let mut table = Vec::new();
-    for path in model_files(&root) {
-        let scene = load(&path);
-        if scene.textures.is_empty() {
-            continue;
-        }
-        let rel = path.strip_prefix(&root).unwrap().display().to_string();
-        let staged = staged(&rel, &scene, three_quarter());
-        let (gpu, reference) = (render(&staged), reference(&staged));
-        let psnr = (0..2)
-            .map(|e| compare_inside_items(&gpu[e], &reference[e]).0.psnr_db)
-            .fold(f64::INFINITY, f64::min);
-        table.push(format!("{rel:<60} {psnr:>7.2} dB"));
-        assert!(psnr >= 30.0, "{rel}: {psnr:.2} dB with its own samplers");
-    }
-    eprintln!(
-        "GPU vs reference with the files' samplers, worse eye:\n{}",
-        table.join("\n")
     );
 }
 
@@ -343,7 +303,6 @@ fn textures_and_vertex_colours_show() {
         &load(&root.join("Box/glTF/Box.gltf")),
         three_quarter(),
     );
-    // Minified as magnified, as the reference filters (see `min_as_mag`).
     let (plain_ref, _) = check("Box", &plain, &mut failures);
     let flat = distinct_colours(&covered_colours(&plain_ref[0]));
     for rel in [
@@ -352,7 +311,7 @@ fn textures_and_vertex_colours_show() {
         "BoxVertexColors/glTF-Embedded/BoxVertexColors.gltf",
         "VertexColorTest/glTF/VertexColorTest.gltf",
     ] {
-        let scene = staged(rel, &min_as_mag(&load(&root.join(rel))), three_quarter());
+        let scene = staged(rel, &load(&root.join(rel)), three_quarter());
         let (r, _) = check(rel, &scene, &mut failures);
         let n = distinct_colours(&covered_colours(&r[0]));
         eprintln!("{rel}: {n} distinct colours (plain Box: {flat})");
@@ -368,9 +327,7 @@ fn textures_and_vertex_colours_show() {
 #[test]
 fn alpha_blend_mode_test_draws_its_three_modes_distinctly() {
     let Some(root) = assets() else { return };
-    let scene = min_as_mag(&load(
-        &root.join("AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb"),
-    ));
+    let scene = load(&root.join("AlphaBlendModeTest/glTF-Binary/AlphaBlendModeTest.glb"));
     let staged = staged("AlphaBlendModeTest", &scene, DQuat::IDENTITY);
     let passes: std::collections::HashSet<DrawPass> = staged
         .frame()
@@ -413,9 +370,7 @@ fn staged_with(scene: &GltfScene, edit: impl Fn(&mut Material)) -> TestScene {
 #[test]
 fn texture_settings_test_wrap_modes_match_the_reference() {
     let Some(root) = assets() else { return };
-    let scene = min_as_mag(&load(
-        &root.join("TextureSettingsTest/glTF/TextureSettingsTest.gltf"),
-    ));
+    let scene = load(&root.join("TextureSettingsTest/glTF/TextureSettingsTest.gltf"));
     // Close up: the model is a wide panel of small quads.
     let staged = staged_at("TextureSettingsTest", &scene, DQuat::IDENTITY, 0.45);
     let mut failures = Vec::new();

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use eyelet_scene::{DrawItem, GatheredFrame, GatheredView, Handle, Material, Mesh, Texture};
-use glam::{DVec3, DVec4};
+use glam::{DVec2, DVec3, DVec4};
 
 use crate::clip::{ClipVertex, clip_triangle};
 use crate::interpolate::{Varyings, depth, on_original, perspective_weights};
@@ -256,6 +256,13 @@ fn draw_triangle(
         let depths = screen.map(|s| s.depth);
         let inv_w = screen.map(|s| s.inv_w);
         let bary = sub.map(|v| v.bary);
+        // The UV at any screen point of the sub-triangle's plane (inside or not, as a GPU's
+        // helper pixels see it), for the footprint that picks the min or mag filter.
+        let uv_at = |p: DVec2| {
+            let l = screen_weights(pos, p);
+            Varyings::interpolate(&verts, on_original(perspective_weights(l, inv_w), bary)).uv
+        };
+        let footprint_needed = item.shader.texture.is_some_and(Sampled::needs_footprint);
         rasterize(pos, w, h, |x, y, l| {
             let z = depth(l, depths);
             if !target.depth_test(x, y, z) {
@@ -263,11 +270,28 @@ fn draw_triangle(
             }
             let b = on_original(perspective_weights(l, inv_w), bary);
             let v = Varyings::interpolate(&verts, b);
-            if let Some(color) = item.shader.shade(&v, front, eye) {
+            // Differences across the pixel's 2×2 quad (from its top-left pixel), as a GPU
+            // takes them for its level of detail.
+            let footprint = footprint_needed.then(|| {
+                let q = DVec2::new((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+                let o = uv_at(q);
+                (uv_at(q + DVec2::X) - o, uv_at(q + DVec2::Y) - o)
+            });
+            if let Some(color) = item.shader.shade(&v, footprint, front, eye) {
                 target.write(x, y, item.shader.pass, color, z, coverage);
             }
         });
     }
+}
+
+/// The screen-space (affine) weights of point `c` on triangle `p`, inside it or not.
+fn screen_weights(p: [DVec2; 3], c: DVec2) -> [f64; 3] {
+    let area = signed_area(p[0], p[1], p[2]);
+    [
+        signed_area(c, p[1], p[2]) / area,
+        signed_area(p[0], c, p[2]) / area,
+        signed_area(p[0], p[1], c) / area,
+    ]
 }
 
 /// The three vertices of a clipped sub-triangle on screen, or `None` if one has no place

@@ -13,10 +13,13 @@
 //!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored.
 //!
 //! **No mipmaps.** Textures have one level, and the GPU side binds level 0 only. Which filter
-//! a GPU applies then still depends on its level-of-detail estimate (magnifying uses
-//! `mag_filter`, minifying `min_filter`); the reference has no derivatives, so it always uses
-//! `mag_filter`. The two agree whenever `min_filter == mag_filter` or the texture is not
-//! minified.
+//! a GPU applies then still depends on its level-of-detail estimate: magnifying uses
+//! `mag_filter`, minifying `min_filter`. [`Sampled::sample_footprint`] makes the same choice
+//! from the pixel's UV footprint, as Vulkan defines it: with the UV steps `dx`, `dy` of one
+//! pixel along screen x and y, in texels,
+//! `ρ = max(|dx·size|, |dy·size|)` (Euclidean lengths) and `λ = log2 ρ`; `λ > 0` minifies.
+//! The renderer takes the footprint from differences across the pixel's 2×2 quad, as GPUs
+//! do. [`Sampled::sample`] always uses `mag_filter` (a zero footprint).
 
 use eyelet_scene::{FilterMode, Texture, WrapMode};
 use glam::{DVec2, DVec4};
@@ -32,6 +35,7 @@ pub struct Sampled {
     wrap_u: WrapMode,
     wrap_v: WrapMode,
     filter: FilterMode,
+    min_filter: FilterMode,
 }
 
 impl Sampled {
@@ -59,7 +63,30 @@ impl Sampled {
             wrap_u: s.wrap_u,
             wrap_v: s.wrap_v,
             filter: s.mag_filter,
+            min_filter: s.min_filter,
         }
+    }
+
+    /// Whether sampling this texture depends on the footprint (`min_filter` differs from
+    /// `mag_filter`); when it does not, [`sample`](Self::sample) is the same and cheaper.
+    #[must_use]
+    pub fn needs_footprint(&self) -> bool {
+        self.min_filter != self.filter
+    }
+
+    /// The linear RGBA at `uv` for a pixel whose UV changes by `dx` one pixel to the right
+    /// and by `dy` one pixel down: `min_filter` where that footprint minifies (`λ > 0`, see
+    /// the module docs), `mag_filter` otherwise. A non-finite footprint magnifies.
+    #[must_use]
+    pub fn sample_footprint(&self, uv: DVec2, dx: DVec2, dy: DVec2) -> DVec4 {
+        let size = DVec2::new(self.width as f64, self.height as f64);
+        let rho = (dx * size).length().max((dy * size).length());
+        let filter = if rho > 1.0 {
+            self.min_filter
+        } else {
+            self.filter
+        };
+        self.filtered(uv, filter)
     }
 
     /// The linear RGBA of the texture at `uv`, filtered with the sampler's `mag_filter`.
@@ -68,8 +95,12 @@ impl Sampled {
     /// coordinate reads texel 0 of that axis.
     #[must_use]
     pub fn sample(&self, uv: DVec2) -> DVec4 {
+        self.filtered(uv, self.filter)
+    }
+
+    fn filtered(&self, uv: DVec2, filter: FilterMode) -> DVec4 {
         let (w, h) = (self.width as f64, self.height as f64);
-        match self.filter {
+        match filter {
             FilterMode::Nearest => {
                 let i = wrap(floor_index(uv.x * w), self.width, self.wrap_u);
                 let j = wrap(floor_index(uv.y * h), self.height, self.wrap_v);
@@ -235,5 +266,37 @@ mod tests {
             let got = t.sample(DVec2::new(u, u));
             assert!(got.is_finite(), "uv = {u}: got {got}");
         }
+    }
+
+    #[test]
+    fn a_minifying_footprint_switches_to_the_min_filter() {
+        // Texel 0 black, texel 1 white; magnified bilinear, minified nearest.
+        let t = Texture::new(
+            2,
+            1,
+            vec![0, 0, 0, 255, 255, 255, 255, 255],
+            eyelet_scene::Sampler {
+                wrap_u: WrapMode::ClampToEdge,
+                wrap_v: WrapMode::ClampToEdge,
+                mag_filter: FilterMode::Linear,
+                min_filter: FilterMode::Nearest,
+            },
+        )
+        .unwrap();
+        let s = Sampled::new(&t);
+        assert!(s.needs_footprint());
+        let at = DVec2::new(0.6, 0.5);
+        let blend = s.sample(at).x;
+        assert!(blend > 0.0 && blend < 1.0, "{blend}");
+        let small = DVec2::new(0.1, 0.0); // 0.2 texels a pixel: magnified
+        assert_eq!(s.sample_footprint(at, small, DVec2::ZERO), s.sample(at));
+        let big = DVec2::new(0.0, 3.0); // 3 texels a pixel along v: minified
+        assert_eq!(
+            s.sample_footprint(at, DVec2::ZERO, big).x,
+            1.0,
+            "nearest reads texel 1"
+        );
+        let nan = DVec2::splat(f64::NAN);
+        assert_eq!(s.sample_footprint(at, nan, nan), s.sample(at));
     }
 }

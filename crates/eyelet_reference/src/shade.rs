@@ -17,7 +17,7 @@
 
 use eyelet_scene::{DrawPass, Material, ShadingModel};
 use eyelet_shading::lighting::f64 as l64;
-use glam::{DVec3, DVec4};
+use glam::{DVec2, DVec3, DVec4};
 
 use crate::interpolate::Varyings;
 use crate::sample::Sampled;
@@ -50,9 +50,23 @@ impl Shader<'_> {
     ///
     /// `front_facing` is false only for the back of a double-sided face, which is lit with
     /// the flipped normal. Opaque and kept masked fragments have alpha 1.
+    ///
+    /// `footprint` is the pixel's UV steps one pixel right and one pixel down, which pick the
+    /// texture's minification or magnification filter ([`Sampled::sample_footprint`]);
+    /// `None` magnifies.
     #[must_use]
-    pub fn shade(&self, v: &Varyings, front_facing: bool, eye: DVec3) -> Option<DVec4> {
-        let texel = self.texture.map_or(DVec4::ONE, |t| t.sample(v.uv));
+    pub fn shade(
+        &self,
+        v: &Varyings,
+        footprint: Option<(DVec2, DVec2)>,
+        front_facing: bool,
+        eye: DVec3,
+    ) -> Option<DVec4> {
+        let texel = match (self.texture, footprint) {
+            (Some(t), Some((dx, dy))) => t.sample_footprint(v.uv, dx, dy),
+            (Some(t), None) => t.sample(v.uv),
+            (None, _) => DVec4::ONE,
+        };
         let base = texel * v.color;
         let alpha = clamp01(base.w * self.material.base_color.w as f64);
         let alpha = match self.pass {
@@ -121,9 +135,11 @@ mod tests {
         let m = Material::new(ShadingModel::Lambert, Vec3::splat(0.5));
         let s = shader(&m, DrawPass::Opaque);
         // The light shines along -Z, so a normal of -Z faces away from it; flipped it faces it.
-        let front = s.shade(&varyings(DVec3::NEG_Z), true, DVec3::ZERO).unwrap();
+        let front = s
+            .shade(&varyings(DVec3::NEG_Z), None, true, DVec3::ZERO)
+            .unwrap();
         let back = s
-            .shade(&varyings(DVec3::NEG_Z), false, DVec3::ZERO)
+            .shade(&varyings(DVec3::NEG_Z), None, false, DVec3::ZERO)
             .unwrap();
         assert!(
             (front.x - 0.25).abs() < 1e-12,
@@ -142,17 +158,18 @@ mod tests {
         let mut m = Material::new(ShadingModel::Unlit, Vec3::ONE);
         m.base_color = Vec4::new(1.0, 1.0, 1.0, 0.4);
         assert_eq!(
-            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), true, DVec3::ZERO),
+            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO),
             None
         );
         m.base_color.w = 0.6;
-        let kept = shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), true, DVec3::ZERO);
+        let kept = shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO);
         assert_eq!(
             kept.map(|c| c.w),
             Some(1.0),
             "kept masked fragments are opaque"
         );
-        let blended = shader(&m, DrawPass::Blend).shade(&varyings(DVec3::Z), true, DVec3::ZERO);
+        let blended =
+            shader(&m, DrawPass::Blend).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO);
         let a = blended.map(|c| c.w).unwrap();
         assert!(
             (a - 0.6).abs() < 1e-7,
@@ -168,7 +185,12 @@ mod tests {
         };
         let s = shader(&m, DrawPass::Opaque);
         let c = s
-            .shade(&varyings(DVec3::ZERO), true, DVec3::new(0.0, 0.0, -2.0))
+            .shade(
+                &varyings(DVec3::ZERO),
+                None,
+                true,
+                DVec3::new(0.0, 0.0, -2.0),
+            )
             .unwrap();
         assert!(c.is_finite(), "got {c}");
     }

@@ -67,6 +67,11 @@ fn wrapped(i: i64, mode: WrapMode) -> u32 {
 
 /// Renders the tiled quad offset by `offset` (metres) with `sampler`, unlit white.
 fn render_tiled(sampler: Sampler, offset: DVec2) -> eyelet_reference::EyeImage {
+    render_tiled_at(sampler, offset, DIST)
+}
+
+/// [`render_tiled`] at `dist` metres.
+fn render_tiled_at(sampler: Sampler, offset: DVec2, dist: f64) -> eyelet_reference::EyeImage {
     let mut s = Scene::new(0.0);
     let tex = texture(sampler);
     let handle = s.texture(tex);
@@ -77,7 +82,7 @@ fn render_tiled(sampler: Sampler, offset: DVec2) -> eyelet_reference::EyeImage {
     s.spawn(
         tiled_quad(),
         material,
-        Transform::from_xyz(offset.x, offset.y, -DIST),
+        Transform::from_xyz(offset.x, offset.y, -dist),
     );
     let [left, _] = s.render(SIZE);
     left
@@ -139,6 +144,43 @@ fn bilinear_between_texels_averages_the_four_wrapped_neighbours() {
                 );
             }
         }
+    }
+}
+
+/// Magnified (two pixels a texel at 1 m) the tiled quad samples with `mag_filter`, minified
+/// (two texels a pixel at 4 m) with `min_filter`, as a GPU decides from the footprint.
+#[test]
+fn the_footprint_picks_the_min_or_the_mag_filter() {
+    let mixed = Sampler {
+        mag_filter: FilterMode::Linear,
+        min_filter: FilterMode::Nearest,
+        ..sampler(FilterMode::Linear, WrapMode::Repeat, WrapMode::Repeat)
+    };
+    let only = |f| sampler(f, WrapMode::Repeat, WrapMode::Repeat);
+    let offset = DVec2::new(0.03, 0.07);
+    for (dist, want, what) in [
+        (1.0, FilterMode::Linear, "magnified"),
+        (4.0, FilterMode::Nearest, "minified"),
+    ] {
+        let got = render_tiled_at(mixed, offset, dist);
+        let expected = render_tiled_at(only(want), offset, dist);
+        let other = render_tiled_at(
+            only(if want == FilterMode::Linear {
+                FilterMode::Nearest
+            } else {
+                FilterMode::Linear
+            }),
+            offset,
+            dist,
+        );
+        assert_eq!(
+            got.srgb8, expected.srgb8,
+            "{what}: expected {want:?} filtering"
+        );
+        assert_ne!(
+            got.srgb8, other.srgb8,
+            "{what}: the two filters should differ here"
+        );
     }
 }
 
