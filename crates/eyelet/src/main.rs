@@ -1,6 +1,6 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
 //! against the reference renderer; `eyelet demo` runs a small scene on a headset, in a
-//! window or headless.
+//! window or headless; `eyelet view PATH` shows a glTF file.
 
 use std::path::PathBuf;
 
@@ -33,6 +33,18 @@ enum Command {
     /// Run a small lit scene with the runner's modes (`--mode auto|xr|desktop|headless`): a
     /// check that this machine's headset or window works.
     Demo {
+        #[command(flatten)]
+        run: eyelet::RunArgs,
+    },
+    /// Load a glTF 2.0 file (.gltf or .glb), frame it, light it when it has no lights,
+    /// print what it holds and run it with the runner's modes (headless: eye images and
+    /// stats.json in --out).
+    View {
+        /// The .gltf or .glb file.
+        path: PathBuf,
+        /// Which of the file's scenes (default: the file's `scene`, else 0).
+        #[arg(long)]
+        scene: Option<usize>,
         #[command(flatten)]
         run: eyelet::RunArgs,
     },
@@ -83,6 +95,10 @@ fn run() -> anyhow::Result<()> {
                 );
                 std::process::exit(1);
             }
+        }
+        Command::View { path, scene, run } => {
+            eyelet::view::run(&path, scene, &run)
+                .with_context(|| format!("eyelet view {}", path.display()))?;
         }
     }
     Ok(())
