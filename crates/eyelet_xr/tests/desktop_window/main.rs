@@ -9,6 +9,7 @@
 //! with a message saying what to install.
 
 mod fixtures;
+mod openxr;
 mod runs;
 mod shown;
 mod support;
@@ -29,6 +30,7 @@ use eyelet_xr::desktop::{
 use eyelet_xr::{FrameLoop, Hand, MockHeadset, MockRig, Step};
 use fixtures::*;
 use glam::Vec3;
+use openxr::*;
 use runs::*;
 use shown::*;
 use support::*;
@@ -100,6 +102,7 @@ fn main() -> ExitCode {
             run_mirror_steps_on_until_the_session_ends_after_an_exit_request,
             flatscreen_recording_replays_headless_to_what_the_window_showed,
             no_display_is_refused_in_one_clear_line,
+            openxr_mirror_shows_what_the_runtime_was_given,
         ];
         let (mut passed, mut failed) = (0, 0);
         // `desktop_window NAME` runs the checks whose names contain NAME.
