@@ -105,8 +105,12 @@ fn main() -> ExitCode {
             openxr_mirror_shows_what_the_runtime_was_given,
         ];
         let (mut passed, mut failed) = (0, 0);
-        // `desktop_window NAME` runs the checks whose names contain NAME.
-        let filter = std::env::args().nth(1).unwrap_or_default();
+        // `desktop_window NAME` runs the checks whose names contain NAME; the harness flags
+        // cargo passes on (`--nocapture`, `--test-threads=1`) are no filter.
+        let filter = std::env::args()
+            .skip(1)
+            .find(|a| !a.starts_with('-'))
+            .unwrap_or_default();
         for (name, check) in checks.iter().filter(|(n, _)| n.contains(filter.as_str())) {
             match check(&mut desktop, &gpu, &x11) {
                 Ok(()) => {

@@ -5,8 +5,8 @@
 
 use super::*;
 use eyelet_render::{EyeImage, read_eyes};
-use eyelet_xr::{EyeSink, Headset};
 use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
+use eyelet_xr::{EyeSink, Headset};
 
 /// A sink that reads the acquired swapchain image back, then lets the mirror blit it.
 struct Tap<'a> {
