@@ -113,3 +113,28 @@ fn view_frames_every_model_so_nothing_is_culled() {
         assert_eq!(loaded.default_lights, loaded.summary.lights == 0, "{rel}");
     }
 }
+
+#[test]
+fn app_spawns_a_gltf_scene_in_one_call_and_a_broken_file_changes_nothing() {
+    let Some(root) = gltf_assets() else { return };
+    let mut app = App::new();
+    let truck = app
+        .spawn_gltf(root.join("CesiumMilkTruck/glTF-Binary/CesiumMilkTruck.glb"))
+        .unwrap();
+    assert_eq!(truck.primitives.len(), 5, "the truck's five primitives");
+    let entities = app.world().entities().len();
+    for broken in ["mesh/accessor_unequal_count.gltf", "node/node_loop.gltf"] {
+        let path = root.join("invalid/glTF-Validator").join(broken);
+        let err = app.spawn_gltf(&path).unwrap_err();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            err.to_string().contains(&name),
+            "the error names the file: {err}"
+        );
+        assert_eq!(
+            app.world().entities().len(),
+            entities,
+            "{broken}: nothing spawned"
+        );
+    }
+}

@@ -102,6 +102,26 @@ impl App {
             .insert(material)?)
     }
 
+    /// Loads a glTF 2.0 file (`.gltf` or `.glb`) and spawns its default scene in one call:
+    /// its meshes, materials and textures go into the stores, its nodes become entities
+    /// under one root (move the root to move the model), its lights become light entities.
+    /// All or nothing: on an error (naming the file and what was wrong) the scene is as it
+    /// was.
+    ///
+    /// ```no_run
+    /// # let mut app = eyelet::App::new();
+    /// let duck = app.spawn_gltf("assets/Duck.glb")?;
+    /// app.world_mut().entity_mut(duck.root).insert(eyelet::scene::Transform::from_xyz(0.0, 0.0, -2.0));
+    /// # Ok::<(), eyelet::Error>(())
+    /// ```
+    pub fn spawn_gltf(
+        &mut self,
+        path: impl AsRef<std::path::Path>,
+    ) -> Result<eyelet_gltf::SpawnedScene, Error> {
+        let file = eyelet_gltf::load(path.as_ref())?;
+        Ok(file.spawn(&mut self.world)?)
+    }
+
     /// Stores a texture and returns its handle.
     pub fn add_texture(&mut self, texture: Texture) -> Result<Handle<Texture>, Error> {
         Ok(self
