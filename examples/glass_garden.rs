@@ -34,8 +34,8 @@ pub struct Stick {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
-    let stats = build()?.run(&args.run)?;
-    println!("rendered {} frames", stats.len());
+    let report = build()?.run(&args.run)?;
+    println!("rendered {} frames", report.rendered);
     Ok(())
 }
 

@@ -49,8 +49,8 @@ pub struct Grip {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
-    let stats = build()?.run(&args.run)?;
-    println!("rendered {} frames", stats.len());
+    let report = build()?.run(&args.run)?;
+    println!("rendered {} frames", report.rendered);
     Ok(())
 }
 

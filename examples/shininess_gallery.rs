@@ -48,8 +48,8 @@ fn main() -> anyhow::Result<()> {
 
 /// Builds the gallery and runs it as `args` say.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let stats = build()?.run(&args.run)?;
-    println!("wrote {} frames to {}", stats.len(), args.run.out.display());
+    let report = build()?.run(&args.run)?;
+    println!("rendered {} frames", report.rendered);
     Ok(())
 }
 

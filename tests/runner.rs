@@ -225,3 +225,96 @@ fn a_recorded_headless_run_replays_to_the_same_images_and_a_bad_recording_is_ref
         stderr(&run)
     );
 }
+
+/// An Xvfb server for the window tests, stopped when dropped.
+struct Xvfb {
+    child: std::process::Child,
+    display: String,
+}
+
+impl Xvfb {
+    /// Starts Xvfb on the first free display from :150; fails naming the package if missing.
+    fn start() -> Self {
+        for n in 150..200 {
+            if Path::new(&format!("/tmp/.X{n}-lock")).exists() {
+                continue;
+            }
+            let mut child = Command::new("Xvfb")
+                .args([
+                    format!(":{n}").as_str(),
+                    "-screen",
+                    "0",
+                    "640x480x24",
+                    "-nolisten",
+                    "tcp",
+                ])
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .expect("the window tests need Xvfb (apt-get install xvfb)");
+            let socket = format!("/tmp/.X11-unix/X{n}");
+            for _ in 0..100 {
+                if Path::new(&socket).exists() {
+                    return Self {
+                        child,
+                        display: format!(":{n}"),
+                    };
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("Xvfb :{n} did not start");
+        }
+        panic!("no free X display between :150 and :199");
+    }
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn with_a_display_auto_opens_the_flatscreen_window_and_desktop_mode_records_a_replayable_run() {
+    let x = Xvfb::start();
+    let out = dir("desktop");
+    let file = out.join("window.eyrec");
+    let window = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_eyelet"))
+            .arg("demo")
+            .args(args)
+            .env("DISPLAY", &x.display)
+            .env_remove("WAYLAND_DISPLAY")
+            .env("XR_RUNTIME_JSON", "/nonexistent/openxr_runtime.json")
+            .output()
+            .expect("eyelet runs")
+    };
+    let run = window(&[
+        "--frames",
+        "3",
+        "--size",
+        "64x48",
+        "--record",
+        file.to_str().unwrap(),
+    ]);
+    let err = stderr(&run);
+    assert!(run.status.success(), "expected status 0: {err}");
+    assert!(
+        err.contains("mode auto: opening a desktop window on DISPLAY="),
+        "{err}"
+    );
+    assert!(err.contains("mode desktop: 3 frames rendered"), "{err}");
+    // The window's run replays headless.
+    let replay = out.join("replay");
+    let run = demo(&[
+        "--replay",
+        file.to_str().unwrap(),
+        "--out",
+        replay.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", stderr(&run));
+    png(&replay, 2, "left");
+}

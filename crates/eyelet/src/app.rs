@@ -12,6 +12,10 @@ use eyelet_render::{FrameStats, GpuContext};
 use eyelet_scene::{
     Assets, Handle, Material, Mesh, Texture, add_scene_systems, init_scene, recenter_render_origin,
 };
+use eyelet_xr::desktop::{
+    Desktop, DesktopOptions, FlatscreenHeadset, FlatscreenSettings, ViewMode, run_flatscreen,
+    run_mirror,
+};
 use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
 use eyelet_xr::{
     FrameLoop, FrameTime, Haptics, Headset, Input, MockHeadset, MockRig, Path, Recorder, Recording,
@@ -20,6 +24,25 @@ use eyelet_xr::{
 
 use crate::Error;
 use crate::runner::{Mode, RunArgs, display, say};
+
+/// What an [`App::run`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunReport {
+    /// Frames rendered.
+    pub rendered: u64,
+    /// Their statistics: every frame's in a run of a bounded `--frames`, the last one's in a
+    /// window or a run until the session ends (those keep no history).
+    pub stats: Vec<FrameStats>,
+}
+
+impl RunReport {
+    fn all(stats: Vec<FrameStats>) -> Self {
+        Self {
+            rendered: stats.len() as u64,
+            stats,
+        }
+    }
+}
 
 /// A scene and the systems that animate it, ready to run with a headset.
 ///
@@ -161,7 +184,7 @@ impl App {
     /// Runs as `args` say (see [`RunArgs`]): on an OpenXR headset, in a desktop window or
     /// headless with the mock headset; `--mode auto` takes the first that is there and says
     /// why in one line per choice. Returns the statistics of the frames rendered.
-    pub fn run(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+    pub fn run(&mut self, args: &RunArgs) -> Result<RunReport, Error> {
         install_log();
         match args.mode {
             Mode::Headless => self.run_headless_args(args),
@@ -199,7 +222,7 @@ impl App {
 
     /// `--mode headless`: the mock headset (or `--replay`), images and stats into `--out`,
     /// recorded with `--record`.
-    fn run_headless_args(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+    fn run_headless_args(&mut self, args: &RunArgs) -> Result<RunReport, Error> {
         if args.frames == 0 && args.replay.is_none() {
             return Err(Error::Args(
                 "--frames 0 (until closed) needs a window or a headset; a headless run needs a \
@@ -220,20 +243,20 @@ impl App {
             let t = headset.eye_targets();
             frame_loop.record(Recorder::create(path, (t.width, t.height))?);
         }
-        Ok(eyelet_xr::headless::run_loop(
+        Ok(RunReport::all(eyelet_xr::headless::run_loop(
             &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,
             args.frames,
             &args.out,
-        )?)
+        )?))
     }
 
     /// `--mode xr`: an OpenXR headset, until `--frames` frames were rendered (then the app
     /// asks the runtime to end the session and runs until it has) or the session ends.
     /// [`Error::XrUnavailable`] when there is no loader, runtime or headset.
-    fn run_xr(&mut self, args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
+    fn run_xr(&mut self, args: &RunArgs) -> Result<RunReport, Error> {
         let settings = OpenXrSettings {
             eye_size: args.size,
             ..OpenXrSettings::default()
@@ -251,32 +274,126 @@ impl App {
         if let Some(path) = &args.record {
             frame_loop.record(Recorder::create(path, (w, h))?);
         }
+        // A window mirrors the headset where there is a display; without one, or if it
+        // cannot open, the headset runs alone.
+        let mirror = match display() {
+            Ok(_) => Desktop::new()
+                .inspect_err(|e| say(&format!("mode xr: no mirror window ({e})")))
+                .ok(),
+            Err(_) => None,
+        };
+        let report = match mirror {
+            Some(mut desktop) => {
+                say("mode xr: mirroring the eyes in a window (Tab: left, right, both)");
+                let run = run_mirror(
+                    &mut desktop,
+                    &mut frame_loop,
+                    &mut self.world,
+                    &mut self.schedule,
+                    &mut headset,
+                    &Self::desktop_options(args),
+                    |h| h.request_exit().map(|()| true),
+                )?;
+                RunReport {
+                    rendered: run.rendered,
+                    stats: run.last.into_iter().collect(),
+                }
+            }
+            None => self.xr_frames(&mut frame_loop, &mut headset, args.frames)?,
+        };
+        if let Some(recorder) = frame_loop.take_recorder() {
+            recorder.finish()?;
+        }
+        Ok(report)
+    }
+
+    /// Steps the headset until `frames` frames were rendered (then asks the runtime to end
+    /// the session) and the session has ended. Keeps every frame's statistics when the
+    /// count is bounded, the last one's when it runs until the session ends.
+    fn xr_frames(
+        &mut self,
+        frame_loop: &mut FrameLoop,
+        headset: &mut OpenXrHeadset,
+        frames: u64,
+    ) -> Result<RunReport, Error> {
         let mut all = Vec::new();
+        let mut rendered = 0;
         let mut exiting = false;
         loop {
-            match frame_loop.step(&mut self.world, &mut self.schedule, &mut headset, None)? {
+            match frame_loop.step(&mut self.world, &mut self.schedule, headset, None)? {
                 Step::Exit => break,
                 Step::Skipped(_) => {}
-                Step::Rendered(stats) => all.push(stats),
+                Step::Rendered(stats) => {
+                    rendered += 1;
+                    if frames == 0 {
+                        all.clear();
+                    }
+                    all.push(stats);
+                }
             }
-            if !exiting && args.frames > 0 && all.len() as u64 >= args.frames {
+            if !exiting && frames > 0 && rendered >= frames {
                 // Frames go on until the runtime has stopped the session.
                 headset.request_exit()?;
                 exiting = true;
             }
         }
+        Ok(RunReport {
+            rendered,
+            stats: all,
+        })
+    }
+
+    /// `--mode desktop`: the flatscreen window (keyboard and mouse drive the head and the
+    /// right hand), until it is closed or `--frames` frames were rendered. Returns the last
+    /// frame's statistics (a run until closed keeps no history).
+    fn run_desktop(&mut self, args: &RunArgs) -> Result<RunReport, Error> {
+        display().map_err(Error::DesktopUnavailable)?;
+        let mut desktop = Desktop::new().map_err(|e| match e {
+            XrError::NoDisplay(why) => Error::DesktopUnavailable(why),
+            e => e.into(),
+        })?;
+        let gpu = desktop.gpu_context()?;
+        let (width, height) = args.eye_size();
+        let mut headset = FlatscreenHeadset::new(
+            &gpu,
+            FlatscreenSettings {
+                width,
+                height,
+                start: self.rig.head.sample(0.0),
+                ..FlatscreenSettings::default()
+            },
+        )?;
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
+        if let Some(path) = &args.record {
+            frame_loop.record(Recorder::create(path, (width, height))?);
+        }
+        let run = run_flatscreen(
+            &mut desktop,
+            &mut frame_loop,
+            &mut self.world,
+            &mut self.schedule,
+            &mut headset,
+            &Self::desktop_options(args),
+        )?;
         if let Some(recorder) = frame_loop.take_recorder() {
             recorder.finish()?;
         }
-        Ok(all)
+        say(&format!(
+            "mode desktop: {} frames rendered, {:?}",
+            run.rendered, run.end
+        ));
+        Ok(RunReport {
+            rendered: run.rendered,
+            stats: run.last.into_iter().collect(),
+        })
     }
 
-    /// `--mode desktop`: the flatscreen window.
-    fn run_desktop(&mut self, _args: &RunArgs) -> Result<Vec<FrameStats>, Error> {
-        display().map_err(Error::DesktopUnavailable)?;
-        Err(Error::DesktopUnavailable(
-            "this build has no desktop window yet".into(),
-        ))
+    fn desktop_options(args: &RunArgs) -> DesktopOptions {
+        DesktopOptions {
+            title: "eyelet".into(),
+            view: ViewMode::Both,
+            frames: args.frames,
+        }
     }
 
     /// Renders `frames` frames with the mock headset at `size` pixels per eye on a headless

@@ -15,7 +15,7 @@ pub mod demo;
 mod runner;
 pub mod view;
 
-pub use app::{App, install_log};
+pub use app::{App, RunReport, install_log};
 pub use eyelet_gltf as gltf;
 pub use eyelet_reference as reference;
 pub use eyelet_render as render;

@@ -74,8 +74,8 @@ fn run() -> anyhow::Result<()> {
     eyelet::install_log();
     match Cli::parse().command {
         Command::Demo { run } => {
-            let stats = eyelet::demo::app()?.run(&run)?;
-            println!("rendered {} frames", stats.len());
+            let report = eyelet::demo::app()?.run(&run)?;
+            println!("rendered {} frames", report.rendered);
         }
         Command::Accuracy {
             out,

@@ -176,11 +176,12 @@ pub fn run(
     let mut app = App::new();
     let loaded = load_into(&mut app, path, scene)?;
     print!("{}", loaded.describe());
-    let stats = app.run(args)?;
+    let report = app.run(args)?;
+    let stats = report.stats;
     if let Some(last) = stats.last() {
         println!(
             "{} frames to {}: {} draw calls, {} instances, {} culled, {} lights, {} backend",
-            stats.len(),
+            report.rendered,
             args.out.display(),
             last.draw_calls,
             last.instances,
