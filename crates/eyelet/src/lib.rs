@@ -1,6 +1,7 @@
 //! eyelet, a small, fast and exact engine for VR-style scenes: the umbrella crate. It
 //! re-exports the engine's crates, holds the [`App`] an example is written against, and the
-//! [`accuracy`] check behind `eyelet accuracy`.
+//! [`accuracy`] check behind `eyelet accuracy` and the [`bench`] suites behind
+//! `eyelet bench`.
 //!
 //! - [`scene`]: components, assets, lights, culling and gather (no GPU);
 //! - [`shading`]: the lighting model and projections;
@@ -10,6 +11,7 @@
 
 pub mod accuracy;
 mod app;
+pub mod bench;
 pub mod demo;
 mod runner;
 

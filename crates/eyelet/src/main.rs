@@ -1,6 +1,6 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
 //! against the reference renderer; `eyelet demo` runs a small scene on a headset, in a
-//! window or headless.
+//! window or headless; `eyelet bench skip|scale --out DIR` measures the engine.
 
 use std::path::PathBuf;
 
@@ -30,6 +30,12 @@ enum Command {
         #[arg(long)]
         min_psnr: Option<f64>,
     },
+    /// Measure the engine on this machine: `skip` (each feature with and without it) or
+    /// `scale` (1k to 100k entities); writes DIR/<suite>.csv, .md and .png.
+    Bench {
+        #[command(flatten)]
+        args: eyelet::bench::BenchArgs,
+    },
     /// Run a small lit scene with the runner's modes (`--mode auto|xr|desktop|headless`): a
     /// check that this machine's headset or window works.
     Demo {
@@ -37,6 +43,10 @@ enum Command {
         run: eyelet::RunArgs,
     },
 }
+
+// The engine's host memory per entity (`eyelet bench scale`) is counted on the Rust heap.
+#[global_allocator]
+static ALLOC: eyelet::bench::CountingAlloc = eyelet::bench::CountingAlloc;
 
 /// Errors end the program with status 1 and one line (the error and its causes), without a
 /// backtrace: the line says what to fix.
@@ -65,6 +75,7 @@ fn run() -> anyhow::Result<()> {
             let stats = eyelet::demo::app()?.run(&run)?;
             println!("rendered {} frames", stats.len());
         }
+        Command::Bench { args } => eyelet::bench::command(&args)?,
         Command::Accuracy {
             out,
             size,

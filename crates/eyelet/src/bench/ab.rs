@@ -1,0 +1,296 @@
+//! The A/B runner: variants of one scene rendered interleaved (A B A B …), each frame's
+//! clock read after the GPU finished it (the renderer waits for the GPU), warm-up frames
+//! first, medians over the measured frames. Ratios are taken pair by pair (`B_i / A_i`)
+//! and their median reported, so a machine that slows down between pairs (another
+//! process compiling) moves both sides of each pair alike.
+
+use std::time::Instant;
+
+use bevy_ecs::world::World;
+use eyelet_render::{EyeTextures, FrameStats, GpuContext, Renderer, RendererSettings, StereoMode};
+use eyelet_scene::SceneTimings;
+use eyelet_testkit::scenes::TestScene;
+use indicatif::ProgressBar;
+
+use super::BenchError;
+
+/// How many frames each variant renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frames {
+    /// Frames rendered before measuring (pipelines built, uploads done, caches warm).
+    pub warm_up: usize,
+    /// Frames measured.
+    pub measured: usize,
+}
+
+/// One measured frame.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Wall time of the frame, milliseconds: the scene systems, the render and the wait
+    /// for the GPU to finish it.
+    pub wall_ms: f64,
+    /// The frame's statistics, with the scene systems' share in `cpu_ms` and `cpu_parts`.
+    pub stats: FrameStats,
+}
+
+/// Something the runner can render a frame of.
+pub trait Variant {
+    /// A short name for tables.
+    fn name(&self) -> &str;
+    /// Renders one whole frame and waits for the GPU to finish it.
+    fn frame(&mut self) -> Result<Sample, BenchError>;
+}
+
+/// The frames one variant rendered while measured.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    /// The variant's name.
+    pub name: String,
+    /// Its measured frames, in order.
+    pub samples: Vec<Sample>,
+}
+
+impl Measured {
+    /// Median wall time per frame, milliseconds.
+    #[must_use]
+    pub fn wall_ms(&self) -> f64 {
+        median(self.samples.iter().map(|s| s.wall_ms))
+    }
+
+    /// Median CPU time per frame (scene systems to submit), milliseconds.
+    #[must_use]
+    pub fn cpu_ms(&self) -> f64 {
+        median(self.samples.iter().map(|s| s.stats.cpu_ms))
+    }
+
+    /// Median GPU time per frame, milliseconds (NaN where the renderer knew none).
+    #[must_use]
+    pub fn gpu_ms(&self) -> f64 {
+        median(
+            self.samples
+                .iter()
+                .map(|s| s.stats.gpu_ms.unwrap_or(f64::NAN)),
+        )
+    }
+
+    /// Median of one field of the statistics.
+    #[must_use]
+    pub fn median_of(&self, f: impl Fn(&FrameStats) -> f64) -> f64 {
+        median(self.samples.iter().map(|s| f(&s.stats)))
+    }
+
+    /// The last measured frame's statistics (counts are the same every frame of a variant,
+    /// or change only as its scene does).
+    #[must_use]
+    pub fn last(&self) -> &FrameStats {
+        &self
+            .samples
+            .last()
+            .expect("at least one frame measured")
+            .stats
+    }
+}
+
+/// The median of pair ratios `b_i / a_i` of wall times: how much longer B's frame took.
+#[must_use]
+pub fn ratio(a: &Measured, b: &Measured) -> f64 {
+    median(
+        a.samples
+            .iter()
+            .zip(&b.samples)
+            .map(|(a, b)| b.wall_ms / a.wall_ms),
+    )
+}
+
+/// The 10th and 90th percentiles of the pair ratios `b_i / a_i`: their spread.
+#[must_use]
+pub fn ratio_spread(a: &Measured, b: &Measured) -> (f64, f64) {
+    let mut r: Vec<f64> = a
+        .samples
+        .iter()
+        .zip(&b.samples)
+        .map(|(a, b)| b.wall_ms / a.wall_ms)
+        .collect();
+    r.sort_by(f64::total_cmp);
+    (percentile(&r, 0.1), percentile(&r, 0.9))
+}
+
+/// Renders the variants round-robin: `frames.warm_up` rounds unmeasured, then
+/// `frames.measured` rounds measured; `bar` advances once per frame rendered.
+pub fn interleave(
+    variants: &mut [&mut dyn Variant],
+    frames: Frames,
+    bar: &ProgressBar,
+) -> Result<Vec<Measured>, BenchError> {
+    let mut out: Vec<Measured> = variants
+        .iter()
+        .map(|v| Measured {
+            name: v.name().to_owned(),
+            samples: Vec::with_capacity(frames.measured),
+        })
+        .collect();
+    for round in 0..frames.warm_up + frames.measured {
+        for (v, m) in variants.iter_mut().zip(&mut out) {
+            let sample = v.frame()?;
+            if round >= frames.warm_up {
+                m.samples.push(sample);
+            }
+            bar.inc(1);
+        }
+    }
+    Ok(out)
+}
+
+/// A per-frame change to a scene's world before its systems run (`frame` counts from 0).
+pub type Step = Box<dyn FnMut(&mut World, u64)>;
+
+/// A [`TestScene`] rendered by its own [`Renderer`] into its own eye targets, with an
+/// optional change to the world before each frame.
+pub struct SceneRun {
+    name: String,
+    /// The scene (public so a suite can look at what it built).
+    pub scene: TestScene,
+    renderer: Renderer,
+    eyes: EyeTextures,
+    step: Option<Step>,
+    frame: u64,
+}
+
+impl SceneRun {
+    /// `scene` drawn with `settings` into `size × size` sRGB eye targets. The renderer
+    /// always waits for the GPU, whatever `settings` says: a clock is read only after it.
+    pub fn new(
+        gpu: &GpuContext,
+        name: impl Into<String>,
+        scene: TestScene,
+        settings: RendererSettings,
+        size: u32,
+    ) -> Result<Self, BenchError> {
+        let settings = RendererSettings {
+            wait_for_gpu: true,
+            ..settings
+        };
+        Ok(Self {
+            name: name.into(),
+            scene,
+            renderer: Renderer::new(gpu, settings),
+            eyes: EyeTextures::new(gpu, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)?,
+            step: None,
+            frame: 0,
+        })
+    }
+
+    /// Runs `step` on the world before each frame's systems (not timed: it is the user's
+    /// work, the engine's is what follows).
+    #[must_use]
+    pub fn with_step(mut self, step: impl FnMut(&mut World, u64) + 'static) -> Self {
+        self.step = Some(Box::new(step));
+        self
+    }
+
+    /// Draws the eyes as `stereo` says.
+    #[must_use]
+    pub fn with_stereo(mut self, stereo: StereoMode) -> Self {
+        let settings = *self.renderer.settings();
+        self.renderer
+            .set_settings(RendererSettings { stereo, ..settings });
+        self
+    }
+
+    /// The renderer (its capabilities, its GPU bytes).
+    #[must_use]
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+}
+
+impl Variant for SceneRun {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn frame(&mut self) -> Result<Sample, BenchError> {
+        if let Some(step) = &mut self.step {
+            step(&mut self.scene.world, self.frame);
+        }
+        self.frame += 1;
+        let start = Instant::now();
+        self.scene.update();
+        let schedule_ms = start.elapsed().as_secs_f64() * 1e3;
+        let timings = *self.scene.world.resource::<SceneTimings>();
+        let mut stats = self
+            .renderer
+            .render(
+                self.scene.frame(),
+                &self.scene.assets(),
+                self.eyes.targets(),
+            )?
+            .clone();
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        stats.add_scene_time(schedule_ms, &timings);
+        Ok(Sample { wall_ms, stats })
+    }
+}
+
+/// The median (NaN for no values; NaNs sort last).
+#[must_use]
+pub fn median(values: impl Iterator<Item = f64>) -> f64 {
+    let mut v: Vec<f64> = values.collect();
+    v.sort_by(f64::total_cmp);
+    percentile(&v, 0.5)
+}
+
+/// The `q` quantile of sorted values, linearly interpolated (NaN for none).
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n => {
+            let x = q * (n - 1) as f64;
+            let (i, f) = (x.floor() as usize, x.fract());
+            let next = sorted[(i + 1).min(n - 1)];
+            sorted[i] + f * (next - sorted[i])
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Fixed(&'static str, f64);
+
+    impl Variant for Fixed {
+        fn name(&self) -> &str {
+            self.0
+        }
+        fn frame(&mut self) -> Result<Sample, BenchError> {
+            Ok(Sample {
+                wall_ms: self.1,
+                stats: FrameStats::default(),
+            })
+        }
+    }
+
+    #[test]
+    fn variants_alternate_and_warm_up_frames_are_dropped() {
+        let (mut a, mut b) = (Fixed("a", 2.0), Fixed("b", 3.0));
+        let frames = Frames {
+            warm_up: 2,
+            measured: 5,
+        };
+        let bar = ProgressBar::hidden();
+        let m = interleave(&mut [&mut a, &mut b], frames, &bar).unwrap();
+        assert_eq!(bar.position(), 14);
+        assert_eq!((m[0].samples.len(), m[1].samples.len()), (5, 5));
+        assert_eq!((m[0].name.as_str(), m[1].name.as_str()), ("a", "b"));
+        assert!((ratio(&m[0], &m[1]) - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn median_and_percentiles() {
+        assert_eq!(median([3.0, 1.0, 2.0].into_iter()), 2.0);
+        assert_eq!(median([4.0, 1.0, 2.0, 3.0].into_iter()), 2.5);
+        assert!(median(std::iter::empty()).is_nan());
+        assert_eq!(percentile(&[0.0, 10.0], 0.1), 1.0);
+    }
+}

@@ -1,0 +1,60 @@
+//! `eyelet bench <suite> --out DIR [--quick]`: the command line of the suites.
+
+use std::path::PathBuf;
+
+use eyelet_render::GpuContext;
+
+use super::{BenchError, BenchOptions, Suite};
+
+/// The suite to run (`eyelet bench skip`, `eyelet bench scale`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SuiteArg {
+    /// Each feature with and without it on the same scene.
+    Skip,
+    /// 1k, 10k and 100k entities: static, dynamic, churning.
+    Scale,
+}
+
+/// `eyelet bench`'s arguments.
+#[derive(Clone, Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Which suite.
+    #[arg(value_enum)]
+    pub suite: SuiteArg,
+    /// Where to write <suite>.csv, <suite>.md and <suite>.png.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// A smoke run under a minute (64 × 64 per eye, few frames, up to 10k entities): what
+    /// CI runs; its figures are too few to quote.
+    #[arg(long)]
+    pub quick: bool,
+    /// Pixels per eye side (default 256, or 64 with --quick).
+    #[arg(long)]
+    pub size: Option<u32>,
+}
+
+/// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
+/// where the files went.
+pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
+    let gpu = GpuContext::headless()?;
+    let mut options = if args.quick {
+        BenchOptions::quick()
+    } else {
+        BenchOptions::full()
+    };
+    if let Some(size) = args.size {
+        options.size = size;
+    }
+    let suite = match args.suite {
+        SuiteArg::Skip => Suite::Skip,
+        SuiteArg::Scale => Suite::Scale,
+    };
+    let report = super::run(&gpu, suite, &options, &args.out)?;
+    println!("{}", report.markdown());
+    println!(
+        "wrote {}/{}.csv, .md and .png",
+        args.out.display(),
+        suite.name()
+    );
+    Ok(())
+}

@@ -1,0 +1,173 @@
+//! `eyelet bench`: the engine's own measurements, each a ratio or a curve taken in one run
+//! on this machine (DESIGN.md, "Tests and measurements"). Criterion is not a ratio harness:
+//! [`ab`] renders variants of a scene interleaved (A B A B …), reads each clock after the
+//! GPU finished the frame, drops warm-up frames and reports medians.
+//!
+//! - [`Suite::Skip`] (`eyelet bench skip`): each feature with and without it on the same
+//!   scene, the frame-time ratio and the [`FrameStats`](eyelet_render::FrameStats) that
+//!   explain it, and whether a scene that does not use a feature pays for it;
+//! - [`Suite::Scale`] (`eyelet bench scale`): 1k, 10k and 100k entities, static, dynamic
+//!   and churning: CPU time per stage, GPU time, uploads, host and GPU memory per entity,
+//!   and how each grows with N.
+//!
+//! Each suite shows a progress bar, writes `<suite>.csv`, `<suite>.md` and `<suite>.png`
+//! into the output folder, and prints its tables; [`BenchOptions::quick`] is a smoke run
+//! under a minute.
+
+pub mod ab;
+mod alloc;
+mod cli;
+mod plot;
+pub mod report;
+mod scale;
+mod scenes;
+mod skip;
+
+use std::path::{Path, PathBuf};
+
+use eyelet_render::GpuContext;
+use indicatif::{ProgressBar, ProgressStyle};
+
+pub use ab::Frames;
+pub use alloc::{CountingAlloc, live_bytes};
+pub use cli::{BenchArgs, SuiteArg, command};
+pub use report::{Mark, SuiteReport, Table};
+
+/// Why a suite could not run or write its files.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// The renderer refused a frame or its targets.
+    #[error(transparent)]
+    Render(#[from] eyelet_render::RenderError),
+    /// A file or folder could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("cannot draw {path}: {message}")]
+    Plot {
+        /// The PNG file.
+        path: PathBuf,
+        /// plotters' message.
+        message: String,
+    },
+}
+
+/// The suites of `eyelet bench`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Suite {
+    /// Each feature with and without it.
+    Skip,
+    /// 1k to 100k entities, static, dynamic and churning.
+    Scale,
+}
+
+impl Suite {
+    /// The suite's name, the stem of its files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Skip => "skip",
+            Self::Scale => "scale",
+        }
+    }
+}
+
+/// How much a suite measures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchOptions {
+    /// Frames per variant.
+    pub frames: Frames,
+    /// Eye targets are `size × size` pixels.
+    pub size: u32,
+    /// Entity counts of the scale suite.
+    pub counts: Vec<usize>,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
+}
+
+impl BenchOptions {
+    /// The full run: 256 × 256 per eye, 10 warm-up and 40 measured frames per variant
+    /// (scale: 5 and 20 at 100k), 1k, 10k and 100k entities.
+    #[must_use]
+    pub fn full() -> Self {
+        Self {
+            frames: Frames {
+                warm_up: 10,
+                measured: 40,
+            },
+            size: 256,
+            counts: vec![1_000, 10_000, 100_000],
+            progress: true,
+        }
+    }
+
+    /// A smoke run under a minute (what CI runs): 64 × 64 per eye, 2 warm-up and 6
+    /// measured frames, up to 10k entities. Its figures are too few to quote.
+    #[must_use]
+    pub fn quick() -> Self {
+        Self {
+            frames: Frames {
+                warm_up: 2,
+                measured: 6,
+            },
+            size: 64,
+            counts: vec![1_000, 10_000],
+            progress: true,
+        }
+    }
+
+    fn bar(&self, total: u64, what: &str) -> ProgressBar {
+        if !self.progress {
+            return ProgressBar::hidden();
+        }
+        let bar = ProgressBar::new(total);
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>12} [{bar:40}] {pos}/{len} frames {msg}")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(what.to_owned());
+        bar
+    }
+}
+
+/// Runs `suite` on `gpu`, writes its CSV, Markdown and PNG into `out`, and returns what it
+/// measured (print [`SuiteReport::markdown`] or its tables).
+pub fn run(
+    gpu: &GpuContext,
+    suite: Suite,
+    options: &BenchOptions,
+    out: &Path,
+) -> Result<SuiteReport, BenchError> {
+    let report = match suite {
+        Suite::Skip => skip::run(gpu, options)?,
+        Suite::Scale => scale::run(gpu, options)?,
+    };
+    report.write(out)?;
+    let png = out.join(format!("{}.png", suite.name()));
+    match suite {
+        Suite::Skip => skip::plot(&report, &png)?,
+        Suite::Scale => scale::plot(&report, &png)?,
+    }
+    Ok(report)
+}
+
+/// A line saying which device and backend ran a suite, and at what size.
+fn context_line(gpu: &GpuContext, options: &BenchOptions) -> String {
+    format!(
+        "{} on {}, {} × {} per eye, {} warm-up + {} measured frames per variant, A and B \
+         interleaved; the renderer waits for the GPU before each clock is read. Ratios are \
+         medians of per-pair ratios (B_i / A_i).",
+        gpu.caps.adapter_name,
+        gpu.backend_name(),
+        options.size,
+        options.size,
+        options.frames.warm_up,
+        options.frames.measured
+    )
+}

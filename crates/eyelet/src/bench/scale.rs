@@ -1,0 +1,484 @@
+//! `eyelet bench scale`: N = 1k, 10k, 100k cubes (one mesh, one material, a block ahead of
+//! the viewer), each N in three modes rendered interleaved: *static* (nothing changes),
+//! *dynamic* (every transform changes every frame), *churn* (1% of the entities despawned
+//! and as many spawned each frame). Per mode: the CPU time of each stage (the scene
+//! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
+//! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
+//! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
+//! buffer bytes, per entity. A log-log fit over N gives each cost's growth exponent.
+
+use std::path::Path;
+
+use bevy_ecs::prelude::*;
+use eyelet_render::{GpuContext, RendererSettings};
+use eyelet_scene::{Material3d, Mesh3d, Transform};
+
+use super::ab::{self, Frames, Measured, SceneRun, Variant};
+use super::plot::{self, Curve};
+use super::report::{Mark, SuiteReport, Table, num};
+use super::{BenchError, BenchOptions, context_line, live_bytes, scenes};
+
+type R<T> = std::result::Result<T, BenchError>;
+
+const MODES: [&str; 3] = ["static", "dynamic", "churn"];
+
+/// One N: the three modes measured, and the memory the first mode's scene took.
+struct Size {
+    n: usize,
+    m: Vec<Measured>,
+    /// CPU time of each mode's first frame (everything uploaded), milliseconds.
+    first_cpu_ms: Vec<f64>,
+    /// Host bytes the scene (World, gather) and the renderer's first frame took.
+    host_bytes: Option<(i64, i64)>,
+    /// GPU buffer bytes of the static mode's renderer.
+    gpu_buffers: u64,
+}
+
+/// Despawns 1% of the mesh entities (at least one) each frame and spawns as many again in
+/// their places, with their mesh and material.
+fn churn(world: &mut World, _frame: u64) {
+    let mut q = world.query::<(Entity, &Mesh3d, &Material3d, &Transform)>();
+    let k = (q.iter(world).len() / 100).max(1);
+    let victims: Vec<_> = q
+        .iter(world)
+        .take(k)
+        .map(|(e, mesh, mat, t)| (e, mesh.0, mat.0, *t))
+        .collect();
+    for (e, mesh, mat, t) in victims {
+        world.despawn(e);
+        world.spawn((Mesh3d(mesh), Material3d(mat), t));
+    }
+}
+
+fn frames_for(n: usize, o: &BenchOptions) -> Frames {
+    if n >= 50_000 {
+        Frames {
+            warm_up: o.frames.warm_up.min(3),
+            measured: o.frames.measured.min(10),
+        }
+    } else {
+        o.frames
+    }
+}
+
+fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::ProgressBar) -> R<Size> {
+    let mut runs = Vec::new();
+    let mut first_cpu_ms = Vec::new();
+    let mut host_bytes = None;
+    let mut gpu_buffers = 0;
+    for (i, mode) in MODES.into_iter().enumerate() {
+        let before = live_bytes();
+        let scene = scenes::block_scene(n, |_| false);
+        let after_scene = live_bytes();
+        let run = SceneRun::new(gpu, mode, scene, RendererSettings::default(), o.size)?;
+        let mut run = match mode {
+            "dynamic" => run.with_step(scenes::move_all),
+            "churn" => run.with_step(churn),
+            _ => run,
+        };
+        let first = run.frame()?;
+        first_cpu_ms.push(first.stats.cpu_ms);
+        if i == 0 {
+            if let (Some(b), Some(s), Some(r)) = (before, after_scene, live_bytes()) {
+                host_bytes = Some((s - b, r - s));
+            }
+            gpu_buffers = run.renderer().gpu_bytes().buffers;
+        }
+        runs.push(run);
+    }
+    bar.set_message(format!("{n} entities"));
+    let mut vs: Vec<&mut dyn Variant> = runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+    let m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
+    Ok(Size {
+        n,
+        m,
+        first_cpu_ms,
+        host_bytes,
+        gpu_buffers,
+    })
+}
+
+/// Runs the suite.
+pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
+    let total: u64 = o
+        .counts
+        .iter()
+        .map(|&n| {
+            let f = frames_for(n, o);
+            (MODES.len() * (f.warm_up + f.measured)) as u64
+        })
+        .sum();
+    let bar = o.bar(total, "bench scale");
+    let mut sizes = Vec::new();
+    for &n in &o.counts {
+        sizes.push(measure(gpu, o, n, &bar)?);
+    }
+    bar.finish_and_clear();
+    Ok(report(gpu, o, &sizes))
+}
+
+/// The exponent `k` of the least-squares fit `y = c·Nᵏ` over the positive points (NaN for
+/// fewer than two).
+#[must_use]
+pub fn growth(points: &[(f64, f64)]) -> f64 {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if p.len() < 2 {
+        return f64::NAN;
+    }
+    let n = p.len() as f64;
+    let (mx, my) = (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = p.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = p.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+fn parts(m: &Measured) -> [f64; 5] {
+    [
+        m.median_of(|s| s.cpu_parts.propagate_ms),
+        m.median_of(|s| s.cpu_parts.bounds_ms),
+        m.median_of(|s| s.cpu_parts.cull_ms),
+        m.median_of(|s| s.cpu_parts.gather_ms),
+        m.median_of(|s| s.cpu_parts.render_ms),
+    ]
+}
+
+const PART_NAMES: [&str; 5] = [
+    "propagate",
+    "bounds",
+    "cull",
+    "gather",
+    "render (batch, upload, encode)",
+];
+
+fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
+    let mut table = Table::new(&[
+        "n",
+        "mode",
+        "cpu_ms",
+        "propagate_ms",
+        "bounds_ms",
+        "cull_ms",
+        "gather_ms",
+        "render_ms",
+        "gpu_ms",
+        "wall_ms",
+        "first_frame_cpu_ms",
+        "draw_calls",
+        "visible",
+        "bytes_uploaded",
+        "host_bytes_per_entity",
+        "gpu_buffer_bytes_per_entity",
+    ]);
+    for s in sizes {
+        for (i, m) in s.m.iter().enumerate() {
+            let p = parts(m);
+            let host = s.host_bytes.map_or(String::new(), |(a, b)| {
+                format!("{:.1}", (a + b) as f64 / s.n as f64)
+            });
+            table.push(vec![
+                s.n.to_string(),
+                m.name.clone(),
+                format!("{:.4}", m.cpu_ms()),
+                format!("{:.4}", p[0]),
+                format!("{:.4}", p[1]),
+                format!("{:.4}", p[2]),
+                format!("{:.4}", p[3]),
+                format!("{:.4}", p[4]),
+                format!("{:.3}", m.gpu_ms()),
+                format!("{:.3}", m.wall_ms()),
+                format!("{:.3}", s.first_cpu_ms[i]),
+                m.last().draw_calls.to_string(),
+                m.last().visible.to_string(),
+                format!("{:.0}", m.median_of(|s| s.bytes_uploaded as f64)),
+                host,
+                format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
+            ]);
+        }
+    }
+    let md = markdown(&table);
+    let series = |mode: usize, f: &dyn Fn(&Size, &Measured) -> f64| -> Vec<(f64, f64)> {
+        sizes
+            .iter()
+            .map(|s| (s.n as f64, f(s, &s.m[mode])))
+            .collect()
+    };
+    let mut fit = Table::new(&["cost", "exponent k (cost ∝ N^k)", "points"]);
+    let mut add_fit = |name: &str, pts: Vec<(f64, f64)>| {
+        let k = growth(&pts);
+        let shown: Vec<String> = pts
+            .iter()
+            .map(|(n, y)| format!("{n}: {}", num(*y)))
+            .collect();
+        fit.push(vec![name.to_owned(), format!("{k:.2}"), shown.join("; ")]);
+        k
+    };
+    let mut k = Vec::new();
+    for (i, mode) in MODES.iter().enumerate() {
+        k.push(add_fit(
+            &format!("CPU ms, {mode}"),
+            series(i, &|_, m| m.cpu_ms()),
+        ));
+    }
+    add_fit("GPU ms, static", series(0, &|_, m| m.gpu_ms()));
+    add_fit(
+        "bytes uploaded, dynamic",
+        series(1, &|_, m| m.median_of(|s| s.bytes_uploaded as f64)),
+    );
+    add_fit(
+        "bytes uploaded, churn",
+        series(2, &|_, m| m.median_of(|s| s.bytes_uploaded as f64)),
+    );
+    let host: Vec<(f64, f64)> = sizes
+        .iter()
+        .filter_map(|s| s.host_bytes.map(|(a, b)| (s.n as f64, (a + b) as f64)))
+        .collect();
+    if !host.is_empty() {
+        add_fit("host bytes (scene + renderer)", host);
+    }
+    add_fit(
+        "GPU buffer bytes",
+        sizes
+            .iter()
+            .map(|s| (s.n as f64, s.gpu_buffers as f64))
+            .collect(),
+    );
+
+    let mut marks = Vec::new();
+    let at = |n: usize| sizes.iter().find(|s| s.n == n);
+    marks.push(match at(10_000) {
+        Some(s) => Mark {
+            claim: "10k dynamic entities: CPU frame preparation".into(),
+            target: "≤ 1 ms".into(),
+            measured: format!("{} ms", num(s.m[1].cpu_ms())),
+            pass: Some(s.m[1].cpu_ms() <= 1.0),
+        },
+        None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),
+    });
+    marks.push(match at(100_000) {
+        Some(s) => Mark {
+            claim: "100k static entities: CPU per frame after the first".into(),
+            target: "≤ 0.1 ms".into(),
+            measured: format!(
+                "{} ms (first frame {} ms)",
+                num(s.m[0].cpu_ms()),
+                num(s.first_cpu_ms[0])
+            ),
+            pass: Some(s.m[0].cpu_ms() <= 0.1),
+        },
+        None => not_measured(
+            "100k static entities: CPU per frame after the first",
+            "≤ 0.1 ms",
+        ),
+    });
+    // Per entity between the two largest sizes: what one more entity costs, fixed costs apart.
+    let marginal = |f: &dyn Fn(&Size) -> Option<f64>| -> Option<f64> {
+        let mut by_n: Vec<&Size> = sizes.iter().collect();
+        by_n.sort_by_key(|s| s.n);
+        let [.., a, b] = by_n[..] else { return None };
+        Some((f(b)? - f(a)?) / (b.n - a.n) as f64)
+    };
+    let host_marginal = marginal(&|s| s.host_bytes.map(|(a, b)| (a + b) as f64));
+    let gpu_marginal = marginal(&|s| Some(s.gpu_buffers as f64));
+    let also = |m: Option<f64>| {
+        m.map_or(String::new(), |m| {
+            format!("; {} B per added entity", num(m))
+        })
+    };
+    if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
+        let label = if big.n == 100_000 {
+            "100k".to_owned()
+        } else {
+            format!("{} (largest run)", big.n)
+        };
+        marks.push(match big.host_bytes {
+            Some((a, b)) => {
+                let per = (a + b) as f64 / big.n as f64;
+                Mark {
+                    claim: format!("{label} entities: engine host memory per entity"),
+                    target: "≤ 1024 B".into(),
+                    measured: format!(
+                        "{} B (World and gather {} B, renderer {} B){}",
+                        num(per),
+                        num(a as f64 / big.n as f64),
+                        num(b as f64 / big.n as f64),
+                        also(host_marginal)
+                    ),
+                    pass: Some(per <= 1024.0),
+                }
+            }
+            None => not_measured(
+                "host memory per entity (no counting allocator in this program)",
+                "≤ 1024 B",
+            ),
+        });
+        let per = big.gpu_buffers as f64 / big.n as f64;
+        marks.push(Mark {
+            claim: format!("{label} entities: GPU buffer bytes per entity"),
+            target: "≤ 256 B".into(),
+            measured: format!("{} B{}", num(per), also(gpu_marginal)),
+            pass: Some(per <= 256.0),
+        });
+    }
+    if sizes.len() >= 2 {
+        for (i, mode) in MODES.iter().enumerate().skip(1) {
+            marks.push(Mark {
+                claim: format!("{mode} CPU cost grows linearly or better"),
+                target: "exponent ≤ 1.1".into(),
+                measured: format!("{:.2}", k[i]),
+                pass: Some(k[i] <= 1.1),
+            });
+        }
+        marks.push(Mark {
+            claim: "static CPU cost does not grow with N".into(),
+            target: "exponent ≤ 0.2".into(),
+            measured: format!("{:.2}", k[0]),
+            pass: Some(k[0] <= 0.2),
+        });
+    }
+    let mut notes = Vec::new();
+    if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
+        for m in &big.m {
+            let p = parts(m);
+            let (i, ms) =
+                p.iter().enumerate().fold(
+                    (0, f64::MIN),
+                    |b, (i, x)| if *x > b.1 { (i, *x) } else { b },
+                );
+            notes.push(format!(
+                "At {} entities, {}: the largest part of the {} ms CPU is {} ({} ms).",
+                big.n,
+                m.name,
+                num(m.cpu_ms()),
+                PART_NAMES[i],
+                num(ms)
+            ));
+        }
+    }
+    notes.push(
+        "Host memory is the Rust heap's growth (a counting global allocator) while the static \
+         scene was built and run (World, gathered frame, instance slots) and while its \
+         renderer drew the first frame (batch plan, staging, wgpu's bookkeeping); the C \
+         driver's memory (Mesa) is not in it. GPU bytes are the renderer's live buffers \
+         (`Renderer::gpu_bytes`), attachments apart. Figures per entity include each \
+         run's fixed costs, which the exponents show."
+            .into(),
+    );
+    SuiteReport {
+        suite: "scale".into(),
+        context: context_line(gpu, o),
+        tables: vec![
+            ("Per N and mode (medians)".into(), md),
+            (
+                "How each cost grows with N (log-log fit)".into(),
+                fit.clone(),
+            ),
+        ],
+        csv: vec![("scale".into(), table), ("scale_fit".into(), fit)],
+        marks,
+        notes,
+    }
+}
+
+fn not_measured(claim: &str, target: &str) -> Mark {
+    Mark {
+        claim: claim.into(),
+        target: target.into(),
+        measured: "not measured in this run (--quick stops at 10k)".into(),
+        pass: None,
+    }
+}
+
+/// The Markdown form of the main table: fewer columns, short numbers.
+fn markdown(t: &Table) -> Table {
+    let keep = [
+        ("n", "N"),
+        ("mode", "mode"),
+        ("cpu_ms", "CPU ms"),
+        ("propagate_ms", "propagate"),
+        ("bounds_ms", "bounds"),
+        ("cull_ms", "cull"),
+        ("gather_ms", "gather"),
+        ("render_ms", "render"),
+        ("gpu_ms", "GPU ms"),
+        ("first_frame_cpu_ms", "1st frame CPU ms"),
+        ("draw_calls", "draws"),
+        ("visible", "visible"),
+        ("bytes_uploaded", "uploaded B"),
+        ("host_bytes_per_entity", "host B/entity"),
+        ("gpu_buffer_bytes_per_entity", "GPU B/entity"),
+    ];
+    let idx: Vec<usize> = keep
+        .iter()
+        .map(|(c, _)| t.columns.iter().position(|x| x == c).expect("a column"))
+        .collect();
+    let heads: Vec<&str> = keep.iter().map(|(_, h)| *h).collect();
+    let mut out = Table::new(&heads);
+    for r in &t.rows {
+        out.push(
+            idx.iter()
+                .map(|&i| {
+                    r[i].parse::<f64>()
+                        .map_or(r[i].clone(), |x| if i < 2 { r[i].clone() } else { num(x) })
+                })
+                .collect(),
+        );
+    }
+    out
+}
+
+/// CPU time per frame against N, one curve per mode, GPU time dashed.
+pub fn plot(report: &SuiteReport, path: &Path) -> R<()> {
+    let Some((_, t)) = report.csv.first() else {
+        return Ok(());
+    };
+    let col = |name: &str| t.columns.iter().position(|c| c == name).expect("a column");
+    let (n, mode, cpu, gpu) = (col("n"), col("mode"), col("cpu_ms"), col("gpu_ms"));
+    let mut curves = Vec::new();
+    for (i, m) in MODES.iter().enumerate() {
+        let pts = |c: usize| -> Vec<(f64, f64)> {
+            t.rows
+                .iter()
+                .filter(|r| r[mode] == *m)
+                .filter_map(|r| Some((r[n].parse().ok()?, r[c].parse().ok()?)))
+                .collect()
+        };
+        curves.push(Curve {
+            name: format!("CPU, {m}"),
+            points: pts(cpu),
+            color: i,
+            dashed: false,
+        });
+        curves.push(Curve {
+            name: format!("GPU, {m}"),
+            points: pts(gpu),
+            color: i,
+            dashed: true,
+        });
+    }
+    let title = format!(
+        "ms per frame against entities (log-log) — {}",
+        report.context.split(',').next().unwrap_or_default()
+    );
+    plot::loglog(path, &title, ("entities", "ms per frame"), &curves)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::growth;
+
+    #[test]
+    fn growth_is_the_log_log_slope() {
+        let lin: Vec<(f64, f64)> = [1e3, 1e4, 1e5].iter().map(|&n| (n, 3.0 * n)).collect();
+        assert!((growth(&lin) - 1.0).abs() < 1e-9);
+        let flat = [(1e3, 2.0), (1e5, 2.0)];
+        assert!(growth(&flat).abs() < 1e-9);
+        assert!(growth(&[(1e3, 1.0)]).is_nan());
+    }
+}

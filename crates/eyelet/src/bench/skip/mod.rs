@@ -1,0 +1,262 @@
+//! `eyelet bench skip`: each feature with (B) and without (A) it on the same scene, A and B
+//! interleaved: the frame-time ratio B / A and the frame statistics that explain it. Where a
+//! feature can be present but unused (an object behind the viewer that uses it, lights that
+//! reach nothing), a third variant holds it unused, and the suite marks whether that costs
+//! nothing: the same draw calls, texture binds, light-list entries and instances as the
+//! scene without it, and a frame time within noise of it. The noise is measured: the first
+//! row renders the same scene twice (A/A).
+
+mod report;
+
+use eyelet_render::{GpuContext, RendererSettings, StereoMode};
+use eyelet_scene::{AlphaMode, ShadingModel};
+use glam::Vec2;
+
+use super::ab::{self, Measured, SceneRun, Variant};
+use super::report::SuiteReport;
+use super::scenes::{self, Look, Unused};
+use super::{BenchError, BenchOptions};
+pub use report::plot;
+
+/// One row: its variants (0 = without, 1 = with), and which two of them, if any, show
+/// that the feature costs nothing unused (`(base, unused)`).
+struct Row {
+    feature: &'static str,
+    labels: [String; 2],
+    runs: Vec<SceneRun>,
+    zero: Option<(usize, usize, &'static str)>,
+    note: Option<String>,
+}
+
+/// What one row measured.
+pub(super) struct Outcome {
+    feature: &'static str,
+    labels: [String; 2],
+    m: Vec<Measured>,
+    zero: Option<(usize, usize, &'static str)>,
+    note: Option<String>,
+}
+
+impl Outcome {
+    fn ratio(&self) -> f64 {
+        ab::ratio(&self.m[0], &self.m[1])
+    }
+}
+
+fn run_of(
+    gpu: &GpuContext,
+    o: &BenchOptions,
+    name: &str,
+    scene: eyelet_testkit::scenes::TestScene,
+    stereo: StereoMode,
+) -> R<SceneRun> {
+    let settings = RendererSettings {
+        stereo,
+        ..RendererSettings::default()
+    };
+    SceneRun::new(gpu, name, scene, settings, o.size)
+}
+
+fn wall(gpu: &GpuContext, o: &BenchOptions, name: &str, look: Look, unused: Unused) -> R<SceneRun> {
+    run_of(gpu, o, name, scenes::wall(look, unused), StereoMode::Auto)
+}
+
+pub(super) type R<T> = std::result::Result<T, BenchError>;
+
+/// The rows, built (each scene has run its systems once).
+fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
+    let bare = Look::default();
+    let mut rows = Vec::new();
+    let feature_row =
+        |feature, labels: [&str; 2], with: Look, base: Look, unused: Look| -> R<Row> {
+            Ok(Row {
+                feature,
+                labels: labels.map(str::to_owned),
+                runs: vec![
+                    wall(gpu, o, labels[0], base, Unused::None)?,
+                    wall(gpu, o, labels[1], with, Unused::None)?,
+                    wall(gpu, o, "unused", base, Unused::CubeBehind(unused))?,
+                ],
+                zero: Some((0, 2, "an object using it, behind the viewer")),
+                note: None,
+            })
+        };
+    rows.push(Row {
+        feature: "A/A (noise)",
+        labels: ["wall".into(), "wall again".into()],
+        runs: vec![
+            wall(gpu, o, "wall", bare, Unused::None)?,
+            wall(gpu, o, "wall again", bare, Unused::None)?,
+        ],
+        zero: None,
+        note: Some("the same scene twice: the spread of a ratio that should be 1".into()),
+    });
+    let textured = Look {
+        textured: true,
+        ..bare
+    };
+    rows.push(feature_row(
+        "textures",
+        ["untextured", "textured"],
+        textured,
+        bare,
+        textured,
+    )?);
+    let blended = Look {
+        cubes_alpha: AlphaMode::Blend,
+        ..bare
+    };
+    rows.push(feature_row(
+        "blending",
+        ["opaque cubes", "blended cubes"],
+        blended,
+        bare,
+        blended,
+    )?);
+    let masked = Look {
+        cubes_alpha: AlphaMode::Mask(0.5),
+        ..textured
+    };
+    rows.push(feature_row(
+        "alpha masking",
+        ["textured opaque cubes", "textured masked cubes"],
+        masked,
+        textured,
+        masked,
+    )?);
+    let shiny = Look {
+        model: ShadingModel::BlinnPhong,
+        ..bare
+    };
+    rows.push(feature_row(
+        "specular",
+        ["Lambert", "Blinn-Phong"],
+        shiny,
+        bare,
+        shiny,
+    )?);
+    rows.push(Row {
+        feature: "many lights",
+        labels: ["1 light".into(), "64 lights".into()],
+        runs: vec![
+            wall(gpu, o, "1 light", bare, Unused::None)?,
+            wall(
+                gpu,
+                o,
+                "64 lights",
+                Look { lights: 64, ..bare },
+                Unused::None,
+            )?,
+            wall(gpu, o, "unused", bare, Unused::LightsOutOfReach(63))?,
+        ],
+        zero: Some((0, 2, "63 more lights that reach no visible object")),
+        note: None,
+    });
+    if gpu.caps.multiview_feature {
+        let forced = gpu.caps.multiview_broken.as_ref().map(|why| {
+            format!("multiview forced (under Auto the renderer would not use it: {why})")
+        });
+        rows.push(Row {
+            feature: "multiview",
+            labels: ["two passes".into(), "multiview".into()],
+            runs: vec![
+                wall(gpu, o, "two passes", bare, Unused::None)?.with_stereo(StereoMode::TwoPass),
+                wall(gpu, o, "multiview", bare, Unused::None)?
+                    .with_stereo(StereoMode::ForceMultiview),
+            ],
+            zero: None,
+            note: forced,
+        });
+    }
+    let n = 1_000;
+    rows.push(Row {
+        feature: "culling",
+        labels: ["1000 cubes in view".into(), "900 of them behind".into()],
+        runs: vec![
+            run_of(
+                gpu,
+                o,
+                "in view",
+                scenes::block_scene(n, |_| false),
+                StereoMode::Auto,
+            )?,
+            run_of(
+                gpu,
+                o,
+                "behind",
+                scenes::block_scene(n, |i| i % 10 != 0),
+                StereoMode::Auto,
+            )?,
+            wall(gpu, o, "wall", bare, Unused::None)?,
+            wall(gpu, o, "unused", bare, Unused::CubesBehind(n))?,
+        ],
+        zero: Some((2, 3, "1000 cubes behind the viewer (the wall scene)")),
+        note: None,
+    });
+    let mut masked_wall = scenes::wall(bare, Unused::None);
+    masked_wall
+        .world
+        .insert_resource(scenes::lens_mask(Vec2::ONE, 32));
+    masked_wall.update();
+    rows.push(Row {
+        feature: "visibility mask",
+        labels: ["no mask".into(), "lens-shaped hidden mesh".into()],
+        runs: vec![
+            wall(gpu, o, "no mask", bare, Unused::None)?,
+            run_of(gpu, o, "mask", masked_wall, StereoMode::Auto)?,
+        ],
+        zero: None,
+        note: None,
+    });
+    rows.push(Row {
+        feature: "change-detected uploads",
+        labels: [
+            "1000 cubes static".into(),
+            "every transform changing".into(),
+        ],
+        runs: vec![
+            run_of(
+                gpu,
+                o,
+                "static",
+                scenes::block_scene(n, |_| false),
+                StereoMode::Auto,
+            )?,
+            run_of(
+                gpu,
+                o,
+                "moving",
+                scenes::block_scene(n, |_| false),
+                StereoMode::Auto,
+            )?
+            .with_step(scenes::move_all),
+        ],
+        zero: None,
+        note: None,
+    });
+    Ok(rows)
+}
+
+/// Runs the suite.
+pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
+    let mut rows = rows(gpu, o)?;
+    let per_run = (o.frames.warm_up + o.frames.measured) as u64;
+    let total: u64 = rows.iter().map(|r| r.runs.len() as u64 * per_run).sum();
+    let bar = o.bar(total, "bench skip");
+    let mut results = Vec::new();
+    for row in &mut rows {
+        bar.set_message(row.feature);
+        let mut vs: Vec<&mut dyn Variant> =
+            row.runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+        let m = ab::interleave(&mut vs, o.frames, &bar)?;
+        results.push(Outcome {
+            feature: row.feature,
+            labels: row.labels.clone(),
+            m,
+            zero: row.zero,
+            note: row.note.take(),
+        });
+    }
+    bar.finish_and_clear();
+    Ok(report::report(gpu, o, &results))
+}

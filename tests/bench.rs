@@ -1,0 +1,132 @@
+//! `eyelet bench skip` and `scale` through their library call at tiny sizes (a few frames,
+//! 32 × 32 per eye, 50 and 500 entities), on the software adapter this binary gets: each
+//! writes a CSV that parses, a Markdown page and a PNG, and the claims that do not depend on
+//! timing hold (a static scene uploads nothing after its first frame, the visibility mask
+//! hides pixels, culled objects are counted). The command's `--quick` run is the same with
+//! more frames.
+
+use eyelet::bench::{self, BenchOptions, Frames, Suite};
+use eyelet::render::GpuContext;
+
+// Host memory per entity needs the counting allocator, as in the `eyelet` command.
+#[global_allocator]
+static ALLOC: bench::CountingAlloc = bench::CountingAlloc;
+
+fn tiny() -> BenchOptions {
+    BenchOptions {
+        frames: Frames {
+            warm_up: 1,
+            measured: 3,
+        },
+        size: 32,
+        counts: vec![50, 500],
+        progress: false,
+    }
+}
+
+/// One CSV line's fields (RFC 4180 quoting; no field of these files spans lines).
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted, mut chars) =
+        (Vec::new(), String::new(), false, line.chars().peekable());
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
+/// The CSV's rows, all as wide as the header.
+fn parse_csv(path: &std::path::Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let rows: Vec<Vec<String>> = text.lines().map(fields).collect();
+    assert!(rows.len() > 1, "{}: no data rows", path.display());
+    for r in &rows {
+        assert_eq!(r.len(), rows[0].len(), "{}: {r:?}", path.display());
+    }
+    rows
+}
+
+fn column<'a>(rows: &'a [Vec<String>], name: &str) -> impl Iterator<Item = &'a str> {
+    let i = rows[0]
+        .iter()
+        .position(|c| c == name)
+        .unwrap_or_else(|| panic!("no {name}"));
+    rows[1..].iter().map(move |r| r[i].as_str())
+}
+
+fn check_files(dir: &std::path::Path, suite: &str) {
+    let md = std::fs::read_to_string(dir.join(format!("{suite}.md"))).unwrap();
+    assert!(md.starts_with(&format!("# eyelet bench {suite}")), "{md}");
+    assert!(md.contains("PASS") || md.contains("SHORT"), "{md}");
+    let png = image::open(dir.join(format!("{suite}.png"))).unwrap();
+    assert!(png.width() > 100 && png.height() > 50);
+}
+
+#[test]
+fn skip_and_scale_write_csv_markdown_and_png() {
+    let gpu =
+        GpuContext::headless().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let dir = std::env::temp_dir().join(format!("eyelet_bench_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let skip = bench::run(&gpu, Suite::Skip, &tiny(), &dir).unwrap();
+    check_files(&dir, "skip");
+    let rows = parse_csv(&dir.join("skip.csv"));
+    let features: Vec<&str> = column(&rows, "feature").collect();
+    for f in [
+        "textures",
+        "blending",
+        "alpha masking",
+        "specular",
+        "many lights",
+        "culling",
+    ] {
+        assert!(features.contains(&f), "{features:?}");
+    }
+    assert_eq!(
+        features.contains(&"multiview"),
+        gpu.caps.multiview_feature,
+        "multiview is measured where the device has it, and said absent elsewhere"
+    );
+    for r in column(&rows, "ratio") {
+        let r: f64 = r.parse().unwrap();
+        assert!(r.is_finite() && r > 0.0, "{r}");
+    }
+    let word = |claim: &str| {
+        skip.marks
+            .iter()
+            .find(|m| m.claim.starts_with(claim))
+            .unwrap_or_else(|| panic!("no mark {claim}"))
+            .pass
+    };
+    assert_eq!(word("a static scene uploads nothing"), Some(true));
+    let hidden: Vec<u64> = column(&rows, "b_hidden_pixels")
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(hidden.iter().any(|&h| h > 0), "the mask row hides pixels");
+
+    let scale = bench::run(&gpu, Suite::Scale, &tiny(), &dir).unwrap();
+    check_files(&dir, "scale");
+    let rows = parse_csv(&dir.join("scale.csv"));
+    assert_eq!(rows.len(), 1 + 2 * 3, "two sizes, three modes");
+    for h in column(&rows, "host_bytes_per_entity") {
+        let h: f64 = h.parse().expect("the counting allocator is installed");
+        assert!(h > 0.0, "{h}");
+    }
+    let fit = parse_csv(&dir.join("scale_fit.csv"));
+    assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
+    assert!(
+        scale
+            .marks
+            .iter()
+            .any(|m| m.claim.contains("GPU buffer bytes"))
+    );
+}
