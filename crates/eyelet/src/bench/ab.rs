@@ -228,6 +228,9 @@ impl Variant for SceneRun {
             .clone();
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         stats.add_scene_time(schedule_ms, &timings);
+        // The end of a frame as a bevy App ends it: despawns' removal messages are dropped
+        // (without it a churning scene's world grows by each despawn's messages).
+        self.scene.world.clear_trackers();
         Ok(Sample { wall_ms, stats })
     }
 }
