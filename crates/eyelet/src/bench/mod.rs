@@ -157,14 +157,18 @@ pub fn run(
     Ok(report)
 }
 
+/// The adapter and the backend.
+fn device_line(gpu: &GpuContext) -> String {
+    format!("{} on {}", gpu.caps.adapter_name, gpu.backend_name())
+}
+
 /// A line saying which device and backend ran a suite, and at what size.
 fn context_line(gpu: &GpuContext, options: &BenchOptions) -> String {
     format!(
-        "{} on {}, {} × {} per eye, {} warm-up + {} measured frames per variant, A and B \
+        "{}, {} × {} per eye, {} warm-up + {} measured frames per variant, A and B \
          interleaved; the renderer waits for the GPU before each clock is read. Ratios are \
          medians of per-pair ratios (B_i / A_i).",
-        gpu.caps.adapter_name,
-        gpu.backend_name(),
+        device_line(gpu),
         options.size,
         options.size,
         options.frames.warm_up,

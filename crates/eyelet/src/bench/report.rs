@@ -97,6 +97,8 @@ impl Mark {
 pub struct SuiteReport {
     /// The suite's name (`skip`, `scale`): the stem of its files.
     pub suite: String,
+    /// The adapter and backend ("llvmpipe (LLVM 15.0.6, 256 bits) on vulkan").
+    pub device: String,
     /// What ran where: device, backend, sizes.
     pub context: String,
     /// The tables of the Markdown page, each under a heading.

@@ -16,7 +16,7 @@ use eyelet_scene::{Material3d, Mesh3d, Transform};
 use super::ab::{self, Frames, Measured, SceneRun, Variant};
 use super::plot::{self, Curve};
 use super::report::{Mark, SuiteReport, Table, num};
-use super::{BenchError, BenchOptions, context_line, live_bytes, scenes};
+use super::{BenchError, BenchOptions, context_line, device_line, live_bytes, scenes};
 
 type R<T> = std::result::Result<T, BenchError>;
 
@@ -372,6 +372,7 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
     );
     SuiteReport {
         suite: "scale".into(),
+        device: device_line(gpu),
         context: context_line(gpu, o),
         tables: vec![
             ("Per N and mode (medians)".into(), md),
@@ -464,7 +465,7 @@ pub fn plot(report: &SuiteReport, path: &Path) -> R<()> {
     }
     let title = format!(
         "ms per frame against entities (log-log) — {}",
-        report.context.split(',').next().unwrap_or_default()
+        report.device
     );
     plot::loglog(path, &title, ("entities", "ms per frame"), &curves)
 }

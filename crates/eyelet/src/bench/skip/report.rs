@@ -7,7 +7,7 @@ use eyelet_render::{FrameStats, GpuContext};
 use super::super::ab::{self, Measured};
 use super::super::plot::{self, Bar};
 use super::super::report::{Mark, SuiteReport, Table, num};
-use super::super::{BenchOptions, context_line};
+use super::super::{BenchOptions, context_line, device_line};
 use super::{Outcome, R};
 
 /// `a → b` where they differ, else `a`.
@@ -242,6 +242,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
     ));
     SuiteReport {
         suite: "skip".into(),
+        device: device_line(gpu),
         context: context_line(gpu, o),
         tables: vec![("Each feature with and without it".into(), md)],
         csv: vec![("skip".into(), csv)],
@@ -291,7 +292,7 @@ pub fn plot(report: &SuiteReport, path: &Path) -> R<()> {
     }
     let title = format!(
         "frame time with ÷ without (log; < 1 faster), grey: present but unused — {}",
-        report.context.split(',').next().unwrap_or_default()
+        report.device
     );
     plot::bars(path, &title, &bars)
 }
