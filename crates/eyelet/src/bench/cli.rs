@@ -31,6 +31,10 @@ pub struct BenchArgs {
     /// Pixels per eye side (default 256, or 64 with --quick).
     #[arg(long)]
     pub size: Option<u32>,
+    /// Measured frames per variant (default 40, or 6 with --quick; the scale suite takes
+    /// at most 10 at 100k entities).
+    #[arg(long)]
+    pub frames: Option<usize>,
 }
 
 /// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
@@ -44,6 +48,9 @@ pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
     };
     if let Some(size) = args.size {
         options.size = size;
+    }
+    if let Some(frames) = args.frames {
+        options.frames.measured = frames.max(1);
     }
     let suite = match args.suite {
         SuiteArg::Skip => Suite::Skip,
