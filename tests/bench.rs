@@ -121,6 +121,26 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         let h: f64 = h.parse().expect("the counting allocator is installed");
         assert!(h > 0.0, "{h}");
     }
+    // The renderer's parts lie inside its share of the frame.
+    let f = |name| {
+        column(&rows, name)
+            .map(|x| x.parse::<f64>().unwrap())
+            .collect::<Vec<_>>()
+    };
+    let (batch, upload, encode, render) = (
+        f("batch_ms"),
+        f("upload_ms"),
+        f("encode_ms"),
+        f("render_ms"),
+    );
+    for i in 0..render.len() {
+        let inside = batch[i] + upload[i] + encode[i];
+        assert!(
+            inside > 0.0 && inside <= render[i] * 1.01 + 1e-3,
+            "row {i}: {inside} of {}",
+            render[i]
+        );
+    }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
     assert!(

@@ -263,6 +263,7 @@ impl Renderer {
         let multiview = self.uses_multiview();
         self.prepare_attachments(targets, multiview);
 
+        let batch_start = Instant::now();
         self.plan.build(
             frame,
             multiview,
@@ -270,6 +271,7 @@ impl Renderer {
             targets.format,
             self.writes_fragment_depth(),
         );
+        let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);
         let shape = (multiview, self.settings.sample_count, targets.format);
         uploaded.hidden = self.hidden.prepare(&self.ctx, frame, shape);
@@ -278,8 +280,11 @@ impl Renderer {
         } else {
             0
         };
+        let encode_start = Instant::now();
         let (encoder, encoded, timer) = self.encode(targets, multiview);
-        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        let end = Instant::now();
+        let cpu_ms = (end - start).as_secs_f64() * 1e3;
+        let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
         let time = submit::submit(
             &self.ctx,
             encoder,
@@ -321,6 +326,9 @@ impl Renderer {
             cpu_ms,
             cpu_parts: CpuParts {
                 render_ms: cpu_ms,
+                batch_ms: ms(batch_start, upload_start),
+                upload_ms: ms(upload_start, encode_start),
+                encode_ms: ms(encode_start, end),
                 ..CpuParts::default()
             },
             gpu_ms: time.ms,

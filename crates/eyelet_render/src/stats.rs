@@ -118,10 +118,18 @@ pub struct CpuParts {
     pub gather_ms: f64,
     /// `Renderer::render` up to the submit: batch, upload, encode.
     pub render_ms: f64,
+    /// Of `render_ms`: the batch plan (draw order, instanced draws, pipeline keys).
+    pub batch_ms: f64,
+    /// Of `render_ms`: pipelines built and what changed uploaded (assets, instance slots,
+    /// light lists, draw order, lights, views, the hidden area).
+    pub upload_ms: f64,
+    /// Of `render_ms`: the passes recorded.
+    pub encode_ms: f64,
 }
 
 impl CpuParts {
-    /// The parts added up, milliseconds.
+    /// The parts added up, milliseconds (`batch_ms`, `upload_ms` and `encode_ms` lie inside
+    /// `render_ms` and are not added again).
     #[must_use]
     pub fn sum_ms(&self) -> f64 {
         self.propagate_ms + self.bounds_ms + self.cull_ms + self.gather_ms + self.render_ms

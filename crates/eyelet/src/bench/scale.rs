@@ -139,22 +139,28 @@ pub fn growth(points: &[(f64, f64)]) -> f64 {
     sxy / sxx
 }
 
-fn parts(m: &Measured) -> [f64; 5] {
+/// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
+/// and encode (which `render_ms` holds with the rest of `Renderer::render`).
+fn parts(m: &Measured) -> [f64; 7] {
     [
         m.median_of(|s| s.cpu_parts.propagate_ms),
         m.median_of(|s| s.cpu_parts.bounds_ms),
         m.median_of(|s| s.cpu_parts.cull_ms),
         m.median_of(|s| s.cpu_parts.gather_ms),
-        m.median_of(|s| s.cpu_parts.render_ms),
+        m.median_of(|s| s.cpu_parts.batch_ms),
+        m.median_of(|s| s.cpu_parts.upload_ms),
+        m.median_of(|s| s.cpu_parts.encode_ms),
     ]
 }
 
-const PART_NAMES: [&str; 5] = [
+const PART_NAMES: [&str; 7] = [
     "propagate",
     "bounds",
     "cull",
     "gather",
-    "render (batch, upload, encode)",
+    "batch",
+    "upload",
+    "encode",
 ];
 
 fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
@@ -166,6 +172,9 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
         "bounds_ms",
         "cull_ms",
         "gather_ms",
+        "batch_ms",
+        "upload_ms",
+        "encode_ms",
         "render_ms",
         "gpu_ms",
         "wall_ms",
@@ -191,6 +200,9 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
                 format!("{:.4}", p[2]),
                 format!("{:.4}", p[3]),
                 format!("{:.4}", p[4]),
+                format!("{:.4}", p[5]),
+                format!("{:.4}", p[6]),
+                format!("{:.4}", m.median_of(|s| s.cpu_parts.render_ms)),
                 format!("{:.3}", m.gpu_ms()),
                 format!("{:.3}", m.wall_ms()),
                 format!("{:.3}", s.first_cpu_ms[i]),
@@ -406,7 +418,9 @@ fn markdown(t: &Table) -> Table {
         ("bounds_ms", "bounds"),
         ("cull_ms", "cull"),
         ("gather_ms", "gather"),
-        ("render_ms", "render"),
+        ("batch_ms", "batch"),
+        ("upload_ms", "upload"),
+        ("encode_ms", "encode"),
         ("gpu_ms", "GPU ms"),
         ("first_frame_cpu_ms", "1st frame CPU ms"),
         ("draw_calls", "draws"),
