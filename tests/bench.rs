@@ -150,3 +150,25 @@ fn skip_and_scale_write_csv_markdown_and_png() {
             .any(|m| m.claim.contains("GPU buffer bytes"))
     );
 }
+
+/// The command as CI runs it: `eyelet bench skip --quick` (here at 32 × 32) writes its
+/// files and prints its Markdown.
+#[test]
+fn the_bench_command_runs_the_quick_skip_suite() {
+    let dir = std::env::temp_dir().join(format!("eyelet_bench_cli_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args(["bench", "skip", "--quick", "--size", "32", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("the eyelet command runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("# eyelet bench skip"), "{stdout}");
+    check_files(&dir, "skip");
+    parse_csv(&dir.join("skip.csv"));
+}

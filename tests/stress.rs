@@ -9,7 +9,8 @@
 //! - hostile scenes (property test, bounded cases): NaN, infinite, huge and zero scales and
 //!   positions, zero-length normals, degenerate and sliver triangles, lights of zero or huge
 //!   intensity and range, ns 0 and 1e4, 0 to 1,000 lights: no panic, no NaN or Inf pixel in
-//!   an `Rgba16Float` target, and where the API refuses input, a typed error saying why;
+//!   an `Rgba16Float` target; a NaN vertex and a NaN or negative ns are refused, with a
+//!   typed error saying why, and nothing valid is;
 //! - a head walking 10,000 km from the origin sees what it sees at the origin (≥ 55 dB), and
 //!   a still head's frames are identical;
 //! - a soak of spawn/despawn churn keeps host memory (the Rust heap, through the counting
@@ -71,6 +72,8 @@ enum Shape {
     Degenerate,
     /// A 10 m long, 1e-6 m wide triangle.
     Sliver,
+    /// A NaN corner: refused by `Mesh::new`.
+    NanVertex,
 }
 
 #[derive(Clone, Debug)]
@@ -90,11 +93,19 @@ fn hostile() -> impl Strategy<Value = Hostile> {
             Just(Shape::Cube),
             Just(Shape::ZeroNormals),
             Just(Shape::Degenerate),
-            Just(Shape::Sliver)
+            Just(Shape::Sliver),
+            Just(Shape::NanVertex)
         ],
         [edgy(), edgy(), edgy()],
         [edgy(), edgy(), edgy()],
-        prop_oneof![Just(0.0f32), Just(1.0), Just(1e4), 1.0f32..200.0],
+        prop_oneof![
+            Just(0.0f32),
+            Just(1.0),
+            Just(1e4),
+            Just(f32::NAN),
+            Just(-1.0),
+            1.0f32..200.0
+        ],
         prop_oneof![Just(0usize), Just(1), Just(1_000), 2usize..8],
         prop_oneof![
             Just(0.0f32),
@@ -138,6 +149,7 @@ fn mesh(shape: &Shape) -> Result<Mesh, AssetError> {
             ],
             Vec3::Z,
         ),
+        Shape::NanVertex => tri([Vec3::ZERO, Vec3::NAN, Vec3::Y], Vec3::Z),
     }
 }
 
@@ -165,8 +177,20 @@ fn build(h: &Hostile) -> TestScene {
             s.spawn(mesh, mat, t);
         }
         (mesh, mat) => {
-            for e in [mesh.err(), mat.err()].into_iter().flatten() {
-                assert!(!e.to_string().is_empty(), "a refusal says why");
+            // Refused exactly what has no meaning, each with a typed error that says why.
+            let bad_mesh = matches!(h.shape, Shape::NanVertex);
+            let bad_ns = !h.ns.is_finite() || h.ns < 0.0;
+            assert!(bad_mesh || bad_ns, "refused a valid asset: {h:?}");
+            if let Err(e) = mat {
+                assert!(bad_ns, "{e}");
+                assert!(
+                    matches!(e, AssetError::InvalidMaterial(_)) && e.to_string().contains("ns"),
+                    "{e}"
+                );
+            }
+            if let Err(e) = mesh {
+                assert!(bad_mesh, "{e}");
+                assert!(matches!(e, AssetError::InvalidMesh(_)), "{e}");
             }
         }
     }
