@@ -141,6 +141,10 @@ fn skip_and_scale_write_csv_markdown_and_png() {
             render[i]
         );
     }
+    for r in column(&rows, "engine_over_floor") {
+        let r: f64 = r.parse().unwrap();
+        assert!(r.is_finite() && r > 0.0, "engine ÷ floor {r}");
+    }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
     assert!(

@@ -9,15 +9,10 @@
 
 #![allow(dead_code)] // each bench binary uses its own part of this module
 
-use std::num::NonZeroU32;
 use std::time::Duration;
 
 use criterion::Criterion;
-use eyelet_render::{
-    EyeTargets, EyeTextures, GpuContext, Renderer, RendererSettings, StereoMode, read_eyes,
-};
-use eyelet_scene::{GatheredFrame, Handle, Mesh, SceneAssets};
-use glam::{DVec4, Mat4, Vec4};
+use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings, StereoMode, read_eyes};
 
 /// Function names that are the baseline of the benchmarks beside them (same group, same
 /// parameter). `examples/bench_report.rs` keeps the same list.
@@ -26,9 +21,9 @@ pub const BASELINES: [&str; 6] = ["floor", "two_pass", "static", "off", "near_to
 /// Eye images are this many pixels a side (DESIGN.md: at most 256).
 pub const EYE_SIZE: u32 = 256;
 
-/// The clear colour of every target, linear: magenta, which no lit surface here produces, so
-/// a pixel that differs from it is covered.
-pub const CLEAR: DVec4 = DVec4::new(1.0, 0.0, 1.0, 1.0);
+/// The clear colour of every target (the floor's, magenta): a pixel that differs from it
+/// is covered.
+pub use eyelet::bench::floor::CLEAR;
 
 /// The one device of this bench binary (many GL/EGL instances in one process are fragile),
 /// on the backend `WGPU_BACKEND` names. Panics with the renderer's message (which says what to
@@ -123,6 +118,16 @@ pub fn covered_pixels(ctx: &GpuContext, eyes: &EyeTextures) -> usize {
         .count()
 }
 
-mod floor;
 #[allow(unused_imports)] // not every bench binary draws the floor
-pub use floor::*;
+pub use eyelet::bench::floor::{Floor, Order};
+
+/// Asserts that two renderings cover the same pixels (within 1% of the covered area), so
+/// they draw the same triangles (the engine and the floor, multiview and two passes): the
+/// frame to check must be the last thing drawn into each of `a` and `b`.
+pub fn assert_same_coverage(ctx: &GpuContext, what: &str, a: &EyeTextures, b: &EyeTextures) {
+    let (ca, cb) = (covered_pixels(ctx, a), covered_pixels(ctx, b));
+    assert!(
+        ca > 0 && ca.abs_diff(cb) * 100 <= ca.max(cb),
+        "{what}: one covers {ca} pixels, the other {cb}: they do not draw the same triangles"
+    );
+}

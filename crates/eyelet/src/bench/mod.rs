@@ -8,7 +8,8 @@
 //!   explain it, and whether a scene that does not use a feature pays for it;
 //! - [`Suite::Scale`] (`eyelet bench scale`): 1k, 10k and 100k entities, static, dynamic
 //!   and churning: CPU time per stage, GPU time, uploads, host and GPU memory per entity,
-//!   and how each grows with N.
+//!   the engine against the bare-wgpu [`floor`] drawing the same cubes, and how each cost
+//!   grows with N.
 //!
 //! Each suite shows a progress bar, writes `<suite>.csv`, `<suite>.md` and `<suite>.png`
 //! into the output folder, and prints its tables; [`BenchOptions::quick`] is a smoke run
@@ -17,6 +18,7 @@
 pub mod ab;
 mod alloc;
 mod cli;
+pub mod floor;
 mod plot;
 pub mod report;
 mod scale;

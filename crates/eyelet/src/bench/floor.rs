@@ -1,7 +1,17 @@
 //! The floor: a bare-wgpu renderer drawing the same triangles as the engine with the least a
-//! stereo frame needs (one vertex buffer, one instance buffer of matrices, one light).
+//! stereo frame needs (one vertex buffer, one instance buffer of matrices, one light), so
+//! `engine / floor` is what the engine's work costs. The criterion benches (`benches/`) and
+//! `eyelet bench scale` both measure against it.
 
-use super::*;
+use std::num::NonZeroU32;
+
+use eyelet_render::{EyeTargets, GpuContext};
+use eyelet_scene::{GatheredFrame, Handle, Mesh, SceneAssets};
+use glam::{DVec4, Mat4, Vec4};
+
+/// The colour the floor clears to, linear: magenta, which no lit surface of the benchmark
+/// scenes produces, so a pixel that differs from it is covered.
+pub const CLEAR: DVec4 = DVec4::new(1.0, 0.0, 1.0, 1.0);
 
 /// The order the floor draws its instances in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -407,15 +417,4 @@ fn buffer(ctx: &GpuContext, label: &str, bytes: &[u8], usage: wgpu::BufferUsages
     });
     ctx.queue.write_buffer(&b, 0, bytes);
     b
-}
-
-/// Asserts that two renderings cover the same pixels (within 1% of the covered area), so
-/// they draw the same triangles (the engine and the floor, multiview and two passes): the
-/// frame to check must be the last thing drawn into each of `a` and `b`.
-pub fn assert_same_coverage(ctx: &GpuContext, what: &str, a: &EyeTextures, b: &EyeTextures) {
-    let (ca, cb) = (covered_pixels(ctx, a), covered_pixels(ctx, b));
-    assert!(
-        ca > 0 && ca.abs_diff(cb) * 100 <= ca.max(cb),
-        "{what}: one covers {ca} pixels, the other {cb}: they do not draw the same triangles"
-    );
 }

@@ -1,143 +1,14 @@
-//! `eyelet bench scale`: N = 1k, 10k, 100k cubes (one mesh, one material, a block ahead of
-//! the viewer), each N in three modes rendered interleaved: *static* (nothing changes),
-//! *dynamic* (every transform changes every frame), *churn* (1% of the entities despawned
-//! and as many spawned each frame). Per mode: the CPU time of each stage (the scene
-//! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
-//! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
-//! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
-//! buffer bytes, per entity. A log-log fit over N gives each cost's growth exponent.
+//! The scale suite's tables, marks and plot.
 
 use std::path::Path;
 
-use bevy_ecs::prelude::*;
-use eyelet_render::{GpuContext, RendererSettings};
-use eyelet_scene::{Material3d, Mesh3d, Transform};
+use eyelet_render::GpuContext;
 
-use super::ab::{self, Frames, Measured, SceneRun, Variant};
-use super::plot::{self, Curve};
-use super::report::{Mark, SuiteReport, Table, num};
-use super::{BenchError, BenchOptions, context_line, device_line, live_bytes, scenes};
-
-type R<T> = std::result::Result<T, BenchError>;
-
-const MODES: [&str; 3] = ["static", "dynamic", "churn"];
-
-/// One N: the three modes measured, and the memory the first mode's scene took.
-struct Size {
-    n: usize,
-    m: Vec<Measured>,
-    /// CPU time of each mode's first frame (everything uploaded), milliseconds.
-    first_cpu_ms: Vec<f64>,
-    /// Host bytes the scene (World, gather) and the renderer's first frame took.
-    host_bytes: Option<(i64, i64)>,
-    /// GPU buffer bytes of the static mode's renderer.
-    gpu_buffers: u64,
-}
-
-/// Despawns 1% of the mesh entities (at least one) each frame and spawns as many again in
-/// their places, with their mesh and material.
-fn churn(world: &mut World, _frame: u64) {
-    let mut q = world.query::<(Entity, &Mesh3d, &Material3d, &Transform)>();
-    let k = (q.iter(world).len() / 100).max(1);
-    let victims: Vec<_> = q
-        .iter(world)
-        .take(k)
-        .map(|(e, mesh, mat, t)| (e, mesh.0, mat.0, *t))
-        .collect();
-    for (e, mesh, mat, t) in victims {
-        world.despawn(e);
-        world.spawn((Mesh3d(mesh), Material3d(mat), t));
-    }
-}
-
-fn frames_for(n: usize, o: &BenchOptions) -> Frames {
-    if n >= 50_000 {
-        Frames {
-            warm_up: o.frames.warm_up.min(3),
-            measured: o.frames.measured.min(10),
-        }
-    } else {
-        o.frames
-    }
-}
-
-fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::ProgressBar) -> R<Size> {
-    let mut runs = Vec::new();
-    let mut first_cpu_ms = Vec::new();
-    let mut host_bytes = None;
-    let mut gpu_buffers = 0;
-    for (i, mode) in MODES.into_iter().enumerate() {
-        let before = live_bytes();
-        let scene = scenes::block_scene(n, |_| false);
-        let after_scene = live_bytes();
-        let run = SceneRun::new(gpu, mode, scene, RendererSettings::default(), o.size)?;
-        let mut run = match mode {
-            "dynamic" => run.with_step(scenes::move_all),
-            "churn" => run.with_step(churn),
-            _ => run,
-        };
-        let first = run.frame()?;
-        first_cpu_ms.push(first.stats.cpu_ms);
-        if i == 0 {
-            if let (Some(b), Some(s), Some(r)) = (before, after_scene, live_bytes()) {
-                host_bytes = Some((s - b, r - s));
-            }
-            gpu_buffers = run.renderer().gpu_bytes().buffers;
-        }
-        runs.push(run);
-    }
-    bar.set_message(format!("{n} entities"));
-    let mut vs: Vec<&mut dyn Variant> = runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
-    let m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
-    Ok(Size {
-        n,
-        m,
-        first_cpu_ms,
-        host_bytes,
-        gpu_buffers,
-    })
-}
-
-/// Runs the suite.
-pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
-    let total: u64 = o
-        .counts
-        .iter()
-        .map(|&n| {
-            let f = frames_for(n, o);
-            (MODES.len() * (f.warm_up + f.measured)) as u64
-        })
-        .sum();
-    let bar = o.bar(total, "bench scale");
-    let mut sizes = Vec::new();
-    for &n in &o.counts {
-        sizes.push(measure(gpu, o, n, &bar)?);
-    }
-    bar.finish_and_clear();
-    Ok(report(gpu, o, &sizes))
-}
-
-/// The exponent `k` of the least-squares fit `y = c·Nᵏ` over the positive points (NaN for
-/// fewer than two).
-#[must_use]
-pub fn growth(points: &[(f64, f64)]) -> f64 {
-    let p: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
-        .map(|(x, y)| (x.ln(), y.ln()))
-        .collect();
-    if p.len() < 2 {
-        return f64::NAN;
-    }
-    let n = p.len() as f64;
-    let (mx, my) = (
-        p.iter().map(|q| q.0).sum::<f64>() / n,
-        p.iter().map(|q| q.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = p.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = p.iter().map(|(x, _)| (x - mx).powi(2)).sum();
-    sxy / sxx
-}
+use super::super::ab::{self, Measured};
+use super::super::plot::{self, Curve};
+use super::super::report::{Mark, SuiteReport, Table, num};
+use super::super::{BenchOptions, context_line, device_line};
+use super::{MODES, R, Size, growth};
 
 /// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
 /// and encode (which `render_ms` holds with the rest of `Renderer::render`).
@@ -163,7 +34,7 @@ const PART_NAMES: [&str; 7] = [
     "encode",
 ];
 
-fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
+pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
     let mut table = Table::new(&[
         "n",
         "mode",
@@ -184,6 +55,8 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
         "bytes_uploaded",
         "host_bytes_per_entity",
         "gpu_buffer_bytes_per_entity",
+        "floor_ms",
+        "engine_over_floor",
     ]);
     for s in sizes {
         for (i, m) in s.m.iter().enumerate() {
@@ -211,6 +84,8 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
                 format!("{:.0}", m.median_of(|s| s.bytes_uploaded as f64)),
                 host,
                 format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
+                format!("{:.3}", s.floor.wall_ms()),
+                format!("{:.4}", ab::ratio(&s.floor, m)),
             ]);
         }
     }
@@ -338,6 +213,26 @@ fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
             pass: Some(per <= 256.0),
         });
     }
+    for n in [1_000, 10_000] {
+        let claim = format!("{n} cubes, static: engine frame ÷ the bare-wgpu floor's");
+        marks.push(match at(n) {
+            Some(s) => {
+                let r = ab::ratio(&s.floor, &s.m[0]);
+                Mark {
+                    claim,
+                    target: "≤ 1.1".into(),
+                    measured: format!(
+                        "{} ({} ms ÷ {} ms)",
+                        num(r),
+                        num(s.m[0].wall_ms()),
+                        num(s.floor.wall_ms())
+                    ),
+                    pass: Some(r <= 1.1),
+                }
+            }
+            None => not_measured(&claim, "≤ 1.1"),
+        });
+    }
     if sizes.len() >= 2 {
         for (i, mode) in MODES.iter().enumerate().skip(1) {
             marks.push(Mark {
@@ -403,7 +298,8 @@ fn not_measured(claim: &str, target: &str) -> Mark {
     Mark {
         claim: claim.into(),
         target: target.into(),
-        measured: "not measured in this run (--quick stops at 10k)".into(),
+        measured: "not measured in this run (--quick stops at 10k; a test runs smaller sizes)"
+            .into(),
         pass: None,
     }
 }
@@ -428,6 +324,8 @@ fn markdown(t: &Table) -> Table {
         ("bytes_uploaded", "uploaded B"),
         ("host_bytes_per_entity", "host B/entity"),
         ("gpu_buffer_bytes_per_entity", "GPU B/entity"),
+        ("floor_ms", "floor ms"),
+        ("engine_over_floor", "engine ÷ floor"),
     ];
     let idx: Vec<usize> = keep
         .iter()
@@ -477,23 +375,21 @@ pub fn plot(report: &SuiteReport, path: &Path) -> R<()> {
             dashed: true,
         });
     }
+    let floor: Vec<(f64, f64)> = t
+        .rows
+        .iter()
+        .filter(|r| r[mode] == MODES[0])
+        .filter_map(|r| Some((r[n].parse().ok()?, r[col("floor_ms")].parse().ok()?)))
+        .collect();
+    curves.push(Curve {
+        name: "bare-wgpu floor, whole frame".into(),
+        points: floor,
+        color: 3,
+        dashed: false,
+    });
     let title = format!(
         "ms per frame against entities (log-log) — {}",
         report.device
     );
     plot::loglog(path, &title, ("entities", "ms per frame"), &curves)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::growth;
-
-    #[test]
-    fn growth_is_the_log_log_slope() {
-        let lin: Vec<(f64, f64)> = [1e3, 1e4, 1e5].iter().map(|&n| (n, 3.0 * n)).collect();
-        assert!((growth(&lin) - 1.0).abs() < 1e-9);
-        let flat = [(1e3, 2.0), (1e5, 2.0)];
-        assert!(growth(&flat).abs() < 1e-9);
-        assert!(growth(&[(1e3, 1.0)]).is_nan());
-    }
 }

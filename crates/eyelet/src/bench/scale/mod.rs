@@ -1,0 +1,211 @@
+//! `eyelet bench scale`: N = 1k, 10k, 100k cubes (one mesh, one material, a block ahead of
+//! the viewer), each N in three modes rendered interleaved: *static* (nothing changes),
+//! *dynamic* (every transform changes every frame), *churn* (1% of the entities despawned
+//! and as many spawned each frame). Per mode: the CPU time of each stage (the scene
+//! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
+//! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
+//! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
+//! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
+//! [`Floor`] draws the same cubes: `engine ÷ floor` per N. A log-log fit over N gives each
+//! cost's growth exponent.
+
+mod report;
+
+pub use report::plot;
+
+use std::time::Instant;
+
+use bevy_ecs::prelude::*;
+use eyelet_render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
+use eyelet_scene::{Material3d, Mesh3d, Transform};
+
+use super::ab::{self, Frames, Measured, Sample, SceneRun, Variant};
+use super::floor::{Floor, Order};
+use super::report::SuiteReport;
+use super::{BenchError, BenchOptions, live_bytes, scenes};
+
+pub(super) type R<T> = std::result::Result<T, BenchError>;
+
+pub(super) const MODES: [&str; 3] = ["static", "dynamic", "churn"];
+
+/// One N: the three modes measured, and the memory the first mode's scene took.
+pub(super) struct Size {
+    n: usize,
+    m: Vec<Measured>,
+    /// CPU time of each mode's first frame (everything uploaded), milliseconds.
+    first_cpu_ms: Vec<f64>,
+    /// Host bytes the scene (World, gather) and the renderer's first frame took.
+    host_bytes: Option<(i64, i64)>,
+    /// GPU buffer bytes of the static mode's renderer.
+    gpu_buffers: u64,
+    /// The floor drawing the same cubes, interleaved with the modes.
+    floor: Measured,
+}
+
+/// The bare-wgpu floor ([`Floor`]) drawing a scene's gathered cubes.
+struct FloorRun {
+    gpu: GpuContext,
+    scene: eyelet_testkit::scenes::TestScene,
+    eyes: EyeTextures,
+    floor: Floor,
+}
+
+impl Variant for FloorRun {
+    fn name(&self) -> &str {
+        "floor"
+    }
+
+    /// One stereo frame of the floor (it waits for the GPU); its wall time is its GPU time.
+    fn frame(&mut self) -> R<Sample> {
+        let start = Instant::now();
+        self.floor
+            .render(&self.gpu, self.scene.frame(), self.eyes.targets());
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        Ok(Sample {
+            wall_ms,
+            stats: FrameStats {
+                gpu_ms: Some(wall_ms),
+                ..FrameStats::default()
+            },
+        })
+    }
+}
+
+/// Despawns 1% of the mesh entities (at least one) each frame and spawns as many again in
+/// their places, with their mesh and material.
+fn churn(world: &mut World, _frame: u64) {
+    let mut q = world.query::<(Entity, &Mesh3d, &Material3d, &Transform)>();
+    let k = (q.iter(world).len() / 100).max(1);
+    let victims: Vec<_> = q
+        .iter(world)
+        .take(k)
+        .map(|(e, mesh, mat, t)| (e, mesh.0, mat.0, *t))
+        .collect();
+    for (e, mesh, mat, t) in victims {
+        world.despawn(e);
+        world.spawn((Mesh3d(mesh), Material3d(mat), t));
+    }
+}
+
+fn frames_for(n: usize, o: &BenchOptions) -> Frames {
+    if n >= 50_000 {
+        Frames {
+            warm_up: o.frames.warm_up.min(3),
+            measured: o.frames.measured.min(10),
+        }
+    } else {
+        o.frames
+    }
+}
+
+fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::ProgressBar) -> R<Size> {
+    let mut runs = Vec::new();
+    let mut first_cpu_ms = Vec::new();
+    let mut host_bytes = None;
+    let mut gpu_buffers = 0;
+    for (i, mode) in MODES.into_iter().enumerate() {
+        let before = live_bytes();
+        let scene = scenes::block_scene(n, |_| false);
+        let after_scene = live_bytes();
+        let run = SceneRun::new(gpu, mode, scene, RendererSettings::default(), o.size)?;
+        let mut run = match mode {
+            "dynamic" => run.with_step(scenes::move_all),
+            "churn" => run.with_step(churn),
+            _ => run,
+        };
+        let first = run.frame()?;
+        first_cpu_ms.push(first.stats.cpu_ms);
+        if i == 0 {
+            if let (Some(b), Some(s), Some(r)) = (before, after_scene, live_bytes()) {
+                host_bytes = Some((s - b, r - s));
+            }
+            gpu_buffers = run.renderer().gpu_bytes().buffers;
+        }
+        runs.push(run);
+    }
+    bar.set_message(format!("{n} entities"));
+    let scene = scenes::block_scene(n, |_| false);
+    let eyes = EyeTextures::new(gpu, o.size, o.size, wgpu::TextureFormat::Rgba8UnormSrgb)?;
+    let multiview = runs[0].renderer().uses_multiview();
+    let floor = Floor::new(
+        gpu,
+        scene.frame(),
+        &scene.assets(),
+        eyes.targets(),
+        multiview,
+        Order::NearToFar,
+    );
+    let mut floor = FloorRun {
+        gpu: gpu.clone(),
+        scene,
+        eyes,
+        floor,
+    };
+    let mut vs: Vec<&mut dyn Variant> = runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+    vs.push(&mut floor);
+    let mut m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
+    let floor = m.pop().expect("the floor was measured");
+    Ok(Size {
+        n,
+        m,
+        first_cpu_ms,
+        host_bytes,
+        gpu_buffers,
+        floor,
+    })
+}
+
+/// Runs the suite.
+pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
+    let total: u64 = o
+        .counts
+        .iter()
+        .map(|&n| {
+            let f = frames_for(n, o);
+            ((MODES.len() + 1) * (f.warm_up + f.measured)) as u64
+        })
+        .sum();
+    let bar = o.bar(total, "bench scale");
+    let mut sizes = Vec::new();
+    for &n in &o.counts {
+        sizes.push(measure(gpu, o, n, &bar)?);
+    }
+    bar.finish_and_clear();
+    Ok(report::report(gpu, o, &sizes))
+}
+
+/// The exponent `k` of the least-squares fit `y = c·Nᵏ` over the positive points (NaN for
+/// fewer than two).
+#[must_use]
+pub fn growth(points: &[(f64, f64)]) -> f64 {
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
+    if p.len() < 2 {
+        return f64::NAN;
+    }
+    let n = p.len() as f64;
+    let (mx, my) = (
+        p.iter().map(|q| q.0).sum::<f64>() / n,
+        p.iter().map(|q| q.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = p.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = p.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::growth;
+
+    #[test]
+    fn growth_is_the_log_log_slope() {
+        let lin: Vec<(f64, f64)> = [1e3, 1e4, 1e5].iter().map(|&n| (n, 3.0 * n)).collect();
+        assert!((growth(&lin) - 1.0).abs() < 1e-9);
+        let flat = [(1e3, 2.0), (1e5, 2.0)];
+        assert!(growth(&flat).abs() < 1e-9);
+        assert!(growth(&[(1e3, 1.0)]).is_nan());
+    }
+}
