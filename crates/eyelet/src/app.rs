@@ -15,7 +15,7 @@ use eyelet_scene::{
 use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
 use eyelet_xr::{
     FrameLoop, FrameTime, Haptics, Headset, Input, MockHeadset, MockRig, Path, Recorder, Recording,
-    Step, XrError,
+    Step, TrackingOrigin, XrError,
 };
 
 use crate::Error;
@@ -36,6 +36,7 @@ pub struct App {
     world: World,
     schedule: Schedule,
     rig: MockRig,
+    renderer: RendererSettings,
 }
 
 impl Default for App {
@@ -53,6 +54,7 @@ impl App {
         init_scene(&mut world);
         world.init_resource::<Input>();
         world.init_resource::<Haptics>();
+        world.init_resource::<TrackingOrigin>();
         world.init_resource::<FrameTime>();
         let mut schedule = Schedule::default();
         add_scene_systems(&mut schedule);
@@ -60,6 +62,7 @@ impl App {
             world,
             schedule,
             rig: MockRig::default(),
+            renderer: RendererSettings::default(),
         }
     }
 
@@ -99,12 +102,49 @@ impl App {
             .insert(material)?)
     }
 
+    /// Loads a glTF 2.0 file (`.gltf` or `.glb`) and spawns its default scene in one call:
+    /// its meshes, materials and textures go into the stores, its nodes become entities
+    /// under one root (move the root to move the model), its lights become light entities.
+    /// All or nothing: on an error (naming the file and what was wrong) the scene is as it
+    /// was.
+    ///
+    /// ```no_run
+    /// # let mut app = eyelet::App::new();
+    /// let duck = app.spawn_gltf("assets/Duck.glb")?;
+    /// app.world_mut().entity_mut(duck.root).insert(eyelet::scene::Transform::from_xyz(0.0, 0.0, -2.0));
+    /// # Ok::<(), eyelet::Error>(())
+    /// ```
+    pub fn spawn_gltf(
+        &mut self,
+        path: impl AsRef<std::path::Path>,
+    ) -> Result<eyelet_gltf::SpawnedScene, Error> {
+        let file = eyelet_gltf::load(path.as_ref())?;
+        Ok(file.spawn(&mut self.world)?)
+    }
+
     /// Stores a texture and returns its handle.
     pub fn add_texture(&mut self, texture: Texture) -> Result<Handle<Texture>, Error> {
         Ok(self
             .world
             .resource_mut::<Assets<Texture>>()
             .insert(texture)?)
+    }
+
+    /// The renderer's settings for every mode.
+    #[must_use]
+    pub fn renderer_settings(&self) -> &RendererSettings {
+        &self.renderer
+    }
+
+    /// The renderer's settings for every mode (MSAA, the clear colour, stereo mode).
+    pub fn renderer_settings_mut(&mut self) -> &mut RendererSettings {
+        &mut self.renderer
+    }
+
+    /// Sets the colour where nothing is drawn (the sky), linear RGBA.
+    pub fn clear_color(&mut self, color: glam::DVec4) -> &mut Self {
+        self.renderer.clear_color = color;
+        self
     }
 
     /// The mock headset's script (head and hand paths, IPD, fields of view, clock).
@@ -175,21 +215,18 @@ impl App {
                 MockHeadset::new(&gpu, self.rig.clone(), w, h)?
             }
         };
-        let recorder = match &args.record {
-            Some(path) => {
-                let t = headset.eye_targets();
-                Some(Recorder::create(path, (t.width, t.height))?)
-            }
-            None => None,
-        };
-        Ok(eyelet_xr::headless::run_recording(
-            &gpu,
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
+        if let Some(path) = &args.record {
+            let t = headset.eye_targets();
+            frame_loop.record(Recorder::create(path, (t.width, t.height))?);
+        }
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,
             args.frames,
             &args.out,
-            recorder,
         )?)
     }
 
@@ -210,7 +247,7 @@ impl App {
         let (w, h) = headset.eye_size();
         say(&format!("mode xr: {} at {w}x{h} per eye", headset.name()));
         let gpu = headset.gpu().clone();
-        let mut frame_loop = FrameLoop::new(&gpu, RendererSettings::default());
+        let mut frame_loop = FrameLoop::new(&gpu, self.renderer);
         if let Some(path) = &args.record {
             frame_loop.record(Recorder::create(path, (w, h))?);
         }
@@ -265,8 +302,9 @@ impl App {
         out: &std::path::Path,
     ) -> Result<Vec<FrameStats>, Error> {
         let mut headset = MockHeadset::new(gpu, self.rig.clone(), size.0, size.1)?;
-        Ok(eyelet_xr::headless::run(
-            gpu,
+        let mut frame_loop = FrameLoop::new(gpu, self.renderer);
+        Ok(eyelet_xr::headless::run_loop(
+            &mut frame_loop,
             &mut self.world,
             &mut self.schedule,
             &mut headset,

@@ -22,11 +22,13 @@ use std::path::PathBuf;
 
 mod clock;
 mod controls;
+pub mod desktop;
 pub mod frame_loop;
 pub mod headless;
 mod input;
 mod mock;
 pub mod openxr;
+mod origin;
 pub mod record;
 mod rig;
 mod script;
@@ -39,6 +41,7 @@ pub use eyelet_scene::{HiddenArea, HiddenMesh};
 pub use frame_loop::{EyeSink, FrameLoop, Step};
 pub use input::{Hand, HandInput, HapticPulse, Haptics, Input};
 pub use mock::MockHeadset;
+pub use origin::TrackingOrigin;
 pub use record::{Recorder, Recording};
 pub use rig::{
     DEFAULT_EYE_HEIGHT, DEFAULT_IPD, FrameTime, FrameViews, LEFT_EYE_FOV, MockRig, RIGHT_EYE_FOV,
@@ -139,6 +142,12 @@ pub enum XrError {
         /// What was wrong with it.
         reason: String,
     },
+    /// No window system to open a desktop window on (no `DISPLAY`, or its server refused).
+    #[error("no display for a desktop window: {0}")]
+    NoDisplay(String),
+    /// A desktop window or its surface failed.
+    #[error("desktop window: {0}")]
+    Window(String),
     /// The statistics could not be serialized.
     #[error("cannot serialize frame statistics: {0}")]
     Json(#[from] serde_json::Error),
