@@ -7,7 +7,8 @@
 //! - [`shading`]: the lighting model and projections;
 //! - [`crate::reference`]: the f64 CPU reference renderer, the oracle;
 //! - [`render`]: the wgpu renderer;
-//! - [`xr`]: headsets (the mock headset and the headless runner);
+//! - [`xr`]: headsets (OpenXR, the desktop window, the mock), the input model, the frame
+//!   loop, record and replay;
 //! - [`gltf`]: glTF 2.0 files into assets and entities ([`view`] is `eyelet view`).
 
 pub mod accuracy;

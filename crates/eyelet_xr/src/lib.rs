@@ -1,6 +1,10 @@
-//! eyelet's headsets: the [`Headset`] trait a frame loop drives, and the [`MockHeadset`], a
-//! scripted head and hands with deterministic timing whose eye images are read back to CPU
-//! images, driven by the [`headless`] runner in tests and batch renders.
+//! eyelet's headsets: the [`Headset`] trait the one [`FrameLoop`] drives, and its three
+//! kinds: the OpenXR headset ([`openxr`]), the desktop window ([`desktop`]: a flatscreen view
+//! or a mirror), and the [`MockHeadset`], a scripted head, hands and session with
+//! deterministic timing whose eye images are read back to CPU images, driven by the
+//! [`headless`] runner in tests and batch renders. Beside them: the one input model
+//! ([`Input`], [`Haptics`]), the session state machine ([`SessionMachine`]), the
+//! [`TrackingOrigin`], and [`record`]ing and replay.
 //!
 //! ```no_run
 //! use bevy_ecs::prelude::*;
