@@ -38,6 +38,9 @@ pub(crate) struct HiddenArea {
     buffer: Option<wgpu::Buffer>,
     /// The vertices last uploaded: (x, y, eye).
     uploaded: Vec<[f32; 3]>,
+    /// This frame's vertices, built in last frame's allocation and swapped with `uploaded`
+    /// when they differ.
+    scratch: Vec<[f32; 3]>,
     /// Each eye's vertex range in the buffer.
     ranges: [Range<u32>; 2],
     pipelines: HashMap<PassShape, wgpu::RenderPipeline>,
@@ -49,7 +52,8 @@ impl HiddenArea {
     /// Uploads `frame`'s hidden triangles when they changed and builds the pipeline for the
     /// pass shape; returns the bytes written.
     pub fn prepare(&mut self, ctx: &GpuContext, frame: &GatheredFrame, shape: PassShape) -> u64 {
-        let mut vertices = Vec::new();
+        let mut vertices = std::mem::take(&mut self.scratch);
+        vertices.clear();
         let mut ranges = [0..0, 0..0];
         for (eye, view) in frame.views.iter().take(2).enumerate() {
             let start = vertices.len() as u32;
@@ -58,12 +62,14 @@ impl HiddenArea {
         }
         self.ranges = ranges;
         if vertices.is_empty() {
+            self.scratch = vertices;
             return 0;
         }
         self.pipelines
             .entry(shape)
             .or_insert_with(|| pipeline(&ctx.device, shape));
         if vertices == self.uploaded {
+            self.scratch = vertices;
             return 0;
         }
         let bytes: &[u8] = bytemuck::cast_slice(&vertices);
@@ -79,7 +85,7 @@ impl HiddenArea {
         if let Some(b) = &self.buffer {
             ctx.queue.write_buffer(b, 0, bytes);
         }
-        self.uploaded = vertices;
+        self.scratch = std::mem::replace(&mut self.uploaded, vertices);
         size
     }
 

@@ -203,7 +203,7 @@ impl GatheredFrame {
 
 fn gathered_view(
     eye: &crate::EyeView,
-    hidden: &crate::HiddenMesh,
+    hidden: Vec<Vec2>,
     near: f64,
     origin: DVec3,
 ) -> GatheredView {
@@ -220,7 +220,7 @@ fn gathered_view(
         clip_from_world,
         clip_from_origin,
         position_from_origin: (eye.position - origin).as_vec3(),
-        hidden: hidden.ndc_triangles(&eye.fov),
+        hidden,
     }
 }
 
@@ -325,13 +325,21 @@ pub fn gather(
     let frame = &mut *frame;
     let memory = &mut *memory;
     let o = origin.origin;
-    frame.views.clear();
-    frame.views.extend(
-        view.eyes
-            .iter()
-            .zip(&hidden.eyes)
-            .map(|(eye, hidden)| gathered_view(eye, hidden, view.near, o)),
-    );
+    // Each view's hidden-area list is rebuilt in last frame's allocation.
+    frame.views.truncate(view.eyes.len());
+    for (i, (eye, mesh)) in view.eyes.iter().zip(&hidden.eyes).enumerate() {
+        let mut ndc = frame
+            .views
+            .get_mut(i)
+            .map(|v| std::mem::take(&mut v.hidden))
+            .unwrap_or_default();
+        mesh.ndc_triangles_into(&eye.fov, &mut ndc);
+        let g = gathered_view(eye, ndc, view.near, o);
+        match frame.views.get_mut(i) {
+            Some(v) => *v = g,
+            None => frame.views.push(g),
+        }
+    }
     let head = view.head_position();
     let forward = view.head_forward();
 

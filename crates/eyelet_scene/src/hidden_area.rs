@@ -91,19 +91,25 @@ impl HiddenMesh {
     /// mapping as [`eyelet_shading::projection::reverse_z_infinite`]), three per triangle.
     #[must_use]
     pub fn ndc_triangles(&self, fov: &Fov) -> Vec<Vec2> {
+        let mut out = Vec::new();
+        self.ndc_triangles_into(fov, &mut out);
+        out
+    }
+
+    /// [`ndc_triangles`](Self::ndc_triangles) into `out` (cleared first), reusing its
+    /// allocation: gather calls this every frame.
+    pub fn ndc_triangles_into(&self, fov: &Fov, out: &mut Vec<Vec2>) {
         let (l, r) = (fov.angle_left.tan(), fov.angle_right.tan());
         let (d, u) = (fov.angle_down.tan(), fov.angle_up.tan());
-        self.indices
-            .iter()
-            .map(|&i| {
-                let v = self.vertices[i as usize].as_dvec2();
-                glam::DVec2::new(
-                    (2.0 * v.x - (r + l)) / (r - l),
-                    (2.0 * v.y - (u + d)) / (u - d),
-                )
-                .as_vec2()
-            })
-            .collect()
+        out.clear();
+        out.extend(self.indices.iter().map(|&i| {
+            let v = self.vertices[i as usize].as_dvec2();
+            glam::DVec2::new(
+                (2.0 * v.x - (r + l)) / (r - l),
+                (2.0 * v.y - (u + d)) / (u - d),
+            )
+            .as_vec2()
+        }));
     }
 }
 
