@@ -4,7 +4,7 @@
 
 use eyelet::prelude::*;
 use eyelet::render::{EyeTextures, GpuContext, Renderer, RendererSettings, read_eyes_f32};
-use eyelet_testkit::compare::{BACKGROUND, Comparison, Thresholds, compare, coverage_id};
+use eyelet_testkit::compare::{Comparison, Thresholds, compare_with_reference};
 
 /// One device per test binary.
 pub fn gpu() -> &'static GpuContext {
@@ -64,19 +64,7 @@ fn check(
     settings.clear_color = app.renderer_settings().clear_color;
     let reference = eyelet::reference::render(frame, &assets, &settings).expect("reference");
     [0, 1].map(|e| {
-        let r = &reference[e];
-        let coverage: Vec<u64> = r
-            .coverage
-            .iter()
-            .map(|c| {
-                if c.is_covered() {
-                    coverage_id(c.item, if by_triangle { c.triangle } else { 0 })
-                } else {
-                    BACKGROUND
-                }
-            })
-            .collect();
-        let c = compare(&images[e], &r.srgb8, &coverage, size, size);
+        let c = compare_with_reference(&images[e], &reference[e], by_triangle);
         c.check(bar)
             .unwrap_or_else(|m| panic!("eye {e} against the reference: {m}"));
         c

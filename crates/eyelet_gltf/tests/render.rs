@@ -16,7 +16,9 @@ use eyelet_render::{
     EyeImage, EyeTextures, GpuContext, RenderError, Renderer, RendererSettings, read_eyes,
 };
 use eyelet_scene::*;
-use eyelet_testkit::compare::{BACKGROUND, Comparison, Thresholds, compare, coverage_id};
+use eyelet_testkit::compare::{
+    Comparison, Thresholds, compare, compare_with_reference, coverage_id, reference_coverage,
+};
 use eyelet_testkit::scenes::{EYE_HEIGHT, TestScene};
 use glam::{DQuat, DVec3, Vec3};
 
@@ -96,24 +98,7 @@ fn reference(scene: &TestScene) -> [eyelet_reference::EyeImage; 2] {
 /// Compares a GPU eye with the reference's on DESIGN.md's mask: pixels whose 3×3
 /// neighbourhood in the reference has one draw item and one triangle.
 fn compare_by_triangle(gpu: &EyeImage, reference: &eyelet_reference::EyeImage) -> Comparison {
-    let coverage: Vec<u64> = reference
-        .coverage
-        .iter()
-        .map(|c| {
-            if c.is_covered() {
-                coverage_id(c.item, c.triangle)
-            } else {
-                BACKGROUND
-            }
-        })
-        .collect();
-    compare(
-        &gpu.rgba8,
-        &reference.srgb8,
-        &coverage,
-        gpu.width,
-        gpu.height,
-    )
+    compare_with_reference(&gpu.rgba8, reference, true)
 }
 
 /// Compares inside draw items, across their triangle edges, where both renderers
@@ -128,16 +113,7 @@ fn compare_inside_items(
 ) -> (Comparison, usize) {
     let (w, h) = (reference.width as usize, reference.height as usize);
     let cov = &reference.coverage;
-    let mut coverage: Vec<u64> = cov
-        .iter()
-        .map(|c| {
-            if c.is_covered() {
-                coverage_id(c.item, 0)
-            } else {
-                BACKGROUND
-            }
-        })
-        .collect();
+    let mut coverage = reference_coverage(cov, false);
     let mut creases = 0;
     for y in 0..h {
         for x in 0..w {

@@ -235,6 +235,43 @@ pub fn compare(
     out
 }
 
+/// The ids [`compare`] masks by, from the reference's coverage: item and triangle
+/// (DESIGN.md's mask, `by_triangle`) or the item alone (for smooth meshes seen small, where
+/// nearly every pixel touches a triangle edge and the shading is continuous across it); the
+/// background is [`BACKGROUND`].
+#[must_use]
+pub fn reference_coverage(coverage: &[eyelet_reference::Coverage], by_triangle: bool) -> Vec<u64> {
+    coverage
+        .iter()
+        .map(|c| {
+            if !c.is_covered() {
+                BACKGROUND
+            } else if by_triangle {
+                coverage_id(c.item, c.triangle)
+            } else {
+                coverage_id(c.item, 0)
+            }
+        })
+        .collect()
+}
+
+/// [`compare`] of a renderer's sRGB8 image with the reference's image of the same frame,
+/// masked by [`reference_coverage`].
+#[must_use]
+pub fn compare_with_reference(
+    rendered: &[[u8; 4]],
+    reference: &eyelet_reference::EyeImage,
+    by_triangle: bool,
+) -> Comparison {
+    compare(
+        rendered,
+        &reference.srgb8,
+        &reference_coverage(&reference.coverage, by_triangle),
+        reference.width,
+        reference.height,
+    )
+}
+
 /// The largest per-channel difference between two images of the same size (every pixel).
 ///
 /// # Panics

@@ -17,7 +17,7 @@ use std::sync::OnceLock;
 use bevy_ecs::prelude::*;
 use eyelet_render::{EyeImage, EyeTargets, GpuContext, RendererSettings, read_eyes};
 use eyelet_scene::*;
-use eyelet_testkit::compare::{BACKGROUND, Comparison, Thresholds, compare, coverage_id};
+use eyelet_testkit::compare::{Comparison, Thresholds, compare, reference_coverage};
 use eyelet_xr::openxr::{OpenXrHeadset, OpenXrSettings};
 use eyelet_xr::{
     EyeSink, FrameLoop, Hand, HapticPulse, Haptics, Headset, Input, SessionState, Step, XrError,
@@ -328,17 +328,7 @@ fn check_frame(world: &World, images: &[EyeImage; 2], clear: glam::DVec4) -> Fra
         let tris = &frame.views[eye].hidden;
         let gpu = &images[eye].rgba8;
         let want = &reference[eye].srgb8;
-        let coverage: Vec<u64> = reference[eye]
-            .coverage
-            .iter()
-            .map(|c| {
-                if c.is_covered() {
-                    coverage_id(c.item, c.triangle)
-                } else {
-                    BACKGROUND
-                }
-            })
-            .collect();
+        let coverage = reference_coverage(&reference[eye].coverage, true);
         for y in 0..h {
             for x in 0..w {
                 let i = (y * w + x) as usize;

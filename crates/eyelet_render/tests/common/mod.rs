@@ -9,7 +9,7 @@ use eyelet_render::{
     RendererSettings, StereoMode, read_eyes, read_eyes_f32,
 };
 use eyelet_scene::{Material, ShadingModel};
-use eyelet_testkit::compare::{BACKGROUND, Comparison, compare, coverage_id};
+use eyelet_testkit::compare::{Comparison, compare_with_reference};
 use eyelet_testkit::scenes::TestScene;
 use glam::Vec3;
 
@@ -79,24 +79,7 @@ pub fn reference(scene: &TestScene, size: u32) -> [eyelet_reference::EyeImage; 2
 
 /// Compares a GPU eye with the reference's.
 pub fn compare_eye(gpu: &EyeImage, reference: &eyelet_reference::EyeImage) -> Comparison {
-    let coverage: Vec<u64> = reference
-        .coverage
-        .iter()
-        .map(|c| {
-            if c.is_covered() {
-                coverage_id(c.item, c.triangle)
-            } else {
-                BACKGROUND
-            }
-        })
-        .collect();
-    compare(
-        &gpu.rgba8,
-        &reference.srgb8,
-        &coverage,
-        gpu.width,
-        gpu.height,
-    )
+    compare_with_reference(&gpu.rgba8, reference, true)
 }
 
 /// Default settings with one pass per eye forced.
