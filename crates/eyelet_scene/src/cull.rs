@@ -1,11 +1,15 @@
-//! Visibility and stereo frustum culling, once for both eyes.
+//! Visibility, stereo frustum culling and occlusion culling, once for both eyes.
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::system::{Query, Res};
-use glam::{DVec3, DVec4};
+use bevy_ecs::system::{Local, Query, Res, ResMut};
+use glam::{DAffine3, DVec3, DVec4};
 
-use crate::{EyeView, StereoView, WorldBounds};
+use crate::occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
+use crate::{
+    Aabb, AlphaMode, Assets, EyeView, GlobalTransform, Material, Material3d, Mesh, Mesh3d,
+    OccluderShape, StereoView, WorldBounds,
+};
 
 /// Whether the user wants an entity drawn. Hidden entities are never gathered.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -67,16 +71,104 @@ impl Frustum {
     }
 }
 
-/// Marks each [`Visibility::Visible`] entity whose [`WorldBounds`] meet either eye's frustum
-/// as in view. Runs once per frame for both eyes; writes only entities whose answer changed.
+/// What [`cull`] keeps between frames: per item its frustum answer, the occluder
+/// candidates and both eyes' occlusion buffers (so a frame allocates nothing).
+#[derive(Default)]
+pub struct CullState {
+    in_frustum: Vec<[bool; 2]>,
+    candidates: Vec<Candidate>,
+    buffers: [OcclusionBuffer; 2],
+}
+
+/// An opaque box or rectangle in view, scored by its angular size.
+struct Candidate {
+    size: f64,
+    world_from_local: DAffine3,
+    local: Aabb,
+    shape: OccluderShape,
+    double_sided: bool,
+}
+
+/// Marks each [`Visibility::Visible`] entity as in view when its [`WorldBounds`] meet either
+/// eye's frustum and, with [`OcclusionCulling`] on, are not hidden from both eyes behind the
+/// biggest opaque occluders (see [`occlusion`](crate::occlusion)). Runs once per frame for
+/// both eyes; writes only entities whose answer changed.
+#[allow(clippy::type_complexity)]
 pub fn cull(
     view: Res<StereoView>,
-    mut query: Query<(&Visibility, &WorldBounds, &mut ViewVisibility)>,
+    settings: Option<Res<OcclusionCulling>>,
+    meshes: Res<Assets<Mesh>>,
+    materials: Res<Assets<Material>>,
+    mut stats: Option<ResMut<OcclusionStats>>,
+    mut state: Local<CullState>,
+    mut query: Query<(
+        &Visibility,
+        &WorldBounds,
+        &mut ViewVisibility,
+        Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    )>,
 ) {
+    let settings = settings.map(|s| *s).unwrap_or_default();
     let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
-    for (visibility, bounds, mut seen) in &mut query {
-        let visible =
-            *visibility == Visibility::Visible && frusta.iter().any(|f| f.intersects(bounds));
+    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
+    let state = &mut *state;
+    state.in_frustum.clear();
+    state.candidates.clear();
+    for (visibility, bounds, _, drawn) in &query {
+        let seen = if *visibility == Visibility::Visible {
+            frusta.map(|f| f.intersects(bounds))
+        } else {
+            [false; 2]
+        };
+        state.in_frustum.push(seen);
+        if settings.enabled
+            && seen != [false; 2]
+            && let Some((mesh, material, global)) = drawn
+            && let Some(mesh) = meshes.get(mesh.0)
+            && let Some(shape) = mesh.occluder()
+            && let Some(material) = materials.get(material.0)
+            && material.alpha_mode == AlphaMode::Opaque
+        {
+            let distance = bounds.distance_to(head).max(view.near);
+            let size = bounds.radius() / distance;
+            if size >= settings.min_occluder_size {
+                state.candidates.push(Candidate {
+                    size,
+                    world_from_local: global.0,
+                    local: mesh.aabb(),
+                    shape,
+                    double_sided: material.double_sided,
+                });
+            }
+        }
+    }
+    let keep = settings.max_occluders.min(state.candidates.len());
+    if keep < state.candidates.len() {
+        state
+            .candidates
+            .select_nth_unstable_by(keep, |a, b| b.size.total_cmp(&a.size));
+    }
+    for (buffer, eye) in state.buffers.iter_mut().zip(&view.eyes) {
+        buffer.reset(eye, view.near, settings.resolution);
+        for c in &state.candidates[..keep] {
+            buffer.add_occluder(&c.world_from_local, &c.local, c.shape, c.double_sided);
+        }
+        buffer.finish();
+    }
+    let mut occluded = 0;
+    for ((_, bounds, mut seen, _), in_frustum) in query.iter_mut().zip(&state.in_frustum) {
+        let in_view = in_frustum.iter().any(|&e| e);
+        let visible = (0..2).any(|e| in_frustum[e] && !state.buffers[e].hides(bounds));
+        occluded += u32::from(in_view && !visible);
         seen.set_if_neq(ViewVisibility(visible));
+    }
+    if let Some(stats) = stats.as_mut() {
+        let occluders = state.buffers[0]
+            .occluders()
+            .max(state.buffers[1].occluders());
+        stats.set_if_neq(OcclusionStats {
+            occluders,
+            occluded,
+        });
     }
 }

@@ -31,6 +31,8 @@ mod light;
 pub mod light_lists;
 mod material;
 mod mesh;
+mod occluder;
+pub mod occlusion;
 mod order;
 mod propagate;
 mod slots;
@@ -54,6 +56,8 @@ pub use light::{AmbientLight, DirectionalLight, Exposure, InvalidLight, PointLig
 pub use light_lists::{MaxLightsPerItem, reaches};
 pub use material::{AlphaMode, Material, Material3d};
 pub use mesh::{Aabb, Mesh, Mesh3d};
+pub use occluder::{OccluderShape, occluder_shape};
+pub use occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
 pub use order::{DrawOrder, DrawRun, same_draw};
 pub use propagate::propagate_transforms;
 pub use slots::InstanceSlots;
@@ -110,6 +114,8 @@ pub fn init_scene(world: &mut World) {
     world.init_resource::<InstanceSlots>();
     world.init_resource::<MaxLightsPerItem>();
     world.init_resource::<SceneTimings>();
+    world.init_resource::<OcclusionCulling>();
+    world.init_resource::<OcclusionStats>();
 }
 
 /// Adds the scene systems to `schedule`, in frame order, each followed by a lap of the

@@ -2,6 +2,7 @@
 
 use glam::{DVec3, Vec2, Vec3, Vec4};
 
+use crate::occluder::{OccluderShape, occluder_shape};
 use crate::{Asset, AssetError};
 
 /// An axis-aligned bounding box in a mesh's local space (metres).
@@ -53,6 +54,7 @@ pub struct Mesh {
     uvs: Option<Vec<Vec2>>,
     indices: Vec<u32>,
     aabb: Aabb,
+    occluder: Option<OccluderShape>,
 }
 
 impl Mesh {
@@ -66,15 +68,17 @@ impl Mesh {
         indices: Vec<u32>,
     ) -> Result<Self, AssetError> {
         let aabb = Aabb::from_points(&positions);
-        let mesh = Self {
+        let mut mesh = Self {
             positions,
             normals,
             colors: None,
             uvs: None,
             indices,
             aabb,
+            occluder: None,
         };
         mesh.validate()?;
+        mesh.occluder = occluder_shape(&mesh.positions, &mesh.indices, &mesh.aabb);
         Ok(mesh)
     }
 
@@ -126,6 +130,13 @@ impl Mesh {
     #[must_use]
     pub fn aabb(&self) -> Aabb {
         self.aabb
+    }
+
+    /// Whether the mesh exactly fills its bounds' surface (a box) or one face of them (a
+    /// flat rectangle), so occlusion culling may use it to hide what is behind it.
+    #[must_use]
+    pub fn occluder(&self) -> Option<OccluderShape> {
+        self.occluder
     }
 
     /// A `width` × `height` quad in the XY plane centred on the origin, facing +Z, with UVs
@@ -235,6 +246,7 @@ impl Mesh {
         indices: Vec<u32>,
     ) -> Self {
         let aabb = Aabb::from_points(&positions);
+        let occluder = occluder_shape(&positions, &indices, &aabb);
         Self {
             positions,
             normals,
@@ -242,6 +254,7 @@ impl Mesh {
             uvs,
             indices,
             aabb,
+            occluder,
         }
     }
 }

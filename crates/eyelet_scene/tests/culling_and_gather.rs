@@ -171,7 +171,8 @@ fn hidden_entity_and_entity_with_removed_mesh_are_not_gathered() {
 fn gathered_items_carry_depth_features_and_light_lists() {
     let mut s = Scene::new();
     let near = s.cube(DVec3::new(0.0, 1.6, -1.0));
-    let far = s.cube(DVec3::new(0.0, 1.6, -5.0));
+    // Beside the near cube's line of sight, which would hide it from occlusion culling.
+    let far = s.cube(DVec3::new(0.8, 1.6, -5.0));
     let sun = s
         .world
         .spawn(DirectionalLight {

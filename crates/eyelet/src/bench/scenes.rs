@@ -6,7 +6,8 @@
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{
-    AlphaMode, HiddenArea, HiddenMesh, Material, Mesh, Mesh3d, ShadingModel, Transform,
+    AlphaMode, HiddenArea, HiddenMesh, Material, Mesh, Mesh3d, OcclusionCulling, ShadingModel,
+    Transform,
 };
 use eyelet_testkit::scenes::{EYE_HEIGHT, TestScene, pattern_texture};
 use glam::{DVec3, Vec2, Vec3};
@@ -163,6 +164,31 @@ pub fn block_scene(n: usize, behind: impl Fn(usize) -> bool) -> TestScene {
     s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
     s.update();
     s
+}
+
+/// [`block_scene`] with a 4.4 m square wall 4 m ahead hiding the whole block: occlusion
+/// culling's case. `occlusion` switches it on or off.
+#[must_use]
+pub fn walled_block_scene(n: usize, occlusion: bool) -> TestScene {
+    let mut s = TestScene::new(format!("{n} cubes behind a wall"));
+    block(&mut s, n, |_| false);
+    s.add(
+        Mesh::quad(4.4, 4.4),
+        Material::new(ShadingModel::Lambert, Vec3::new(0.5, 0.45, 0.4)),
+        Transform::from_xyz(-0.3, EYE_HEIGHT, -4.0),
+    );
+    s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
+    with_occlusion(&mut s, occlusion);
+    s
+}
+
+/// Switches occlusion culling in `s` on or off and runs its systems.
+pub fn with_occlusion(s: &mut TestScene, enabled: bool) {
+    s.world.insert_resource(OcclusionCulling {
+        enabled,
+        ..OcclusionCulling::default()
+    });
+    s.update();
 }
 
 /// Moves every mesh entity by ±1 cm along x, alternating, so every transform changes each

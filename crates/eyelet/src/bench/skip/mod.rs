@@ -193,6 +193,39 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         zero: Some((2, 3, "1000 cubes behind the viewer (the wall scene)")),
         note: None,
     });
+    let plain_block = |occlusion| {
+        let mut s = scenes::block_scene(n, |_| false);
+        scenes::with_occlusion(&mut s, occlusion);
+        run_of(gpu, o, "block", s, StereoMode::Auto)
+    };
+    let (block_off, block_on) = (plain_block(false)?, plain_block(true)?);
+    rows.push(Row {
+        feature: "occlusion culling",
+        labels: [
+            "wall before 1000 cubes, off".into(),
+            "wall before 1000 cubes, on".into(),
+        ],
+        runs: vec![
+            run_of(
+                gpu,
+                o,
+                "off",
+                scenes::walled_block_scene(n, false),
+                StereoMode::Auto,
+            )?,
+            run_of(
+                gpu,
+                o,
+                "on",
+                scenes::walled_block_scene(n, true),
+                StereoMode::Auto,
+            )?,
+            block_off,
+            block_on,
+        ],
+        zero: Some((2, 3, "on, with nothing big enough to occlude (1000 cubes)")),
+        note: None,
+    });
     let mut masked_wall = scenes::wall(bare, Unused::None);
     masked_wall
         .world
