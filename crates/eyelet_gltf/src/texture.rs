@@ -3,8 +3,8 @@
 //! before decoding; the images base colour textures use are decoded (PNG or JPEG) into
 //! sRGB RGBA8 [`Texture`]s with their sampler's wrap and filter modes.
 //!
-//! eyelet's textures have one level: the mipmap part of a minification filter is dropped
-//! (`LINEAR_MIPMAP_LINEAR` samples as `LINEAR`).
+//! Every texture gets its mipmap chain when it is made ([`Texture::new`]); the sampler's
+//! min filter says how minification uses it (see [`sampler`]).
 
 use std::io::Cursor;
 
@@ -153,7 +153,20 @@ pub(crate) fn decode(img: &EncodedImage, index: usize, sampler: Sampler) -> Resu
         .map_err(|e| At::new(ErrorKind::Image, ptr, e.to_string()))
 }
 
-/// A glTF sampler as eyelet's [`Sampler`] (glTF's defaults: repeat, linear).
+/// A glTF sampler as eyelet's [`Sampler`]. glTF's min filters map to a filter inside a level
+/// and one between levels:
+///
+/// | glTF `minFilter` | `min_filter` | `mipmap_filter` |
+/// |---|---|---|
+/// | `NEAREST` | Nearest | None (level 0 only) |
+/// | `LINEAR` | Linear | None (level 0 only) |
+/// | `NEAREST_MIPMAP_NEAREST` | Nearest | Nearest |
+/// | `LINEAR_MIPMAP_NEAREST` | Linear | Nearest |
+/// | `NEAREST_MIPMAP_LINEAR` | Nearest | Linear |
+/// | `LINEAR_MIPMAP_LINEAR` or unspecified | Linear | Linear (trilinear) |
+///
+/// An unspecified `magFilter` is `LINEAR`, unspecified wraps `REPEAT` (glTF's defaults, and
+/// [`Sampler::default`]).
 #[must_use]
 pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
     let wrap = |w: WrappingMode| match w {
@@ -165,16 +178,20 @@ pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
         Some(MagFilter::Nearest) => FilterMode::Nearest,
         _ => FilterMode::Linear,
     };
-    let min = match s.min_filter() {
-        Some(
-            MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear,
-        ) => FilterMode::Nearest,
-        _ => FilterMode::Linear,
+    use FilterMode::{Linear, Nearest};
+    let (min, mip) = match s.min_filter() {
+        Some(MinFilter::Nearest) => (Nearest, None),
+        Some(MinFilter::Linear) => (Linear, None),
+        Some(MinFilter::NearestMipmapNearest) => (Nearest, Some(Nearest)),
+        Some(MinFilter::LinearMipmapNearest) => (Linear, Some(Nearest)),
+        Some(MinFilter::NearestMipmapLinear) => (Nearest, Some(Linear)),
+        Some(MinFilter::LinearMipmapLinear) | None => (Linear, Some(Linear)),
     };
     Sampler {
         wrap_u: wrap(s.wrap_s()),
         wrap_v: wrap(s.wrap_t()),
         mag_filter: mag,
         min_filter: min,
+        mipmap_filter: mip,
     }
 }

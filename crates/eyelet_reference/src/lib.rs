@@ -83,6 +83,9 @@ pub struct RenderSettings {
     /// The linear RGBA the target is cleared to; clamped to [0, 1] as a `Unorm` target
     /// stores it, and refused if not finite.
     pub clear_color: DVec4,
+    /// Sample textures through their mipmap chain (the default); `false` samples level 0
+    /// only, as the GPU renderer's `RendererSettings::mipmaps = false` does.
+    pub mipmaps: bool,
 }
 
 impl RenderSettings {
@@ -93,6 +96,7 @@ impl RenderSettings {
             width,
             height,
             clear_color: DVec4::new(0.0, 0.0, 0.0, 1.0),
+            mipmaps: true,
         }
     }
 }

@@ -33,7 +33,7 @@ pub fn render(
         return Err(ReferenceError::ViewCount(frame.views.len()));
     };
     let clear = check_settings(settings)?;
-    let textures = decode_textures(frame, assets)?;
+    let textures = decode_textures(frame, assets, settings.mipmaps)?;
     let items = prepare(frame, assets, &textures)?;
     Ok([
         render_prepared(&items, left, settings, clear),
@@ -52,7 +52,7 @@ pub fn render_view(
     frame.validate()?;
     view.validate()?;
     let clear = check_settings(settings)?;
-    let textures = decode_textures(frame, assets)?;
+    let textures = decode_textures(frame, assets, settings.mipmaps)?;
     let items = prepare(frame, assets, &textures)?;
     Ok(render_prepared(&items, view, settings, clear))
 }
@@ -76,6 +76,7 @@ fn check_settings(s: &RenderSettings) -> Result<DVec4, ReferenceError> {
 fn decode_textures(
     frame: &GatheredFrame,
     assets: &SceneAssets,
+    mipmaps: bool,
 ) -> Result<HashMap<Handle<Texture>, Sampled>, ReferenceError> {
     let mut out = HashMap::new();
     for (i, item) in frame.items.iter().enumerate() {
@@ -86,7 +87,7 @@ fn decode_textures(
                 .textures
                 .get(h)
                 .ok_or(ReferenceError::MissingTexture { item: i })?;
-            out.insert(h, Sampled::new(t));
+            out.insert(h, Sampled::with_mipmaps(t, mipmaps));
         }
     }
     Ok(out)

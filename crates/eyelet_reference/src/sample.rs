@@ -12,99 +12,167 @@
 //! - Colour channels are decoded from sRGB to linear **before** filtering (what an
 //!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored.
 //!
-//! **No mipmaps.** Textures have one level, and the GPU side binds level 0 only. Which filter
-//! a GPU applies then still depends on its level-of-detail estimate: magnifying uses
-//! `mag_filter`, minifying `min_filter`. [`Sampled::sample_footprint`] makes the same choice
-//! from the pixel's UV footprint, as Vulkan defines it: with the UV steps `dx`, `dy` of one
-//! pixel along screen x and y, in texels,
-//! `ρ = max(|dx·size|, |dy·size|)` (Euclidean lengths) and `λ = log2 ρ`; `λ > 0` minifies.
-//! The renderer takes the footprint from differences across the pixel's 2×2 quad, as GPUs
-//! do. [`Sampled::sample`] always uses `mag_filter` (a zero footprint).
+//! **Mipmaps.** Each texture carries its mipmap chain, made once when it was created
+//! (`eyelet_scene::mipmap`), and the GPU uploads the same bytes, so both renderers filter
+//! identical levels. The level of detail comes from the pixel's UV footprint, as Vulkan
+//! defines it: with the UV steps `dx`, `dy` of one pixel along screen x and y,
+//! `ρ = max(|dx·size|, |dy·size|)` (Euclidean lengths, in level-0 texels) and
+//! `λ = log2 ρ`. `λ ≤ 0` magnifies: `mag_filter` in level 0. `λ > 0` minifies:
+//! `min_filter` inside the level(s) that `d = min(λ, levels − 1)` picks through the
+//! sampler's `mipmap_filter` (see [`Sampled::sample_footprint`]); without one (or with
+//! mipmaps switched off in the settings) level 0 only. The renderer takes the footprint
+//! from differences across the pixel's 2×2 quad (UV at the quad's top-left pixel centre and
+//! at its right and lower neighbours, on the triangle's plane even outside it), as GPUs take
+//! coarse derivatives: one footprint, so one λ, per quad. [`Sampled::sample`] always uses
+//! `mag_filter` (a zero footprint).
 
 use eyelet_scene::{FilterMode, Texture, WrapMode};
 use glam::{DVec2, DVec4};
 
-/// A texture prepared for sampling: its texels decoded to linear once, so filtering reads
-/// linear values (and the decode is done once per texel, not once per sample).
+/// A texture prepared for sampling: the texels of each mipmap level it samples decoded to
+/// linear once, so filtering reads linear values (and the decode is done once per texel,
+/// not once per sample).
 #[derive(Clone, Debug)]
 pub struct Sampled {
-    width: u32,
-    height: u32,
-    /// Linear RGBA per texel, row-major from the top-left.
-    texels: Vec<DVec4>,
+    /// Level 0, then the chain (only level 0 when mipmaps are off).
+    levels: Vec<Level>,
     wrap_u: WrapMode,
     wrap_v: WrapMode,
     filter: FilterMode,
     min_filter: FilterMode,
+    mipmap_filter: FilterMode,
+}
+
+/// One mipmap level, decoded.
+#[derive(Clone, Debug)]
+struct Level {
+    width: u32,
+    height: u32,
+    /// Linear RGBA per texel, row-major from the top-left.
+    texels: Vec<DVec4>,
 }
 
 impl Sampled {
-    /// Decodes `texture`'s texels (colour from sRGB, alpha as stored) and keeps its sampler.
+    /// Decodes `texture`'s texels (colour from sRGB, alpha as stored), every level of its
+    /// mipmap chain, and keeps its sampler.
     #[must_use]
     pub fn new(texture: &Texture) -> Self {
+        Self::with_mipmaps(texture, true)
+    }
+
+    /// [`new`](Self::new), with `mipmaps` off decoding and sampling level 0 only (as the GPU
+    /// renderer's `RendererSettings::mipmaps` does). A sampler without a `mipmap_filter`
+    /// samples level 0 only either way.
+    #[must_use]
+    pub fn with_mipmaps(texture: &Texture, mipmaps: bool) -> Self {
         let table = crate::srgb::srgb8_decode_table();
-        let texels = texture
-            .rgba8()
-            .chunks_exact(4)
-            .map(|t| {
-                DVec4::new(
-                    table[t[0] as usize],
-                    table[t[1] as usize],
-                    table[t[2] as usize],
-                    t[3] as f64 / 255.0,
-                )
+        let s = texture.sampler;
+        let count = if mipmaps && s.mipmap_filter.is_some() {
+            texture.level_count()
+        } else {
+            1
+        };
+        let levels = (texture.levels().take(count as usize))
+            .map(|l| Level {
+                width: l.width,
+                height: l.height,
+                texels: (l.rgba8.chunks_exact(4))
+                    .map(|t| {
+                        DVec4::new(
+                            table[t[0] as usize],
+                            table[t[1] as usize],
+                            table[t[2] as usize],
+                            t[3] as f64 / 255.0,
+                        )
+                    })
+                    .collect(),
             })
             .collect();
-        let s = texture.sampler;
         Self {
-            width: texture.width(),
-            height: texture.height(),
-            texels,
+            levels,
             wrap_u: s.wrap_u,
             wrap_v: s.wrap_v,
             filter: s.mag_filter,
             min_filter: s.min_filter,
+            mipmap_filter: s.mipmap_filter.unwrap_or(FilterMode::Nearest),
         }
     }
 
     /// Whether sampling this texture depends on the footprint (`min_filter` differs from
-    /// `mag_filter`); when it does not, [`sample`](Self::sample) is the same and cheaper.
+    /// `mag_filter`, or it has mipmap levels to choose from); when it does not,
+    /// [`sample`](Self::sample) is the same and cheaper.
     #[must_use]
     pub fn needs_footprint(&self) -> bool {
-        self.min_filter != self.filter
+        self.min_filter != self.filter || self.levels.len() > 1
+    }
+
+    /// The number of levels sampled (1 when mipmaps are off).
+    #[must_use]
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// The unclamped level of detail `λ = log2 ρ` of a footprint (see the module docs):
+    /// `ρ = max(|dx·size|, |dy·size|)` with level 0's size. Non-finite for a zero or
+    /// non-finite footprint.
+    #[must_use]
+    pub fn lod(&self, dx: DVec2, dy: DVec2) -> f64 {
+        let base = &self.levels[0];
+        let size = DVec2::new(base.width as f64, base.height as f64);
+        (dx * size).length().max((dy * size).length()).log2()
     }
 
     /// The linear RGBA at `uv` for a pixel whose UV changes by `dx` one pixel to the right
-    /// and by `dy` one pixel down: `min_filter` where that footprint minifies (`λ > 0`, see
-    /// the module docs), `mag_filter` otherwise. A non-finite footprint magnifies.
+    /// and by `dy` one pixel down. Where the footprint magnifies (`λ ≤ 0`, see
+    /// [`lod`](Self::lod)) level 0 with `mag_filter`; where it minifies, `min_filter` in
+    /// the level(s) `d = min(λ, levels − 1)` names: the nearest, `⌈d + ½⌉ − 1`, or a blend
+    /// of `⌊d⌋` and `⌊d⌋ + 1` by `d − ⌊d⌋` (Vulkan's rules). A non-finite footprint
+    /// magnifies.
     #[must_use]
     pub fn sample_footprint(&self, uv: DVec2, dx: DVec2, dy: DVec2) -> DVec4 {
-        let size = DVec2::new(self.width as f64, self.height as f64);
-        let rho = (dx * size).length().max((dy * size).length());
-        let filter = if rho > 1.0 {
-            self.min_filter
-        } else {
-            self.filter
-        };
-        self.filtered(uv, filter)
+        let lambda = self.lod(dx, dy);
+        if !(lambda > 0.0) {
+            return self.filtered(0, uv, self.filter);
+        }
+        let q = (self.levels.len() - 1) as f64;
+        let d = lambda.min(q);
+        match self.mipmap_filter {
+            FilterMode::Nearest => {
+                let level = ((d + 0.5).ceil() - 1.0).max(0.0) as usize;
+                self.filtered(level, uv, self.min_filter)
+            }
+            FilterMode::Linear => {
+                let lo = d.floor();
+                let delta = d - lo;
+                let lo = lo as usize;
+                let a = self.filtered(lo, uv, self.min_filter);
+                if delta == 0.0 {
+                    return a;
+                }
+                let b = self.filtered(lo + 1, uv, self.min_filter);
+                a * (1.0 - delta) + b * delta
+            }
+        }
     }
 
-    /// The linear RGBA of the texture at `uv`, filtered with the sampler's `mag_filter`.
+    /// The linear RGBA of the texture at `uv`, filtered with the sampler's `mag_filter` in
+    /// level 0.
     ///
     /// Any `uv` gives a value: coordinates far outside [0, 1] wrap (or clamp), and a NaN
     /// coordinate reads texel 0 of that axis.
     #[must_use]
     pub fn sample(&self, uv: DVec2) -> DVec4 {
-        self.filtered(uv, self.filter)
+        self.filtered(0, uv, self.filter)
     }
 
-    fn filtered(&self, uv: DVec2, filter: FilterMode) -> DVec4 {
-        let (w, h) = (self.width as f64, self.height as f64);
+    fn filtered(&self, level: usize, uv: DVec2, filter: FilterMode) -> DVec4 {
+        let l = &self.levels[level];
+        let (w, h) = (l.width as f64, l.height as f64);
         match filter {
             FilterMode::Nearest => {
-                let i = wrap(floor_index(uv.x * w), self.width, self.wrap_u);
-                let j = wrap(floor_index(uv.y * h), self.height, self.wrap_v);
-                self.texel(i, j)
+                let i = wrap(floor_index(uv.x * w), l.width, self.wrap_u);
+                let j = wrap(floor_index(uv.y * h), l.height, self.wrap_v);
+                l.texel(i, j)
             }
             FilterMode::Linear => {
                 let x = uv.x * w - 0.5;
@@ -113,20 +181,22 @@ impl Sampled {
                 let (fx, fy) = (finite_or_zero(x - x0), finite_or_zero(y - y0));
                 let (i0, j0) = (floor_index(x0), floor_index(y0));
                 let i = [
-                    wrap(i0, self.width, self.wrap_u),
-                    wrap(i0.saturating_add(1), self.width, self.wrap_u),
+                    wrap(i0, l.width, self.wrap_u),
+                    wrap(i0.saturating_add(1), l.width, self.wrap_u),
                 ];
                 let j = [
-                    wrap(j0, self.height, self.wrap_v),
-                    wrap(j0.saturating_add(1), self.height, self.wrap_v),
+                    wrap(j0, l.height, self.wrap_v),
+                    wrap(j0.saturating_add(1), l.height, self.wrap_v),
                 ];
-                let top = self.texel(i[0], j[0]) * (1.0 - fx) + self.texel(i[1], j[0]) * fx;
-                let bottom = self.texel(i[0], j[1]) * (1.0 - fx) + self.texel(i[1], j[1]) * fx;
+                let top = l.texel(i[0], j[0]) * (1.0 - fx) + l.texel(i[1], j[0]) * fx;
+                let bottom = l.texel(i[0], j[1]) * (1.0 - fx) + l.texel(i[1], j[1]) * fx;
                 top * (1.0 - fy) + bottom * fy
             }
         }
     }
+}
 
+impl Level {
     /// The decoded texel at column `i`, row `j` (both already wrapped into range).
     fn texel(&self, i: u32, j: u32) -> DVec4 {
         self.texels[j as usize * self.width as usize + i as usize]
@@ -208,6 +278,7 @@ mod tests {
             wrap_v: WrapMode::ClampToEdge,
             mag_filter: filter,
             min_filter: filter,
+            mipmap_filter: None,
         };
         Sampled::new(&Texture::new(2, 1, bytes, sampler).expect("valid texture"))
     }
@@ -280,6 +351,7 @@ mod tests {
                 wrap_v: WrapMode::ClampToEdge,
                 mag_filter: FilterMode::Linear,
                 min_filter: FilterMode::Nearest,
+                mipmap_filter: None,
             },
         )
         .unwrap();

@@ -28,6 +28,7 @@ fn sampler(filter: FilterMode, wrap_u: WrapMode, wrap_v: WrapMode) -> Sampler {
         wrap_v,
         mag_filter: filter,
         min_filter: filter,
+        mipmap_filter: None,
     }
 }
 

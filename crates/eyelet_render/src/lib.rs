@@ -129,6 +129,11 @@ pub struct RendererSettings {
     pub stereo: StereoMode,
     /// Block after submit until the GPU has finished (headless runs, exact GPU times).
     pub wait_for_gpu: bool,
+    /// Sample textures through their mipmap chain as their sampler's `mipmap_filter` says
+    /// (trilinear by default). `false` uploads and samples level 0 only, so minified
+    /// textures alias but use a quarter less texture memory. A change re-uploads the
+    /// textures on the next frame.
+    pub mipmaps: bool,
 }
 
 impl Default for RendererSettings {
@@ -138,6 +143,7 @@ impl Default for RendererSettings {
             sample_count: 1,
             stereo: StereoMode::Auto,
             wait_for_gpu: true,
+            mipmaps: true,
         }
     }
 }
@@ -421,6 +427,7 @@ impl Renderer {
                     &sampler,
                     assets.textures,
                     t,
+                    self.settings.mipmaps,
                 );
             }
         }

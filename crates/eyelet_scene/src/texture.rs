@@ -1,4 +1,5 @@
-//! Textures: RGBA8 images in sRGB with their sampler settings (glTF's wrap and filter modes).
+//! Textures: RGBA8 images in sRGB with their mipmap chain (made once, when the texture is
+//! created; see [`crate::mipmap`]) and their sampler settings (glTF's wrap and filter modes).
 
 use crate::{Asset, AssetError};
 
@@ -24,9 +25,14 @@ pub enum FilterMode {
     Linear,
 }
 
-/// Sampler settings of a texture. Textures have one level (no mipmaps): minification samples
-/// level 0 with `min_filter`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// Sampler settings of a texture. Magnification samples level 0 with `mag_filter`;
+/// minification samples with `min_filter` inside a level, and `mipmap_filter` picks the
+/// level(s): `None` reads level 0 only (glTF's plain `NEAREST` / `LINEAR` min filters),
+/// `Nearest` the nearest level, `Linear` blends the two nearest (trilinear with a linear
+/// `min_filter`).
+///
+/// The default is glTF's when a file names no sampler: repeat, linear, trilinear.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Sampler {
     /// Wrap along u (glTF S).
     pub wrap_u: WrapMode,
@@ -34,38 +40,82 @@ pub struct Sampler {
     pub wrap_v: WrapMode,
     /// Filter when a texel covers more than a pixel.
     pub mag_filter: FilterMode,
-    /// Filter when a texel covers less than a pixel.
+    /// Filter inside a level when a texel covers less than a pixel.
     pub min_filter: FilterMode,
+    /// Filter between mipmap levels when minifying; `None` samples level 0 only.
+    pub mipmap_filter: Option<FilterMode>,
+}
+
+impl Default for Sampler {
+    fn default() -> Self {
+        Self {
+            wrap_u: WrapMode::Repeat,
+            wrap_v: WrapMode::Repeat,
+            mag_filter: FilterMode::Linear,
+            min_filter: FilterMode::Linear,
+            mipmap_filter: Some(FilterMode::Linear),
+        }
+    }
+}
+
+/// One level of a texture's mipmap chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MipLevel<'a> {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// `width × height × 4` bytes, RGBA, row-major from the top-left.
+    pub rgba8: &'a [u8],
 }
 
 /// An RGBA8 image whose colour channels are sRGB-encoded (alpha is linear), row-major from
-/// the top-left texel, as glTF and PNG store them.
+/// the top-left texel, as glTF and PNG store them, with its full mipmap chain.
+///
+/// The chain is made once in [`new`](Self::new) (about a third more bytes than level 0:
+/// a 256×256 texture holds 262,144 + 87,380 bytes), filtered in linear space, so every
+/// renderer samples the same levels.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     width: u32,
     height: u32,
+    /// Level 0, then levels 1, 2, … down to 1×1, one after another.
     rgba8: Vec<u8>,
     /// How the texture is sampled.
     pub sampler: Sampler,
 }
 
 impl Texture {
-    /// A texture from its size and `width × height × 4` bytes. Refused: a zero size or a byte
-    /// count that does not match.
+    /// A texture from its size and `width × height × 4` bytes of sRGB colour and linear
+    /// alpha; its mipmap chain is generated here. Refused: a zero size or a byte count that
+    /// does not match.
     pub fn new(
         width: u32,
         height: u32,
         rgba8: Vec<u8>,
         sampler: Sampler,
     ) -> Result<Self, AssetError> {
-        let t = Self {
+        Self::with_encoding(width, height, rgba8, sampler, true)
+    }
+
+    /// [`new`](Self::new) for data whose RGB is sRGB-encoded (`srgb`) or linear (normal and
+    /// occlusion maps): the mipmaps are averaged in linear space either way.
+    pub fn with_encoding(
+        width: u32,
+        height: u32,
+        mut rgba8: Vec<u8>,
+        sampler: Sampler,
+        srgb: bool,
+    ) -> Result<Self, AssetError> {
+        check_size(width, height, rgba8.len())?;
+        let chain = crate::mipmap::generate_mipmaps(width, height, &rgba8, srgb);
+        rgba8.extend_from_slice(&chain);
+        Ok(Self {
             width,
             height,
             rgba8,
             sampler,
-        };
-        t.validate()?;
-        Ok(t)
+        })
     }
 
     /// Width in texels.
@@ -78,10 +128,46 @@ impl Texture {
     pub fn height(&self) -> u32 {
         self.height
     }
-    /// The texel bytes, RGBA, sRGB colour.
+    /// The texel bytes of level 0, RGBA, sRGB colour.
     #[must_use]
     pub fn rgba8(&self) -> &[u8] {
-        &self.rgba8
+        &self.rgba8[..self.level0_len()]
+    }
+    /// The number of mipmap levels, level 0 included (down to 1×1).
+    #[must_use]
+    pub fn level_count(&self) -> u32 {
+        crate::mipmap::mip_level_count(self.width, self.height)
+    }
+    /// Level `level` of the mipmap chain (0 is the image itself), or `None` past the last.
+    #[must_use]
+    pub fn level(&self, level: u32) -> Option<MipLevel<'_>> {
+        if level >= self.level_count() {
+            return None;
+        }
+        let mut start = 0;
+        for k in 0..level {
+            let (w, h) = crate::mipmap::mip_size(self.width, self.height, k);
+            start += w as usize * h as usize * 4;
+        }
+        let (width, height) = crate::mipmap::mip_size(self.width, self.height, level);
+        let end = start + width as usize * height as usize * 4;
+        Some(MipLevel {
+            width,
+            height,
+            rgba8: &self.rgba8[start..end],
+        })
+    }
+    /// Every level, 0 first.
+    pub fn levels(&self) -> impl Iterator<Item = MipLevel<'_>> {
+        (0..self.level_count()).filter_map(|k| self.level(k))
+    }
+    /// The bytes of every level together (level 0 and the chain, about 4/3 of level 0).
+    #[must_use]
+    pub fn bytes_with_mipmaps(&self) -> usize {
+        self.rgba8.len()
+    }
+    fn level0_len(&self) -> usize {
+        self.width as usize * self.height as usize * 4
     }
     /// The texel at column `x`, row `y` (which must be in range).
     #[must_use]
@@ -100,16 +186,16 @@ impl Asset for Texture {
     const KIND: &'static str = "texture";
 
     fn validate(&self) -> Result<(), AssetError> {
-        if self.width == 0 || self.height == 0 {
+        check_size(self.width, self.height, self.level0_len())?;
+        let chain: usize = (0..self.level_count())
+            .map(|k| {
+                let (w, h) = crate::mipmap::mip_size(self.width, self.height, k);
+                w as usize * h as usize * 4
+            })
+            .sum();
+        if chain != self.rgba8.len() {
             return Err(AssetError::InvalidTexture(format!(
-                "size {}×{} has no texels",
-                self.width, self.height
-            )));
-        }
-        let want = self.width as u64 * self.height as u64 * 4;
-        if self.rgba8.len() as u64 != want {
-            return Err(AssetError::InvalidTexture(format!(
-                "{}×{} RGBA8 needs {want} bytes, got {}",
+                "{}×{} with its mipmaps needs {chain} bytes, holds {}",
                 self.width,
                 self.height,
                 self.rgba8.len()
@@ -117,4 +203,20 @@ impl Asset for Texture {
         }
         Ok(())
     }
+}
+
+/// A zero size, or a byte count other than `width × height × 4`, is refused.
+fn check_size(width: u32, height: u32, len: usize) -> Result<(), AssetError> {
+    if width == 0 || height == 0 {
+        return Err(AssetError::InvalidTexture(format!(
+            "size {width}×{height} has no texels"
+        )));
+    }
+    let want = width as u64 * height as u64 * 4;
+    if len as u64 != want {
+        return Err(AssetError::InvalidTexture(format!(
+            "{width}×{height} RGBA8 needs {want} bytes, got {len}"
+        )));
+    }
+    Ok(())
 }

@@ -313,7 +313,12 @@ impl PipelineCache {
                     address_mode_w: wgpu::AddressMode::ClampToEdge,
                     mag_filter: filter(s.mag_filter),
                     min_filter: filter(s.min_filter),
-                    mipmap_filter: wgpu::MipmapFilterMode::Nearest,
+                    // With `mipmap_filter: None` the texture holds level 0 only, so the
+                    // mode is moot.
+                    mipmap_filter: match s.mipmap_filter {
+                        Some(FilterMode::Linear) => wgpu::MipmapFilterMode::Linear,
+                        Some(FilterMode::Nearest) | None => wgpu::MipmapFilterMode::Nearest,
+                    },
                     ..Default::default()
                 })
             })

@@ -36,6 +36,9 @@ impl GpuMesh {
 /// A base-colour texture with its bind group (texture and sampler).
 pub(crate) struct GpuTexture {
     pub(super) stamp: u64,
+    /// Mipmap levels uploaded: the whole chain, or 1 where mipmaps are off (the renderer's
+    /// setting, or a sampler without a `mipmap_filter`).
+    pub(super) levels: u32,
     pub(super) texture: wgpu::Texture,
     pub bind_group: wgpu::BindGroup,
     pub(super) bytes: u64,
@@ -110,6 +113,8 @@ impl SceneBuffers {
     }
 
     /// Uploads `handle`'s texture unless the GPU copy is current; returns the bytes written.
+    /// With `mipmaps`, every level of its chain goes up (where its sampler has a
+    /// `mipmap_filter`), else level 0 alone.
     pub fn ensure_texture(
         &mut self,
         ctx: &GpuContext,
@@ -117,11 +122,17 @@ impl SceneBuffers {
         sampler: &wgpu::Sampler,
         textures: &Assets<Texture>,
         handle: Handle<Texture>,
+        mipmaps: bool,
     ) -> u64 {
         let (Some(tex), Some(stamp)) = (textures.get(handle), textures.stamp_of(handle)) else {
             return 0;
         };
-        if self.textures.get(&handle).is_some_and(|t| t.stamp == stamp) {
+        let levels = if mipmaps && tex.sampler.mipmap_filter.is_some() {
+            tex.level_count()
+        } else {
+            1
+        };
+        if (self.textures.get(&handle)).is_some_and(|t| t.stamp == stamp && t.levels == levels) {
             return 0;
         }
         if let Some(old) = self.textures.remove(&handle) {
@@ -136,28 +147,36 @@ impl SceneBuffers {
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("base colour"),
             size,
-            mip_level_count: 1,
+            mip_level_count: levels,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: wgpu::TextureFormat::Rgba8UnormSrgb,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
-        ctx.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            tex.rgba8(),
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * tex.width()),
-                rows_per_image: Some(tex.height()),
-            },
-            size,
-        );
+        let mut bytes = 0;
+        for (k, level) in tex.levels().take(levels as usize).enumerate() {
+            ctx.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: k as u32,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                level.rgba8,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * level.width),
+                    rows_per_image: Some(level.height),
+                },
+                wgpu::Extent3d {
+                    width: level.width,
+                    height: level.height,
+                    depth_or_array_layers: 1,
+                },
+            );
+            bytes += level.rgba8.len() as u64;
+        }
         let view = texture.create_view(&Default::default());
         let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("base colour"),
@@ -173,12 +192,12 @@ impl SceneBuffers {
                 },
             ],
         });
-        let bytes = tex.rgba8().len() as u64;
         self.tally.textures += bytes;
         self.textures.insert(
             handle,
             GpuTexture {
                 stamp,
+                levels,
                 texture,
                 bind_group,
                 bytes,

@@ -1,7 +1,8 @@
 //! Scenes built through the real scene API (a bevy `World`, [`init_scene`],
 //! [`add_scene_systems`]) for tests, accuracy runs and benchmarks: each shading model,
 //! a textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
-//! double-sided faces, lights grazing shiny quads, and the edge cases of the lighting model.
+//! double-sided faces, lights grazing shiny quads, a textured floor to the horizon, and the
+//! edge cases of the lighting model.
 //!
 //! Every scene is seen from the default [`StereoView`] (head at 1.6 m, looking along −Z,
 //! 90° × 90° field of view) and has already run its systems once.
@@ -10,6 +11,7 @@
 //! `features.rs` and `placement.rs`.
 
 mod features;
+mod horizon;
 mod placement;
 
 use bevy_ecs::prelude::*;
@@ -24,6 +26,7 @@ pub use features::{
     accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, grazing_specular,
     inside_view, many_lights, shading, spot_cone, textured_quad, vertex_colors,
 };
+pub use horizon::{FLOOR_REPEATS, FLOOR_SIZE, checkerboard, horizon_floor};
 pub use placement::{mirrored_scale, non_uniform_scale};
 
 /// A world with the scene systems, ready to render after [`update`](Self::update).
@@ -194,6 +197,7 @@ pub fn pattern_texture(n: u32, alpha: impl Fn(f32, f32) -> f32) -> Texture {
             wrap_v: WrapMode::Repeat,
             mag_filter: FilterMode::Linear,
             min_filter: FilterMode::Linear,
+            mipmap_filter: Some(FilterMode::Linear),
         },
     )
     .expect("size matches")
