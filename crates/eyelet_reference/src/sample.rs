@@ -17,13 +17,18 @@
 //! identical levels. The level of detail comes from the pixel's UV footprint, as Vulkan
 //! defines it: with the UV steps `dx`, `dy` of one pixel along screen x and y,
 //! `ρ = max(|dx·size|, |dy·size|)` (Euclidean lengths, in level-0 texels) and
-//! `λ = log2 ρ`. `λ ≤ 0` magnifies: `mag_filter` in level 0. `λ > 0` minifies:
+//! `λ = log2 ρ`, computed as `½·log2_linear(ρ²)` with the piecewise-linear `log2` that
+//! llvmpipe uses ([`log2_linear`]; measured on the horizon floor: 60.7 dB against lavapipe
+//! with it, 53.4 dB with the exact `log2`). `λ ≤ 0` magnifies: `mag_filter` in level 0. `λ > 0` minifies:
 //! `min_filter` inside the level(s) that `d = min(λ, levels − 1)` picks through the
 //! sampler's `mipmap_filter` (see [`Sampled::sample_footprint`]); without one (or with
 //! mipmaps switched off in the settings) level 0 only. The renderer takes the footprint
 //! from differences across the pixel's 2×2 quad (UV at the quad's top-left pixel centre and
 //! at its right and lower neighbours, on the triangle's plane even outside it), as GPUs take
-//! coarse derivatives: one footprint, so one λ, per quad. [`Sampled::sample`] always uses
+//! coarse derivatives: one footprint, so one λ, per quad. Measured against lavapipe on the
+//! horizon floor (exact `log2`): coarse quad differences 53.4 dB, fine (per row and column
+//! of the quad) 53.3, each pixel's own forward differences 52.3, central differences at the
+//! pixel centre 50.4; `ρ` as the largest component (`max |∂u|, |∂v|`) 37.4. [`Sampled::sample`] always uses
 //! `mag_filter` (a zero footprint).
 
 use eyelet_scene::{FilterMode, Texture, WrapMode};
@@ -112,14 +117,18 @@ impl Sampled {
         self.levels.len()
     }
 
-    /// The unclamped level of detail `λ = log2 ρ` of a footprint (see the module docs):
-    /// `ρ = max(|dx·size|, |dy·size|)` with level 0's size. Non-finite for a zero or
-    /// non-finite footprint.
+    /// The unclamped level of detail `λ ≈ log2 ρ` of a footprint (see the module docs):
+    /// `ρ = max(|dx·size|, |dy·size|)` with level 0's size, and
+    /// `λ = ½·log2_linear(ρ²)` with the piecewise-linear [`log2_linear`]. Non-finite for a
+    /// zero or non-finite footprint.
     #[must_use]
     pub fn lod(&self, dx: DVec2, dy: DVec2) -> f64 {
         let base = &self.levels[0];
         let size = DVec2::new(base.width as f64, base.height as f64);
-        (dx * size).length().max((dy * size).length()).log2()
+        let rho2 = (dx * size)
+            .length_squared()
+            .max((dy * size).length_squared());
+        0.5 * log2_linear(rho2)
     }
 
     /// The linear RGBA at `uv` for a pixel whose UV changes by `dx` one pixel to the right
@@ -207,6 +216,28 @@ impl Level {
 /// 0 (Rust's float-to-int cast), so hostile coordinates still name a texel.
 fn floor_index(x: f64) -> i64 {
     x.floor() as i64
+}
+
+/// `log2 x` approximated linearly between powers of two: with `x = m·2^e`, `m` in [1, 2),
+/// `e + (m − 1)`. Exact at powers of two, below `log2 x` elsewhere by at most 0.086. Vulkan
+/// lets an implementation approximate `log2` in the level of detail, and llvmpipe (under
+/// lavapipe and the GL backend alike) takes this one of `ρ²`; matching it is worth 7 dB on
+/// the horizon floor (60.7 dB against 53.4 dB with the exact `log2`, lavapipe).
+///
+/// Zero gives −∞, +∞ gives +∞, NaN and negative values NaN (the exact `log2`'s edge
+/// values), as does a subnormal `x` (exact `log2` there).
+#[must_use]
+pub fn log2_linear(x: f64) -> f64 {
+    if !(x > 0.0) || !x.is_finite() {
+        return x.log2();
+    }
+    let bits = x.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i64;
+    if biased == 0 {
+        return x.log2();
+    }
+    let m = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    (biased - 1023) as f64 + (m - 1.0)
 }
 
 fn finite_or_zero(x: f64) -> f64 {

@@ -25,13 +25,18 @@ fn a_floor_to_the_horizon_matches_the_trilinear_reference() {
     for eye in 0..2 {
         let c = compare_eye(&gpu[eye], &reference[eye]);
         eprintln!("[{}] horizon floor, mipmaps, eye {eye}: {c}", stats.backend);
-        if let Err(e) = c.check(&Thresholds::default()) {
+        // 60.7 dB on lavapipe and llvmpipe; 55 leaves room for other drivers' rounding.
+        let bar = Thresholds {
+            min_psnr_db: 55.0,
+            ..Thresholds::default()
+        };
+        if let Err(e) = c.check(&bar) {
             failures.push(format!("eye {eye}: {e}"));
         }
     }
     assert!(
         failures.is_empty(),
-        "the mipmapped floor differs from the reference (expected >= 50 dB):\n{}",
+        "the mipmapped floor differs from the reference (expected >= 55 dB):\n{}",
         failures.join("\n")
     );
 }
