@@ -195,3 +195,63 @@ pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
         mipmap_filter: mip,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A glTF whose samplers carry each `minFilter` (and one names none) in order.
+    fn samplers() -> Vec<Sampler> {
+        let json = r#"{
+            "asset": {"version": "2.0"},
+            "samplers": [
+                {"minFilter": 9728}, {"minFilter": 9729},
+                {"minFilter": 9984}, {"minFilter": 9985},
+                {"minFilter": 9986}, {"minFilter": 9987},
+                {},
+                {"magFilter": 9728, "minFilter": 9729, "wrapS": 33071, "wrapT": 33648}
+            ]
+        }"#;
+        let doc = gltf::Gltf::from_slice(json.as_bytes()).expect("valid glTF");
+        doc.samplers().map(|s| sampler(&s)).collect()
+    }
+
+    #[test]
+    fn gltf_min_filters_map_to_a_level_filter_and_a_mipmap_filter() {
+        use FilterMode::{Linear, Nearest};
+        let want = [
+            ("NEAREST", Nearest, None),
+            ("LINEAR", Linear, None),
+            ("NEAREST_MIPMAP_NEAREST", Nearest, Some(Nearest)),
+            ("LINEAR_MIPMAP_NEAREST", Linear, Some(Nearest)),
+            ("NEAREST_MIPMAP_LINEAR", Nearest, Some(Linear)),
+            ("LINEAR_MIPMAP_LINEAR", Linear, Some(Linear)),
+            ("unspecified", Linear, Some(Linear)),
+        ];
+        let got = samplers();
+        for ((name, min, mip), s) in want.iter().zip(&got) {
+            assert_eq!(
+                (s.min_filter, s.mipmap_filter),
+                (*min, *mip),
+                "minFilter {name}: expected ({min:?}, {mip:?}), got ({:?}, {:?})",
+                s.min_filter,
+                s.mipmap_filter
+            );
+            assert_eq!(s.mag_filter, Linear, "{name}: magFilter defaults to LINEAR");
+        }
+        assert_eq!(
+            got[6],
+            Sampler::default(),
+            "no filters named: glTF's trilinear default"
+        );
+        let last = got[7];
+        assert_eq!(
+            (last.mag_filter, last.min_filter, last.mipmap_filter),
+            (Nearest, Linear, None)
+        );
+        assert_eq!(
+            (last.wrap_u, last.wrap_v),
+            (WrapMode::ClampToEdge, WrapMode::MirroredRepeat)
+        );
+    }
+}

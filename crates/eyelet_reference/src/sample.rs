@@ -140,7 +140,7 @@ impl Sampled {
     #[must_use]
     pub fn sample_footprint(&self, uv: DVec2, dx: DVec2, dy: DVec2) -> DVec4 {
         let lambda = self.lod(dx, dy);
-        if !(lambda > 0.0) {
+        if lambda.is_nan() || lambda <= 0.0 {
             return self.filtered(0, uv, self.filter);
         }
         let q = (self.levels.len() - 1) as f64;
@@ -228,7 +228,7 @@ fn floor_index(x: f64) -> i64 {
 /// values), as does a subnormal `x` (exact `log2` there).
 #[must_use]
 pub fn log2_linear(x: f64) -> f64 {
-    if !(x > 0.0) || !x.is_finite() {
+    if !x.is_finite() || x <= 0.0 {
         return x.log2();
     }
     let bits = x.to_bits();
@@ -401,5 +401,75 @@ mod tests {
         );
         let nan = DVec2::splat(f64::NAN);
         assert_eq!(s.sample_footprint(at, nan, nan), s.sample(at));
+    }
+
+    #[test]
+    fn log2_linear_is_exact_at_powers_of_two_and_below_log2_elsewhere() {
+        for e in -20..20 {
+            let x = 2f64.powi(e);
+            assert_eq!(log2_linear(x), e as f64, "2^{e}");
+        }
+        for i in 1..2000 {
+            let x = i as f64 * 0.37;
+            let (a, b) = (log2_linear(x), x.log2());
+            assert!(
+                a <= b + 1e-12 && b - a < 0.0861,
+                "x = {x}: approx {a}, log2 {b}"
+            );
+        }
+        assert_eq!(log2_linear(0.0), f64::NEG_INFINITY);
+        assert_eq!(log2_linear(f64::INFINITY), f64::INFINITY);
+        assert!(log2_linear(f64::NAN).is_nan() && log2_linear(-1.0).is_nan());
+    }
+
+    /// A 4×1 row black, black, white, white, trilinear: level 1 is black, white and
+    /// level 2 the linear mean 0.5.
+    fn row(mipmap_filter: Option<FilterMode>) -> Texture {
+        let bytes = [0u8, 0, 255, 255]
+            .iter()
+            .flat_map(|&c| [c, c, c, 255])
+            .collect();
+        let sampler = Sampler {
+            wrap_u: WrapMode::ClampToEdge,
+            wrap_v: WrapMode::ClampToEdge,
+            mag_filter: FilterMode::Linear,
+            min_filter: FilterMode::Nearest,
+            mipmap_filter,
+        };
+        Texture::new(4, 1, bytes, sampler).expect("valid texture")
+    }
+
+    #[test]
+    fn the_footprint_picks_the_mipmap_levels_as_vulkan_rounds_them() {
+        // ρ² a power of two keeps λ exact: ρ = 2^λ texels of level 0 per pixel along u.
+        let dx = |lambda: f64| DVec2::new(2f64.powf(lambda) / 4.0, 0.0);
+        let at = DVec2::new(0.6, 0.5); // level 1: texel 1 (white); level 0: texel 2 (white)
+        let level2 = crate::srgb::srgb_to_linear(f64::from(crate::srgb::encode_srgb8(0.5)) / 255.0);
+        let nearest = Sampled::new(&row(Some(FilterMode::Nearest)));
+        assert_eq!(nearest.level_count(), 3);
+        assert_eq!(nearest.lod(dx(1.5), DVec2::ZERO), 1.5);
+        for (lambda, want) in [(1.0, 1.0), (1.5, 1.0), (2.0, level2), (5.0, level2)] {
+            let got = nearest.sample_footprint(at, dx(lambda), DVec2::ZERO).x;
+            assert!(
+                (got - want).abs() < 1e-12,
+                "nearest mip at λ = {lambda}: expected {want}, got {got}"
+            );
+        }
+        let linear = Sampled::new(&row(Some(FilterMode::Linear)));
+        let got = linear.sample_footprint(at, dx(1.5), DVec2::ZERO).x;
+        let want = 0.5 * 1.0 + 0.5 * level2;
+        assert!(
+            (got - want).abs() < 1e-12,
+            "trilinear at λ = 1.5: expected half of level 1 and half of level 2, {want}, got {got}"
+        );
+        // Without a mipmap filter, or with mipmaps off, minification stays in level 0.
+        for s in [
+            Sampled::new(&row(None)),
+            Sampled::with_mipmaps(&row(Some(FilterMode::Linear)), false),
+        ] {
+            assert_eq!(s.level_count(), 1);
+            assert_eq!(s.sample_footprint(at, dx(1.5), DVec2::ZERO).x, 1.0);
+        }
+        assert!(Sampled::new(&row(Some(FilterMode::Linear))).needs_footprint());
     }
 }

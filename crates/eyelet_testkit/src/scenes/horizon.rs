@@ -22,7 +22,7 @@ pub fn checkerboard(size: u32, cell: u32) -> Texture {
     let mut rgba = Vec::with_capacity((size * size * 4) as usize);
     for y in 0..size {
         for x in 0..size {
-            let dark = ((x / cell) + (y / cell)) % 2 == 0;
+            let dark = ((x / cell) + (y / cell)).is_multiple_of(2);
             rgba.extend(if dark {
                 [30, 40, 60, 255]
             } else {
