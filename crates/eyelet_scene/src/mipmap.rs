@@ -49,56 +49,40 @@ pub fn generate_mipmaps(width: u32, height: u32, level0: &[u8], srgb: bool) -> V
     debug_assert_eq!(level0.len() as u64, width as u64 * height as u64 * 4);
     let decode = decode_table(srgb);
     let mut out = Vec::with_capacity(level0.len() / 3 + 4);
-    // The previous level, decoded to linear f64 once.
-    let mut src: Vec<[f64; 4]> = level0
-        .chunks_exact(4)
-        .map(|t| {
-            [
-                decode[t[0] as usize],
-                decode[t[1] as usize],
-                decode[t[2] as usize],
-                t[3] as f64 / 255.0,
-            ]
-        })
-        .collect();
+    // The previous level's bytes (level 0 first); each tap decodes through the table, so
+    // no decoded copy of a level is ever held (a large texture would need 32 bytes a texel).
+    let mut prev: Option<Vec<u8>> = None;
     let (mut w, mut h) = (width, height);
     while w > 1 || h > 1 {
+        let src = prev.as_deref().unwrap_or(level0);
         let (dw, dh) = (half(w), half(h));
         let (wx, wy) = (box_weights(w, dw), box_weights(h, dh));
-        let mut dst = Vec::with_capacity(dw as usize * dh as usize);
+        let mut dst = Vec::with_capacity(dw as usize * dh as usize * 4);
         for taps_y in &wy {
             for taps_x in &wx {
                 let mut acc = [0.0f64; 4];
                 for &(y, fy) in taps_y {
                     for &(x, fx) in taps_x {
-                        let t = &src[y as usize * w as usize + x as usize];
+                        let i = (y as usize * w as usize + x as usize) * 4;
                         let f = fx * fy;
-                        for c in 0..4 {
-                            acc[c] += t[c] * f;
+                        for c in 0..3 {
+                            acc[c] += decode[src[i + c] as usize] * f;
                         }
+                        acc[3] += src[i + 3] as f64 / 255.0 * f;
                     }
                 }
-                dst.push(acc);
+                // Re-encoded from the exact average; the next level filters these rounded
+                // bytes, so each level is what a file holding them would give.
+                dst.extend([
+                    encode(acc[0], srgb),
+                    encode(acc[1], srgb),
+                    encode(acc[2], srgb),
+                    unorm8(acc[3]),
+                ]);
             }
         }
-        // Re-encoded from the exact average, and the next level filters the rounded bytes
-        // (decoded again), so each level is what a file holding these bytes would give.
-        for t in &mut dst {
-            let bytes = [
-                encode(t[0], srgb),
-                encode(t[1], srgb),
-                encode(t[2], srgb),
-                unorm8(t[3]),
-            ];
-            out.extend(bytes);
-            *t = [
-                decode[bytes[0] as usize],
-                decode[bytes[1] as usize],
-                decode[bytes[2] as usize],
-                bytes[3] as f64 / 255.0,
-            ];
-        }
-        src = dst;
+        out.extend_from_slice(&dst);
+        prev = Some(dst);
         (w, h) = (dw, dh);
     }
     out
