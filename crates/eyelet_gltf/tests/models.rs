@@ -75,10 +75,10 @@ fn model(root: &std::path::Path, rel: &str) -> GltfScene {
 #[test]
 fn box_textured_has_its_texture_in_every_variant_including_the_npot_one() {
     let Some(root) = assets() else { return };
-    for (rel, size) in [
-        ("BoxTextured/glTF-Binary/BoxTextured.glb", 256),
-        ("BoxTextured/glTF/BoxTextured.gltf", 211),
-        ("BoxTextured/glTF-Embedded/BoxTextured.gltf", 211),
+    for (rel, size, levels) in [
+        ("BoxTextured/glTF-Binary/BoxTextured.glb", 256, 9),
+        ("BoxTextured/glTF/BoxTextured.gltf", 211, 8),
+        ("BoxTextured/glTF-Embedded/BoxTextured.gltf", 211, 8),
     ] {
         let s = model(&root, rel);
         assert_eq!(s.textures.len(), 1, "{rel}");
@@ -86,6 +86,12 @@ fn box_textured_has_its_texture_in_every_variant_including_the_npot_one() {
             (s.textures[0].width(), s.textures[0].height()),
             (size, size),
             "{rel}"
+        );
+        let last = s.textures[0].levels().last().map(|l| (l.width, l.height));
+        assert_eq!(
+            (s.textures[0].level_count(), last),
+            (levels, Some((1, 1))),
+            "{rel}: expected a mipmap chain of {levels} levels down to 1×1"
         );
         assert_eq!(s.materials[0].base_color_texture, Some(0), "{rel}");
         assert!(s.meshes[0].primitives[0].mesh.uvs().is_some(), "{rel}: UVs");
