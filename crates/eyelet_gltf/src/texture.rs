@@ -3,8 +3,8 @@
 //! before decoding; the images base colour textures use are decoded (PNG or JPEG) into
 //! sRGB RGBA8 [`Texture`]s with their sampler's wrap and filter modes.
 //!
-//! eyelet's textures have one level: the mipmap part of a minification filter is dropped
-//! (`LINEAR_MIPMAP_LINEAR` samples as `LINEAR`).
+//! Every texture gets its mipmap chain when it is made ([`Texture::new`]); the sampler's
+//! min filter says how minification uses it (see [`sampler`]).
 
 use std::io::Cursor;
 
@@ -153,7 +153,20 @@ pub(crate) fn decode(img: &EncodedImage, index: usize, sampler: Sampler) -> Resu
         .map_err(|e| At::new(ErrorKind::Image, ptr, e.to_string()))
 }
 
-/// A glTF sampler as eyelet's [`Sampler`] (glTF's defaults: repeat, linear).
+/// A glTF sampler as eyelet's [`Sampler`]. glTF's min filters map to a filter inside a level
+/// and one between levels:
+///
+/// | glTF `minFilter` | `min_filter` | `mipmap_filter` |
+/// |---|---|---|
+/// | `NEAREST` | Nearest | None (level 0 only) |
+/// | `LINEAR` | Linear | None (level 0 only) |
+/// | `NEAREST_MIPMAP_NEAREST` | Nearest | Nearest |
+/// | `LINEAR_MIPMAP_NEAREST` | Linear | Nearest |
+/// | `NEAREST_MIPMAP_LINEAR` | Nearest | Linear |
+/// | `LINEAR_MIPMAP_LINEAR` or unspecified | Linear | Linear (trilinear) |
+///
+/// An unspecified `magFilter` is `LINEAR`, unspecified wraps `REPEAT` (glTF's defaults, and
+/// [`Sampler::default`]).
 #[must_use]
 pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
     let wrap = |w: WrappingMode| match w {
@@ -165,16 +178,80 @@ pub fn sampler(s: &gltf::texture::Sampler<'_>) -> Sampler {
         Some(MagFilter::Nearest) => FilterMode::Nearest,
         _ => FilterMode::Linear,
     };
-    let min = match s.min_filter() {
-        Some(
-            MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear,
-        ) => FilterMode::Nearest,
-        _ => FilterMode::Linear,
+    use FilterMode::{Linear, Nearest};
+    let (min, mip) = match s.min_filter() {
+        Some(MinFilter::Nearest) => (Nearest, None),
+        Some(MinFilter::Linear) => (Linear, None),
+        Some(MinFilter::NearestMipmapNearest) => (Nearest, Some(Nearest)),
+        Some(MinFilter::LinearMipmapNearest) => (Linear, Some(Nearest)),
+        Some(MinFilter::NearestMipmapLinear) => (Nearest, Some(Linear)),
+        Some(MinFilter::LinearMipmapLinear) | None => (Linear, Some(Linear)),
     };
     Sampler {
         wrap_u: wrap(s.wrap_s()),
         wrap_v: wrap(s.wrap_t()),
         mag_filter: mag,
         min_filter: min,
+        mipmap_filter: mip,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A glTF whose samplers carry each `minFilter` (and one names none) in order.
+    fn samplers() -> Vec<Sampler> {
+        let json = r#"{
+            "asset": {"version": "2.0"},
+            "samplers": [
+                {"minFilter": 9728}, {"minFilter": 9729},
+                {"minFilter": 9984}, {"minFilter": 9985},
+                {"minFilter": 9986}, {"minFilter": 9987},
+                {},
+                {"magFilter": 9728, "minFilter": 9729, "wrapS": 33071, "wrapT": 33648}
+            ]
+        }"#;
+        let doc = gltf::Gltf::from_slice(json.as_bytes()).expect("valid glTF");
+        doc.samplers().map(|s| sampler(&s)).collect()
+    }
+
+    #[test]
+    fn gltf_min_filters_map_to_a_level_filter_and_a_mipmap_filter() {
+        use FilterMode::{Linear, Nearest};
+        let want = [
+            ("NEAREST", Nearest, None),
+            ("LINEAR", Linear, None),
+            ("NEAREST_MIPMAP_NEAREST", Nearest, Some(Nearest)),
+            ("LINEAR_MIPMAP_NEAREST", Linear, Some(Nearest)),
+            ("NEAREST_MIPMAP_LINEAR", Nearest, Some(Linear)),
+            ("LINEAR_MIPMAP_LINEAR", Linear, Some(Linear)),
+            ("unspecified", Linear, Some(Linear)),
+        ];
+        let got = samplers();
+        for ((name, min, mip), s) in want.iter().zip(&got) {
+            assert_eq!(
+                (s.min_filter, s.mipmap_filter),
+                (*min, *mip),
+                "minFilter {name}: expected ({min:?}, {mip:?}), got ({:?}, {:?})",
+                s.min_filter,
+                s.mipmap_filter
+            );
+            assert_eq!(s.mag_filter, Linear, "{name}: magFilter defaults to LINEAR");
+        }
+        assert_eq!(
+            got[6],
+            Sampler::default(),
+            "no filters named: glTF's trilinear default"
+        );
+        let last = got[7];
+        assert_eq!(
+            (last.mag_filter, last.min_filter, last.mipmap_filter),
+            (Nearest, Linear, None)
+        );
+        assert_eq!(
+            (last.wrap_u, last.wrap_v),
+            (WrapMode::ClampToEdge, WrapMode::MirroredRepeat)
+        );
     }
 }
