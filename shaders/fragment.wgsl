@@ -50,7 +50,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     s.kd = inst.base_color.rgb * base.rgb;
     s.ks = inst.ks_cutoff.xyz;
     s.ns = inst.ka_ns.w;
-    s.emissive = inst.emissive.xyz;
+    s.emissive = inst.emissive_normal_scale.xyz;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
     let radiance = shade(SHADING_MODEL, s, n, v, in.position, in.instance);

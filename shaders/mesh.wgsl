@@ -21,19 +21,21 @@ struct Views {
 
 // One draw item's slot: its placement and material numbers (its lights are the slot's list
 // in `light_lists`).
+//
+// 128 bytes: the placement, and no normal matrix: it is built here from the placement's
+// columns (`normal_from_local`). A vec4 of further per-material numbers goes
+// at the end (the GPU side of `eyelet_render::upload`'s `GpuInstance` follows this).
 struct Instance {
     // Local to render-origin-relative space.
     origin_from_local: mat4x4<f32>,
-    // The inverse-transpose of the linear part (zero for a singular placement).
-    normal_from_local: mat3x3<f32>,
     // kD and alpha, linear.
     base_color: vec4<f32>,
     // kA, and ns in w.
     ka_ns: vec4<f32>,
     // kS, and the alpha-mask cutoff in w.
     ks_cutoff: vec4<f32>,
-    // Emitted radiance; w unused.
-    emissive: vec4<f32>,
+    // Emitted radiance; w: the signed normal scale `k` (see `normal_from_local`).
+    emissive_normal_scale: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> views: Views;
@@ -55,6 +57,21 @@ struct VertexOutput {
     @location(5) @interpolate(flat) eye: u32,
 };
 
+// The normal matrix of the linear part M (columns a, b, c), up to a positive factor: the
+// cofactor matrix of k·M, (kb × kc, kc × ka, ka × kb), is k²·det(M)·M⁻ᵀ. `k` = sign(det M) /
+// (M's longest column), from the f64 placement: the scaled columns are at most unit length,
+// so the cofactors neither overflow nor vanish (for axes within ~1e18 of each other in
+// length), the sign turns
+// a mirroring placement's normals outwards, and k = 0 (a singular placement) gives the zero
+// normal. The fragment stage normalizes, so the factor never shows.
+fn normal_from_local(m: mat4x4<f32>, k: f32) -> mat3x3<f32> {
+    let s = abs(k);
+    let a = m[0].xyz * s;
+    let b = m[1].xyz * s;
+    let c = m[2].xyz * s;
+    return mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b)) * sign(k);
+}
+
 fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
     let slot = draw_order[instance_index];
     let inst = instances[slot];
@@ -62,7 +79,7 @@ fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
     var out: VertexOutput;
     out.clip = views.eyes[eye].clip_from_origin * p;
     out.position = p.xyz;
-    out.normal = inst.normal_from_local * in.normal;
+    out.normal = normal_from_local(inst.origin_from_local, inst.emissive_normal_scale.w) * in.normal;
     out.uv = vertex_uv(in);
     out.color = vertex_color(in);
     out.instance = slot;

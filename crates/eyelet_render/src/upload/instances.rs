@@ -13,25 +13,52 @@
 use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{GatheredFrame, SceneAssets};
 
-use super::{SceneBuffers, cols3, cols4};
+use super::SceneBuffers;
 use crate::GpuContext;
 use crate::lights::{list_stride, pack_list};
 use crate::pipeline::Layouts;
 
-/// One instance as `shaders/mesh.wgsl` reads it (std430).
+/// One instance as `shaders/mesh.wgsl` reads it (std430), 128 bytes: the placement and the
+/// material numbers. There is no normal matrix: the vertex stage builds it from the
+/// placement's columns (their cofactors, see [`normal_scale`]), which saves 48 of the 176
+/// bytes it took. (The three rows of the 3 × 4 affine part would save 16 more, but lavapipe's
+/// forced multiview then drops a triangle in the right eye of `inside_view`: the rounding
+/// of `dot(row, p)` differs from `mat4 × p`'s and the driver's multiview clipping bug,
+/// `Capabilities::multiview_broken`, shows; `mat4 × p` is what the engine always computed.)
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuInstance {
     pub origin_from_local: [[f32; 4]; 4],
-    pub normal_from_local: [[f32; 4]; 3],
     pub base_color: [f32; 4],
     pub ka_ns: [f32; 4],
     pub ks_cutoff: [f32; 4],
-    pub emissive: [f32; 4],
+    /// Emitted radiance; w: [`normal_scale`].
+    pub emissive_normal_scale: [f32; 4],
 }
 
-/// The bytes one instance slot takes in the instance buffer (placement, normal matrix and
-/// material numbers): what moving one entity uploads.
+/// What the vertex stage scales the linear part by before taking its cofactors, signed:
+/// the cofactor matrix of `k·M` is `k²·det(M)·M⁻ᵀ`, so with `k = 1 / (the longest column)`
+/// it is the normal matrix `M⁻ᵀ` times a positive factor for every representable scale
+/// (unscaled, the cofactors of a 1e20 scale would overflow f32; products of the scaled
+/// columns stay normal f32 while the shortest column is within ~1e18 of the longest), and
+/// the sign of `det(M)` (taken from the f64 normal matrix) turns it the right way for a
+/// mirroring placement. 0 where the placement is singular (the f64 normal matrix is zero):
+/// a zero normal, as before.
+fn normal_scale(normal_from_local: &glam::DMat3, origin_from_local: glam::Mat4) -> f32 {
+    let det = normal_from_local.determinant();
+    let m = origin_from_local.as_dmat4();
+    let longest = [m.x_axis, m.y_axis, m.z_axis]
+        .iter()
+        .map(|c| c.truncate().length())
+        .fold(0.0, f64::max);
+    if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
+        return 0.0;
+    }
+    (det.signum() / longest) as f32
+}
+
+/// The bytes one instance slot takes in the instance buffer (placement and material
+/// numbers): what moving one entity uploads.
 pub const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
 
 /// Bytes written by [`SceneBuffers::upload_instances`], by kind.
@@ -136,12 +163,17 @@ impl SceneBuffers {
                 continue;
             };
             let instance = GpuInstance {
-                origin_from_local: cols4(item.origin_from_local),
-                normal_from_local: cols3(item.normal_from_local_f32),
+                origin_from_local: item.origin_from_local.to_cols_array_2d(),
                 base_color: m.base_color.to_array(),
                 ka_ns: m.ka.extend(m.ns).to_array(),
                 ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
-                emissive: m.emissive.extend(0.0).to_array(),
+                emissive_normal_scale: m
+                    .emissive
+                    .extend(normal_scale(
+                        &item.normal_from_local,
+                        item.origin_from_local,
+                    ))
+                    .to_array(),
             };
             if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
                 shadow.instances[slot] = instance;
@@ -201,7 +233,85 @@ impl SceneBuffers {
 
 #[cfg(test)]
 mod tests {
-    use super::runs;
+    use super::{GpuInstance, normal_scale, runs};
+    use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+
+    #[test]
+    fn the_instance_is_128_bytes_as_the_wgsl_struct() {
+        assert_eq!(std::mem::size_of::<GpuInstance>(), 128);
+        let key = crate::pipeline::PipelineKey::new(
+            &eyelet_scene::DrawFeatures {
+                pass: eyelet_scene::DrawPass::Opaque,
+                model: eyelet_scene::ShadingModel::Lambert,
+                textured: false,
+                vertex_colors: false,
+                double_sided: false,
+                mirrored: false,
+            },
+            false,
+            1,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        );
+        let module = naga::front::wgsl::parse_str(&crate::pipeline::shader_source(&key))
+            .expect("the shader parses");
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("the types lay out");
+        let (handle, _) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some("Instance"))
+            .expect("mesh.wgsl declares Instance");
+        assert_eq!(layouter[handle].size, 128, "WGSL Instance size");
+    }
+
+    /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written
+    /// out here in f32 as the shader evaluates it.
+    fn cofactor_normal(m: glam::Mat4, k: f32, n: Vec3) -> Vec3 {
+        let s = k.abs();
+        let (a, b, c) = (
+            m.x_axis.truncate() * s,
+            m.y_axis.truncate() * s,
+            m.z_axis.truncate() * s,
+        );
+        (b.cross(c) * n.x + c.cross(a) * n.y + a.cross(b) * n.z)
+            * k.signum()
+            * (k != 0.0) as u8 as f32
+    }
+
+    #[test]
+    fn cofactors_scaled_by_the_normal_scale_give_the_normal_matrix_direction_for_any_scale() {
+        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
+        let n = Vec3::new(0.2, -0.5, 0.84).normalize();
+        for scale in [
+            DVec3::ONE,
+            DVec3::new(3.0, 0.2, 1.5),
+            DVec3::new(-1.0, 2.0, 0.5),
+            DVec3::splat(1e20),
+            DVec3::splat(1e-15),
+            DVec3::new(1e6, 1e-3, -7.0),
+        ] {
+            let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
+            let normal: DMat3 = affine.matrix3.inverse().transpose();
+            let m = glam::DMat4::from(affine).as_mat4();
+            let got = cofactor_normal(m, normal_scale(&normal, m), n)
+                .as_dvec3()
+                .normalize();
+            let want = (normal * n.as_dvec3()).normalize();
+            assert!(
+                got.dot(want) > 1.0 - 1e-6,
+                "scale {scale}: the cofactor normal {got} is not the normal matrix's {want}"
+            );
+        }
+        let singular = normal_scale(
+            &DMat3::ZERO,
+            glam::Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0)),
+        );
+        assert_eq!(singular, 0.0, "a singular placement's normal scale");
+        assert_eq!(
+            cofactor_normal(glam::Mat4::IDENTITY, singular, n),
+            Vec3::ZERO
+        );
+    }
 
     #[test]
     fn neighbouring_slots_are_written_in_one_run() {
