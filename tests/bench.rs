@@ -176,3 +176,74 @@ fn the_bench_command_runs_the_quick_skip_suite() {
     check_files(&dir, "skip");
     parse_csv(&dir.join("skip.csv"));
 }
+
+/// The floor is a fair baseline: for the scenes `engine ÷ floor` is measured on (the scale
+/// suite's Lambert block, the criterion bench's three Blinn-Phong materials) it draws the
+/// same pixels as the engine, so the ratio compares the same image made two ways.
+#[test]
+fn the_floor_shades_the_benchmark_cubes_like_the_engine() {
+    use eyelet::bench::floor::{CLEAR, Floor, Order};
+    use eyelet::render::{EyeTextures, Renderer, RendererSettings, read_eyes};
+    use eyelet::scene::{Material, ShadingModel};
+    use glam::Vec3;
+
+    let gpu =
+        GpuContext::headless().unwrap_or_else(|e| panic!("this test needs a GPU adapter: {e}"));
+    let lambert = vec![Material::new(
+        ShadingModel::Lambert,
+        Vec3::new(0.3, 0.6, 0.4),
+    )];
+    let blinn_phong: Vec<Material> = [Vec3::new(0.8, 0.3, 0.2), Vec3::new(0.2, 0.6, 0.3)]
+        .into_iter()
+        .map(|kd| Material {
+            model: ShadingModel::BlinnPhong,
+            base_color: kd.extend(1.0),
+            ks: Vec3::splat(0.5),
+            ns: 32.0,
+            ..Material::default()
+        })
+        .collect();
+    for materials in [lambert, blinn_phong] {
+        let scene = eyelet_testkit::scenes::cubes(125, &materials);
+        let name = format!("{:?}", materials[0].model);
+        let format = wgpu::TextureFormat::Rgba8UnormSrgb;
+        let engine_eyes = EyeTextures::new(&gpu, 64, 64, format).expect("eye textures");
+        let floor_eyes = EyeTextures::new(&gpu, 64, 64, format).expect("eye textures");
+        let mut renderer = Renderer::new(
+            &gpu,
+            RendererSettings {
+                clear_color: CLEAR,
+                ..RendererSettings::default()
+            },
+        );
+        renderer
+            .render(scene.frame(), &scene.assets(), engine_eyes.targets())
+            .expect("the engine draws the cubes");
+        let floor = Floor::new(
+            &gpu,
+            scene.frame(),
+            &scene.assets(),
+            floor_eyes.targets(),
+            renderer.uses_multiview(),
+            Order::NearToFar,
+        );
+        floor.render(&gpu, scene.frame(), floor_eyes.targets());
+        let a = read_eyes(&gpu, &engine_eyes.texture).expect("readback");
+        let b = read_eyes(&gpu, &floor_eyes.texture).expect("readback");
+        for eye in 0..2 {
+            let covered = a[eye].rgba8.iter().filter(|p| p[1] > 0).count();
+            let off = a[eye]
+                .rgba8
+                .iter()
+                .zip(&b[eye].rgba8)
+                .filter(|(p, q)| p.iter().zip(q.iter()).any(|(x, y)| x.abs_diff(*y) > 1))
+                .count();
+            assert!(covered > 50, "{name} eye {eye}: only {covered} pixels lit");
+            assert!(
+                off * 200 <= covered,
+                "{name} eye {eye}: the floor differs from the engine by more than 1/255 at \
+                 {off} of {covered} covered pixels (expected at most 0.5%, edge pixels)"
+            );
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! What the benchmarks share: one device per bench binary, criterion's settings, the scenes,
-//! and the *floor* — a bare-wgpu renderer drawing the same triangles as the engine with the
-//! least a stereo frame needs, so `engine / floor` is what the engine's work costs.
+//! and the *floor* — a bare-wgpu renderer drawing the same triangles as the engine, shaded
+//! alike, with the least a stereo frame needs, so `engine / floor` is what the engine's
+//! work costs.
 //!
 //! Every claim a benchmark makes is a ratio of two measurements taken in one run (these
 //! machines are shared and noisy). Within a criterion group, the benchmarks with the same

@@ -1,12 +1,15 @@
-//! The floor: a bare-wgpu renderer drawing the same triangles as the engine with the least a
-//! stereo frame needs (one vertex buffer, one instance buffer of matrices, one light), so
-//! `engine / floor` is what the engine's work costs. The criterion benches (`benches/`) and
+//! The floor: a bare-wgpu renderer drawing the same triangles as the engine, shaded alike
+//! (the same lighting model, the frame's lights, ambient and exposure, the items' material
+//! numbers), with the least a stereo frame needs: one vertex buffer, one instance buffer of
+//! matrices and kD as vertex attributes, the lights and the shared material numbers as
+//! shader constants. So `engine / floor` is what the engine's generality costs. The criterion benches (`benches/`) and
 //! `eyelet bench scale` both measure against it.
 
 use std::num::NonZeroU32;
 
 use eyelet_render::{EyeTargets, GpuContext};
-use eyelet_scene::{GatheredFrame, Handle, Mesh, SceneAssets};
+use eyelet_scene::{GatheredFrame, Handle, Material, Mesh, SceneAssets, ShadingModel};
+use eyelet_shading::LightKind;
 use glam::{DVec4, Mat4, Vec4};
 
 /// The colour the floor clears to, linear: magenta, which no lit surface of the benchmark
@@ -30,8 +33,8 @@ struct View {
 };
 struct Views {
     eyes: array<View, 2>,
-    // xyz: unit vector towards the one directional light.
-    to_light: vec4<f32>,
+    // Unused (the lights are constants); kept so the uniform's size stays as it was.
+    spare: vec4<f32>,
 };
 @group(0) @binding(0) var<uniform> views: Views;
 
@@ -42,12 +45,15 @@ struct VertexInput {
     @location(3) m1: vec4<f32>,
     @location(4) m2: vec4<f32>,
     @location(5) m3: vec4<f32>,
+    // kD, linear (the one material number that differs between the items).
+    @location(6) kd: vec4<f32>,
 };
 struct VertexOutput {
     @builtin(position) clip: vec4<f32>,
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) eye: u32,
+    @location(3) @interpolate(flat) kd: vec3<f32>,
 };
 
 fn vertex(in: VertexInput, eye: u32) -> VertexOutput {
@@ -59,22 +65,111 @@ fn vertex(in: VertexInput, eye: u32) -> VertexOutput {
     // Translation and uniform scale only: the model matrix's linear part is a normal matrix.
     out.normal = (model * vec4<f32>(in.normal, 0.0)).xyz;
     out.eye = eye;
+    out.kd = in.kd.rgb;
     return out;
 }
 
-// One directional light, Blinn-Phong: the per-pixel work of the engine's cheapest lit case.
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     let n = normalize(in.normal);
-    let l = views.to_light.xyz;
     let v = normalize(views.eyes[in.eye].position.xyz - in.position);
-    let h = normalize(l + v);
-    let nl = max(dot(n, l), 0.0);
-    let spec = select(0.0, pow(max(dot(n, h), 0.0), 32.0), nl > 0.0);
-    let c = vec3<f32>(0.05) + vec3<f32>(0.8, 0.5, 0.3) * nl + vec3<f32>(0.5) * spec;
-    return vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    var c = EMISSIVE + KA * AMBIENT;
+    LIGHTS
+    return vec4<f32>(clamp(c * EXPOSURE, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
 ";
+
+/// A WGSL `vec3<f32>` constant.
+fn vec3(v: glam::Vec3) -> String {
+    format!("vec3<f32>({:?}, {:?}, {:?})", v.x, v.y, v.z)
+}
+
+/// The floor's fragment lighting for `frame`'s lights and `material` (its kD comes per
+/// instance), written out as a bare-wgpu program that knows its scene would have it: the
+/// lights and material numbers as constants, one unrolled block per light, the same
+/// equations as the engine's (`shaders/lighting.wgsl`) without its guards for degenerate
+/// input. Directional and point lights only (the benchmark scenes have no spot lights).
+fn lighting_wgsl(frame: &GatheredFrame, material: &Material) -> String {
+    use std::fmt::Write as _;
+    let mut lights = String::new();
+    let model = material.model;
+    for light in &frame.lights {
+        let l = &light.origin;
+        let _ = write!(lights, "\n    {{\n");
+        match l.kind {
+            LightKind::Directional => {
+                let to_light = (-l.direction).normalize_or_zero();
+                let _ = writeln!(lights, "        let l = {};", vec3(to_light));
+                lights.push_str("        let att = 1.0;\n");
+            }
+            LightKind::Point => {
+                let _ = writeln!(
+                    lights,
+                    "        let to_light = {} - in.position;",
+                    vec3(l.position)
+                );
+                lights.push_str(
+                    "        let d = max(length(to_light), 1e-3);\n        \
+                     let l = to_light / d;\n",
+                );
+                if l.range.is_finite() && l.range > 0.0 {
+                    let _ = writeln!(
+                        lights,
+                        "        let r = d / {:?};\n        \
+                         let att = clamp(1.0 - r * r * r * r, 0.0, 1.0) / (d * d);",
+                        l.range
+                    );
+                } else {
+                    lights.push_str("        let att = 1.0 / (d * d);\n");
+                }
+            }
+            LightKind::Spot => panic!("the floor draws directional and point lights only"),
+        }
+        lights.push_str("        let nl = dot(n, l);\n");
+        let spec = match model {
+            ShadingModel::Phong => "pow(max(dot(2.0 * n * nl - l, v), 0.0), NS)",
+            ShadingModel::BlinnPhong => "pow(max(dot(n, normalize(l + v)), 0.0), NS)",
+            _ => "",
+        };
+        let _ = write!(
+            lights,
+            "        c += {} * att * (in.kd * max(nl, 0.0)",
+            vec3(l.radiance)
+        );
+        if spec.is_empty() {
+            lights.push_str(");\n");
+        } else {
+            let _ = writeln!(
+                lights,
+                " + KS * select(0.0, smoothstep(0.0, 0.01, nl) * {spec}, nl > 0.0));"
+            );
+        }
+        lights.push_str("    }");
+    }
+    let unlit = model == ShadingModel::Unlit;
+    let ambient = if unlit {
+        glam::Vec3::ZERO
+    } else {
+        frame.ambient.as_vec3()
+    };
+    let mut consts = String::new();
+    let _ = writeln!(consts, "const AMBIENT: vec3<f32> = {};", vec3(ambient));
+    let _ = writeln!(consts, "const KA: vec3<f32> = {};", vec3(material.ka));
+    let _ = writeln!(consts, "const KS: vec3<f32> = {};", vec3(material.ks));
+    let _ = writeln!(consts, "const NS: f32 = {:?};", material.ns);
+    let _ = writeln!(
+        consts,
+        "const EMISSIVE: vec3<f32> = {};",
+        vec3(material.emissive)
+    );
+    let _ = writeln!(consts, "const EXPOSURE: f32 = {:?};", frame.exposure as f32);
+    let body = if unlit {
+        "c = in.kd + EMISSIVE;".to_string()
+    } else {
+        lights
+    };
+    format!("{consts}{}", FLOOR_WGSL.replace("LIGHTS", &body))
+}
 
 const VS_ONE_EYE: &str = "
 @vertex
@@ -131,8 +226,29 @@ impl Floor {
         order: Order,
     ) -> Self {
         let device = &ctx.device;
+        let material = frame
+            .items
+            .first()
+            .and_then(|i| assets.materials.get(i.material))
+            .cloned()
+            .unwrap_or_default();
+        for item in &frame.items {
+            let m = assets
+                .materials
+                .get(item.material)
+                .expect("the item's material");
+            assert!(
+                m.model == material.model
+                    && m.ka == material.ka
+                    && m.ks == material.ks
+                    && m.ns == material.ns
+                    && m.emissive == material.emissive,
+                "the floor shades every item with the first one's material but kD"
+            );
+        }
         let source = format!(
-            "{FLOOR_WGSL}{}",
+            "{}{}",
+            lighting_wgsl(frame, &material),
             if multiview { VS_MULTIVIEW } else { VS_ONE_EYE }
         );
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -159,7 +275,7 @@ impl Floor {
         });
         let vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let instance_attributes = wgpu::vertex_attr_array![
-            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4, 6 => Float32x4
         ];
         let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("floor"),
@@ -175,7 +291,7 @@ impl Floor {
                         attributes: &vertex_attributes,
                     }),
                     Some(wgpu::VertexBufferLayout {
-                        array_stride: 64,
+                        array_stride: 80,
                         step_mode: wgpu::VertexStepMode::Instance,
                         attributes: &instance_attributes,
                     }),
@@ -232,11 +348,21 @@ impl Floor {
             };
             a.mesh.index().cmp(&b.mesh.index()).then(depth)
         });
-        let matrices: Vec<Mat4> = items.iter().map(|i| i.origin_from_local).collect();
+        let per_instance: Vec<[Vec4; 5]> = items
+            .iter()
+            .map(|i| {
+                let m: Mat4 = i.origin_from_local;
+                let kd = assets
+                    .materials
+                    .get(i.material)
+                    .map_or(Vec4::ONE, |m| m.base_color);
+                [m.x_axis, m.y_axis, m.z_axis, m.w_axis, kd]
+            })
+            .collect();
         let instances = buffer(
             ctx,
             "floor instances",
-            bytemuck::cast_slice(&matrices),
+            bytemuck::cast_slice(&per_instance),
             wgpu::BufferUsages::VERTEX,
         );
         let mut meshes: Vec<FloorMesh> = Vec::new();
@@ -321,17 +447,11 @@ impl Floor {
             words.extend(v.position_from_origin.extend(1.0).to_array());
             words
         };
-        let to_light = frame
-            .lights
-            .first()
-            .map_or(Vec4::new(0.0, 0.0, 1.0, 0.0), |l| {
-                (-l.origin.direction).normalize_or_zero().extend(0.0)
-            });
         let mut bytes = vec![0u8; RIGHT_OFFSET as usize + VIEWS_BYTES];
         for (at, eyes) in [(0, [0, 1]), (RIGHT_OFFSET as usize, [1, 1])] {
             let mut words = view(eyes[0]);
             words.extend(view(eyes[1]));
-            words.extend(to_light.to_array());
+            words.extend([0.0; 4]);
             bytes[at..at + VIEWS_BYTES].copy_from_slice(bytemuck::cast_slice(&words));
         }
         ctx.queue.write_buffer(&self.views, 0, &bytes);
