@@ -77,6 +77,31 @@ pub struct DrawFeatures {
     pub double_sided: bool,
     /// Whether the placement mirrors, so front faces wind clockwise.
     pub mirrored: bool,
+    /// Whether a normal map is sampled (the material has one, the mesh UVs and tangents).
+    pub normal_mapped: bool,
+    /// Whether an occlusion map is sampled (the material has one, the mesh UVs).
+    pub occlusion_mapped: bool,
+    /// Whether an emissive texture is sampled (the material has one, the mesh UVs).
+    pub emissive_mapped: bool,
+}
+
+/// The textures of a draw besides the base colour: those its features say are sampled.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DrawMaps {
+    /// The tangent-space normal map (linear).
+    pub normal: Option<Handle<Texture>>,
+    /// The occlusion map (linear, R).
+    pub occlusion: Option<Handle<Texture>>,
+    /// The emissive texture (sRGB).
+    pub emissive: Option<Handle<Texture>>,
+}
+
+impl DrawMaps {
+    /// Whether any map is sampled.
+    #[must_use]
+    pub fn any(&self) -> bool {
+        self.normal.is_some() || self.occlusion.is_some() || self.emissive.is_some()
+    }
 }
 
 /// One visible entity to draw.
@@ -93,6 +118,8 @@ pub struct DrawItem {
     pub material: Handle<Material>,
     /// The material's base-colour texture, if it has one and the mesh has UVs.
     pub texture: Option<Handle<Texture>>,
+    /// The material's other maps that are sampled (see [`DrawFeatures`]).
+    pub maps: DrawMaps,
     /// What a pipeline needs to know.
     pub features: DrawFeatures,
     /// The alpha-mask cutoff (0 unless the pass is [`DrawPass::Mask`]).
@@ -473,7 +500,15 @@ pub fn gather(
         let mut origin_from_local = world_from_local;
         origin_from_local.translation -= o;
         let normal = global.normal_matrix();
-        let texture = material.base_color_texture.filter(|_| mesh.uvs().is_some());
+        let has_uvs = mesh.uvs().is_some();
+        let texture = material.base_color_texture.filter(|_| has_uvs);
+        let maps = DrawMaps {
+            normal: material
+                .normal_texture
+                .filter(|_| has_uvs && mesh.tangents().is_some()),
+            occlusion: material.occlusion_texture.filter(|_| has_uvs),
+            emissive: material.emissive_texture.filter(|_| has_uvs),
+        };
         let (pass, alpha_cutoff) = match material.alpha_mode {
             AlphaMode::Opaque => (DrawPass::Opaque, 0.0),
             AlphaMode::Mask(c) => (DrawPass::Mask, c),
@@ -485,6 +520,7 @@ pub fn gather(
             mesh: mesh3d.0,
             material: material3d.0,
             texture,
+            maps,
             features: DrawFeatures {
                 pass,
                 model: material.model,
@@ -492,6 +528,9 @@ pub fn gather(
                 vertex_colors: mesh.colors().is_some(),
                 double_sided: material.double_sided,
                 mirrored: global.is_mirrored(),
+                normal_mapped: maps.normal.is_some(),
+                occlusion_mapped: maps.occlusion.is_some(),
+                emissive_mapped: maps.emissive.is_some(),
             },
             alpha_cutoff,
             world_from_local,

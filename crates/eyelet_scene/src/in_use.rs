@@ -69,7 +69,7 @@ pub fn remove_material(
 pub fn remove_texture(world: &mut World, handle: Handle<Texture>) -> Result<Texture, AssetError> {
     let users = world.get_resource::<Assets<Material>>().map_or(0, |m| {
         m.iter()
-            .filter(|(_, m)| m.base_color_texture == Some(handle))
+            .filter(|(_, m)| m.textures().any(|t| t == handle))
             .count()
     });
     take(world, handle, "texture", (users, "materials"))

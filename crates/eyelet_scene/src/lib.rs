@@ -34,6 +34,7 @@ mod mesh;
 mod order;
 mod propagate;
 mod slots;
+mod tangent;
 mod texture;
 mod timing;
 mod transform;
@@ -45,8 +46,8 @@ pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
 pub use gather::{
-    DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
-    GatheredLight, GatheredView, gather,
+    DrawFeatures, DrawItem, DrawMaps, DrawPass, FrameChanges, FrameStamps, GatherMemory,
+    GatheredFrame, GatheredLight, GatheredView, gather,
 };
 pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
 pub use in_use::{remove_material, remove_mesh, remove_texture};
@@ -57,7 +58,8 @@ pub use mesh::{Aabb, Mesh, Mesh3d};
 pub use order::{DrawOrder, DrawRun, same_draw};
 pub use propagate::propagate_transforms;
 pub use slots::InstanceSlots;
-pub use texture::{FilterMode, Sampler, Texture, WrapMode};
+pub use tangent::generate_tangents;
+pub use texture::{FilterMode, Sampler, Texture, TextureEncoding, WrapMode};
 pub use timing::SceneTimings;
 pub use transform::{GlobalTransform, Transform};
 pub use validate::{FrameError, InvalidView};

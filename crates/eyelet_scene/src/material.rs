@@ -22,7 +22,17 @@ pub enum AlphaMode {
 ///
 /// The base colour (`kd` with alpha) is multiplied by the base-colour texture and the vertex
 /// colours; `ka` is multiplied by the same texture and vertex colours, so ambient light
-/// shows the surface's pattern too. `ks`, `ns` and `emissive` are not textured.
+/// shows the surface's pattern too. `ks` and `ns` are not textured.
+///
+/// The other maps (all read with the mesh's UVs, like the base colour texture):
+/// - `normal_texture`, linear, tangent space: the shading normal is
+///   `normalize(T·m.x + B·m.y + N·m.z)` with `m = (2·texel.rgb − 1)·(normal_scale,
+///   normal_scale, 1)` and `B = w·(N × T)` (glTF's rule); it needs the mesh's tangents
+///   ([`Mesh::with_tangents`](crate::Mesh::with_tangents) or
+///   [`generate_tangents`](crate::generate_tangents)) and is not used without them;
+/// - `occlusion_texture`, linear, its R channel `ao` scales the ambient term only:
+///   `kA·La·(1 + occlusion_strength·(ao − 1))`;
+/// - `emissive_texture`, sRGB, multiplies `emissive`.
 ///
 /// ```
 /// use eyelet_scene::{Material, ShadingModel};
@@ -45,6 +55,16 @@ pub struct Material {
     pub emissive: Vec3,
     /// Optional sRGB base-colour texture, sampled with the mesh's UVs.
     pub base_color_texture: Option<Handle<Texture>>,
+    /// Optional linear tangent-space normal map (glTF `normalTexture`).
+    pub normal_texture: Option<Handle<Texture>>,
+    /// Scales the normal map's x and y (glTF `normalTexture.scale`; finite).
+    pub normal_scale: f32,
+    /// Optional linear occlusion map (glTF `occlusionTexture`): R darkens the ambient term.
+    pub occlusion_texture: Option<Handle<Texture>>,
+    /// How much of the occlusion map applies, 0 (none) to 1 (all; glTF `strength`).
+    pub occlusion_strength: f32,
+    /// Optional sRGB emissive texture (glTF `emissiveTexture`), multiplying `emissive`.
+    pub emissive_texture: Option<Handle<Texture>>,
     /// Opaque, masked or blended.
     pub alpha_mode: AlphaMode,
     /// Whether back faces are drawn (lit with the flipped normal).
@@ -61,6 +81,11 @@ impl Default for Material {
             ns: 32.0,
             emissive: Vec3::ZERO,
             base_color_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            occlusion_texture: None,
+            occlusion_strength: 1.0,
+            emissive_texture: None,
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
         }
@@ -79,7 +104,9 @@ impl Material {
     }
 
     /// The lighting model's [`Surface`] in f64 where the base colour has been multiplied by
-    /// `base` (texture times vertex colour, linear; `DVec3::ONE` for none).
+    /// `base` (texture times vertex colour, linear; `DVec3::ONE` for none). The occlusion and
+    /// emissive maps are applied by the renderer on top
+    /// ([`eyelet_shading::surface_maps`]).
     #[must_use]
     pub fn surface(&self, base: DVec3) -> Surface {
         Surface {
@@ -89,6 +116,20 @@ impl Material {
             ns: self.ns as f64,
             emissive: self.emissive.as_dvec3(),
         }
+    }
+}
+
+impl Material {
+    /// Every texture the material names (base colour, normal, occlusion, emissive).
+    pub fn textures(&self) -> impl Iterator<Item = Handle<Texture>> + '_ {
+        [
+            self.base_color_texture,
+            self.normal_texture,
+            self.occlusion_texture,
+            self.emissive_texture,
+        ]
+        .into_iter()
+        .flatten()
     }
 }
 
@@ -111,6 +152,12 @@ impl Asset for Material {
         }
         if !self.ns.is_finite() || self.ns < 0.0 {
             return bad("ns must be finite and >= 0");
+        }
+        if !self.normal_scale.is_finite() {
+            return bad("normal_scale must be finite");
+        }
+        if !(0.0..=1.0).contains(&self.occlusion_strength) {
+            return bad("occlusion_strength must be in [0, 1]");
         }
         if let AlphaMode::Mask(cutoff) = self.alpha_mode
             && !cutoff.is_finite()

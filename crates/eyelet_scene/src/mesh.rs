@@ -41,7 +41,9 @@ impl Aabb {
     }
 }
 
-/// An indexed triangle list with per-vertex normals and optional linear RGBA colours and UVs.
+/// An indexed triangle list with per-vertex normals and optional linear RGBA colours, UVs
+/// and tangents (xyz along +u, w the handedness ±1, glTF's `TANGENT`; a normal map needs
+/// them).
 /// Triangles wind counter-clockwise seen from their front.
 ///
 /// Built through [`Mesh::new`] (which validates) or a primitive such as [`Mesh::uv_sphere`].
@@ -51,6 +53,7 @@ pub struct Mesh {
     normals: Vec<Vec3>,
     colors: Option<Vec<Vec4>>,
     uvs: Option<Vec<Vec2>>,
+    tangents: Option<Vec<Vec4>>,
     indices: Vec<u32>,
     aabb: Aabb,
 }
@@ -71,6 +74,7 @@ impl Mesh {
             normals,
             colors: None,
             uvs: None,
+            tangents: None,
             indices,
             aabb,
         };
@@ -90,6 +94,38 @@ impl Mesh {
         self.uvs = Some(uvs);
         self.validate()?;
         Ok(self)
+    }
+
+    /// Adds tangents, one per vertex: xyz along +u (need not be unit or perpendicular to
+    /// the normal: the shading orthogonalises), w the handedness (its sign is used; glTF
+    /// stores ±1). Refused: a count that does not match or a non-finite value.
+    pub fn with_tangents(mut self, tangents: Vec<Vec4>) -> Result<Self, AssetError> {
+        self.tangents = Some(tangents);
+        self.validate()?;
+        Ok(self)
+    }
+
+    /// Adds tangents computed from the UVs by [`generate_tangents`](crate::generate_tangents).
+    /// Refused for a mesh without UVs.
+    ///
+    /// ```
+    /// let sphere = eyelet_scene::Mesh::uv_sphere(1.0, 8, 4).with_generated_tangents().unwrap();
+    /// assert_eq!(sphere.tangents().unwrap().len(), sphere.positions().len());
+    /// ```
+    pub fn with_generated_tangents(self) -> Result<Self, AssetError> {
+        let Some(uvs) = &self.uvs else {
+            return Err(AssetError::InvalidMesh(
+                "tangents are computed from UVs, and the mesh has none".into(),
+            ));
+        };
+        let t = crate::generate_tangents(&self.positions, &self.normals, uvs, &self.indices);
+        self.with_tangents(t)
+    }
+
+    /// Tangents (xyz, handedness in w), if any.
+    #[must_use]
+    pub fn tangents(&self) -> Option<&[Vec4]> {
+        self.tangents.as_deref()
     }
 
     /// Vertex positions in local space.
@@ -240,6 +276,7 @@ impl Mesh {
             normals,
             colors: None,
             uvs,
+            tangents: None,
             indices,
             aabb,
         }
@@ -269,6 +306,11 @@ impl Asset for Mesh {
         {
             return bad(format!("{n} positions but {} UVs", uv.len()));
         }
+        if let Some(t) = &self.tangents
+            && t.len() != n
+        {
+            return bad(format!("{n} positions but {} tangents", t.len()));
+        }
         if !self.indices.len().is_multiple_of(3) {
             return bad(format!(
                 "{} indices is not a whole number of triangles",
@@ -296,6 +338,9 @@ impl Asset for Mesh {
         }
         if let Some(i) = self.uvs.iter().flatten().position(|c| !c.is_finite()) {
             return bad(format!("UV {i} is not finite"));
+        }
+        if let Some(i) = self.tangents.iter().flatten().position(|c| !c.is_finite()) {
+            return bad(format!("tangent {i} is not finite"));
         }
         Ok(())
     }

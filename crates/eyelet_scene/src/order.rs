@@ -1,7 +1,7 @@
 //! Draw order: the one sequence in which both renderers draw a frame's items.
 //!
-//! Opaque and alpha-masked items are sorted by (pass, features, mesh, texture) and, inside,
-//! near to far; each run of equal (features, mesh, texture) is one instanced draw on the GPU,
+//! Opaque and alpha-masked items are sorted by (pass, features, mesh, textures) and, inside,
+//! near to far; each run of equal (features, mesh, textures) is one instanced draw on the GPU,
 //! and the runs are ordered by their nearest item, so the depth test rejects hidden fragments
 //! before they are shaded. Blended items follow, back to front; only neighbours in that order
 //! share a run. Ties go by entity, which is stable across frames and table moves.
@@ -45,7 +45,7 @@ pub struct DrawOrder {
 /// What makes two items share a draw.
 #[must_use]
 pub fn same_draw(a: &DrawItem, b: &DrawItem) -> bool {
-    a.features == b.features && a.mesh == b.mesh && a.texture == b.texture
+    a.features == b.features && a.mesh == b.mesh && a.texture == b.texture && a.maps == b.maps
 }
 
 impl DrawOrder {
@@ -55,14 +55,14 @@ impl DrawOrder {
         self.runs.clear();
         let at = |i: u32| &items[i as usize];
 
-        // Opaque and masked: by (pass, features, mesh, texture), then near to far.
+        // Opaque and masked: by (pass, features, mesh, textures), then near to far.
         let s = &mut self.scratch;
         s.clear();
         s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass != DrawPass::Blend));
         s.sort_unstable_by(|&a, &b| {
             let (x, y) = (at(a), at(b));
-            (x.features, x.mesh, x.texture)
-                .cmp(&(y.features, y.mesh, y.texture))
+            (x.features, x.mesh, x.texture, x.maps)
+                .cmp(&(y.features, y.mesh, y.texture, y.maps))
                 .then(x.view_depth.total_cmp(&y.view_depth))
                 .then(x.entity.cmp(&y.entity))
         });

@@ -1,4 +1,5 @@
-//! Textures: RGBA8 images in sRGB with their sampler settings (glTF's wrap and filter modes).
+//! Textures: RGBA8 images, sRGB-encoded colour or linear data, with their sampler settings
+//! (glTF's wrap and filter modes).
 
 use crate::{Asset, AssetError};
 
@@ -38,8 +39,32 @@ pub struct Sampler {
     pub min_filter: FilterMode,
 }
 
-/// An RGBA8 image whose colour channels are sRGB-encoded (alpha is linear), row-major from
-/// the top-left texel, as glTF and PNG store them.
+/// How a texture's bytes encode their values.
+///
+/// Colour (base colour, emissive) is sRGB-encoded, as glTF and PNG store it; data (normal
+/// maps, occlusion) is linear: glTF requires it so, and decoding it from sRGB would bend the
+/// normals. The GPU uploads an sRGB texture as `Rgba8UnormSrgb`, a linear one as
+/// `Rgba8Unorm`; the reference decodes them the same way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TextureEncoding {
+    /// Colour channels sRGB-encoded, decoded to linear before filtering; alpha linear.
+    #[default]
+    Srgb,
+    /// Every channel linear: `byte / 255`.
+    Linear,
+}
+
+/// An RGBA8 image, row-major from the top-left texel, as glTF and PNG store them; its colour
+/// channels are sRGB-encoded or linear as [`encoding`](Self::encoding) says (alpha is always
+/// linear).
+///
+/// ```
+/// use eyelet_scene::{Sampler, Texture, TextureEncoding};
+/// let flat_normal = Texture::new(1, 1, vec![128, 128, 255, 255], Sampler::default())
+///     .unwrap()
+///     .with_encoding(TextureEncoding::Linear);
+/// assert_eq!(flat_normal.encoding, TextureEncoding::Linear);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     width: u32,
@@ -47,11 +72,13 @@ pub struct Texture {
     rgba8: Vec<u8>,
     /// How the texture is sampled.
     pub sampler: Sampler,
+    /// How the bytes encode values ([`TextureEncoding::Srgb`] from [`Texture::new`]).
+    pub encoding: TextureEncoding,
 }
 
 impl Texture {
-    /// A texture from its size and `width × height × 4` bytes. Refused: a zero size or a byte
-    /// count that does not match.
+    /// An sRGB texture from its size and `width × height × 4` bytes. Refused: a zero size or
+    /// a byte count that does not match.
     pub fn new(
         width: u32,
         height: u32,
@@ -63,9 +90,16 @@ impl Texture {
             height,
             rgba8,
             sampler,
+            encoding: TextureEncoding::Srgb,
         };
         t.validate()?;
         Ok(t)
+    }
+
+    /// This texture with its bytes read as `encoding`.
+    #[must_use]
+    pub fn with_encoding(self, encoding: TextureEncoding) -> Self {
+        Self { encoding, ..self }
     }
 
     /// Width in texels.
@@ -78,7 +112,7 @@ impl Texture {
     pub fn height(&self) -> u32 {
         self.height
     }
-    /// The texel bytes, RGBA, sRGB colour.
+    /// The texel bytes, RGBA, encoded as [`encoding`](Self::encoding) says.
     #[must_use]
     pub fn rgba8(&self) -> &[u8] {
         &self.rgba8

@@ -1,6 +1,7 @@
 //! The math of eyelet, with no ECS and no GPU: the lighting model of the course notes made
 //! numerically safe ([`lighting`]), the notes' vector operations ([`vector`]) and the per-eye
-//! projections a headset needs ([`projection`]).
+//! projections a headset needs ([`projection`]), and the normal, occlusion and emissive maps
+//! ([`surface_maps`]).
 //!
 //! Every function exists twice, in [`f64`](lighting::f64) for the reference renderer and in
 //! [`f32`](lighting::f32) for the GPU path, generated from one source so that the two are the
@@ -8,6 +9,7 @@
 
 pub mod lighting;
 pub mod projection;
+pub mod surface_maps;
 pub mod vector;
 
 pub use lighting::{LightKind, ShadingModel};
