@@ -1,9 +1,11 @@
 // The fragment stage: base colour (texture × vertex colour × material), the alpha mode, the
 // double-sided normal flip, the lighting model summed over the instance's lights, exposure.
 //
-// `eyelet_render::pipeline` prepends SHADING_MODEL, ALPHA_MODE, DOUBLE_SIDED,
+// `eyelet_render::pipeline` prepends SHADING_MODEL, ALPHA_MODE, DOUBLE_SIDED, NORMAL_MAPPED,
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
-// then declares no texture at all) and the `fs_main` entry point, which returns
+// then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
+// sample of that map, or a constant where the key has none, which then declares none),
+// `fragment_tangent` and the `fs_main` entry point, which returns
 // `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
 // `fragment_depth(in)` as the fragment's depth.
 
@@ -24,10 +26,34 @@ fn fragment_depth(in: VertexOutput) -> f32 {
     return saturate(z * in.clip.w);
 }
 
+// The map's tangent-space normal from a linear texel (eyelet_shading::surface_maps).
+fn map_normal(texel: vec3<f32>, scale: f32) -> vec3<f32> {
+    return (texel * 2.0 - 1.0) * vec3<f32>(scale, scale, 1.0);
+}
+
+// The shading normal for unit (or zero) `n`, tangent `t4` (w's sign: handedness) and map
+// normal `m`: normalize(t·m.x + B·m.y + n·m.z) with t orthogonalised against n and
+// B = sign(w)·(n × t); `n` itself where n, t or the result is zero.
+fn perturb_normal(n: vec3<f32>, t4: vec4<f32>, m: vec3<f32>) -> vec3<f32> {
+    let t = normalize_or_zero(t4.xyz - n * dot(n, t4.xyz));
+    let b = cross(n, t) * select(1.0, -1.0, t4.w < 0.0);
+    let p = normalize_or_zero(t * m.x + b * m.y + n * m.z);
+    let zero = vec3<f32>(0.0);
+    return select(p, n, all(n == zero) || all(t == zero) || all(p == zero));
+}
+
+// The factor occlusion puts on the ambient term: 1 + strength·(ao − 1).
+fn occlusion_factor(ao: f32, strength: f32) -> f32 {
+    return 1.0 + strength * (ao - 1.0);
+}
+
 // The fragment's colour; `discard`s a masked fragment below the cutoff.
 fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     // Sampled before any discard, in uniform control flow.
     let texel = base_texture(in.uv);
+    let normal_texel = normal_map(in.uv);
+    let ao = occlusion_map(in.uv);
+    let emissive_texel = emissive_map(in.uv);
     let inst = instances[in.instance];
     let base = texel * in.color;
     // clamp(base.a · material alpha, 0, 1), NaN to 0, before the cutoff test.
@@ -42,15 +68,19 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
         alpha = 1.0;
     }
     var n = in.normal;
+    if NORMAL_MAPPED {
+        let m = map_normal(normal_texel, inst.maps.x);
+        n = perturb_normal(normalize_or_zero(n), fragment_tangent(in), m);
+    }
     if DOUBLE_SIDED && !front {
         n = -n;
     }
     var s: Surface;
-    s.ka = inst.ka_ns.xyz * base.rgb;
+    s.ka = inst.ka_ns.xyz * base.rgb * occlusion_factor(ao, inst.maps.y);
     s.kd = inst.base_color.rgb * base.rgb;
     s.ks = inst.ks_cutoff.xyz;
     s.ns = inst.ka_ns.w;
-    s.emissive = inst.emissive.xyz;
+    s.emissive = inst.emissive.xyz * emissive_texel;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
     let radiance = shade(SHADING_MODEL, s, n, v, in.position, in.instance);

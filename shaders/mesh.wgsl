@@ -2,9 +2,11 @@
 // a storage buffer through the batch's draw-order list, clip position and varyings.
 //
 // `eyelet_render::pipeline` prepends the structural features (the `VertexInput` struct with
-// the attributes the pipeline has, `vertex_uv`, `vertex_color` and the `vs_main` entry point,
-// which passes `@builtin(view_index)` in a multiview pass and 0 in a one-eye pass), then
-// appends lighting.wgsl and fragment.wgsl.
+// the attributes the pipeline has, `vertex_uv`, `vertex_color`, `with_tangent` and the
+// `vs_main` entry point, which passes `@builtin(view_index)` in a multiview pass and 0 in a
+// one-eye pass), then appends lighting.wgsl and fragment.wgsl. In a normal-mapped pipeline
+// it also replaces the TANGENT_VARYING line below with the tangent varying (xyz in
+// render-origin space, unnormalized; w the handedness, negated under a mirroring placement).
 
 // One eye's view. In a one-eye pass the uniform is bound at that eye's dynamic offset, so
 // its view is always `eyes[0]`; the multiview pass indexes `eyes[view_index]`.
@@ -34,6 +36,8 @@ struct Instance {
     ks_cutoff: vec4<f32>,
     // Emitted radiance; w unused.
     emissive: vec4<f32>,
+    // x: the normal map's scale; y: the occlusion map's strength; zw unused.
+    maps: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> views: Views;
@@ -53,6 +57,7 @@ struct VertexOutput {
     @location(4) @interpolate(flat) instance: u32,
     // Which entry of the bound `views` (0 in a one-eye pass).
     @location(5) @interpolate(flat) eye: u32,
+    // TANGENT_VARYING
 };
 
 fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
@@ -67,5 +72,5 @@ fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
     out.color = vertex_color(in);
     out.instance = slot;
     out.eye = eye;
-    return out;
+    return with_tangent(out, in, inst);
 }

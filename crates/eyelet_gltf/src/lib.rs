@@ -38,7 +38,7 @@ mod validate;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use eyelet_scene::{Aabb, Texture};
+use eyelet_scene::{Aabb, Texture, TextureEncoding};
 use glam::{DAffine3, DVec3, Vec3};
 
 pub use error::{ErrorKind, GltfError};
@@ -92,7 +92,8 @@ pub struct GltfScene {
     pub meshes: Vec<GltfMesh>,
     /// Materials, indexed as in the file.
     pub materials: Vec<GltfMaterial>,
-    /// Decoded base colour textures (one per glTF texture a material uses as such).
+    /// Decoded textures: one per glTF texture and encoding the materials use it with
+    /// (sRGB for base colour and emissive, linear for normal and occlusion maps).
     pub textures: Vec<Texture>,
     /// Lights, indexed as in `KHR_lights_punctual`.
     pub lights: Vec<GltfLight>,
@@ -167,14 +168,14 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
     let images = texture::find_images(&parsed, &buffers)?;
 
     // Materials, registering each glTF texture they use as a base colour texture.
-    let mut texture_of: HashMap<usize, usize> = HashMap::new();
-    let mut used_textures: Vec<usize> = Vec::new();
+    let mut texture_of: HashMap<(usize, TextureEncoding), usize> = HashMap::new();
+    let mut used_textures: Vec<(usize, TextureEncoding)> = Vec::new();
     let mut ignored = Vec::new();
     let mut materials = Vec::new();
     for m in doc.materials() {
-        let mut slot = |t: usize| {
-            *texture_of.entry(t).or_insert_with(|| {
-                used_textures.push(t);
+        let mut slot = |t: usize, encoding: TextureEncoding| {
+            *texture_of.entry((t, encoding)).or_insert_with(|| {
+                used_textures.push((t, encoding));
                 used_textures.len() - 1
             })
         };
@@ -182,14 +183,15 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
     }
     if !ignored.is_empty() {
         tracing::warn!(
-            "{}: not drawn yet, ignored: {}",
+            "{}: not drawn, ignored: {}",
             path.display(),
             ignored.join(", ")
         );
     }
-    check_budgets(doc, &used_textures, &images)?;
+    let used: Vec<usize> = used_textures.iter().map(|&(t, _)| t).collect();
+    check_budgets(doc, &used, &images)?;
     let mut textures = Vec::with_capacity(used_textures.len());
-    for &t in &used_textures {
+    for &(t, encoding) in &used_textures {
         let Some(tex) = doc.textures().nth(t) else {
             return error::fail(
                 ErrorKind::Reference,
@@ -198,11 +200,10 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
             );
         };
         let image = tex.source().index();
-        textures.push(texture::decode(
-            &images[image],
-            image,
-            texture::sampler(&tex.sampler()),
-        )?);
+        textures.push(
+            texture::decode(&images[image], image, texture::sampler(&tex.sampler()))?
+                .with_encoding(encoding),
+        );
     }
 
     let mut meshes = Vec::new();
@@ -213,13 +214,18 @@ fn from_bytes(bytes: &[u8], path: &Path) -> Result<GltfScene, At> {
                 Some(i) => mesh::UvUse {
                     set: materials[i].uv_set,
                     transform: materials[i].uv_transform,
+                    tangents: materials[i].normal_texture.is_some(),
                 },
                 None => mesh::UvUse::default(),
             };
             if let Some(prim) = mesh::load_primitive(&m, &p, &buffers, uv)? {
-                let textured = prim
-                    .material
-                    .is_some_and(|i| materials[i].base_color_texture.is_some());
+                let textured = prim.material.is_some_and(|i| {
+                    let m = &materials[i];
+                    m.base_color_texture.is_some()
+                        || m.normal_texture.is_some()
+                        || m.occlusion_texture.is_some()
+                        || m.emissive_texture.is_some()
+                });
                 if textured && prim.mesh.uvs().is_none() {
                     tracing::warn!(
                         "{}: /meshes/{}/primitives/{}: its material has a texture but the primitive has no TEXCOORD_{}; drawn untextured",

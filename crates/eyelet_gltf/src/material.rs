@@ -13,10 +13,16 @@
 //! kA = baseColor.rgb                               ambient sees the surface's colour
 //! ```
 //!
-//! Normal, occlusion, emissive and metallic-roughness textures are not drawn yet (the
-//! lighting model has no term for them): they are ignored with a warning.
+//! The normal map (tangent space, with its `scale`), the occlusion map (its R channel with
+//! `strength`, on the ambient term only) and the emissive texture are drawn
+//! (`eyelet_shading::surface_maps`). Normal and occlusion maps are linear data, the emissive
+//! texture is sRGB colour; a glTF texture used both ways is decoded once per encoding. eyelet
+//! draws one UV set per primitive, with its transform baked into the UVs: a map that reads
+//! another `TEXCOORD_n` or another `KHR_texture_transform` than the base colour texture is
+//! ignored with one warning. Metallic-roughness textures are not drawn (kS and ns are per
+//! material): they are ignored with one warning.
 
-use eyelet_scene::{AlphaMode, Material, ShadingModel};
+use eyelet_scene::{AlphaMode, Material, ShadingModel, TextureEncoding};
 use glam::{Vec2, Vec3, Vec4};
 
 use crate::error::{At, ErrorKind, fail};
@@ -73,6 +79,42 @@ pub struct GltfMaterial {
     pub uv_set: u32,
     /// `KHR_texture_transform` of the base colour texture (identity without one).
     pub uv_transform: UvTransform,
+    /// Index into [`GltfScene::textures`](crate::GltfScene::textures) of the normal map
+    /// (linear), if it is drawn.
+    pub normal_texture: Option<usize>,
+    /// Of the occlusion map (linear), if it is drawn.
+    pub occlusion_texture: Option<usize>,
+    /// Of the emissive texture (sRGB), if it is drawn.
+    pub emissive_texture: Option<usize>,
+}
+
+/// A texture reference's UV set and transform: `tex_coord`, overridden by the transform's
+/// own `texCoord` when it has one.
+fn uv_use(tex_coord: u32, transform: Option<&serde_json::Value>) -> (u32, UvTransform) {
+    let Some(t) = transform else {
+        return (tex_coord, UvTransform::default());
+    };
+    let pair = |key: &str, default: [f32; 2]| {
+        t.get(key)
+            .and_then(|v| v.as_array())
+            .filter(|a| a.len() == 2)
+            .map_or(Vec2::from_array(default), |a| {
+                let f = |i: usize| a[i].as_f64().unwrap_or(default[i] as f64) as f32;
+                Vec2::new(f(0), f(1))
+            })
+    };
+    let set = t
+        .get("texCoord")
+        .and_then(|v| v.as_u64())
+        .map_or(tex_coord, |v| v.min(u32::MAX as u64) as u32);
+    (
+        set,
+        UvTransform {
+            offset: pair("offset", [0.0, 0.0]),
+            rotation: t.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32,
+            scale: pair("scale", [1.0, 1.0]),
+        },
+    )
 }
 
 /// The Blinn-Phong numbers `(kD with alpha, kS, ns)` of a metallic-roughness surface (see
@@ -116,11 +158,12 @@ pub fn default_material() -> Material {
     }
 }
 
-/// Converts material `m`. `texture_slot` maps a glTF texture index to the scene's texture
-/// list (registering it); `ignored` collects the features not drawn, for one warning.
+/// Converts material `m`. `texture_slot` maps a glTF texture index and the encoding it is
+/// read with to the scene's texture list (registering it); `ignored` collects the features
+/// not drawn, for one warning.
 pub(crate) fn load_material(
     m: &gltf::Material<'_>,
-    texture_slot: &mut dyn FnMut(usize) -> usize,
+    texture_slot: &mut dyn FnMut(usize, TextureEncoding) -> usize,
     ignored: &mut Vec<&'static str>,
 ) -> Result<GltfMaterial, At> {
     let i = m.index().unwrap_or(0);
@@ -151,31 +194,104 @@ pub(crate) fn load_material(
         gltf::material::AlphaMode::Mask => AlphaMode::Mask(m.alpha_cutoff().unwrap_or(0.5)),
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
-    let (mut uv_set, mut uv_transform, mut base_color_texture) = (0, UvTransform::default(), None);
+    // The base colour texture decides the primitive's UV set and transform; without one,
+    // the first map that is present does.
+    let mut uv: Option<(u32, UvTransform)> = None;
+    let mut base_color_texture = None;
     if let Some(info) = pbr.base_color_texture() {
-        uv_set = info.tex_coord();
-        if let Some(t) = info.texture_transform() {
-            uv_transform = UvTransform {
-                offset: Vec2::from_array(t.offset()),
-                rotation: t.rotation(),
-                scale: Vec2::from_array(t.scale()),
-            };
-            uv_set = t.tex_coord().unwrap_or(uv_set);
-        }
-        base_color_texture = Some(texture_slot(info.texture().index()));
+        let t = info.texture_transform().map(|t| UvTransform {
+            offset: Vec2::from_array(t.offset()),
+            rotation: t.rotation(),
+            scale: Vec2::from_array(t.scale()),
+        });
+        let set = info
+            .texture_transform()
+            .and_then(|t| t.tex_coord())
+            .unwrap_or(info.tex_coord());
+        uv = Some((set, t.unwrap_or_default()));
+        base_color_texture = Some(texture_slot(info.texture().index(), TextureEncoding::Srgb));
     }
-    for (present, what) in [
-        (m.normal_texture().is_some(), "normal textures"),
-        (m.occlusion_texture().is_some(), "occlusion textures"),
-        (m.emissive_texture().is_some(), "emissive textures"),
-        (
-            pbr.metallic_roughness_texture().is_some(),
-            "metallic-roughness textures",
-        ),
-    ] {
-        if present && !ignored.contains(&what) {
+    const TRANSFORM: &str = "KHR_texture_transform";
+    let normal = m.normal_texture().map(|n| {
+        let (set, t) = uv_use(n.tex_coord(), n.extension_value(TRANSFORM));
+        (n.texture().index(), n.scale(), set, t)
+    });
+    let occlusion = m.occlusion_texture().map(|o| {
+        let (set, t) = uv_use(o.tex_coord(), o.extension_value(TRANSFORM));
+        (o.texture().index(), o.strength(), set, t)
+    });
+    let emissive_map = m.emissive_texture().map(|e| {
+        let t = e.texture_transform().map(|t| UvTransform {
+            offset: Vec2::from_array(t.offset()),
+            rotation: t.rotation(),
+            scale: Vec2::from_array(t.scale()),
+        });
+        let set = e
+            .texture_transform()
+            .and_then(|t| t.tex_coord())
+            .unwrap_or(e.tex_coord());
+        (e.texture().index(), set, t.unwrap_or_default())
+    });
+    let mut same_uvs = |set: u32, t: UvTransform, what: &'static str| -> bool {
+        let (want_set, want_t) = *uv.get_or_insert((set, t));
+        let same = want_set == set && want_t == t;
+        if !same && !ignored.contains(&what) {
             ignored.push(what);
         }
+        same
+    };
+    let mut normal_texture = None;
+    let mut normal_scale = 1.0;
+    if let Some((index, scale, set, t)) = normal {
+        if !scale.is_finite() {
+            return fail(
+                ErrorKind::Material,
+                format!("{ptr}/normalTexture/scale"),
+                "scale must be finite",
+            );
+        }
+        if same_uvs(
+            set,
+            t,
+            "normal textures reading other UVs than the base colour texture",
+        ) {
+            normal_texture = Some(texture_slot(index, TextureEncoding::Linear));
+            normal_scale = scale;
+        }
+    }
+    let mut occlusion_texture = None;
+    let mut occlusion_strength = 1.0;
+    if let Some((index, strength, set, t)) = occlusion {
+        if !(0.0..=1.0).contains(&strength) {
+            return fail(
+                ErrorKind::Material,
+                format!("{ptr}/occlusionTexture/strength"),
+                "strength must be in [0, 1]",
+            );
+        }
+        if same_uvs(
+            set,
+            t,
+            "occlusion textures reading other UVs than the base colour texture",
+        ) {
+            occlusion_texture = Some(texture_slot(index, TextureEncoding::Linear));
+            occlusion_strength = strength;
+        }
+    }
+    let mut emissive_texture = None;
+    if let Some((index, set, t)) = emissive_map
+        && same_uvs(
+            set,
+            t,
+            "emissive textures reading other UVs than the base colour texture",
+        )
+    {
+        emissive_texture = Some(texture_slot(index, TextureEncoding::Srgb));
+    }
+    let (uv_set, uv_transform) = uv.unwrap_or_default();
+    let what = "metallic-roughness textures";
+    if pbr.metallic_roughness_texture().is_some() && !ignored.contains(&what) {
+        ignored.push(what);
     }
     let material = Material {
         model: if m.unlit() {
@@ -189,6 +305,11 @@ pub(crate) fn load_material(
         ns,
         emissive,
         base_color_texture: None,
+        normal_texture: None,
+        normal_scale,
+        occlusion_texture: None,
+        occlusion_strength,
+        emissive_texture: None,
         alpha_mode,
         double_sided: m.double_sided(),
     };
@@ -200,6 +321,9 @@ pub(crate) fn load_material(
         base_color_texture,
         uv_set,
         uv_transform,
+        normal_texture,
+        occlusion_texture,
+        emissive_texture,
     })
 }
 

@@ -3,6 +3,11 @@
 //! attributes, `COLOR_0` (RGB or RGBA), one texture coordinate set, flat normals computed
 //! when `NORMAL` is absent (the spec's rule: the face normal, so vertices are unwelded).
 //!
+//! Tangents only where the primitive's material has a normal map: `TANGENT` (VEC4, w the
+//! handedness) when the file has it and also has `NORMAL` (the spec ignores tangents beside
+//! computed flat normals), computed otherwise by [`eyelet_scene::generate_tangents`] from
+//! the positions, normals and the (transformed) UVs the map reads.
+//!
 //! Points and lines are refused by name (eyelet draws triangles only); a primitive without
 //! `POSITION` or without a whole triangle is skipped with a warning.
 
@@ -30,6 +35,8 @@ pub struct Primitive {
 pub(crate) struct UvUse {
     pub set: u32,
     pub transform: UvTransform,
+    /// The material has a normal map, so the mesh needs tangents.
+    pub tangents: bool,
 }
 
 fn mode_name(mode: Mode) -> &'static str {
@@ -161,6 +168,16 @@ pub(crate) fn load_primitive(
         None => None,
     };
 
+    let tangents = match prim.get(&gltf::Semantic::Tangents) {
+        Some(acc) if uv.tangents && normals.is_some() => Some(
+            attr("TANGENT", &[4], &acc)?
+                .0
+                .chunks_exact(4)
+                .map(Vec4::from_slice)
+                .collect::<Vec<_>>(),
+        ),
+        _ => None,
+    };
     let (positions, normals, colors, uvs, indices) = match normals {
         Some(normals) => (positions, normals, colors, uvs, indices),
         None => flat(&positions, colors.as_deref(), uvs.as_deref(), &indices),
@@ -172,6 +189,13 @@ pub(crate) fn load_primitive(
     }
     if let Some(t) = uvs {
         built = built.with_uvs(t).map_err(asset)?;
+    }
+    match tangents {
+        Some(t) => built = built.with_tangents(t).map_err(asset)?,
+        None if uv.tangents && built.uvs().is_some() => {
+            built = built.with_generated_tangents().map_err(asset)?;
+        }
+        None => {}
     }
     Ok(Some(Primitive {
         mesh: built,

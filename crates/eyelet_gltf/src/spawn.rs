@@ -122,6 +122,9 @@ impl GltfScene {
         for m in &self.materials {
             let mut material = m.material.clone();
             material.base_color_texture = m.base_color_texture.map(|t| s.textures[t]);
+            material.normal_texture = m.normal_texture.map(|t| s.textures[t]);
+            material.occlusion_texture = m.occlusion_texture.map(|t| s.textures[t]);
+            material.emissive_texture = m.emissive_texture.map(|t| s.textures[t]);
             s.materials.push(materials.insert(material)?);
         }
         let needs_default = self

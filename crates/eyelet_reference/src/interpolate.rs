@@ -4,7 +4,7 @@
 //! differently, as on the GPU:
 //!
 //! - **Depth** `z/w` is affine in screen space, so it takes `λ` directly.
-//! - **Varyings** (world position, normal, UV, vertex colour) are affine on the triangle in
+//! - **Varyings** (world position, normal, UV, vertex colour, tangent) are affine on the triangle in
 //!   3D, not on the screen: their perspective-correct weights are `λ_i/w_i` normalized to sum
 //!   to 1. Because every clipped vertex also carries its weights on the original triangle
 //!   ([`ClipVertex::bary`](crate::clip::ClipVertex)), these weights are first mapped back to
@@ -24,6 +24,10 @@ pub struct Varyings {
     pub uv: DVec2,
     /// Linear RGBA vertex colour (white when the mesh has none).
     pub color: DVec4,
+    /// The tangent in world space (the placement's linear part times the vertex tangent,
+    /// not normalized) and its handedness in w, negated under a mirroring placement; zero
+    /// when the mesh has none.
+    pub tangent: DVec4,
 }
 
 impl Varyings {
@@ -35,6 +39,7 @@ impl Varyings {
             normal: v[0].normal * b.x + v[1].normal * b.y + v[2].normal * b.z,
             uv: v[0].uv * b.x + v[1].uv * b.y + v[2].uv * b.z,
             color: v[0].color * b.x + v[1].color * b.y + v[2].color * b.z,
+            tangent: v[0].tangent * b.x + v[1].tangent * b.y + v[2].tangent * b.z,
         }
     }
 }

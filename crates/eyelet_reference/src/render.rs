@@ -13,6 +13,7 @@ use crate::merge::Target;
 use crate::order::draw_order;
 use crate::raster::{ScreenVertex, is_front_facing, rasterize, signed_area, to_screen};
 use crate::sample::Sampled;
+use crate::shade::Maps;
 use crate::shade::Shader;
 use crate::{Coverage, EyeImage, MAX_DIMENSION, ReferenceError, RenderSettings, SceneAssets};
 
@@ -79,9 +80,14 @@ fn decode_textures(
 ) -> Result<HashMap<Handle<Texture>, Sampled>, ReferenceError> {
     let mut out = HashMap::new();
     for (i, item) in frame.items.iter().enumerate() {
-        if let Some(h) = item.texture
-            && !out.contains_key(&h)
+        let m = item.maps;
+        for h in [item.texture, m.normal, m.occlusion, m.emissive]
+            .into_iter()
+            .flatten()
         {
+            if out.contains_key(&h) {
+                continue;
+            }
             let t = assets
                 .textures
                 .get(h)
@@ -140,6 +146,21 @@ fn prepare_item<'a>(
                 .ok_or(ReferenceError::MissingTexture { item: i })?,
         ),
     };
+    let map = |h: Option<Handle<Texture>>| -> Result<Option<&'a Sampled>, ReferenceError> {
+        match h {
+            None => Ok(None),
+            Some(_) if mesh.uvs().is_none() => Err(ReferenceError::MissingUvs { item: i }),
+            Some(h) => textures
+                .get(&h)
+                .map(Some)
+                .ok_or(ReferenceError::MissingTexture { item: i }),
+        }
+    };
+    let maps = Maps {
+        normal: map(item.maps.normal)?,
+        occlusion: map(item.maps.occlusion)?,
+        emissive: map(item.maps.emissive)?,
+    };
     check_indices(i, mesh)?;
     Ok(Prepared {
         index: i as u32,
@@ -149,6 +170,7 @@ fn prepare_item<'a>(
             model: item.features.model,
             material,
             texture,
+            maps,
             lights: lights_of(frame, i, item)?,
             ambient: frame.ambient,
             exposure: frame.exposure,
@@ -262,7 +284,12 @@ fn draw_triangle(
             let l = screen_weights(pos, p);
             Varyings::interpolate(&verts, on_original(perspective_weights(l, inv_w), bary)).uv
         };
-        let footprint_needed = item.shader.texture.is_some_and(Sampled::needs_footprint);
+        let footprint_needed = item
+            .shader
+            .texture
+            .into_iter()
+            .chain(item.shader.maps.iter())
+            .any(Sampled::needs_footprint);
         rasterize(pos, w, h, |x, y, l| {
             let z = depth(l, depths);
             if !target.depth_test(x, y, z) {

@@ -10,7 +10,9 @@
 //! - Wrapping is applied to each integer texel index, per axis, as the Vulkan specification
 //!   defines it, so a bilinear footprint that straddles the border wraps texel by texel.
 //! - Colour channels are decoded from sRGB to linear **before** filtering (what an
-//!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored.
+//!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored. A
+//!   [`TextureEncoding::Linear`] texture (normal and occlusion maps, `Rgba8Unorm` on the
+//!   GPU) reads every channel as `byte / 255`.
 //!
 //! **No mipmaps.** Textures have one level, and the GPU side binds level 0 only. Which filter
 //! a GPU applies then still depends on its level-of-detail estimate: magnifying uses
@@ -21,7 +23,7 @@
 //! The renderer takes the footprint from differences across the pixel's 2×2 quad, as GPUs
 //! do. [`Sampled::sample`] always uses `mag_filter` (a zero footprint).
 
-use eyelet_scene::{FilterMode, Texture, WrapMode};
+use eyelet_scene::{FilterMode, Texture, TextureEncoding, WrapMode};
 use glam::{DVec2, DVec4};
 
 /// A texture prepared for sampling: its texels decoded to linear once, so filtering reads
@@ -39,10 +41,16 @@ pub struct Sampled {
 }
 
 impl Sampled {
-    /// Decodes `texture`'s texels (colour from sRGB, alpha as stored) and keeps its sampler.
+    /// Decodes `texture`'s texels (colour from sRGB, or as stored for a linear texture;
+    /// alpha as stored) and keeps its sampler.
     #[must_use]
     pub fn new(texture: &Texture) -> Self {
-        let table = crate::srgb::srgb8_decode_table();
+        let srgb = crate::srgb::srgb8_decode_table();
+        let linear: [f64; 256] = std::array::from_fn(|i| i as f64 / 255.0);
+        let table = match texture.encoding {
+            TextureEncoding::Srgb => &srgb,
+            TextureEncoding::Linear => &linear,
+        };
         let texels = texture
             .rgba8()
             .chunks_exact(4)

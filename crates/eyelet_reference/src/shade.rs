@@ -4,10 +4,17 @@
 //! ```text
 //! base   = texture(uv) · vertex colour                  (linear RGBA; 1 where absent)
 //! alpha  = clamp(base.a · material.base_color.a, 0, 1)
-//! N      = normalize(interpolated normal), negated on the back of a double-sided face
+//! N      = normalize(interpolated normal)
+//! N      = perturb_normal(N, interpolated tangent, map_normal(normal map(uv), scale))
+//!          (with a normal map), then negated on the back of a double-sided face
 //! V      = normalize(eye − world position)
-//! rgb    = expose(shade(model, material.surface(base.rgb), N, V, p, La, lights), exposure)
+//! s      = material.surface(base.rgb); s.kA ·= occlusion_factor(occlusion map(uv).r,
+//!          strength) (with an occlusion map); s.emissive ·= emissive texture(uv).rgb
+//! rgb    = expose(shade(model, s, N, V, p, La, lights), exposure)
 //! ```
+//!
+//! The maps are `eyelet_shading::surface_maps`; every texture is sampled with the same
+//! footprint, each with its own sampler.
 //!
 //! [`Material::surface`] multiplies `base` by the material's base colour itself (for `kD`,
 //! and by `kA` for the ambient term), so the base colour is applied once, there. Every step
@@ -17,6 +24,7 @@
 
 use eyelet_scene::{DrawPass, Material, ShadingModel};
 use eyelet_shading::lighting::f64 as l64;
+use eyelet_shading::surface_maps::f64 as maps;
 use glam::{DVec2, DVec3, DVec4};
 
 use crate::interpolate::Varyings;
@@ -32,6 +40,8 @@ pub struct Shader<'a> {
     pub material: &'a Material,
     /// The base-colour texture, decoded, if the item is textured.
     pub texture: Option<&'a Sampled>,
+    /// The other maps the item samples, decoded.
+    pub maps: Maps<'a>,
     /// The lights that reach the item, world space.
     pub lights: Vec<l64::Light>,
     /// `La`, linear.
@@ -42,6 +52,35 @@ pub struct Shader<'a> {
     pub pass: DrawPass,
     /// The alpha-mask cutoff (only read for [`DrawPass::Mask`]).
     pub cutoff: f64,
+}
+
+/// The decoded normal, occlusion and emissive maps of a draw item (each only where its
+/// features sample it).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Maps<'a> {
+    /// Linear tangent-space normal map.
+    pub normal: Option<&'a Sampled>,
+    /// Linear occlusion map (R).
+    pub occlusion: Option<&'a Sampled>,
+    /// sRGB emissive texture.
+    pub emissive: Option<&'a Sampled>,
+}
+
+impl<'a> Maps<'a> {
+    /// The maps in the order the footprint check walks them.
+    pub fn iter(&self) -> impl Iterator<Item = &'a Sampled> {
+        [self.normal, self.occlusion, self.emissive]
+            .into_iter()
+            .flatten()
+    }
+}
+
+/// One texture at `uv` with the pixel's footprint (magnifying without one).
+fn sample(t: &Sampled, uv: DVec2, footprint: Option<(DVec2, DVec2)>) -> DVec4 {
+    match footprint {
+        Some((dx, dy)) => t.sample_footprint(uv, dx, dy),
+        None => t.sample(uv),
+    }
 }
 
 impl Shader<'_> {
@@ -62,11 +101,9 @@ impl Shader<'_> {
         front_facing: bool,
         eye: DVec3,
     ) -> Option<DVec4> {
-        let texel = match (self.texture, footprint) {
-            (Some(t), Some((dx, dy))) => t.sample_footprint(v.uv, dx, dy),
-            (Some(t), None) => t.sample(v.uv),
-            (None, _) => DVec4::ONE,
-        };
+        let texel = self
+            .texture
+            .map_or(DVec4::ONE, |t| sample(t, v.uv, footprint));
         let base = texel * v.color;
         let alpha = clamp01(base.w * self.material.base_color.w as f64);
         let alpha = match self.pass {
@@ -75,8 +112,20 @@ impl Shader<'_> {
             DrawPass::Mask => 1.0,
             DrawPass::Blend => alpha,
         };
-        let surface = self.material.surface(base.truncate());
+        let mut surface = self.material.surface(base.truncate());
+        if let Some(t) = self.maps.occlusion {
+            let ao = sample(t, v.uv, footprint).x;
+            surface.ka *= maps::occlusion_factor(ao, self.material.occlusion_strength as f64);
+        }
+        if let Some(t) = self.maps.emissive {
+            surface.emissive *= sample(t, v.uv, footprint).truncate();
+        }
         let mut n = v.normal.normalize_or_zero();
+        if let Some(t) = self.maps.normal {
+            let texel = sample(t, v.uv, footprint).truncate();
+            let m = maps::map_normal(texel, self.material.normal_scale as f64);
+            n = maps::perturb_normal(n, v.tangent, m);
+        }
         if !front_facing {
             n = -n;
         }
@@ -106,6 +155,7 @@ mod tests {
             normal,
             uv: DVec2::ZERO,
             color: DVec4::ONE,
+            tangent: DVec4::ZERO,
         }
     }
 
@@ -114,6 +164,7 @@ mod tests {
             model: material.model,
             material,
             texture: None,
+            maps: Maps::default(),
             lights: vec![l64::Light {
                 kind: LightKind::Directional,
                 radiance: DVec3::ONE,

@@ -3,7 +3,10 @@
 //!
 //! `world = world_from_local · position`, `clip = clip_from_world · world`; the normal is
 //! `normal_from_local · normal` (the inverse-transpose, so non-uniform and negative scale
-//! keep it perpendicular), left unnormalized as the GPU's vertex shader leaves it.
+//! keep it perpendicular), left unnormalized as the GPU's vertex shader leaves it. A tangent
+//! is a direction along the surface, so it takes the linear part itself; its handedness is
+//! negated under a mirroring placement (the cross product `N × T` of transformed vectors
+//! flips with the determinant, and the bitangent must not).
 
 use eyelet_scene::{DrawItem, Mesh};
 use glam::{DMat4, DVec2, DVec4};
@@ -11,11 +14,14 @@ use glam::{DMat4, DVec2, DVec4};
 use crate::interpolate::Varyings;
 
 /// Every vertex of `mesh` as `item` places it in the world. Vertices without UVs get
-/// `(0, 0)`, without colours white, so the fragment stage need not branch on them.
+/// `(0, 0)`, without colours white, without tangents zero, so the fragment stage need not branch on them.
 #[must_use]
 pub fn world_vertices(item: &DrawItem, mesh: &Mesh) -> Vec<Varyings> {
     let uvs = mesh.uvs();
     let colors = mesh.colors();
+    let tangents = mesh.tangents();
+    let linear = item.world_from_local.matrix3;
+    let handedness = if item.features.mirrored { -1.0 } else { 1.0 };
     mesh.positions()
         .iter()
         .zip(mesh.normals())
@@ -29,6 +35,9 @@ pub fn world_vertices(item: &DrawItem, mesh: &Mesh) -> Vec<Varyings> {
             color: colors
                 .and_then(|c| c.get(i))
                 .map_or(DVec4::ONE, |c| c.as_dvec4()),
+            tangent: tangents.and_then(|t| t.get(i)).map_or(DVec4::ZERO, |t| {
+                (linear * t.truncate().as_dvec3()).extend(t.w as f64 * handedness)
+            }),
         })
         .collect()
 }

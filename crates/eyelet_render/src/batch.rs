@@ -5,7 +5,7 @@
 //! ([`DrawItem::slot`](eyelet_scene::DrawItem::slot)): reordering or culling rewrites only
 //! that small list, never the instance data.
 
-use eyelet_scene::{DrawOrder, GatheredFrame, Handle, Mesh, Texture};
+use eyelet_scene::{DrawMaps, DrawOrder, GatheredFrame, Handle, Mesh, Texture};
 
 use crate::pipeline::PipelineKey;
 
@@ -18,6 +18,8 @@ pub(crate) struct Batch {
     pub mesh: Handle<Mesh>,
     /// The bound base-colour texture.
     pub texture: Option<Handle<Texture>>,
+    /// The bound normal, occlusion and emissive maps.
+    pub maps: DrawMaps,
     /// The first entry of the draw-order list.
     pub first: u32,
     /// The number of instances.
@@ -63,6 +65,7 @@ impl Plan {
                     .with_fragment_depth(fragment_depth),
                 mesh: item.mesh,
                 texture: item.texture,
+                maps: item.maps,
                 first: run.first,
                 count: run.count,
             });

@@ -133,6 +133,7 @@ fn pass(
     let mut bound_pipeline = None;
     let mut bound_mesh = None;
     let mut bound_texture = None;
+    let mut bound_maps = None;
     for b in &input.plan.batches {
         let (Some(pipeline), Some(mesh)) = (input.pipelines.get(&b.key), input.scene.mesh(b.mesh))
         else {
@@ -157,6 +158,16 @@ fn pass(
                 out.texture_binds += 1;
             }
         }
+        if b.key.has_maps() {
+            let Some(group) = input.scene.maps(&b.maps) else {
+                continue;
+            };
+            if bound_maps != Some(b.maps) {
+                rp.set_bind_group(2, group, &[]);
+                bound_maps = Some(b.maps);
+                out.texture_binds += 1;
+            }
+        }
         if bound_mesh != Some(b.mesh) {
             let mut slot = 0;
             let mut set = |buf: &wgpu::Buffer| {
@@ -165,13 +176,19 @@ fn pass(
             };
             set(&mesh.positions);
             set(&mesh.normals);
-            if b.key.textured {
+            if b.key.uses_uvs() {
                 let Some(uvs) = &mesh.uvs else { continue };
                 set(uvs);
             }
             if b.key.vertex_colors {
                 let Some(colors) = &mesh.colors else { continue };
                 set(colors);
+            }
+            if b.key.normal_mapped {
+                let Some(tangents) = &mesh.tangents else {
+                    continue;
+                };
+                set(tangents);
             }
             rp.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             bound_mesh = Some(b.mesh);

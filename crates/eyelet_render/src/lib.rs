@@ -410,18 +410,30 @@ impl Renderer {
         }
         for b in &self.plan.batches {
             up.assets += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
-            if b.key.textured
-                && let Some(t) = b.texture
-                && let Some(tex) = assets.textures.get(t)
+            let m = b.maps;
+            for t in [
+                b.texture.filter(|_| b.key.textured),
+                m.normal,
+                m.occlusion,
+                m.emissive,
+            ]
+            .into_iter()
+            .flatten()
             {
-                let sampler = self.pipelines.sampler(&device, &tex.sampler);
-                up.assets += self.scene.ensure_texture(
-                    &self.ctx,
-                    &self.pipelines.layouts,
-                    &sampler,
-                    assets.textures,
-                    t,
-                );
+                if let Some(tex) = assets.textures.get(t) {
+                    let sampler = self.pipelines.sampler(&device, &tex.sampler);
+                    up.assets += self.scene.ensure_texture(
+                        &self.ctx,
+                        &self.pipelines.layouts,
+                        &sampler,
+                        assets.textures,
+                        t,
+                    );
+                }
+            }
+            if b.key.has_maps() {
+                self.scene
+                    .ensure_maps(&device, &self.pipelines.layouts, b.maps);
             }
         }
         let layouts = &self.pipelines.layouts;

@@ -136,13 +136,11 @@ mod tests {
             mesh,
             material,
             texture: None,
+            maps: eyelet_scene::DrawMaps::default(),
             features: eyelet_scene::DrawFeatures {
                 pass: eyelet_scene::DrawPass::Opaque,
                 model: eyelet_scene::ShadingModel::Lambert,
-                textured: false,
-                vertex_colors: false,
-                double_sided: false,
-                mirrored: false,
+                ..Default::default()
             },
             alpha_cutoff: 0.0,
             world_from_local: glam::DAffine3::IDENTITY,

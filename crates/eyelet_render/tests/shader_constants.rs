@@ -18,6 +18,7 @@ fn wgsl_constants() -> Vec<(String, naga::Literal)> {
         vertex_colors: false,
         double_sided: false,
         mirrored: false,
+        ..DrawFeatures::default()
     };
     let key = PipelineKey::new(&features, false, 1, wgpu::TextureFormat::Rgba8UnormSrgb);
     let src = shader_source(&key);

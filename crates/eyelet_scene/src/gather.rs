@@ -51,9 +51,10 @@ pub struct GatheredView {
 }
 
 /// Which merge pass an item is drawn in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum DrawPass {
     /// Depth-tested and written, no blending.
+    #[default]
     Opaque,
     /// Like opaque, with fragments below the cutoff discarded.
     Mask,
@@ -63,7 +64,7 @@ pub enum DrawPass {
 
 /// The structural features of a draw: what a pipeline depends on. Light kinds and counts
 /// are data, not features.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct DrawFeatures {
     /// The pass (from the material's alpha mode).
     pub pass: DrawPass,

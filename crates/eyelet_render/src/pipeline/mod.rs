@@ -42,6 +42,12 @@ pub struct PipelineKey {
     /// ([`Capabilities::depth_precision_lost`](crate::Capabilities::depth_precision_lost)).
     /// It turns off the early depth test, so it is used only there.
     pub fragment_depth: bool,
+    /// A normal map is sampled (and the mesh's tangents are a vertex attribute).
+    pub normal_mapped: bool,
+    /// An occlusion map is sampled.
+    pub occlusion_mapped: bool,
+    /// An emissive texture is sampled.
+    pub emissive_mapped: bool,
 }
 
 impl PipelineKey {
@@ -64,7 +70,22 @@ impl PipelineKey {
             samples,
             format,
             fragment_depth: false,
+            normal_mapped: features.normal_mapped,
+            occlusion_mapped: features.occlusion_mapped,
+            emissive_mapped: features.emissive_mapped,
         }
+    }
+
+    /// Whether group 2 (the normal, occlusion and emissive maps) is bound.
+    #[must_use]
+    pub fn has_maps(&self) -> bool {
+        self.normal_mapped || self.occlusion_mapped || self.emissive_mapped
+    }
+
+    /// Whether the mesh's UVs are a vertex attribute (some texture is sampled).
+    #[must_use]
+    pub fn uses_uvs(&self) -> bool {
+        self.textured || self.has_maps()
     }
 
     /// This key with the depth written by the fragment stage or not.
@@ -83,8 +104,14 @@ pub(crate) struct Layouts {
     pub frame: wgpu::BindGroupLayout,
     /// Group 1: the base-colour texture and its sampler (textured pipelines only).
     pub texture: wgpu::BindGroupLayout,
+    /// Group 2: the normal, occlusion and emissive maps, each texture then sampler (bindings
+    /// 0–5), in pipelines whose key has any; a shader declares only the maps its key has.
+    pub maps: wgpu::BindGroupLayout,
     untextured: wgpu::PipelineLayout,
     textured: wgpu::PipelineLayout,
+    /// With group 2, without and with group 1.
+    mapped: wgpu::PipelineLayout,
+    textured_mapped: wgpu::PipelineLayout,
 }
 
 fn entry(
@@ -145,6 +172,35 @@ impl Layouts {
                 ),
             ],
         });
+        let texture_entry = |binding: u32| {
+            entry(
+                binding,
+                wgpu::ShaderStages::FRAGMENT,
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+            )
+        };
+        let sampler_entry = |binding: u32| {
+            entry(
+                binding,
+                wgpu::ShaderStages::FRAGMENT,
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            )
+        };
+        let maps = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("eyelet material maps"),
+            entries: &[
+                texture_entry(0),
+                sampler_entry(1),
+                texture_entry(2),
+                sampler_entry(3),
+                texture_entry(4),
+                sampler_entry(5),
+            ],
+        });
         let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("eyelet mesh"),
@@ -154,11 +210,16 @@ impl Layouts {
         };
         let untextured = layout(&[Some(&frame)]);
         let textured = layout(&[Some(&frame), Some(&texture)]);
+        let mapped = layout(&[Some(&frame), None, Some(&maps)]);
+        let textured_mapped = layout(&[Some(&frame), Some(&texture), Some(&maps)]);
         Self {
             frame,
             texture,
+            maps,
             untextured,
             textured,
+            mapped,
+            textured_mapped,
         }
     }
 }
@@ -175,6 +236,7 @@ const POSITION: [wgpu::VertexAttribute; 1] = attribute(0, wgpu::VertexFormat::Fl
 const NORMAL: [wgpu::VertexAttribute; 1] = attribute(1, wgpu::VertexFormat::Float32x3);
 const UV: [wgpu::VertexAttribute; 1] = attribute(2, wgpu::VertexFormat::Float32x2);
 const COLOR: [wgpu::VertexAttribute; 1] = attribute(3, wgpu::VertexFormat::Float32x4);
+const TANGENT: [wgpu::VertexAttribute; 1] = attribute(4, wgpu::VertexFormat::Float32x4);
 
 fn buffer(stride: u64, attributes: &[wgpu::VertexAttribute]) -> wgpu::VertexBufferLayout<'_> {
     wgpu::VertexBufferLayout {
@@ -191,19 +253,23 @@ fn create(device: &wgpu::Device, layouts: &Layouts, key: &PipelineKey) -> wgpu::
         source: wgpu::ShaderSource::Wgsl(shader_source(key).into()),
     });
     let mut buffers = vec![Some(buffer(12, &POSITION)), Some(buffer(12, &NORMAL))];
-    if key.textured {
+    if key.uses_uvs() {
         buffers.push(Some(buffer(8, &UV)));
     }
     if key.vertex_colors {
         buffers.push(Some(buffer(16, &COLOR)));
     }
+    if key.normal_mapped {
+        buffers.push(Some(buffer(16, &TANGENT)));
+    }
     let blend = key.pass == DrawPass::Blend;
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("eyelet mesh"),
-        layout: Some(if key.textured {
-            &layouts.textured
-        } else {
-            &layouts.untextured
+        layout: Some(match (key.textured, key.has_maps()) {
+            (false, false) => &layouts.untextured,
+            (true, false) => &layouts.textured,
+            (false, true) => &layouts.mapped,
+            (true, true) => &layouts.textured_mapped,
         }),
         vertex: wgpu::VertexState {
             module: &module,

@@ -1,7 +1,7 @@
 //! Meshes and textures on the GPU: uploaded when added or changed (their asset stamp is
 //! newer than the one uploaded), replaced in place, freed with their store entry.
 
-use eyelet_scene::{Assets, Handle, Mesh, Texture};
+use eyelet_scene::{Assets, DrawMaps, Handle, Mesh, Texture, TextureEncoding};
 use wgpu::util::DeviceExt;
 
 use super::SceneBuffers;
@@ -15,6 +15,7 @@ pub(crate) struct GpuMesh {
     pub normals: wgpu::Buffer,
     pub uvs: Option<wgpu::Buffer>,
     pub colors: Option<wgpu::Buffer>,
+    pub tangents: Option<wgpu::Buffer>,
     pub indices: wgpu::Buffer,
     pub index_count: u32,
     pub(super) bytes: u64,
@@ -26,6 +27,7 @@ impl GpuMesh {
             .into_iter()
             .chain(self.uvs.as_ref())
             .chain(self.colors.as_ref())
+            .chain(self.tangents.as_ref())
     }
 
     pub(super) fn destroy(&self) {
@@ -33,11 +35,14 @@ impl GpuMesh {
     }
 }
 
-/// A base-colour texture with its bind group (texture and sampler).
+/// A texture with its bind group as a base colour (texture and sampler), and its view and
+/// sampler for the material-map groups.
 pub(crate) struct GpuTexture {
     pub(super) stamp: u64,
     pub(super) texture: wgpu::Texture,
     pub bind_group: wgpu::BindGroup,
+    pub(super) view: wgpu::TextureView,
+    pub(super) sampler: wgpu::Sampler,
     pub(super) bytes: u64,
 }
 
@@ -81,6 +86,9 @@ impl SceneBuffers {
         let colors = mesh
             .colors()
             .map(|c| make("mesh colours", bytemuck::cast_slice(c), v));
+        let tangents = mesh
+            .tangents()
+            .map(|t| make("mesh tangents", bytemuck::cast_slice(t), v));
         let indices = make(
             "mesh indices",
             bytemuck::cast_slice(mesh.indices()),
@@ -90,6 +98,7 @@ impl SceneBuffers {
             .into_iter()
             .chain(uvs.as_ref())
             .chain(colors.as_ref())
+            .chain(tangents.as_ref())
             .map(wgpu::Buffer::size)
             .sum();
         self.tally.buffers += bytes;
@@ -101,6 +110,7 @@ impl SceneBuffers {
                 normals,
                 uvs,
                 colors,
+                tangents,
                 indices,
                 index_count: mesh.indices().len() as u32,
                 bytes,
@@ -128,18 +138,22 @@ impl SceneBuffers {
             self.tally.textures -= old.bytes;
             old.texture.destroy();
         }
+        self.texture_generation += 1;
         let size = wgpu::Extent3d {
             width: tex.width(),
             height: tex.height(),
             depth_or_array_layers: 1,
         };
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("base colour"),
+            label: Some("texture"),
             size,
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            format: match tex.encoding {
+                TextureEncoding::Srgb => wgpu::TextureFormat::Rgba8UnormSrgb,
+                TextureEncoding::Linear => wgpu::TextureFormat::Rgba8Unorm,
+            },
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
@@ -181,10 +195,79 @@ impl SceneBuffers {
                 stamp,
                 texture,
                 bind_group,
+                view,
+                sampler: sampler.clone(),
                 bytes,
             },
         );
         bytes
+    }
+
+    /// Builds the group-2 bind group of `maps` (whose textures must be uploaded) unless one
+    /// built since the last texture upload or removal is kept; a map the draw has none of is
+    /// bound to a 1×1 placeholder its shader does not declare.
+    pub fn ensure_maps(&mut self, device: &wgpu::Device, layouts: &Layouts, maps: DrawMaps) {
+        let generation = self.texture_generation;
+        if self
+            .map_groups
+            .get(&maps)
+            .is_some_and(|(g, _)| *g == generation)
+        {
+            return;
+        }
+        if self.placeholder.is_none() {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("map placeholder"),
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            self.tally.textures += 4;
+            let view = texture.create_view(&Default::default());
+            let sampler = device.create_sampler(&Default::default());
+            self.placeholder = Some((texture, view, sampler));
+        }
+        let Some((_, pv, ps)) = &self.placeholder else {
+            return;
+        };
+        let mut entries = Vec::with_capacity(6);
+        for (k, h) in [maps.normal, maps.occlusion, maps.emissive]
+            .into_iter()
+            .enumerate()
+        {
+            let (view, sampler) = match h.and_then(|h| self.textures.get(&h)) {
+                Some(t) => (&t.view, &t.sampler),
+                None if h.is_some() => return,
+                None => (pv, ps),
+            };
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 * k as u32,
+                resource: wgpu::BindingResource::TextureView(view),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 * k as u32 + 1,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            });
+        }
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("material maps"),
+            layout: &layouts.maps,
+            entries: &entries,
+        });
+        self.map_groups.insert(maps, (generation, group));
+    }
+
+    /// The group-2 bind group of `maps` (after [`ensure_maps`](Self::ensure_maps)).
+    pub fn maps(&self, maps: &DrawMaps) -> Option<&wgpu::BindGroup> {
+        self.map_groups.get(maps).map(|(_, g)| g)
     }
 
     /// The GPU copy of a mesh.

@@ -28,6 +28,8 @@ pub(crate) struct GpuInstance {
     pub ka_ns: [f32; 4],
     pub ks_cutoff: [f32; 4],
     pub emissive: [f32; 4],
+    /// x: the normal map's scale; y: the occlusion strength; zw unused.
+    pub maps: [f32; 4],
 }
 
 /// The bytes one instance slot takes in the instance buffer (placement, normal matrix and
@@ -142,6 +144,7 @@ impl SceneBuffers {
                 ka_ns: m.ka.extend(m.ns).to_array(),
                 ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
                 emissive: m.emissive.extend(0.0).to_array(),
+                maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
             };
             if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
                 shadow.instances[slot] = instance;

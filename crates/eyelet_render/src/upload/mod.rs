@@ -103,6 +103,13 @@ impl GrowBuffer {
 pub(crate) struct SceneBuffers {
     meshes: HashMap<Handle<Mesh>, GpuMesh>,
     textures: HashMap<Handle<Texture>, GpuTexture>,
+    /// Counts texture uploads and removals: a material-map bind group built at an older
+    /// count may name a replaced texture.
+    texture_generation: u64,
+    /// Material-map bind groups (group 2) by the maps they bind, with the generation built at.
+    map_groups: HashMap<eyelet_scene::DrawMaps, (u64, wgpu::BindGroup)>,
+    /// The 1×1 texture (view and sampler) bound for a map a draw does not have.
+    placeholder: Option<(wgpu::Texture, wgpu::TextureView, wgpu::Sampler)>,
     /// The mesh and texture store stamps at the last check for removed assets.
     mesh_stamp: Option<u64>,
     texture_stamp: Option<u64>,
@@ -217,6 +224,9 @@ impl SceneBuffers {
         Self {
             meshes: HashMap::new(),
             textures: HashMap::new(),
+            texture_generation: 0,
+            map_groups: HashMap::new(),
+            placeholder: None,
             mesh_stamp: None,
             texture_stamp: None,
             views,
@@ -273,6 +283,7 @@ impl SceneBuffers {
                 }
             }
         }
+        let textures_before = self.textures.len();
         let tally = &mut self.tally;
         free(assets.meshes, &mut self.mesh_stamp, &mut self.meshes, |m| {
             tally.buffers -= m.bytes;
@@ -287,6 +298,11 @@ impl SceneBuffers {
                 t.texture.destroy();
             },
         );
+        if self.textures.len() != textures_before {
+            // A freed texture may be in a map group: drop them all (rebuilt when drawn).
+            self.texture_generation += 1;
+            self.map_groups.clear();
+        }
     }
 
     /// Writes the light array if the lights or the light-list stride changed since the last
