@@ -1,6 +1,6 @@
 //! `eyelet accuracy`: renders eyelet_render's [`accuracy_scenes`] (each shading model, a
 //! textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
-//! double-sided faces) on the GPU and with the f64 reference rasterizer, measures the
+//! double-sided faces, normal / occlusion / emissive maps) on the GPU and with the f64 reference rasterizer, measures the
 //! difference as DESIGN.md says, prints a table and writes `accuracy.md` with the image pairs
 //! and amplified difference images, so a user can check a driver.
 //!

@@ -423,6 +423,7 @@ pub fn accuracy_scenes() -> Vec<TestScene> {
         super::non_uniform_scale(),
         super::mirrored_scale(),
         grazing_specular(),
+        super::surface_maps(),
     ]
 }
 

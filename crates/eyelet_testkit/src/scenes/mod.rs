@@ -1,15 +1,17 @@
 //! Scenes built through the real scene API (a bevy `World`, [`init_scene`],
 //! [`add_scene_systems`]) for tests, accuracy runs and benchmarks: each shading model,
 //! a textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
-//! double-sided faces, lights grazing shiny quads, and the edge cases of the lighting model.
+//! double-sided faces, lights grazing shiny quads, normal / occlusion / emissive maps, and
+//! the edge cases of the lighting model.
 //!
 //! Every scene is seen from the default [`StereoView`] (head at 1.6 m, looking along −Z,
 //! 90° × 90° field of view) and has already run its systems once.
 //!
 //! This module is the harness ([`TestScene`] and its helpers); the scenes are built in
-//! `features.rs` and `placement.rs`.
+//! `features.rs`, `placement.rs` and `maps.rs`.
 
 mod features;
+mod maps;
 mod placement;
 
 use bevy_ecs::prelude::*;
@@ -24,6 +26,7 @@ pub use features::{
     accuracy_scenes, alpha_blend, alpha_mask, cubes, double_sided, edge_cases, grazing_specular,
     inside_view, many_lights, shading, spot_cone, textured_quad, vertex_colors,
 };
+pub use maps::{bump_normal_map, occlusion_map, surface_maps};
 pub use placement::{mirrored_scale, non_uniform_scale};
 
 /// A world with the scene systems, ready to render after [`update`](Self::update).
