@@ -343,6 +343,88 @@ fn staged_with(scene: &GltfScene, edit: impl Fn(&mut Material)) -> TestScene {
     staged("edited", &s, DQuat::IDENTITY)
 }
 
+/// DracoSphereLights has a normal map (with the file's TANGENTs): the GPU matches the
+/// reference with it, and the same model without it shades differently on much of the
+/// sphere. The file's map is nearly flat (R 124–129, G 126–129, B 253–255: a tilt of at
+/// most ~1.5 %), so most pixels change by a step or two, not more.
+#[test]
+fn sphere_lights_normal_map_changes_the_shading_and_matches_the_reference() {
+    let Some(root) = assets() else { return };
+    let scene = load(&root.join("DracoSphereLights/sphere_lights.gltf"));
+    assert!(
+        scene.materials.iter().any(|m| m.normal_texture.is_some()),
+        "the file's normal map was not loaded"
+    );
+    let prims = scene.meshes.iter().flat_map(|m| &m.primitives);
+    assert!(
+        prims.clone().all(|p| p.mesh.tangents().is_some()),
+        "a normal-mapped primitive has no tangents"
+    );
+    let mapped = staged("sphere_lights", &scene, three_quarter());
+    assert!(
+        mapped
+            .frame()
+            .items
+            .iter()
+            .any(|i| i.features.normal_mapped),
+        "no item is drawn normal-mapped"
+    );
+    let mut failures = Vec::new();
+    let (with_map, psnr) = check("sphere_lights", &mapped, &mut failures);
+    let mut plain = scene.clone();
+    for m in &mut plain.materials {
+        m.normal_texture = None;
+    }
+    let plain = staged(
+        "sphere_lights without its normal map",
+        &plain,
+        three_quarter(),
+    );
+    let (without, _) = check("sphere_lights without map", &plain, &mut failures);
+    let covered = with_map[0]
+        .coverage
+        .iter()
+        .filter(|c| c.is_covered())
+        .count();
+    let changed = (0..with_map[0].srgb8.len())
+        .filter(|&i| with_map[0].coverage[i].is_covered())
+        .filter(|&i| {
+            let (a, b) = (with_map[0].srgb8[i], without[0].srgb8[i]);
+            (0..3).any(|k| a[k] != b[k])
+        })
+        .count();
+    eprintln!(
+        "normal map: {psnr:.2} dB against the reference; {changed} of {covered} covered pixels \
+         change without it"
+    );
+    // Measured: 186 of 1425 (13 %) on lavapipe.
+    if (changed as f64) < 0.1 * covered as f64 {
+        failures.push(format!(
+            "the normal map changes only {changed} of {covered} covered pixels"
+        ));
+    }
+    // The same map with glTF's `scale` at 30 (tilts up to ~40 %): a fifth of the sphere
+    // changes by more than 4/255 in the reference (measured: 366 of 1425 on lavapipe's
+    // coverage; the GPU then matched at 56.5 dB, p99.9 up to 3).
+    let mut strong = scene.clone();
+    for m in &mut strong.materials {
+        m.material.normal_scale = 30.0;
+    }
+    let strong = staged("sphere_lights scale 30", &strong, three_quarter());
+    let strong = reference(&strong);
+    let changed_a_lot = (0..strong[0].srgb8.len())
+        .filter(|&i| strong[0].coverage[i].is_covered() && without[0].coverage[i].is_covered())
+        .filter(|&i| (0..3).any(|k| strong[0].srgb8[i][k].abs_diff(without[0].srgb8[i][k]) > 4))
+        .count();
+    eprintln!("scale 30: {changed_a_lot} of {covered} pixels change by more than 4/255");
+    if (changed_a_lot as f64) < 0.2 * covered as f64 {
+        failures.push(format!(
+            "at scale 30 only {changed_a_lot} of {covered} pixels change by more than 4/255"
+        ));
+    }
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
 #[test]
 fn texture_settings_test_wrap_modes_match_the_reference() {
     let Some(root) = assets() else { return };

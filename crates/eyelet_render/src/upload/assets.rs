@@ -152,11 +152,26 @@ impl SceneBuffers {
             dimension: wgpu::TextureDimension::D2,
             format: match tex.encoding {
                 TextureEncoding::Srgb => wgpu::TextureFormat::Rgba8UnormSrgb,
-                TextureEncoding::Linear => wgpu::TextureFormat::Rgba8Unorm,
+                TextureEncoding::Linear => wgpu::TextureFormat::Rgba16Float,
             },
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         });
+        // Linear data (normal and occlusion maps) goes up as 16-bit floats holding
+        // `byte / 255`: the same values as Rgba8Unorm, but filtered in float. The software
+        // rasterizers filter 8-bit unorm texels to 8 bits, which on a normal map's texel-to-
+        // texel noise moves the shading normal by up to 1/255 (several 1/255 steps of colour
+        // under bright lights; measured on DracoSphereLights' map).
+        let widened: Vec<u16>;
+        let (bytes, texel_size): (&[u8], u32) = match tex.encoding {
+            TextureEncoding::Srgb => (tex.rgba8(), 4),
+            TextureEncoding::Linear => {
+                let table: [u16; 256] =
+                    std::array::from_fn(|i| half::f16::from_f32(i as f32 / 255.0).to_bits());
+                widened = tex.rgba8().iter().map(|&b| table[b as usize]).collect();
+                (bytemuck::cast_slice(&widened), 8)
+            }
+        };
         ctx.queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture: &texture,
@@ -164,10 +179,10 @@ impl SceneBuffers {
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
-            tex.rgba8(),
+            bytes,
             wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(4 * tex.width()),
+                bytes_per_row: Some(texel_size * tex.width()),
                 rows_per_image: Some(tex.height()),
             },
             size,
@@ -187,7 +202,7 @@ impl SceneBuffers {
                 },
             ],
         });
-        let bytes = tex.rgba8().len() as u64;
+        let bytes = bytes.len() as u64;
         self.tally.textures += bytes;
         self.textures.insert(
             handle,
