@@ -52,7 +52,7 @@ pub fn generate_tangents(
         let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
         let det = d1.x * d2.y - d2.x * d1.y;
         let uv_scale = d1.length_squared().max(d2.length_squared());
-        if !(det.abs() > 1e-20 * uv_scale) || !det.is_finite() {
+        if !det.is_finite() || det.abs() <= 1e-20 * uv_scale || uv_scale.is_nan() {
             continue;
         }
         let dpdu = ((e1 * d2.y - e2 * d1.y) / det).normalize_or_zero();
