@@ -7,8 +7,11 @@
 //! Stages, one module each, in the order a load runs them: `read` (file, `.glb`
 //! container, buffers), `validate` (version, extensions, schema), `accessor` (layout
 //! checks, typed reads), `lights` (`KHR_lights_punctual`), `scene` (nodes and scenes),
-//! `texture` (images and samplers), `material` (metallic-roughness to Blinn-Phong), `mesh`
-//! (primitives), then `spawn` (into the World).
+//! `texture` (images and samplers), `material` (metallic-roughness to Blinn-Phong; base
+//! colour, normal, occlusion and emissive textures), `mesh` (primitives, with tangents where
+//! a normal map needs them), then `spawn` (into the World). Not drawn, ignored with one
+//! warning: metallic-roughness textures, and a map reading other UVs than the base colour
+//! texture.
 //!
 //! Bad input is a [`GltfError`] naming the file, the JSON pointer and the problem; it never
 //! panics, and sizes are checked against [`limits`] before anything is allocated.

@@ -1,6 +1,6 @@
 //! Images and textures: every image's bytes found (a file beside the glTF, a `data:` URI or
 //! a buffer view) and its header checked against [`MAX_TEXELS`](crate::limits::MAX_TEXELS)
-//! before decoding; the images base colour textures use are decoded (PNG or JPEG) into
+//! before decoding; the images materials use are decoded (PNG or JPEG) into
 //! sRGB RGBA8 [`Texture`]s with their sampler's wrap and filter modes.
 //!
 //! eyelet's textures have one level: the mipmap part of a minification filter is dropped

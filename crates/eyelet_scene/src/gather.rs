@@ -308,6 +308,9 @@ pub struct GatherMemory {
     reported_cut: EntityHashSet,
     /// Entities whose mesh or material handle did not resolve, reported once each.
     reported_missing: EntityHashSet,
+    /// Entities whose material has a normal map their mesh cannot use (no UVs or no
+    /// tangents), reported once each.
+    reported_unmapped: EntityHashSet,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     ranked: Vec<(f64, u32)>,
@@ -503,10 +506,19 @@ pub fn gather(
         let normal = global.normal_matrix();
         let has_uvs = mesh.uvs().is_some();
         let texture = material.base_color_texture.filter(|_| has_uvs);
+        let normal_usable = has_uvs && mesh.tangents().is_some();
+        if material.normal_texture.is_some()
+            && !normal_usable
+            && memory.reported_unmapped.insert(entity)
+        {
+            tracing::warn!(
+                ?entity,
+                "its material's normal map is not drawn: the mesh has no UVs or no tangents \
+                 (Mesh::with_tangents or Mesh::with_generated_tangents)"
+            );
+        }
         let maps = DrawMaps {
-            normal: material
-                .normal_texture
-                .filter(|_| has_uvs && mesh.tangents().is_some()),
+            normal: material.normal_texture.filter(|_| normal_usable),
             occlusion: material.occlusion_texture.filter(|_| has_uvs),
             emissive: material.emissive_texture.filter(|_| has_uvs),
         };

@@ -510,3 +510,76 @@ fn light_components_have_defaults_so_struct_update_syntax_works() {
     assert!(s.validate().is_ok() && s.inner_cone_angle < s.outer_cone_angle);
     assert!(DirectionalLight::default().validate().is_ok());
 }
+
+#[test]
+fn a_normal_map_on_a_mesh_without_tangents_is_skipped_with_one_warning() {
+    let mut s = Scene::new();
+    let map = s
+        .world
+        .resource_mut::<Assets<Texture>>()
+        .insert(
+            Texture::new(1, 1, vec![128, 128, 255, 255], Sampler::default())
+                .unwrap()
+                .with_encoding(TextureEncoding::Linear),
+        )
+        .unwrap();
+    let material = s
+        .world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material {
+            normal_texture: Some(map),
+            ..Material::default()
+        })
+        .unwrap();
+    let plain = s
+        .world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.5))
+        .unwrap();
+    let tangent = s
+        .world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.5).with_generated_tangents().unwrap())
+        .unwrap();
+    let bad = s
+        .world
+        .spawn((
+            Mesh3d(plain),
+            Material3d(material),
+            Transform::from_xyz(-0.6, 1.6, -2.0),
+        ))
+        .id();
+    s.world.spawn((
+        Mesh3d(tangent),
+        Material3d(material),
+        Transform::from_xyz(0.6, 1.6, -2.0),
+    ));
+    let mut frame = GatheredFrame::default();
+    let logged = warnings_during(|| {
+        for _ in 0..3 {
+            frame = s.frame();
+        }
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one warning over 3 frames, got {logged:?}"
+    );
+    assert!(
+        logged[0].contains(&bad.to_string()) && logged[0].contains("tangents"),
+        "expected the warning to name entity {bad} and tangents, got {:?}",
+        logged[0]
+    );
+    let mapped: Vec<bool> = frame
+        .items
+        .iter()
+        .filter(|i| i.material == material)
+        .map(|i| i.features.normal_mapped && i.maps.normal == Some(map))
+        .collect();
+    assert_eq!(mapped.len(), 2, "both cubes are drawn");
+    assert_eq!(
+        mapped.iter().filter(|&&m| m).count(),
+        1,
+        "only the cube with tangents is normal-mapped: {mapped:?}"
+    );
+}
