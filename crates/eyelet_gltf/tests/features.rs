@@ -132,3 +132,73 @@ fn the_default_scene_spawns_named_nodes_and_the_mirroring_matrix_flips_winding()
     let first = s.spawn_scene(&mut world, 0).unwrap();
     assert!(first.nodes[0].is_some() && first.nodes[1].is_none());
 }
+
+/// The sample with maps added: the "glow" material (no base colour texture, on the fan,
+/// which has no NORMAL and no TANGENT) gets a normal, an occlusion and an emissive texture,
+/// all glTF texture 0; the "unlit" material (base colour texture 0 through a transform) gets
+/// an occlusion map reading TEXCOORD_1 without that transform, which cannot be drawn.
+fn load_with_maps() -> (GltfScene, Vec<String>) {
+    let mut doc = document();
+    doc["materials"][1]["normalTexture"] = serde_json::json!({"index": 0, "scale": 0.5});
+    doc["materials"][1]["occlusionTexture"] = serde_json::json!({"index": 0, "strength": 0.25});
+    doc["materials"][1]["emissiveTexture"] = serde_json::json!({"index": 0});
+    doc["materials"][0]["occlusionTexture"] = serde_json::json!({"index": 0, "texCoord": 1});
+    common::warnings_during(|| {
+        eyelet_gltf::load_slice(doc.to_string().as_bytes(), "maps.gltf".as_ref())
+            .unwrap_or_else(|e| panic!("{e}"))
+    })
+}
+
+#[test]
+fn normal_occlusion_and_emissive_maps_load_with_their_encodings_and_numbers() {
+    let (s, warnings) = load_with_maps();
+    let glow = &s.materials[1];
+    let (n, o, e) = (
+        glow.normal_texture.expect("normal map"),
+        glow.occlusion_texture.expect("occlusion map"),
+        glow.emissive_texture.expect("emissive texture"),
+    );
+    assert_eq!(s.textures[n].encoding, TextureEncoding::Linear);
+    assert_eq!(s.textures[o].encoding, TextureEncoding::Linear);
+    assert_eq!(s.textures[e].encoding, TextureEncoding::Srgb);
+    assert_eq!(n, o, "one linear decode of texture 0 serves both data maps");
+    assert_eq!(
+        Some(e),
+        s.materials[0].base_color_texture,
+        "one sRGB decode of texture 0 serves base colour and emissive"
+    );
+    assert_eq!(s.textures.len(), 2, "texture 0 decoded once per encoding");
+    assert_eq!(glow.material.normal_scale, 0.5);
+    assert_eq!(glow.material.occlusion_strength, 0.25);
+    // The unlit material's occlusion map reads other UVs than its base colour texture.
+    assert_eq!(s.materials[0].occlusion_texture, None);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("occlusion textures reading other UVs")),
+        "expected a warning about the skipped occlusion map, got {warnings:?}"
+    );
+    assert!(
+        !warnings.iter().any(|w| w.contains("normal textures")),
+        "the drawn normal map is not warned about: {warnings:?}"
+    );
+}
+
+#[test]
+fn tangents_are_computed_for_a_normal_mapped_primitive_without_them() {
+    let (s, _) = load_with_maps();
+    let fan = &s.meshes[1].primitives[0].mesh;
+    let tangents = fan.tangents().expect("the normal-mapped fan gets tangents");
+    // u runs along +X and v along +Y on the square while the map's +Y is "up the image"
+    // (v decreasing): N × T = +Y points against it, so the frame is left-handed.
+    for (i, t) in tangents.iter().enumerate() {
+        assert!(
+            (*t - Vec4::new(1.0, 0.0, 0.0, -1.0)).abs().max_element() < 1e-6,
+            "vertex {i}: expected (1, 0, 0, -1), got {t}"
+        );
+    }
+    assert!(
+        s.meshes[0].primitives[0].mesh.tangents().is_none(),
+        "a primitive whose material has no normal map gets no tangents"
+    );
+}
