@@ -279,7 +279,8 @@ pub fn double_sided() -> TestScene {
 }
 
 /// The lighting model's edge cases in one frame: `ns = 0`, a zero normal, a light at the
-/// surface, a spot cone with equal angles, an extreme exposure, a zero-scale placement.
+/// surface, a spot cone with equal angles, an extreme exposure, a zero-scale placement,
+/// normal maps on zero tangents and on zero normals.
 /// Only its finiteness is tested (its values are defined but not smooth).
 #[must_use]
 pub fn edge_cases() -> TestScene {
@@ -305,6 +306,31 @@ pub fn edge_cases() -> TestScene {
         Mesh::uv_sphere(0.5, 12, 6),
         material(ShadingModel::BlinnPhong, Vec3::ONE, 1.0, 1e4),
         at(0.0, -1.2, -2.5).with_scale(DVec3::new(1.0, 0.0, 1.0)),
+    );
+    // Normal maps on degenerate frames: zero tangents on a quad, and zero normals with
+    // tangents (both fall back to the geometric normal, which for the second is zero).
+    let bumps = s.texture(super::bump_normal_map(8, 0.05));
+    let mapped = Material {
+        normal_texture: Some(bumps),
+        normal_scale: 3.0,
+        ..material(ShadingModel::BlinnPhong, Vec3::ONE, 1.0, 0.0)
+    };
+    let zero_tangents = Mesh::quad(1.0, 1.0)
+        .with_tangents(vec![glam::Vec4::ZERO; 4])
+        .expect("valid");
+    s.add(zero_tangents, mapped.clone(), at(-1.6, 1.4, -3.0));
+    let unnormal = Mesh::new(
+        flat.positions().to_vec(),
+        vec![Vec3::ZERO; 4],
+        flat.indices().to_vec(),
+    )
+    .and_then(|m| m.with_uvs(flat.uvs().expect("quad UVs").to_vec()))
+    .and_then(|m| m.with_tangents(vec![glam::Vec4::new(1.0, 0.0, 0.0, 1.0); 4]))
+    .expect("valid");
+    s.add(
+        unnormal,
+        mapped,
+        at(1.6, 1.4, -3.5).with_scale(DVec3::splat(0.3)),
     );
     wall(&mut s, material(ShadingModel::Lambert, Vec3::ONE, 0.0, 1.0));
     // A light exactly on the right quad's surface, and one on the wall.
