@@ -2,9 +2,11 @@
 // a storage buffer through the batch's draw-order list, clip position and varyings.
 //
 // `eyelet_render::pipeline` prepends the structural features (the `VertexInput` struct with
-// the attributes the pipeline has, `vertex_uv`, `vertex_color` and the `vs_main` entry point,
-// which passes `@builtin(view_index)` in a multiview pass and 0 in a one-eye pass), then
-// appends lighting.wgsl and fragment.wgsl.
+// the attributes the pipeline has, `vertex_uv`, `vertex_color`, `with_tangent` and the
+// `vs_main` entry point, which passes `@builtin(view_index)` in a multiview pass and 0 in a
+// one-eye pass), then appends lighting.wgsl and fragment.wgsl. In a normal-mapped pipeline
+// it also replaces the TANGENT_VARYING line below with the tangent varying (xyz in
+// render-origin space, unnormalized; w the handedness, negated under a mirroring placement).
 
 // One eye's view. In a one-eye pass the uniform is bound at that eye's dynamic offset, so
 // its view is always `eyes[0]`; the multiview pass indexes `eyes[view_index]`.
@@ -36,6 +38,8 @@ struct Instance {
     ks_cutoff: vec4<f32>,
     // Emitted radiance; w: the signed normal scale `k` (see `normal_from_local`).
     emissive_normal_scale: vec4<f32>,
+    // x: the normal map's scale; y: the occlusion map's strength; zw unused.
+    maps: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> views: Views;
@@ -55,6 +59,7 @@ struct VertexOutput {
     @location(4) @interpolate(flat) instance: u32,
     // Which entry of the bound `views` (0 in a one-eye pass).
     @location(5) @interpolate(flat) eye: u32,
+    // TANGENT_VARYING
 };
 
 // The normal matrix of the linear part M (columns a, b, c), up to a positive factor: the
@@ -84,5 +89,5 @@ fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
     out.color = vertex_color(in);
     out.instance = slot;
     out.eye = eye;
-    return out;
+    return with_tangent(out, in, inst);
 }

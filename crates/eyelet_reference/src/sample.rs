@@ -10,7 +10,9 @@
 //! - Wrapping is applied to each integer texel index, per axis, as the Vulkan specification
 //!   defines it, so a bilinear footprint that straddles the border wraps texel by texel.
 //! - Colour channels are decoded from sRGB to linear **before** filtering (what an
-//!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored.
+//!   `Rgba8UnormSrgb` texture does); alpha is linear and filtered as stored. A
+//!   [`TextureEncoding::Linear`] texture (normal and occlusion maps, `Rgba8Unorm` on the
+//!   GPU) reads every channel as `byte / 255`.
 //!
 //! **Mipmaps.** Each texture carries its mipmap chain, made once when it was created
 //! (`eyelet_scene::mipmap`), and the GPU uploads the same bytes, so both renderers filter
@@ -31,7 +33,7 @@
 //! pixel centre 50.4; `ρ` as the largest component (`max |∂u|, |∂v|`) 37.4. [`Sampled::sample`] always uses
 //! `mag_filter` (a zero footprint).
 
-use eyelet_scene::{FilterMode, Texture, WrapMode};
+use eyelet_scene::{FilterMode, Texture, TextureEncoding, WrapMode};
 use glam::{DVec2, DVec4};
 
 /// A texture prepared for sampling: the texels of each mipmap level it samples decoded to
@@ -58,8 +60,8 @@ struct Level {
 }
 
 impl Sampled {
-    /// Decodes `texture`'s texels (colour from sRGB, alpha as stored), every level of its
-    /// mipmap chain, and keeps its sampler.
+    /// Decodes `texture`'s texels (colour from sRGB, or as stored for a linear texture;
+    /// alpha as stored), every level of its mipmap chain, and keeps its sampler.
     #[must_use]
     pub fn new(texture: &Texture) -> Self {
         Self::with_mipmaps(texture, true)
@@ -70,7 +72,12 @@ impl Sampled {
     /// samples level 0 only either way.
     #[must_use]
     pub fn with_mipmaps(texture: &Texture, mipmaps: bool) -> Self {
-        let table = crate::srgb::srgb8_decode_table();
+        let srgb = crate::srgb::srgb8_decode_table();
+        let linear: [f64; 256] = std::array::from_fn(|i| i as f64 / 255.0);
+        let table = match texture.encoding() {
+            TextureEncoding::Srgb => &srgb,
+            TextureEncoding::Linear => &linear,
+        };
         let s = texture.sampler;
         let count = if mipmaps && s.mipmap_filter.is_some() {
             texture.level_count()

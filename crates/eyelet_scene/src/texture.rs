@@ -1,5 +1,6 @@
-//! Textures: RGBA8 images in sRGB with their mipmap chain (made once, when the texture is
-//! created; see [`crate::mipmap`]) and their sampler settings (glTF's wrap and filter modes).
+//! Textures: RGBA8 images, sRGB-encoded colour or linear data, with their mipmap chain
+//! (made once, when the texture is created or re-encoded; see [`crate::mipmap`]) and their
+//! sampler settings (glTF's wrap and filter modes).
 
 use crate::{Asset, AssetError};
 
@@ -69,12 +70,38 @@ pub struct MipLevel<'a> {
     pub rgba8: &'a [u8],
 }
 
-/// An RGBA8 image whose colour channels are sRGB-encoded (alpha is linear), row-major from
-/// the top-left texel, as glTF and PNG store them, with its full mipmap chain.
+/// How a texture's bytes encode their values.
 ///
-/// The chain is made once in [`new`](Self::new) (about a third more bytes than level 0:
-/// a 256×256 texture holds 262,144 + 87,380 bytes), filtered in linear space, so every
-/// renderer samples the same levels.
+/// Colour (base colour, emissive) is sRGB-encoded, as glTF and PNG store it; data (normal
+/// maps, occlusion) is linear: glTF requires it so, and decoding it from sRGB would bend the
+/// normals. The GPU uploads an sRGB texture as `Rgba8UnormSrgb`, a linear one as
+/// `Rgba16Float` holding `byte / 255` (filtered in float); the reference decodes them the same
+/// way.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TextureEncoding {
+    /// Colour channels sRGB-encoded, decoded to linear before filtering; alpha linear.
+    #[default]
+    Srgb,
+    /// Every channel linear: `byte / 255`.
+    Linear,
+}
+
+/// An RGBA8 image, row-major from the top-left texel, as glTF and PNG store them; its colour
+/// channels are sRGB-encoded or linear as [`encoding`](Self::encoding) says (alpha is always
+/// linear), with its full mipmap chain.
+///
+/// The chain is made once in [`new`](Self::new) and again in
+/// [`with_encoding`](Self::with_encoding) (about a third more bytes than level 0: a 256×256
+/// texture holds 262,144 + 87,380 bytes), filtered in linear space, so every renderer samples
+/// the same levels.
+///
+/// ```
+/// use eyelet_scene::{Sampler, Texture, TextureEncoding};
+/// let flat_normal = Texture::new(1, 1, vec![128, 128, 255, 255], Sampler::default())
+///     .unwrap()
+///     .with_encoding(TextureEncoding::Linear);
+/// assert_eq!(flat_normal.encoding(), TextureEncoding::Linear);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     width: u32,
@@ -83,10 +110,14 @@ pub struct Texture {
     rgba8: Vec<u8>,
     /// How the texture is sampled.
     pub sampler: Sampler,
+    /// How the bytes encode values ([`TextureEncoding::Srgb`] from [`Texture::new`]). Not
+    /// public: the chain was filtered for it, so changing it goes through
+    /// [`with_encoding`](Texture::with_encoding).
+    encoding: TextureEncoding,
 }
 
 impl Texture {
-    /// A texture from its size and `width × height × 4` bytes of sRGB colour and linear
+    /// An sRGB texture from its size and `width × height × 4` bytes of sRGB colour and linear
     /// alpha; its mipmap chain is generated here. Refused: a zero size or a byte count that
     /// does not match.
     pub fn new(
@@ -95,27 +126,52 @@ impl Texture {
         rgba8: Vec<u8>,
         sampler: Sampler,
     ) -> Result<Self, AssetError> {
-        Self::with_encoding(width, height, rgba8, sampler, true)
-    }
-
-    /// [`new`](Self::new) for data whose RGB is sRGB-encoded (`srgb`) or linear (normal and
-    /// occlusion maps): the mipmaps are averaged in linear space either way.
-    pub fn with_encoding(
-        width: u32,
-        height: u32,
-        mut rgba8: Vec<u8>,
-        sampler: Sampler,
-        srgb: bool,
-    ) -> Result<Self, AssetError> {
         check_size(width, height, rgba8.len())?;
-        let chain = crate::mipmap::generate_mipmaps(width, height, &rgba8, srgb);
-        rgba8.extend_from_slice(&chain);
-        Ok(Self {
+        Ok(Self::with_chain(
             width,
             height,
             rgba8,
             sampler,
-        })
+            TextureEncoding::Srgb,
+        ))
+    }
+
+    /// Level 0 `rgba8` (checked) and its chain, filtered for `encoding`.
+    fn with_chain(
+        width: u32,
+        height: u32,
+        mut rgba8: Vec<u8>,
+        sampler: Sampler,
+        encoding: TextureEncoding,
+    ) -> Self {
+        let srgb = encoding == TextureEncoding::Srgb;
+        let chain = crate::mipmap::generate_mipmaps(width, height, &rgba8, srgb);
+        rgba8.extend_from_slice(&chain);
+        Self {
+            width,
+            height,
+            rgba8,
+            sampler,
+            encoding,
+        }
+    }
+
+    /// This texture with its bytes read as `encoding`; the mipmap chain is filtered again
+    /// when the encoding changes (linear data is averaged as stored, sRGB colour after
+    /// decoding).
+    #[must_use]
+    pub fn with_encoding(mut self, encoding: TextureEncoding) -> Self {
+        if encoding == self.encoding {
+            return self;
+        }
+        self.rgba8.truncate(self.level0_len());
+        Self::with_chain(self.width, self.height, self.rgba8, self.sampler, encoding)
+    }
+
+    /// How the bytes encode their values.
+    #[must_use]
+    pub fn encoding(&self) -> TextureEncoding {
+        self.encoding
     }
 
     /// Width in texels.
@@ -128,7 +184,7 @@ impl Texture {
     pub fn height(&self) -> u32 {
         self.height
     }
-    /// The texel bytes of level 0, RGBA, sRGB colour.
+    /// The texel bytes of level 0, RGBA, encoded as [`encoding`](Self::encoding) says.
     #[must_use]
     pub fn rgba8(&self) -> &[u8] {
         &self.rgba8[..self.level0_len()]

@@ -18,7 +18,7 @@ use crate::GpuContext;
 use crate::lights::{list_stride, pack_list};
 use crate::pipeline::Layouts;
 
-/// One instance as `shaders/mesh.wgsl` reads it (std430), 128 bytes: the placement and the
+/// One instance as `shaders/mesh.wgsl` reads it (std430), 144 bytes: the placement and the
 /// material numbers. There is no normal matrix: the vertex stage builds it from the
 /// placement's columns (their cofactors, see [`normal_scale`]), which saves 48 of the 176
 /// bytes it took. (The three rows of the 3 × 4 affine part would save 16 more, but lavapipe's
@@ -34,6 +34,8 @@ pub(crate) struct GpuInstance {
     pub ks_cutoff: [f32; 4],
     /// Emitted radiance; w: [`normal_scale`].
     pub emissive_normal_scale: [f32; 4],
+    /// x: the normal map's scale; y: the occlusion strength; zw unused.
+    pub maps: [f32; 4],
 }
 
 /// What the vertex stage scales the linear part by before taking its cofactors, signed:
@@ -174,6 +176,7 @@ impl SceneBuffers {
                         item.origin_from_local,
                     ))
                     .to_array(),
+                maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
             };
             if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
                 shadow.instances[slot] = instance;
@@ -237,8 +240,8 @@ mod tests {
     use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 
     #[test]
-    fn the_instance_is_128_bytes_as_the_wgsl_struct() {
-        assert_eq!(std::mem::size_of::<GpuInstance>(), 128);
+    fn the_instance_is_144_bytes_as_the_wgsl_struct() {
+        assert_eq!(std::mem::size_of::<GpuInstance>(), 144);
         let key = crate::pipeline::PipelineKey::new(
             &eyelet_scene::DrawFeatures {
                 pass: eyelet_scene::DrawPass::Opaque,
@@ -247,6 +250,7 @@ mod tests {
                 vertex_colors: false,
                 double_sided: false,
                 mirrored: false,
+                ..eyelet_scene::DrawFeatures::default()
             },
             false,
             1,
@@ -261,7 +265,7 @@ mod tests {
             .iter()
             .find(|(_, t)| t.name.as_deref() == Some("Instance"))
             .expect("mesh.wgsl declares Instance");
-        assert_eq!(layouter[handle].size, 128, "WGSL Instance size");
+        assert_eq!(layouter[handle].size, 144, "WGSL Instance size");
     }
 
     /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written

@@ -1,17 +1,18 @@
 //! Scenes built through the real scene API (a bevy `World`, [`init_scene`],
 //! [`add_scene_systems`]) for tests, accuracy runs and benchmarks: each shading model,
 //! a textured quad, vertex colours, many lights, a spot cone's edge, alpha mask, alpha blend,
-//! double-sided faces, lights grazing shiny quads, a textured floor to the horizon, and the
-//! edge cases of the lighting model.
+//! double-sided faces, lights grazing shiny quads, a textured floor to the horizon, normal /
+//! occlusion / emissive maps, and the edge cases of the lighting model.
 //!
 //! Every scene is seen from the default [`StereoView`] (head at 1.6 m, looking along −Z,
 //! 90° × 90° field of view) and has already run its systems once.
 //!
 //! This module is the harness ([`TestScene`] and its helpers); the scenes are built in
-//! `features.rs` and `placement.rs`.
+//! `features.rs`, `placement.rs`, `horizon.rs` and `maps.rs`.
 
 mod features;
 mod horizon;
+mod maps;
 mod placement;
 
 use bevy_ecs::prelude::*;
@@ -27,6 +28,7 @@ pub use features::{
     inside_view, many_lights, shading, spot_cone, textured_quad, vertex_colors,
 };
 pub use horizon::{FLOOR_REPEATS, FLOOR_SIZE, checkerboard, horizon_floor};
+pub use maps::{bump_normal_map, occlusion_map, surface_maps};
 pub use placement::{mirrored_scale, non_uniform_scale};
 
 /// A world with the scene systems, ready to render after [`update`](Self::update).
