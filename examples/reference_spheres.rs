@@ -96,6 +96,7 @@ fn main() -> anyhow::Result<()> {
         width: args.size,
         height: args.size,
         clear_color: DVec4::new(0.02, 0.02, 0.03, 1.0),
+        ..RenderSettings::new(args.size, args.size)
     };
     let eyes = render(world.resource::<GatheredFrame>(), &assets, &settings)?;
     std::fs::create_dir_all(&args.out)

@@ -4,7 +4,8 @@
 // `eyelet_render::pipeline` prepends SHADING_MODEL, ALPHA_MODE, DOUBLE_SIDED,
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
 // then declares no texture at all) and the `fs_main` entry point, which returns
-// `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
+// `fragment(in, front)`, `surface_radiance` (per pixel `shade`, per vertex
+// `vertex_lit_radiance`), and in a pipeline whose key has `fragment_depth` also writes
 // `fragment_depth(in)` as the fragment's depth.
 
 const ALPHA_OPAQUE: u32 = 0u;
@@ -53,6 +54,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     s.emissive = inst.emissive.xyz;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
-    let radiance = shade(SHADING_MODEL, s, n, v, in.position, in.instance);
+    // `shade` per pixel; per vertex the interpolated light (vertex_lighting.wgsl).
+    let radiance = surface_radiance(in, front, s, n, v, base.rgb);
     return vec4<f32>(expose(radiance, view.position_exposure.w), alpha);
 }

@@ -53,6 +53,8 @@ struct VertexOutput {
     @location(4) @interpolate(flat) instance: u32,
     // Which entry of the bound `views` (0 in a one-eye pass).
     @location(5) @interpolate(flat) eye: u32,
+    // VERTEX_LIGHTING_VARYINGS: per-vertex pipelines get their `lit_*` varyings here
+    // (eyelet_render::pipeline, vertex_lighting.wgsl).
 };
 
 fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {

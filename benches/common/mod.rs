@@ -87,6 +87,7 @@ pub fn renderer(ctx: &GpuContext, stereo: StereoMode) -> Renderer {
             sample_count: 1,
             stereo,
             wait_for_gpu: true,
+            ..RendererSettings::default()
         },
     )
 }

@@ -13,7 +13,7 @@
 //! | clip | `clip.rs` | cuts triangles to `0 ≤ z ≤ w` (the near plane) before any divide |
 //! | raster | `raster.rs` | viewport, facing, edge functions with the top-left fill rule |
 //! | interpolate | `interpolate.rs` | affine depth, perspective-correct varyings |
-//! | shade | `shade.rs` | texture × vertex colour × material, `lighting::f64`, exposure |
+//! | shade | `shade.rs` | texture × vertex colour × material, `lighting::f64`, exposure (per vertex: the vertex stage lights, `shade.rs` recombines) |
 //! | sample | [`sample`] | glTF wrap modes, nearest / bilinear on sRGB-decoded texels |
 //! | merge | `merge.rs` | reversed-Z depth test (`Greater`), over-blending |
 //! | image | [`image`], [`srgb`] | the eye images: linear, sRGB8, coverage |
@@ -71,6 +71,7 @@ pub use render::{render, render_view};
 /// This is `eyelet_scene`'s type, re-exported, so one value serves both renderers.
 pub use eyelet_scene::SceneAssets;
 
+use eyelet_shading::LightingRate;
 use glam::DVec4;
 
 /// The image the reference renders into, per eye.
@@ -83,6 +84,12 @@ pub struct RenderSettings {
     /// The linear RGBA the target is cleared to; clamped to [0, 1] as a `Unorm` target
     /// stores it, and refused if not finite.
     pub clear_color: DVec4,
+    /// Per-pixel or per-vertex (Gouraud) lighting, as the GPU renderer's setting of the
+    /// same name: per vertex, each vertex is lit in f64 and the [`VertexLight`] sums are
+    /// interpolated perspective-correctly, as the GPU interpolates its varyings.
+    ///
+    /// [`VertexLight`]: eyelet_shading::lighting::f64::VertexLight
+    pub lighting: LightingRate,
 }
 
 impl RenderSettings {
@@ -93,6 +100,7 @@ impl RenderSettings {
             width,
             height,
             clear_color: DVec4::new(0.0, 0.0, 0.0, 1.0),
+            lighting: LightingRate::PerPixel,
         }
     }
 }

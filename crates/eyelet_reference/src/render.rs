@@ -4,7 +4,11 @@
 
 use std::collections::HashMap;
 
-use eyelet_scene::{DrawItem, GatheredFrame, GatheredView, Handle, Material, Mesh, Texture};
+use eyelet_scene::{
+    DrawItem, GatheredFrame, GatheredView, Handle, LightingRate, Material, Mesh, ShadingModel,
+    Texture,
+};
+use eyelet_shading::lighting::f64::VertexLight;
 use glam::{DVec2, DVec3, DVec4};
 
 use crate::clip::{ClipVertex, clip_triangle};
@@ -218,26 +222,39 @@ fn render_prepared(
 ) -> EyeImage {
     let mut target = Target::new(settings.width, settings.height, clear);
     crate::hidden::cover_hidden_area(&mut target, view);
+    let per_vertex = settings.lighting == LightingRate::PerVertex;
     for item in items {
         let clip = crate::vertex::clip_positions(&item.world, &view.clip_from_world);
+        let lit = (per_vertex && item.shader.model != ShadingModel::Unlit)
+            .then(|| crate::vertex::vertex_lights(&item.world, &item.shader, view.position));
         for (t, tri) in item.mesh.indices().chunks_exact(3).enumerate() {
             let idx = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            draw_triangle(&mut target, item, t as u32, idx, &clip, view.position);
+            let lit = lit.as_deref();
+            draw_triangle(
+                &mut target,
+                item,
+                t as u32,
+                idx,
+                (&clip, lit),
+                view.position,
+            );
         }
     }
     target.into_image()
 }
 
-/// Clips, rasterizes, shades and merges triangle `t` (vertex indices `idx`) of `item`.
+/// Clips, rasterizes, shades and merges triangle `t` (vertex indices `idx`) of `item`;
+/// `lit` holds each vertex's light (front, back) where the item is lit per vertex.
 fn draw_triangle(
     target: &mut Target,
     item: &Prepared,
     t: u32,
     idx: [usize; 3],
-    clip: &[DVec4],
+    (clip, lit): (&[DVec4], Option<&[[VertexLight; 2]]>),
     eye: DVec3,
 ) {
     let verts = idx.map(|i| item.world[i]);
+    let lit = lit.map(|l| idx.map(|i| l[i]));
     let polygon = clip_triangle(idx.map(|i| clip[i]));
     let coverage = Coverage {
         item: item.index,
@@ -277,10 +294,24 @@ fn draw_triangle(
                 let o = uv_at(q);
                 (uv_at(q + DVec2::X) - o, uv_at(q + DVec2::Y) - o)
             });
-            if let Some(color) = item.shader.shade(&v, footprint, front, eye) {
+            let vertex_lit = lit.map(|l| interpolate_light(&l, b, front));
+            if let Some(color) = item
+                .shader
+                .shade(&v, footprint, front, eye, vertex_lit.as_ref())
+            {
                 target.write(x, y, item.shader.pass, color, z, coverage);
             }
         });
+    }
+}
+
+/// The per-vertex light at weights `b` on the three vertices, for the face's side.
+fn interpolate_light(l: &[[VertexLight; 2]; 3], b: DVec3, front: bool) -> VertexLight {
+    let side = usize::from(!front);
+    let (a, c, d) = (l[0][side], l[1][side], l[2][side]);
+    VertexLight {
+        diffuse: a.diffuse * b.x + c.diffuse * b.y + d.diffuse * b.z,
+        specular: a.specular * b.x + c.specular * b.y + d.specular * b.z,
     }
 }
 

@@ -14,6 +14,11 @@
 //! is NaN-safe: zero normals and view vectors normalize to zero (the lighting model then
 //! gives ambient and emissive only), `expose` clamps to [0, 1] with NaN to 0, and so does
 //! the alpha clamp.
+//!
+//! Per vertex (Gouraud, [`LightingRate::PerVertex`](eyelet_shading::LightingRate)) the
+//! vertex stage has lit each vertex with the material's own colours
+//! ([`vertex_lights`](crate::vertex::vertex_lights)) and the fragment takes
+//! `rgb = expose(emissive + base·D + S)` from the interpolated sums `D` and `S`.
 
 use eyelet_scene::{DrawPass, Material, ShadingModel};
 use eyelet_shading::lighting::f64 as l64;
@@ -54,6 +59,10 @@ impl Shader<'_> {
     /// `footprint` is the pixel's UV steps one pixel right and one pixel down, which pick the
     /// texture's minification or magnification filter ([`Sampled::sample_footprint`]);
     /// `None` magnifies.
+    ///
+    /// `vertex_lit` is the interpolated per-vertex light where the item is lit per vertex
+    /// (Gouraud): the radiance is then `emissive + base·diffuse + specular` and the normal
+    /// is not read.
     #[must_use]
     pub fn shade(
         &self,
@@ -61,6 +70,7 @@ impl Shader<'_> {
         footprint: Option<(DVec2, DVec2)>,
         front_facing: bool,
         eye: DVec3,
+        vertex_lit: Option<&l64::VertexLight>,
     ) -> Option<DVec4> {
         let texel = match (self.texture, footprint) {
             (Some(t), Some((dx, dy))) => t.sample_footprint(v.uv, dx, dy),
@@ -75,6 +85,11 @@ impl Shader<'_> {
             DrawPass::Mask => 1.0,
             DrawPass::Blend => alpha,
         };
+        if let Some(lit) = vertex_lit {
+            let emissive = self.material.emissive.as_dvec3();
+            let radiance = l64::vertex_lit(lit, base.truncate(), emissive);
+            return Some(l64::expose(radiance, self.exposure).extend(alpha));
+        }
         let surface = self.material.surface(base.truncate());
         let mut n = v.normal.normalize_or_zero();
         if !front_facing {
@@ -136,10 +151,10 @@ mod tests {
         let s = shader(&m, DrawPass::Opaque);
         // The light shines along -Z, so a normal of -Z faces away from it; flipped it faces it.
         let front = s
-            .shade(&varyings(DVec3::NEG_Z), None, true, DVec3::ZERO)
+            .shade(&varyings(DVec3::NEG_Z), None, true, DVec3::ZERO, None)
             .unwrap();
         let back = s
-            .shade(&varyings(DVec3::NEG_Z), None, false, DVec3::ZERO)
+            .shade(&varyings(DVec3::NEG_Z), None, false, DVec3::ZERO, None)
             .unwrap();
         assert!(
             (front.x - 0.25).abs() < 1e-12,
@@ -158,18 +173,19 @@ mod tests {
         let mut m = Material::new(ShadingModel::Unlit, Vec3::ONE);
         m.base_color = Vec4::new(1.0, 1.0, 1.0, 0.4);
         assert_eq!(
-            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO),
+            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO, None),
             None
         );
         m.base_color.w = 0.6;
-        let kept = shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO);
+        let kept =
+            shader(&m, DrawPass::Mask).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO, None);
         assert_eq!(
             kept.map(|c| c.w),
             Some(1.0),
             "kept masked fragments are opaque"
         );
         let blended =
-            shader(&m, DrawPass::Blend).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO);
+            shader(&m, DrawPass::Blend).shade(&varyings(DVec3::Z), None, true, DVec3::ZERO, None);
         let a = blended.map(|c| c.w).unwrap();
         assert!(
             (a - 0.6).abs() < 1e-7,
@@ -190,6 +206,7 @@ mod tests {
                 None,
                 true,
                 DVec3::new(0.0, 0.0, -2.0),
+                None,
             )
             .unwrap();
         assert!(c.is_finite(), "got {c}");

@@ -6,9 +6,11 @@
 //! keep it perpendicular), left unnormalized as the GPU's vertex shader leaves it.
 
 use eyelet_scene::{DrawItem, Mesh};
-use glam::{DMat4, DVec2, DVec4};
+use eyelet_shading::lighting::f64::{self as l64, VertexLight};
+use glam::{DMat4, DVec2, DVec3, DVec4};
 
 use crate::interpolate::Varyings;
+use crate::shade::Shader;
 
 /// Every vertex of `mesh` as `item` places it in the world. Vertices without UVs get
 /// `(0, 0)`, without colours white, so the fragment stage need not branch on them.
@@ -39,5 +41,32 @@ pub fn clip_positions(world: &[Varyings], clip_from_world: &DMat4) -> Vec<DVec4>
     world
         .iter()
         .map(|v| *clip_from_world * v.position.extend(1.0))
+        .collect()
+}
+
+/// Per-vertex (Gouraud) lighting: each vertex of `world` lit by `shader`'s lights as seen
+/// from `eye`, on its front (the normal as it is) and its back (negated, for the back of a
+/// double-sided face), with the material's own colours; the fragment stage multiplies in the
+/// texture and vertex colour ([`eyelet_shading::LightingRate::PerVertex`]).
+#[must_use]
+pub fn vertex_lights(world: &[Varyings], shader: &Shader, eye: DVec3) -> Vec<[VertexLight; 2]> {
+    let surface = shader.material.surface(DVec3::ONE);
+    world
+        .iter()
+        .map(|v| {
+            let view = eye - v.position;
+            let light = |n: DVec3| {
+                l64::vertex_light(
+                    shader.model,
+                    &surface,
+                    n,
+                    view,
+                    v.position,
+                    shader.ambient,
+                    &shader.lights,
+                )
+            };
+            [light(v.normal), light(-v.normal)]
+        })
         .collect()
 }

@@ -45,6 +45,7 @@ impl Plan {
         samples: u32,
         format: wgpu::TextureFormat,
         fragment_depth: bool,
+        lighting: eyelet_scene::LightingRate,
     ) {
         let items = &frame.items;
         self.draw_order.build(items);
@@ -60,7 +61,8 @@ impl Plan {
             let item = &items[self.draw_order.items[run.first as usize] as usize];
             self.batches.push(Batch {
                 key: PipelineKey::new(&item.features, multiview, samples, format)
-                    .with_fragment_depth(fragment_depth),
+                    .with_fragment_depth(fragment_depth)
+                    .with_lighting(lighting),
                 mesh: item.mesh,
                 texture: item.texture,
                 first: run.first,

@@ -38,6 +38,7 @@ mod upload;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+pub use eyelet_scene::LightingRate;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
@@ -129,6 +130,10 @@ pub struct RendererSettings {
     pub stereo: StereoMode,
     /// Block after submit until the GPU has finished (headless runs, exact GPU times).
     pub wait_for_gpu: bool,
+    /// Per-pixel lighting (exact) or per-vertex (Gouraud: lit in the vertex stage,
+    /// interpolated; `shaders/vertex_lighting.wgsl`). The reference renders either
+    /// (`eyelet_reference::RenderSettings::lighting`).
+    pub lighting: LightingRate,
 }
 
 impl Default for RendererSettings {
@@ -138,6 +143,7 @@ impl Default for RendererSettings {
             sample_count: 1,
             stereo: StereoMode::Auto,
             wait_for_gpu: true,
+            lighting: LightingRate::PerPixel,
         }
     }
 }
@@ -270,6 +276,7 @@ impl Renderer {
             self.settings.sample_count,
             targets.format,
             self.writes_fragment_depth(),
+            self.settings.lighting,
         );
         let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);

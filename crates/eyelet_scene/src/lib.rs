@@ -43,7 +43,7 @@ mod view;
 pub use assets::{Asset, Assets, Handle, SceneAssets};
 pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
-pub use eyelet_shading::{Fov, LightKind, ShadingModel};
+pub use eyelet_shading::{Fov, LightKind, LightingRate, ShadingModel};
 pub use gather::{
     DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
     GatheredLight, GatheredView, gather,

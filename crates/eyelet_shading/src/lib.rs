@@ -10,5 +10,5 @@ pub mod lighting;
 pub mod projection;
 pub mod vector;
 
-pub use lighting::{LightKind, ShadingModel};
+pub use lighting::{LightKind, LightingRate, ShadingModel};
 pub use projection::Fov;

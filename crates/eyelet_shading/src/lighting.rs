@@ -69,6 +69,25 @@ impl ShadingModel {
     }
 }
 
+/// Where the lighting model is evaluated: per pixel (Phong shading, the exact one) or per
+/// vertex (Gouraud shading: lit at the vertices, the result interpolated across each
+/// triangle), which trades highlights that fall between vertices for vertex-stage work.
+///
+/// Per vertex the light is split so textures still vary per pixel ([`f64::vertex_light`]):
+/// the vertex stage sums `D = kA·La + Σ Li·att·spot·kD·max(N·L, 0)` and
+/// `S = Σ Li·att·spot·kS·gate·max(c, 0)^ns` with the material's own `kA`, `kD` (base
+/// colour) and `kS`, and each fragment gives `emissive + base·D + S`, where `base` is the
+/// interpolated texture × vertex colour. Specular is therefore not tinted by the texture,
+/// as per pixel it is not either. Unlit surfaces are the same at either rate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LightingRate {
+    /// Lit per fragment from the interpolated normal and position.
+    #[default]
+    PerPixel,
+    /// Lit per vertex, interpolated (Gouraud).
+    PerVertex,
+}
+
 /// What kind of light a [`f64::Light`] is; the GPU packs it as [`LightKind::index`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum LightKind {
@@ -303,6 +322,65 @@ macro_rules! lighting_model {
                 sum += shade_light(model, surface, n, v, p, light);
             }
             sum
+        }
+
+        /// Per-vertex (Gouraud) lighting at one vertex, split as [`LightingRate::PerVertex`]
+        /// says: `diffuse` is `kA·La + Σ Li·att·spot·kD·max(N·L, 0)` and `specular` the sum
+        /// of the specular terms, from `surface` as the material gives it (no texture or
+        /// vertex colour; its `emissive` is not read). Unlit gives zero for both. Each is
+        /// the sum [`shade`] adds up, term for term, so [`vertex_lit`] with the same base at
+        /// every vertex equals `shade` there.
+        #[must_use]
+        pub fn vertex_light<'a>(
+            model: ShadingModel,
+            surface: &Surface,
+            n: $v,
+            v: $v,
+            p: $v,
+            ambient: $v,
+            lights: impl IntoIterator<Item = &'a Light>,
+        ) -> VertexLight {
+            if model == ShadingModel::Unlit {
+                return VertexLight {
+                    diffuse: <$v>::ZERO,
+                    specular: <$v>::ZERO,
+                };
+            }
+            let n = n.normalize_or_zero();
+            let v = v.normalize_or_zero();
+            let mut out = VertexLight {
+                diffuse: surface.ka * ambient,
+                specular: <$v>::ZERO,
+            };
+            for light in lights {
+                let inc = incident(light, p);
+                let specular = match model {
+                    ShadingModel::Phong => phong_specular(n, inc.l, v, surface.ns),
+                    ShadingModel::BlinnPhong => blinn_phong_specular(n, inc.l, v, surface.ns),
+                    _ => 0.0,
+                };
+                let arriving = light.radiance * inc.scale;
+                out.diffuse += arriving * surface.kd * diffuse_term(n, inc.l);
+                out.specular += arriving * surface.ks * specular;
+            }
+            out
+        }
+
+        /// A fragment's radiance from interpolated [`VertexLight`] sums: `emissive +
+        /// base·diffuse + specular`, `base` being texture × vertex colour (linear).
+        #[must_use]
+        #[inline]
+        pub fn vertex_lit(light: &VertexLight, base: $v, emissive: $v) -> $v {
+            emissive + base * light.diffuse + light.specular
+        }
+
+        /// The light a vertex receives, as [`vertex_light`] splits it.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct VertexLight {
+            /// `kA·La` plus the diffuse terms: multiplied by the fragment's base colour.
+            pub diffuse: $v,
+            /// The specular terms: added as they are.
+            pub specular: $v,
         }
 
         /// The display value of a linear radiance: one exposure scale, then a clamp to

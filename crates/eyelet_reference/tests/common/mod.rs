@@ -104,6 +104,7 @@ impl Scene {
             width: size,
             height: size,
             clear_color: clear,
+            ..RenderSettings::new(size, size)
         };
         render(&frame, &assets, &settings).expect("render")
     }

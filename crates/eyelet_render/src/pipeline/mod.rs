@@ -9,7 +9,7 @@ pub use source::shader_source;
 use std::collections::HashMap;
 use std::num::NonZeroU32;
 
-use eyelet_scene::{DrawFeatures, DrawPass, ShadingModel};
+use eyelet_scene::{DrawFeatures, DrawPass, LightingRate, ShadingModel};
 
 use crate::GpuContext;
 use crate::lights::LIGHTS_MIN_SIZE;
@@ -42,6 +42,9 @@ pub struct PipelineKey {
     /// ([`Capabilities::depth_precision_lost`](crate::Capabilities::depth_precision_lost)).
     /// It turns off the early depth test, so it is used only there.
     pub fragment_depth: bool,
+    /// Lit per vertex (Gouraud): [`LightingRate::PerVertex`] for a lit model
+    /// (`shaders/vertex_lighting.wgsl`); unlit pipelines are the same at either rate.
+    pub vertex_lighting: bool,
 }
 
 impl PipelineKey {
@@ -64,6 +67,16 @@ impl PipelineKey {
             samples,
             format,
             fragment_depth: false,
+            vertex_lighting: false,
+        }
+    }
+
+    /// This key lit at `rate` (per vertex only where the model is lit).
+    #[must_use]
+    pub fn with_lighting(self, rate: LightingRate) -> Self {
+        Self {
+            vertex_lighting: rate == LightingRate::PerVertex && self.model != ShadingModel::Unlit,
+            ..self
         }
     }
 
@@ -120,10 +133,11 @@ impl Layouts {
                         min_binding_size: wgpu::BufferSize::new(VIEWS_SIZE),
                     },
                 ),
-                entry(1, wgpu::ShaderStages::FRAGMENT, storage(LIGHTS_MIN_SIZE)),
+                // Lights and light lists: the vertex stage reads them in per-vertex pipelines.
+                entry(1, vf, storage(LIGHTS_MIN_SIZE)),
                 entry(2, vf, storage(INSTANCE_SIZE)),
                 entry(3, wgpu::ShaderStages::VERTEX, storage(4)),
-                entry(4, wgpu::ShaderStages::FRAGMENT, storage(4)),
+                entry(4, vf, storage(4)),
             ],
         });
         let texture = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -1,6 +1,7 @@
 //! The WGSL of a pipeline: `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl` behind
 //! a short prelude written from the [`PipelineKey`] (vertex attributes, constants, the entry
-//! points, and the texture binding only where the key has a texture).
+//! points, and the texture binding only where the key has a texture); per-vertex pipelines
+//! ([`PipelineKey::vertex_lighting`]) also get `vertex_lighting.wgsl` and its varyings.
 
 use std::fmt::Write as _;
 
@@ -11,6 +12,16 @@ use super::PipelineKey;
 const MESH_WGSL: &str = include_str!("../../../../shaders/mesh.wgsl");
 const LIGHTING_WGSL: &str = include_str!("../../../../shaders/lighting.wgsl");
 const FRAGMENT_WGSL: &str = include_str!("../../../../shaders/fragment.wgsl");
+const VERTEX_LIGHTING_WGSL: &str = include_str!("../../../../shaders/vertex_lighting.wgsl");
+
+/// The line of `mesh.wgsl`'s `VertexOutput` where per-vertex pipelines insert their varyings.
+const VARYINGS_MARKER: &str = "    // VERTEX_LIGHTING_VARYINGS";
+
+/// The varyings of per-vertex lighting (read only by `vertex_lighting.wgsl`), before the
+/// marker's comment.
+const VERTEX_LIGHTING_VARYINGS: &str = "    @location(12) lit_diffuse: vec3<f32>,\n    \
+     @location(13) lit_specular: vec3<f32>,\n    @location(14) lit_back_diffuse: vec3<f32>,\n    \
+     @location(15) lit_back_specular: vec3<f32>,\n    // VERTEX_LIGHTING_VARYINGS";
 
 /// The WGSL source of the pipeline for `key`.
 #[must_use]
@@ -52,16 +63,37 @@ pub fn shader_source(key: &PipelineKey) -> String {
     let _ = writeln!(s, "const SHADING_MODEL: u32 = {}u;", key.model.index());
     let _ = writeln!(s, "const ALPHA_MODE: u32 = {alpha}u;");
     let _ = writeln!(s, "const DOUBLE_SIDED: bool = {};", key.double_sided);
+    // Per-vertex pipelines light what `vertex` placed (vertex_lighting.wgsl).
+    let (lit, lit_end) = if key.vertex_lighting {
+        ("light_vertex(", ")")
+    } else {
+        ("", "")
+    };
     if key.multiview {
-        s.push_str(
+        let _ = writeln!(
+            s,
             "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32, \
-             @builtin(view_index) view: u32) -> VertexOutput {\n    \
-             return vertex(in, instance, view);\n}\n",
+             @builtin(view_index) view: u32) -> VertexOutput {{\n    \
+             return {lit}vertex(in, instance, view){lit_end};\n}}"
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32) \
+             -> VertexOutput {{\n    return {lit}vertex(in, instance, 0u){lit_end};\n}}"
+        );
+    }
+    if key.vertex_lighting {
+        s.push_str(
+            "fn surface_radiance(in: VertexOutput, front: bool, s: Surface, n: vec3<f32>, \
+             v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {\n    \
+             return vertex_lit_radiance(in, front, base, s.emissive);\n}\n",
         );
     } else {
         s.push_str(
-            "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32) \
-             -> VertexOutput {\n    return vertex(in, instance, 0u);\n}\n",
+            "fn surface_radiance(in: VertexOutput, front: bool, s: Surface, n: vec3<f32>, \
+             v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {\n    \
+             return shade(SHADING_MODEL, s, n, v, in.position, in.instance);\n}\n",
         );
     }
     if key.fragment_depth {
@@ -88,16 +120,23 @@ pub fn shader_source(key: &PipelineKey) -> String {
     } else {
         s.push_str("fn base_texture(uv: vec2<f32>) -> vec4<f32> { return vec4<f32>(1.0); }\n");
     }
-    s.push_str(MESH_WGSL);
+    if key.vertex_lighting {
+        s.push_str(&MESH_WGSL.replacen(VARYINGS_MARKER, VERTEX_LIGHTING_VARYINGS, 1));
+    } else {
+        s.push_str(MESH_WGSL);
+    }
     s.push_str(LIGHTING_WGSL);
     s.push_str(FRAGMENT_WGSL);
+    if key.vertex_lighting {
+        s.push_str(VERTEX_LIGHTING_WGSL);
+    }
     s
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use eyelet_scene::{DrawFeatures, ShadingModel};
+    use eyelet_scene::{DrawFeatures, LightingRate, ShadingModel};
 
     /// Every structural variant's WGSL parses and validates (no GPU needed).
     #[test]
@@ -111,7 +150,7 @@ mod tests {
         let mut count = 0;
         for model in models {
             for pass in [DrawPass::Opaque, DrawPass::Mask, DrawPass::Blend] {
-                for bits in 0..32u32 {
+                for bits in 0..64u32 {
                     let features = DrawFeatures {
                         pass,
                         model,
@@ -127,7 +166,12 @@ mod tests {
                         1,
                         wgpu::TextureFormat::Rgba8UnormSrgb,
                     )
-                    .with_fragment_depth(bits & 16 != 0);
+                    .with_fragment_depth(bits & 16 != 0)
+                    .with_lighting(if bits & 32 != 0 {
+                        LightingRate::PerVertex
+                    } else {
+                        LightingRate::PerPixel
+                    });
                     let src = shader_source(&key);
                     let module = naga::front::wgsl::parse_str(&src)
                         .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
@@ -139,10 +183,16 @@ mod tests {
                     .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
                     assert_eq!(src.contains("texture_2d"), key.textured);
                     assert_eq!(src.contains("@builtin(frag_depth)"), key.fragment_depth);
+                    assert_eq!(src.contains("lit_diffuse"), key.vertex_lighting);
+                    assert_eq!(
+                        key.vertex_lighting,
+                        bits & 32 != 0 && model != ShadingModel::Unlit,
+                        "unlit pipelines are the same at either rate"
+                    );
                     count += 1;
                 }
             }
         }
-        assert_eq!(count, 4 * 3 * 32);
+        assert_eq!(count, 4 * 3 * 64);
     }
 }

@@ -11,6 +11,7 @@
 
 mod features;
 mod placement;
+pub mod tradeoff;
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{

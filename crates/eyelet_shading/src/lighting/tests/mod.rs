@@ -255,3 +255,4 @@ mod closed_forms;
 mod edge_cases;
 mod f32_vs_f64;
 mod gate;
+mod vertex_rate;
