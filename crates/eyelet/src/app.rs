@@ -159,6 +159,16 @@ impl App {
         &self.renderer
     }
 
+    /// Applies a speed-against-accuracy [`Preset`](eyelet_render::Preset): its renderer
+    /// settings (lighting rate, MSAA) and its per-item light cap
+    /// ([`MaxLightsPerItem`](eyelet_scene::MaxLightsPerItem)); the clear colour and stereo
+    /// mode stay. `Preset::Balanced` is what a new app has.
+    pub fn preset(&mut self, preset: eyelet_render::Preset) -> &mut Self {
+        preset.apply(&mut self.renderer);
+        self.world.insert_resource(preset.max_lights_per_item());
+        self
+    }
+
     /// The renderer's settings for every mode (MSAA, the clear colour, stereo mode).
     pub fn renderer_settings_mut(&mut self) -> &mut RendererSettings {
         &mut self.renderer
@@ -186,6 +196,9 @@ impl App {
     /// why in one line per choice. Returns the statistics of the frames rendered.
     pub fn run(&mut self, args: &RunArgs) -> Result<RunReport, Error> {
         install_log();
+        if let Some(preset) = args.preset {
+            self.preset(preset);
+        }
         match args.mode {
             Mode::Headless => self.run_headless_args(args),
             Mode::Xr => self.run_xr(args),

@@ -40,6 +40,10 @@ pub struct RunArgs {
     /// Replays a recording headless instead of the scripted mock (headless or auto mode).
     #[arg(long)]
     pub replay: Option<PathBuf>,
+    /// The renderer's speed-against-accuracy preset: fast, balanced (the default) or exact
+    /// (README, "Performance and accuracy"); unset keeps the app's own settings.
+    #[arg(long)]
+    pub preset: Option<eyelet_render::Preset>,
 }
 
 impl RunArgs {
@@ -53,6 +57,7 @@ impl RunArgs {
             size: Some(size),
             record: None,
             replay: None,
+            preset: None,
         }
     }
 
@@ -126,5 +131,35 @@ mod tests {
         assert_eq!(cli.run.size, Some((320, 240)));
         assert_eq!(cli.run.record, Some(PathBuf::from("a.eyrec")));
         assert!(Cli::try_parse_from(["x", "--mode", "openxr"]).is_err());
+    }
+
+    #[test]
+    fn preset_parses_by_name_and_is_unset_by_default() {
+        assert_eq!(Cli::parse_from(["x"]).run.preset, None);
+        let cli = Cli::parse_from(["x", "--preset", "fast"]);
+        assert_eq!(cli.run.preset, Some(eyelet_render::Preset::Fast));
+        let Err(e) = Cli::try_parse_from(["x", "--preset", "ultra"]) else {
+            panic!("--preset ultra should be refused");
+        };
+        assert!(e.to_string().contains("fast, balanced or exact"), "{e}");
+    }
+
+    #[test]
+    fn an_apps_preset_sets_the_renderer_and_the_light_cap() {
+        let mut app = crate::App::new();
+        assert_eq!(
+            *app.renderer_settings(),
+            eyelet_render::RendererSettings::default(),
+            "a new app is balanced"
+        );
+        app.preset(eyelet_render::Preset::Fast);
+        assert_eq!(
+            app.renderer_settings().lighting,
+            eyelet_render::LightingRate::PerVertex
+        );
+        assert_eq!(
+            *app.world().resource::<eyelet_scene::MaxLightsPerItem>(),
+            eyelet_render::Preset::Fast.max_lights_per_item()
+        );
     }
 }

@@ -27,6 +27,7 @@ mod encode;
 mod hidden_area;
 mod lights;
 mod pipeline;
+mod preset;
 mod probe;
 mod readback;
 mod resolve;
@@ -44,6 +45,7 @@ use glam::DVec4;
 
 pub use device::{Capabilities, GpuContext};
 pub use pipeline::{PipelineKey, shader_source};
+pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
