@@ -21,6 +21,7 @@ fn tiny() -> BenchOptions {
         size: 32,
         counts: vec![50, 500],
         progress: false,
+        quick: true,
     }
 }
 
@@ -175,4 +176,53 @@ fn the_bench_command_runs_the_quick_skip_suite() {
     assert!(stdout.contains("# eyelet bench skip"), "{stdout}");
     check_files(&dir, "skip");
     parse_csv(&dir.join("skip.csv"));
+}
+
+/// `eyelet bench tradeoff --quick` as CI runs it (here at 32 × 32): it writes
+/// `tradeoff.csv` with one row per point and scene and the expected columns, `tradeoff.md`
+/// with the presets' marks, and `tradeoff.png`; every point has a time and both errors, and
+/// each preset is among the points.
+#[test]
+fn the_quick_tradeoff_suite_writes_its_csv_markdown_and_png() {
+    let dir = std::env::temp_dir().join(format!("eyelet_tradeoff_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args(["bench", "tradeoff", "--quick", "--size", "32", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("the eyelet command runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    check_files(&dir, "tradeoff");
+    let rows = parse_csv(&dir.join("tradeoff.csv"));
+    assert_eq!(rows[0], bench::tradeoff_columns(), "tradeoff.csv's header");
+    let scenes: std::collections::BTreeSet<&str> = column(&rows, "scene").collect();
+    assert_eq!(scenes.len(), 3, "three scenes: {scenes:?}");
+    let presets: Vec<&str> = column(&rows, "preset").filter(|p| !p.is_empty()).collect();
+    for p in ["fast", "balanced", "exact"] {
+        assert_eq!(
+            presets.iter().filter(|&&q| q == p).count(),
+            3,
+            "{p} measured on each scene: {presets:?}"
+        );
+    }
+    for name in ["gpu_ms", "ratio_to_base"] {
+        for x in column(&rows, name) {
+            let x: f64 = x.parse().unwrap_or_else(|e| panic!("{name} {x}: {e}"));
+            assert!(x.is_finite() && x > 0.0, "{name} {x}");
+        }
+    }
+    for name in ["psnr_same_db", "psnr_best_db"] {
+        for x in column(&rows, name) {
+            let x: f64 = x.parse().unwrap_or_else(|e| panic!("{name} {x}: {e}"));
+            assert!(x > 0.0, "{name} {x}");
+        }
+    }
+    let md = std::fs::read_to_string(dir.join("tradeoff.md")).unwrap();
+    assert!(md.contains("balanced preset, 200 lights"), "{md}");
+    assert!(stdout.contains("# eyelet bench tradeoff"), "{stdout}");
 }

@@ -24,15 +24,17 @@ use crate::RendererSettings;
 /// A named choice of the settings that trade GPU time for accuracy.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Preset {
-    /// Lit per vertex, one sample, at most 8 lights per item: the cheapest point of the front
-    /// that still passes the 40 dB mark on every tradeoff scene.
+    /// Lit per vertex, one sample, at most 8 lights per item: the fastest point measured
+    /// (0.30× balanced's GPU time on lavapipe), at a visible cost: highlights between
+    /// vertices are lost and crowded items lose their faintest lights (17–25 dB against the
+    /// best reference).
     Fast,
     /// Lit per pixel, one sample, at most 64 lights per item: what the renderer does by
-    /// default, at least 50 dB against the reference on every tradeoff scene.
+    /// default, at least 50 dB against the best reference on every tradeoff scene.
     #[default]
     Balanced,
-    /// Lit per pixel, 4× MSAA, every light that reaches an item (up to 1,024): the most
-    /// accurate settings, the reference's.
+    /// Lit per pixel, 4× MSAA, every light that reaches an item (up to 1,024): smooth edges
+    /// and no light ever cut, for 1.8× balanced's GPU time.
     Exact,
 }
 

@@ -13,6 +13,8 @@ pub enum SuiteArg {
     Skip,
     /// 1k, 10k and 100k entities: static, dynamic, churning.
     Scale,
+    /// GPU time against error over a grid of settings; the presets fast/balanced/exact.
+    Tradeoff,
 }
 
 /// `eyelet bench`'s arguments.
@@ -55,6 +57,7 @@ pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
     let suite = match args.suite {
         SuiteArg::Skip => Suite::Skip,
         SuiteArg::Scale => Suite::Scale,
+        SuiteArg::Tradeoff => Suite::Tradeoff,
     };
     let report = super::run(&gpu, suite, &options, &args.out)?;
     println!("{}", report.markdown());

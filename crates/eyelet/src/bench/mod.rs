@@ -11,6 +11,10 @@
 //!   the engine against the bare-wgpu [`floor`] drawing the same cubes, and how each cost
 //!   grows with N.
 //!
+//! - [`Suite::Tradeoff`] (`eyelet bench tradeoff`): GPU time against error (the f64
+//!   reference at the same and at the best settings) over a grid of settings, the front,
+//!   and the presets on it.
+//!
 //! Each suite shows a progress bar, writes `<suite>.csv`, `<suite>.md` and `<suite>.png`
 //! into the output folder, and prints its tables; [`BenchOptions::quick`] is a smoke run
 //! under a minute.
@@ -24,6 +28,7 @@ pub mod report;
 mod scale;
 mod scenes;
 mod skip;
+pub mod tradeoff;
 
 use std::path::{Path, PathBuf};
 
@@ -49,6 +54,14 @@ pub enum BenchError {
         /// Why.
         source: std::io::Error,
     },
+    /// The reference renderer refused a scene.
+    #[error("the reference could not render {scene}: {message}")]
+    Reference {
+        /// The scene.
+        scene: String,
+        /// Why.
+        message: String,
+    },
     /// A plot could not be drawn.
     #[error("cannot draw {path}: {message}")]
     Plot {
@@ -66,6 +79,8 @@ pub enum Suite {
     Skip,
     /// 1k to 100k entities, static, dynamic and churning.
     Scale,
+    /// GPU time against error over a grid of settings; the presets.
+    Tradeoff,
 }
 
 impl Suite {
@@ -75,6 +90,7 @@ impl Suite {
         match self {
             Self::Skip => "skip",
             Self::Scale => "scale",
+            Self::Tradeoff => "tradeoff",
         }
     }
 }
@@ -90,6 +106,8 @@ pub struct BenchOptions {
     pub counts: Vec<usize>,
     /// Draw a progress bar on stderr.
     pub progress: bool,
+    /// A smoke run: the tradeoff suite measures its quick grid.
+    pub quick: bool,
 }
 
 impl BenchOptions {
@@ -105,6 +123,7 @@ impl BenchOptions {
             size: 256,
             counts: vec![1_000, 10_000, 100_000],
             progress: true,
+            quick: false,
         }
     }
 
@@ -120,6 +139,7 @@ impl BenchOptions {
             size: 64,
             counts: vec![1_000, 10_000],
             progress: true,
+            quick: true,
         }
     }
 
@@ -149,14 +169,22 @@ pub fn run(
     let report = match suite {
         Suite::Skip => skip::run(gpu, options)?,
         Suite::Scale => scale::run(gpu, options)?,
+        Suite::Tradeoff => tradeoff::run(gpu, options)?,
     };
     report.write(out)?;
     let png = out.join(format!("{}.png", suite.name()));
     match suite {
         Suite::Skip => skip::plot(&report, &png)?,
         Suite::Scale => scale::plot(&report, &png)?,
+        Suite::Tradeoff => tradeoff::plot(&report, &png)?,
     }
     Ok(report)
+}
+
+/// The columns of `tradeoff.csv` (one row per point of the grid and scene).
+#[must_use]
+pub fn tradeoff_columns() -> Vec<String> {
+    tradeoff::COLUMNS.iter().map(|c| (*c).to_owned()).collect()
 }
 
 /// The adapter and the backend.

@@ -256,3 +256,114 @@ pub fn loglog(
     }
     root.present().map_err(e)
 }
+
+/// One point of a scatter plot.
+pub struct Dot {
+    /// x (drawn on a log scale).
+    pub x: f64,
+    /// y (linear).
+    pub y: f64,
+    /// A label drawn beside it (empty for none).
+    pub label: String,
+    /// Drawn large, in orange, with its label in bold: a named point (a preset).
+    pub marked: bool,
+    /// On the front: joined by the front's line.
+    pub front: bool,
+}
+
+/// Points on a log-x, linear-y plane, the front's points joined by a line (in x order),
+/// marked points large and labelled.
+pub fn front(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    dots: &[Dot],
+) -> Result<(), BenchError> {
+    let e = |e| plot_error(path, e);
+    let finite: Vec<&Dot> = dots
+        .iter()
+        .filter(|d| d.x > 0.0 && d.x.is_finite() && d.y.is_finite())
+        .collect();
+    let (x0, x1) = finite
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), d| (a.min(d.x), b.max(d.x)));
+    let (y0, y1) = finite
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), d| (a.min(d.y), b.max(d.y)));
+    let (x0, x1) = if x0 < x1 {
+        (x0 / 1.2, x1 * 1.2)
+    } else {
+        (0.5, 2.0)
+    };
+    let (y0, y1) = if y0 < y1 {
+        (y0 - 2.0, y1 + 2.0)
+    } else {
+        (0.0, 60.0)
+    };
+    let text = has_font();
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut builder = ChartBuilder::on(&root);
+    builder.margin(14);
+    if text {
+        builder
+            .caption(title, ("sans-serif", 16))
+            .x_label_area_size(40)
+            .y_label_area_size(60);
+    }
+    let mut chart = builder
+        .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+        .map_err(e)?;
+    if text {
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(e)?;
+    }
+    let mut line: Vec<(f64, f64)> = finite
+        .iter()
+        .filter(|d| d.front)
+        .map(|d| (d.x, d.y))
+        .collect();
+    line.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            line,
+            COLORS[3].stroke_width(2),
+        )))
+        .map_err(e)?;
+    for d in &finite {
+        let (color, size) = if d.marked {
+            (COLORS[1], 7)
+        } else if d.front {
+            (COLORS[3], 4)
+        } else {
+            (COLORS[0], 4)
+        };
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (d.x, d.y),
+                size,
+                color.filled(),
+            )))
+            .map_err(e)?;
+        if text && !d.label.is_empty() {
+            let font = if d.marked {
+                ("sans-serif", 13).into_font().style(FontStyle::Bold)
+            } else {
+                ("sans-serif", 11).into_font()
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    d.label.clone(),
+                    (d.x * 1.015, d.y + 0.3),
+                    font,
+                )))
+                .map_err(e)?;
+        }
+    }
+    root.present().map_err(e)
+}

@@ -6,8 +6,8 @@
 //!   surfaces, where per-vertex lighting and coarse tessellation show;
 //! - [`textured_room`]: a textured floor to the horizon (200 m, its texture repeated every
 //!   2 m), a textured back wall, two spheres, a point light and a sun;
-//! - [`two_hundred_lights`]: a wall and spheres lit by 200 short-range point lights, so that
-//!   the per-item light cap ([`MaxLightsPerItem`](eyelet_scene::MaxLightsPerItem)) bites.
+//! - [`two_hundred_lights`]: a tiled wall and spheres lit by 200 short-range point lights,
+//!   so that the per-item light cap ([`MaxLightsPerItem`](eyelet_scene::MaxLightsPerItem)) bites.
 
 use eyelet_scene::{Material, Mesh, ShadingModel};
 use glam::{DVec3, Vec2, Vec3};
@@ -132,15 +132,18 @@ pub fn textured_room(c: Content) -> TestScene {
     s
 }
 
-/// A wall and 15 spheres lit by 200 point lights of 2.5 m range in a 20 × 10 grid.
+/// A wall of 12 × 12 one-metre tiles and 15 spheres lit by 200 point lights of 1.5 m
+/// range in a 20 × 10 grid between them: each tile and sphere is reached by about 40 to 50
+/// of the lights, so light caps below that cut visible light.
 #[must_use]
 pub fn two_hundred_lights(c: Content) -> TestScene {
     let mut s = TestScene::new("200 lights");
-    s.add(
-        Mesh::quad(12.0, 12.0),
-        shiny(c.model, Vec3::splat(0.6), 0.3, 20.0),
-        at(0.0, 0.0, -5.0),
-    );
+    let tile = s.mesh(Mesh::quad(1.0, 1.0));
+    let grey = s.material(shiny(c.model, Vec3::splat(0.6), 0.3, 20.0));
+    for i in 0..144 {
+        let (x, y) = ((i % 12) as f64 - 5.5, (i / 12) as f64 - 5.5);
+        s.spawn(tile, grey, at(x, y, -5.0));
+    }
     let mesh = s.mesh(sphere(c, 0.3));
     let m = s.material(shiny(c.model, Vec3::new(0.7, 0.7, 0.6), 0.5, 30.0));
     for i in 0..15 {
@@ -160,7 +163,7 @@ pub fn two_hundred_lights(c: Content) -> TestScene {
             super::EYE_HEIGHT - 2.25 + row * 0.5,
             -4.2,
         );
-        s.point_light(p, color, 0.08, Some(2.5));
+        s.point_light(p, color, 0.1, Some(1.5));
     }
     s.directional_light(DVec3::new(0.1, -0.2, -1.0), Vec3::splat(0.3), 0.3);
     s.update();

@@ -1,0 +1,272 @@
+//! `eyelet bench tradeoff`: GPU time against error. Each scene
+//! (`eyelet_testkit::scenes::tradeoff`: lit spheres, a textured room with a floor to the
+//! horizon, 200 lights) is rendered at every point of the [`grid`] (one setting at a time
+//! around the `balanced` base, then the presets), the points of one scene interleaved frame
+//! by frame as [`ab`](super::ab) does, each with its own renderer, scene and eye targets.
+//! For each point: the median GPU time, the median of its per-pair frame-time ratios to the
+//! base, and its error ([`measure`]) against the f64 reference at the same settings (the
+//! renderer's error) and at the best settings ([`Point::BEST`]: the setting's error).
+//!
+//! The front is the set of points no other point beats on both time (the geometric mean
+//! over the scenes of the ratio to the base) and error (the worst scene's PSNR against the
+//! best reference). The presets (`eyelet_render::Preset`) are named points on the front of
+//! the points they can choose among ([`preset_settable`]: lighting rate, MSAA, light cap).
+
+pub mod grid;
+pub mod measure;
+mod report;
+
+use eyelet_reference::{EyeImage as ReferenceImage, RenderSettings};
+use eyelet_render::{EyeTextures, GpuContext, LightingRate, Renderer, read_eyes, read_eyes_f32};
+use eyelet_scene::MaxLightsPerItem;
+use eyelet_testkit::scenes::TestScene;
+use eyelet_testkit::scenes::tradeoff::{Content, lit_spheres, textured_room, two_hundred_lights};
+use std::time::Instant;
+
+use super::ab::{self, Measured, Sample, Variant};
+use super::report::SuiteReport;
+use super::{BenchError, BenchOptions};
+pub use grid::{GRID, Labelled, Point};
+pub use measure::Error;
+pub use report::{BALANCED_MIN_DB, COLUMNS, plot};
+
+/// A scene builder of the suite.
+type Build = fn(Content) -> TestScene;
+
+/// The suite's scenes, by name.
+pub const SCENES: [(&str, Build); 3] = [
+    ("lit spheres", lit_spheres),
+    ("textured room", textured_room),
+    ("200 lights", two_hundred_lights),
+];
+
+/// What one point measured on one scene.
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// The scene's name.
+    pub scene: &'static str,
+    /// Median GPU time per frame, ms (the timer's, or the frame's wall time where the
+    /// device has no timer).
+    pub gpu_ms: f64,
+    /// Median wall time per frame, ms.
+    pub wall_ms: f64,
+    /// Median of the per-pair frame-time ratios to the base point.
+    pub ratio: f64,
+    /// Against the reference at the same settings.
+    pub same: Error,
+    /// Against the reference at the best settings.
+    pub best: Error,
+}
+
+/// A point and what it measured on every scene.
+#[derive(Clone, Debug)]
+pub struct Measurement {
+    /// The point.
+    pub label: Labelled,
+    /// One per scene, in [`SCENES`] order.
+    pub cells: Vec<Cell>,
+}
+
+impl Measurement {
+    /// The geometric mean over the scenes of the time ratio to the base.
+    #[must_use]
+    pub fn time_ratio(&self) -> f64 {
+        let n = self.cells.len().max(1) as f64;
+        (self.cells.iter().map(|c| c.ratio.ln()).sum::<f64>() / n).exp()
+    }
+
+    /// The worst scene's PSNR against the best reference, dB.
+    #[must_use]
+    pub fn psnr_best(&self) -> f64 {
+        self.cells
+            .iter()
+            .map(|c| c.best.psnr_db)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// One point's scene, renderer and eye targets.
+struct PointRun {
+    name: String,
+    scene: TestScene,
+    renderer: Renderer,
+    eyes: EyeTextures,
+    float: bool,
+}
+
+impl PointRun {
+    fn new(gpu: &GpuContext, build: Build, l: &Labelled, size: u32) -> Result<Self, BenchError> {
+        let p = l.point;
+        let scene = scene_at(build, &p);
+        let format = if p.float_target {
+            wgpu::TextureFormat::Rgba16Float
+        } else {
+            wgpu::TextureFormat::Rgba8UnormSrgb
+        };
+        let side = p.side(size);
+        Ok(Self {
+            name: format!("{} {}", l.axis, l.value),
+            scene,
+            renderer: Renderer::new(gpu, p.renderer_settings()),
+            eyes: EyeTextures::new(gpu, side, side, format)?,
+            float: p.float_target,
+        })
+    }
+
+    /// The last frame's eyes as sRGB8.
+    fn images(&self) -> Result<[measure::Srgb8; 2], BenchError> {
+        let ctx = self.renderer.context();
+        if self.float {
+            let [l, r] = read_eyes_f32(ctx, &self.eyes.texture)?;
+            Ok([l, r].map(|e| measure::Srgb8::from_linear(e.width, e.height, &e.rgba)))
+        } else {
+            let [l, r] = read_eyes(ctx, &self.eyes.texture)?;
+            Ok([l, r].map(|e| measure::Srgb8 {
+                width: e.width,
+                height: e.height,
+                rgba8: e.rgba8,
+            }))
+        }
+    }
+}
+
+impl Variant for PointRun {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn frame(&mut self) -> Result<Sample, BenchError> {
+        let start = Instant::now();
+        self.scene.update();
+        let stats = self
+            .renderer
+            .render(
+                self.scene.frame(),
+                &self.scene.assets(),
+                self.eyes.targets(),
+            )?
+            .clone();
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.scene.world.clear_trackers();
+        Ok(Sample { wall_ms, stats })
+    }
+}
+
+/// `build`'s scene with `p`'s content and light cap, updated.
+fn scene_at(build: Build, p: &Point) -> TestScene {
+    let mut scene = build(p.content());
+    scene.world.insert_resource(MaxLightsPerItem(p.light_cap));
+    scene.update();
+    scene
+}
+
+/// The reference's eyes of `scene` at `side` pixels, lit at `lighting`.
+fn reference(
+    scene: &TestScene,
+    side: u32,
+    lighting: LightingRate,
+) -> Result<[ReferenceImage; 2], BenchError> {
+    let settings = RenderSettings {
+        lighting,
+        ..RenderSettings::new(side, side)
+    };
+    eyelet_testkit::mask::reference(scene, &settings).map_err(|e| BenchError::Reference {
+        scene: scene.name.clone(),
+        message: e.to_string(),
+    })
+}
+
+/// Measures every point on every scene.
+pub(super) fn run(gpu: &GpuContext, o: &BenchOptions) -> Result<SuiteReport, BenchError> {
+    let points = grid::points(o.quick);
+    let frames = o.frames.warm_up + o.frames.measured;
+    let per_scene = points.len() * (frames + 1) + 1;
+    let bar = o.bar((SCENES.len() * per_scene) as u64, "tradeoff");
+    let mut out: Vec<Measurement> = points
+        .iter()
+        .map(|l| Measurement {
+            label: l.clone(),
+            cells: Vec::new(),
+        })
+        .collect();
+    for (name, build) in SCENES {
+        bar.set_message(name);
+        let best = reference(
+            &scene_at(build, &Point::BEST),
+            o.size,
+            LightingRate::PerPixel,
+        )?;
+        bar.inc(1);
+        let mut runs: Vec<PointRun> = points
+            .iter()
+            .map(|l| PointRun::new(gpu, build, l, o.size))
+            .collect::<Result<_, _>>()?;
+        let measured = {
+            let mut dyns: Vec<&mut dyn Variant> =
+                runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+            ab::interleave(&mut dyns, o.frames, &bar)?
+        };
+        for ((run, m), slot) in runs.iter().zip(&measured).zip(&mut out) {
+            let p = slot.label.point;
+            let images = run.images()?;
+            let same = reference(&run.scene, p.side(o.size), p.lighting)?;
+            slot.cells
+                .push(cell(name, &measured[0], m, &images, &same, &best));
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    Ok(report::report(gpu, o, &out))
+}
+
+fn cell(
+    scene: &'static str,
+    base: &Measured,
+    m: &Measured,
+    images: &[measure::Srgb8; 2],
+    same: &[ReferenceImage; 2],
+    best: &[ReferenceImage; 2],
+) -> Cell {
+    let gpu_ms = m.gpu_ms();
+    Cell {
+        scene,
+        gpu_ms: if gpu_ms.is_finite() {
+            gpu_ms
+        } else {
+            m.wall_ms()
+        },
+        wall_ms: m.wall_ms(),
+        ratio: ab::ratio(base, m),
+        same: measure::error(images, same),
+        best: measure::error(images, best),
+    }
+}
+
+/// The points on the front: none other is at most as slow and at least as accurate, and
+/// better in one of the two (time: [`Measurement::time_ratio`]; error:
+/// [`Measurement::psnr_best`], infinite PSNR counted as the largest). Only points for which
+/// `among` holds compete (the others are off the front).
+#[must_use]
+pub fn front(points: &[Measurement], among: impl Fn(&Measurement) -> bool) -> Vec<bool> {
+    let key = |m: &Measurement| (m.time_ratio(), m.psnr_best());
+    points
+        .iter()
+        .map(|a| {
+            let (ta, ea) = key(a);
+            among(a)
+                && !points.iter().filter(|b| among(b)).any(|b| {
+                    let (tb, eb) = key(b);
+                    tb <= ta && eb >= ea && (tb < ta || eb > ea)
+                })
+        })
+        .collect()
+}
+
+/// Whether `m` differs from the base only in what a preset sets (lighting rate, MSAA, the
+/// light cap): the points the presets are chosen among. The content (model, tessellation),
+/// the eye size and the target format are the author's and the headset's.
+#[must_use]
+pub fn preset_settable(m: &Measurement) -> bool {
+    let (p, b) = (m.label.point, Point::BASE);
+    (p.model, p.sectors, p.scale, p.float_target) == (b.model, b.sectors, b.scale, b.float_target)
+}
