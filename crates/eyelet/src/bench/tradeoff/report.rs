@@ -250,7 +250,7 @@ pub fn plot(report: &SuiteReport, path: &Path) -> Result<(), BenchError> {
                     x: t,
                     y: e,
                     label: if r[preset].is_empty() {
-                        r[value].clone()
+                        format!("{} {}", r[axis], r[value])
                     } else {
                         format!("{} ({})", r[preset], r[value])
                     },
