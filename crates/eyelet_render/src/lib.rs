@@ -6,7 +6,7 @@
 //! and the GPU time); beside them [`device`] (set-up), [`targets`] (eye targets, depth, MSAA),
 //! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array), [`resolve`]
 //! (MSAA resolved by a draw where the driver's resolve misses a layer), [`probe`] (driver
-//! checks), [`readback`] and [`stats`].
+//! checks), [`readback`] and [`stats`]; [`Preset`] names the measured speed/accuracy points.
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
