@@ -5,7 +5,8 @@
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
 // then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
 // sample of that map, or a constant where the key has none, which then declares none),
-// `fragment_tangent` and the `fs_main` entry point, which returns
+// `fragment_tangent`, `surface_radiance` (per pixel `shade`, per vertex
+// `vertex_lit_radiance`) and the `fs_main` entry point, which returns
 // `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
 // `fragment_depth(in)` as the fragment's depth.
 
@@ -83,6 +84,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     s.emissive = inst.emissive_normal_scale.xyz * emissive_texel;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
-    let radiance = shade(SHADING_MODEL, s, n, v, in.position, in.instance);
+    // `shade` per pixel; per vertex the interpolated light (vertex_lighting.wgsl).
+    let radiance = surface_radiance(in, front, s, n, v, base.rgb);
     return vec4<f32>(expose(radiance, view.position_exposure.w), alpha);
 }

@@ -60,6 +60,8 @@ struct VertexOutput {
     // Which entry of the bound `views` (0 in a one-eye pass).
     @location(5) @interpolate(flat) eye: u32,
     // TANGENT_VARYING
+    // VERTEX_LIGHTING_VARYINGS: per-vertex pipelines get their `lit_*` varyings here
+    // (eyelet_render::pipeline, vertex_lighting.wgsl).
 };
 
 // The normal matrix of the linear part M (columns a, b, c), up to a positive factor: the

@@ -6,7 +6,7 @@
 //! and the GPU time); beside them [`device`] (set-up), [`targets`] (eye targets, depth, MSAA),
 //! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array), [`resolve`]
 //! (MSAA resolved by a draw where the driver's resolve misses a layer), [`probe`] (driver
-//! checks), [`readback`] and [`stats`].
+//! checks), [`readback`] and [`stats`]; [`Preset`] names the measured speed/accuracy points.
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
@@ -27,6 +27,7 @@ mod encode;
 mod hidden_area;
 mod lights;
 mod pipeline;
+mod preset;
 mod probe;
 mod readback;
 mod resolve;
@@ -38,11 +39,13 @@ mod upload;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
+pub use eyelet_scene::LightingRate;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
 pub use device::{Capabilities, GpuContext};
 pub use pipeline::{PipelineKey, shader_source};
+pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
@@ -134,6 +137,10 @@ pub struct RendererSettings {
     /// textures alias but use a quarter less texture memory. A change re-uploads the
     /// textures on the next frame.
     pub mipmaps: bool,
+    /// Per-pixel lighting (exact) or per-vertex (Gouraud: lit in the vertex stage,
+    /// interpolated; `shaders/vertex_lighting.wgsl`). The reference renders either
+    /// (`eyelet_reference::RenderSettings::lighting`).
+    pub lighting: LightingRate,
 }
 
 impl Default for RendererSettings {
@@ -144,6 +151,7 @@ impl Default for RendererSettings {
             stereo: StereoMode::Auto,
             wait_for_gpu: true,
             mipmaps: true,
+            lighting: LightingRate::PerPixel,
         }
     }
 }
@@ -276,6 +284,7 @@ impl Renderer {
             self.settings.sample_count,
             targets.format,
             self.writes_fragment_depth(),
+            self.settings.lighting,
         );
         let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);

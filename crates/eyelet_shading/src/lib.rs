@@ -12,5 +12,5 @@ pub mod projection;
 pub mod surface_maps;
 pub mod vector;
 
-pub use lighting::{LightKind, ShadingModel};
+pub use lighting::{LightKind, LightingRate, ShadingModel};
 pub use projection::Fov;

@@ -14,6 +14,7 @@ mod features;
 mod horizon;
 mod maps;
 mod placement;
+pub mod tradeoff;
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{
