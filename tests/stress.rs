@@ -353,9 +353,10 @@ fn spawn_despawn_churn_keeps_host_and_gpu_memory_flat() {
             .render(s.frame(), &s.assets(), eyes.targets())
             .unwrap()
             .visible;
-        // The end of a frame, as a bevy App and `eyelet_xr::FrameLoop::step` end it:
-        // without this, each despawn's `RemovedComponents` messages stay in the world for
-        // good (about 90 B per despawned entity here); `TestScene::update` does not call it.
+        // The end of a frame, as a bevy App and `eyelet_xr::FrameLoop::step` end it
+        // (`TestScene::update` also does at its start): without it, each despawn's
+        // `RemovedComponents` messages would stay in the world for good (about 90 B per
+        // despawned entity here).
         s.world.clear_trackers();
         visible
     };

@@ -33,11 +33,21 @@ pub(crate) struct Plan {
     pub keys: Vec<PipelineKey>,
     /// Instance slots, draw by draw.
     pub order: Vec<u32>,
+    /// Whether `order` changed in the last [`build`](Self::build) (it was rebuilt).
+    pub rebuilt: bool,
     draw_order: DrawOrder,
+    /// The frame's order stamp and the pass shape the plan was last built for.
+    built_for: Option<(u64, bool, u32, wgpu::TextureFormat, bool)>,
 }
 
 impl Plan {
-    /// Sorts `frame`'s items into draws for passes of the given shape.
+    /// Forgets the last build, so the next one sorts again.
+    pub fn forget(&mut self) {
+        self.built_for = None;
+    }
+
+    /// Sorts `frame`'s items into draws for passes of the given shape; nothing to do when
+    /// the frame's order stamp and the shape are those of the last build.
     pub fn build(
         &mut self,
         frame: &GatheredFrame,
@@ -46,6 +56,19 @@ impl Plan {
         format: wgpu::TextureFormat,
         fragment_depth: bool,
     ) {
+        // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
+        let shape = (
+            frame.stamps.order,
+            multiview,
+            samples,
+            format,
+            fragment_depth,
+        );
+        self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
+        if !self.rebuilt {
+            return;
+        }
+        self.built_for = Some(shape);
         let items = &frame.items;
         self.draw_order.build(items);
         self.batches.clear();

@@ -241,6 +241,7 @@ impl Renderer {
     /// gathered but not rendered need no call: uploads follow the frame's change stamps.
     pub fn invalidate(&mut self) {
         self.scene.invalidate();
+        self.plan.forget();
     }
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
@@ -428,9 +429,11 @@ impl Renderer {
         up.instances = self
             .scene
             .upload_instances(&self.ctx, layouts, frame, assets);
-        up.order = self
-            .scene
-            .upload_order(&self.ctx, layouts, &self.plan.order);
+        if self.plan.rebuilt {
+            up.order = self
+                .scene
+                .upload_order(&self.ctx, layouts, &self.plan.order);
+        }
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
         self.scene.upload_views(&self.ctx, frame);
         up

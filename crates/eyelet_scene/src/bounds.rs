@@ -1,9 +1,10 @@
 //! World bounds: each mesh entity's local [`Aabb`](crate::Aabb) carried into world space.
 
-use bevy_ecs::change_detection::{DetectChanges, DetectChangesMut};
+use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::system::{Local, Query, Res};
-use bevy_ecs::world::Ref;
+use bevy_ecs::query::{Changed, Or};
+use bevy_ecs::system::{Local, ParamSet, Query, Res};
+use bevy_ecs::world::Mut;
 use glam::DVec3;
 
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
@@ -34,31 +35,44 @@ impl WorldBounds {
     }
 }
 
-/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed, and for all of
-/// them when a mesh asset changed.
+/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed (only those are
+/// visited), and for all of them when a mesh asset changed.
+#[allow(clippy::type_complexity)]
 pub fn update_bounds(
     meshes: Res<Assets<Mesh>>,
-    mut query: Query<(Ref<GlobalTransform>, Ref<Mesh3d>, &mut WorldBounds)>,
+    mut queries: ParamSet<(
+        Query<(&GlobalTransform, &Mesh3d, &mut WorldBounds)>,
+        Query<
+            (&GlobalTransform, &Mesh3d, &mut WorldBounds),
+            Or<(Changed<GlobalTransform>, Changed<Mesh3d>)>,
+        >,
+    )>,
     mut seen_stamp: Local<u64>,
 ) {
     let all = meshes.stamp() != *seen_stamp;
     *seen_stamp = meshes.stamp();
-    for (global, mesh, mut bounds) in &mut query {
-        if !(all || global.is_changed() || mesh.is_changed()) {
-            continue;
-        }
-        let Some(mesh) = meshes.get(mesh.0) else {
-            continue;
-        };
-        let aabb = mesh.aabb();
-        let m = global.0.matrix3;
-        let center = global.0.transform_point3(aabb.center());
-        let e = aabb.half_extents();
-        // The world box of a transformed box: |M| applied to the half extents.
-        let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
-        bounds.set_if_neq(WorldBounds {
-            center,
-            half_extents,
-        });
+    if all {
+        queries.p0().iter_mut().for_each(|q| update(&meshes, q));
+    } else {
+        queries.p1().iter_mut().for_each(|q| update(&meshes, q));
     }
+}
+
+fn update(
+    meshes: &Assets<Mesh>,
+    (global, mesh, mut bounds): (&GlobalTransform, &Mesh3d, Mut<WorldBounds>),
+) {
+    let Some(mesh) = meshes.get(mesh.0) else {
+        return;
+    };
+    let aabb = mesh.aabb();
+    let m = global.0.matrix3;
+    let center = global.0.transform_point3(aabb.center());
+    let e = aabb.half_extents();
+    // The world box of a transformed box: |M| applied to the half extents.
+    let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
+    bounds.set_if_neq(WorldBounds {
+        center,
+        half_extents,
+    });
 }

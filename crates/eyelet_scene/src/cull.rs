@@ -2,7 +2,9 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::system::{Query, Res};
+use bevy_ecs::query::{Changed, Or};
+use bevy_ecs::system::{Local, ParamSet, Query, Res};
+use bevy_ecs::world::Mut;
 use glam::{DVec3, DVec4};
 
 use crate::{EyeView, StereoView, WorldBounds};
@@ -69,14 +71,31 @@ impl Frustum {
 
 /// Marks each [`Visibility::Visible`] entity whose [`WorldBounds`] meet either eye's frustum
 /// as in view. Runs once per frame for both eyes; writes only entities whose answer changed.
+/// When the view is as last frame, only entities whose bounds or visibility changed are
+/// tested again.
+#[allow(clippy::type_complexity)]
 pub fn cull(
     view: Res<StereoView>,
-    mut query: Query<(&Visibility, &WorldBounds, &mut ViewVisibility)>,
+    mut queries: ParamSet<(
+        Query<(&Visibility, &WorldBounds, &mut ViewVisibility)>,
+        Query<
+            (&Visibility, &WorldBounds, &mut ViewVisibility),
+            Or<(Changed<WorldBounds>, Changed<Visibility>)>,
+        >,
+    )>,
+    mut last: Local<Option<[Frustum; 2]>>,
 ) {
     let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
-    for (visibility, bounds, mut seen) in &mut query {
-        let visible =
-            *visibility == Visibility::Visible && frusta.iter().any(|f| f.intersects(bounds));
-        seen.set_if_neq(ViewVisibility(visible));
+    let test =
+        |(visibility, bounds, mut seen): (&Visibility, &WorldBounds, Mut<ViewVisibility>)| {
+            let visible =
+                *visibility == Visibility::Visible && frusta.iter().any(|f| f.intersects(bounds));
+            seen.set_if_neq(ViewVisibility(visible));
+        };
+    if *last == Some(frusta) {
+        queries.p1().iter_mut().for_each(test);
+    } else {
+        queries.p0().iter_mut().for_each(test);
     }
+    *last = Some(frusta);
 }

@@ -45,8 +45,8 @@ pub use bounds::{WorldBounds, update_bounds};
 pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, ShadingModel};
 pub use gather::{
-    DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory, GatheredFrame,
-    GatheredLight, GatheredView, gather,
+    DEPTH_SLACK, DrawFeatures, DrawItem, DrawPass, FrameChanges, FrameStamps, GatherMemory,
+    GatheredFrame, GatheredLight, GatheredView, HEAD_SLACK, TURN_SLACK, gather,
 };
 pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
 pub use in_use::{remove_material, remove_mesh, remove_texture};

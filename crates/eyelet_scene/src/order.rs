@@ -11,7 +11,18 @@
 //! the reference both follow it: that is what keeps coplanar surfaces (a decal on a wall)
 //! the same in both.
 
-use crate::{DrawItem, DrawPass};
+use std::collections::HashMap;
+
+use crate::{DrawFeatures, DrawItem, DrawPass, Handle, Mesh, Texture};
+
+/// What makes a run: the items sharing it draw in one instanced draw.
+type RunKey = (DrawFeatures, Handle<Mesh>, Option<Handle<Texture>>);
+
+/// A depth as bits that sort as `f64::total_cmp` does.
+fn depth_bits(d: f64) -> u64 {
+    let b = d.to_bits() as i64;
+    ((b ^ (((b >> 63) as u64) >> 1) as i64) as u64) ^ (1 << 63)
+}
 
 /// A run of consecutive entries of [`DrawOrder::items`] that share (features, mesh,
 /// texture): one instanced draw.
@@ -40,6 +51,13 @@ pub struct DrawOrder {
     scratch: Vec<u32>,
     /// (nearest depth, start in `scratch`, length) per run of opaque draws.
     spans: Vec<(f64, u32, u32)>,
+    /// Sort keys: (run key's rank, depth bits, entity bits, item index).
+    keys: Vec<(u32, u64, u64, u32)>,
+    /// The distinct run keys of the opaque items, and each one's index in `groups`.
+    groups: Vec<RunKey>,
+    group_of: HashMap<RunKey, u32>,
+    rank: Vec<u32>,
+    by_key: Vec<u32>,
 }
 
 /// What makes two items share a draw.
@@ -55,17 +73,55 @@ impl DrawOrder {
         self.runs.clear();
         let at = |i: u32| &items[i as usize];
 
-        // Opaque and masked: by (pass, features, mesh, texture), then near to far.
+        // Opaque and masked: by (pass, features, mesh, texture), then near to far, then by
+        // entity; the comparison runs on precomputed keys (the run key's rank among the
+        // frame's distinct run keys, the depth's bits, the entity's bits).
+        self.keys.clear();
+        self.groups.clear();
+        self.group_of.clear();
+        let mut last: Option<(RunKey, u32)> = None;
+        for (i, item) in items.iter().enumerate() {
+            if item.features.pass == DrawPass::Blend {
+                continue;
+            }
+            let key = (item.features, item.mesh, item.texture);
+            let g = match last {
+                Some((k, g)) if k == key => g,
+                _ => {
+                    let next = self.groups.len() as u32;
+                    let g = *self.group_of.entry(key).or_insert(next);
+                    if g == next {
+                        self.groups.push(key);
+                    }
+                    last = Some((key, g));
+                    g
+                }
+            };
+            self.keys.push((
+                g,
+                depth_bits(item.view_depth),
+                item.entity.to_bits(),
+                i as u32,
+            ));
+        }
+        // Ranks of the groups in (features, mesh, texture) order.
+        let by_key = &mut self.by_key;
+        by_key.clear();
+        by_key.extend(0..self.groups.len() as u32);
+        let groups = &self.groups;
+        by_key.sort_unstable_by(|&a, &b| groups[a as usize].cmp(&groups[b as usize]));
+        self.rank.clear();
+        self.rank.resize(self.groups.len(), 0);
+        for (r, &g) in by_key.iter().enumerate() {
+            self.rank[g as usize] = r as u32;
+        }
+        for k in &mut self.keys {
+            k.0 = self.rank[k.0 as usize];
+        }
+        self.keys.sort_unstable();
         let s = &mut self.scratch;
         s.clear();
-        s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass != DrawPass::Blend));
-        s.sort_unstable_by(|&a, &b| {
-            let (x, y) = (at(a), at(b));
-            (x.features, x.mesh, x.texture)
-                .cmp(&(y.features, y.mesh, y.texture))
-                .then(x.view_depth.total_cmp(&y.view_depth))
-                .then(x.entity.cmp(&y.entity))
-        });
+        s.extend(self.keys.iter().map(|k| k.3));
         self.spans.clear();
         let mut start = 0;
         while start < s.len() {

@@ -1,13 +1,12 @@
 //! Hierarchy propagation: [`GlobalTransform`] from the [`Transform`]s along bevy's
 //! `ChildOf` / `Children` relationship, touching only subtrees where something changed.
 
-use bevy_ecs::change_detection::DetectChanges;
 use bevy_ecs::entity::Entity;
 use bevy_ecs::hierarchy::{ChildOf, Children};
 use bevy_ecs::lifecycle::RemovedComponents;
-use bevy_ecs::query::{With, Without};
+use bevy_ecs::query::{Changed, Or, With, Without};
 use bevy_ecs::system::{Local, Query};
-use bevy_ecs::world::{Mut, Ref};
+use bevy_ecs::world::Mut;
 use glam::DAffine3;
 
 use crate::{GlobalTransform, Transform};
@@ -16,38 +15,64 @@ use crate::{GlobalTransform, Transform};
 ///
 /// A subtree is recomputed only below an entity whose `Transform` or `ChildOf` changed (or
 /// that lost its parent); every other `GlobalTransform` is left unwritten, so its change tick
-/// stays old and systems filtering on `Changed<GlobalTransform>` skip it.
-#[allow(clippy::type_complexity)]
+/// stays old and systems filtering on `Changed<GlobalTransform>` skip it. Only the changed
+/// entities are visited (the change filters scan change ticks, not entities), so a still
+/// scene costs next to nothing however large.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn propagate_transforms(
-    mut roots: Query<(Entity, Ref<Transform>, &mut GlobalTransform), Without<ChildOf>>,
-    mut nodes: Query<(Ref<Transform>, &mut GlobalTransform, Ref<ChildOf>), With<ChildOf>>,
+    changed_roots: Query<Entity, (Without<ChildOf>, Changed<Transform>)>,
+    changed_nodes: Query<Entity, (With<ChildOf>, Or<(Changed<Transform>, Changed<ChildOf>)>)>,
+    mut roots: Query<(&Transform, &mut GlobalTransform), Without<ChildOf>>,
+    mut nodes: Query<(&Transform, &mut GlobalTransform, &ChildOf)>,
     children: Query<&Children>,
     mut orphaned: RemovedComponents<ChildOf>,
-    mut stack: Local<Vec<(Entity, DAffine3, bool)>>,
+    mut stack: Local<Vec<(Entity, DAffine3)>>,
 ) {
-    let orphans: Vec<Entity> = orphaned.read().collect();
-    for (entity, transform, mut global) in &mut roots {
-        let changed = transform.is_changed() || orphans.contains(&entity);
-        let affine = transform.to_affine();
-        if changed {
+    stack.clear();
+    // Roots: their own transform; orphans became roots and are recomputed too.
+    let orphans = orphaned.read().filter(|e| !changed_roots.contains(*e));
+    for e in orphans.chain(&changed_roots) {
+        if let Ok((transform, mut global)) = roots.get_mut(e) {
+            let affine = transform.to_affine();
             write(&mut global, affine);
+            push_children(&children, e, affine, &mut stack);
         }
-        stack.clear();
-        push_children(&children, entity, affine, changed, &mut stack);
-        while let Some((child, parent, parent_changed)) = stack.pop() {
-            let Ok((transform, mut global, child_of)) = nodes.get_mut(child) else {
-                continue;
-            };
-            let changed = parent_changed || transform.is_changed() || child_of.is_changed();
-            let affine = if changed {
-                let affine = parent * transform.to_affine();
-                write(&mut global, affine);
-                affine
-            } else {
-                global.0
-            };
-            push_children(&children, child, affine, changed, &mut stack);
+    }
+    // A changed node whose ancestors all stand still: from its parent's placement. One with
+    // a changed ancestor is reached from that ancestor's subtree instead.
+    for e in &changed_nodes {
+        let Ok((_, _, child_of)) = nodes.get(e) else {
+            continue;
+        };
+        let mut up = child_of.parent();
+        let covered = loop {
+            if changed_roots.contains(up) || changed_nodes.contains(up) {
+                break true;
+            }
+            match nodes.get(up) {
+                Ok((_, _, c)) => up = c.parent(),
+                Err(_) => break false,
+            }
+        };
+        if covered {
+            continue;
         }
+        let parent = child_of.parent();
+        let parent_affine = roots
+            .get(parent)
+            .map(|(_, g)| g.0)
+            .or_else(|_| nodes.get(parent).map(|(_, g, _)| g.0));
+        if let Ok(parent_affine) = parent_affine {
+            stack.push((e, parent_affine));
+        }
+    }
+    while let Some((child, parent)) = stack.pop() {
+        let Ok((transform, mut global, _)) = nodes.get_mut(child) else {
+            continue;
+        };
+        let affine = parent * transform.to_affine();
+        write(&mut global, affine);
+        push_children(&children, child, affine, &mut stack);
     }
 }
 
@@ -62,10 +87,9 @@ fn push_children(
     children: &Query<&Children>,
     entity: Entity,
     affine: DAffine3,
-    changed: bool,
-    stack: &mut Vec<(Entity, DAffine3, bool)>,
+    stack: &mut Vec<(Entity, DAffine3)>,
 ) {
     if let Ok(kids) = children.get(entity) {
-        stack.extend(kids.iter().map(|&c| (c, affine, changed)));
+        stack.extend(kids.iter().map(|&c| (c, affine)));
     }
 }

@@ -95,7 +95,12 @@ impl SceneBuffers {
     ) -> InstanceBytes {
         // Slots, lists and their stride change only with the frame's stamps (a new entity,
         // a moved one, a light) or the material store: otherwise nothing to compare.
-        let seen = Some((frame.stamps, assets.materials.stamp()));
+        // (The order stamp is not theirs: a re-sort alone writes no slot.)
+        let stamps = eyelet_scene::FrameStamps {
+            order: 0,
+            ..frame.stamps
+        };
+        let seen = Some((stamps, assets.materials.stamp()));
         if self.shadow.seen == seen {
             return InstanceBytes::default();
         }
@@ -112,6 +117,21 @@ impl SceneBuffers {
             self.rebind(ctx, layouts);
         }
         let shadow = &mut self.shadow;
+        // Only the items stamped after the last upload changed, unless the slots were
+        // forgotten, the material numbers changed, or the frame is another base's.
+        let since = match shadow.seen {
+            Some((stamps, materials))
+                if !(grown_instances || grown_lists)
+                    && stride == shadow.stride
+                    && materials == assets.materials.stamp()
+                    && stamps.base == frame.stamps.base
+                    && stamps.lights == frame.stamps.lights
+                    && frame.item_stamps.len() == frame.items.len() =>
+            {
+                Some(stamps.items)
+            }
+            _ => None,
+        };
         if grown_instances {
             shadow.instance_known.fill(false);
         }
@@ -130,7 +150,12 @@ impl SceneBuffers {
         shadow.dirty_instances.clear();
         shadow.dirty_lists.clear();
         shadow.list.resize(words, 0);
-        for item in &frame.items {
+        for (p, item) in frame.items.iter().enumerate() {
+            if let Some(since) = since
+                && frame.item_stamps[p] <= since
+            {
+                continue;
+            }
             let slot = item.slot as usize;
             let Some(m) = assets.materials.get(item.material) else {
                 continue;

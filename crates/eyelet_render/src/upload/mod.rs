@@ -107,6 +107,8 @@ pub(crate) struct SceneBuffers {
     mesh_stamp: Option<u64>,
     texture_stamp: Option<u64>,
     views: wgpu::Buffer,
+    /// What the views buffer holds (None: unknown).
+    views_written: Option<[GpuView; 2]>,
     /// The dynamic offset of the second eye's slot in the views buffer.
     pub view_slot: u32,
     lights: GrowBuffer,
@@ -220,6 +222,7 @@ impl SceneBuffers {
             mesh_stamp: None,
             texture_stamp: None,
             views,
+            views_written: None,
             view_slot,
             lights,
             lights_seen: None,
@@ -238,6 +241,7 @@ impl SceneBuffers {
     pub fn invalidate(&mut self) {
         self.shadow.forget();
         self.lights_seen = None;
+        self.views_written = None;
         self.last_order.clear();
         for m in self.meshes.values_mut() {
             m.stamp = u64::MAX;
@@ -314,7 +318,7 @@ impl SceneBuffers {
         n
     }
 
-    /// Writes both eyes' view uniforms: slot 0 holds (left, right), slot 1 (right, left), so a
+    /// Writes both eyes' view uniforms (when they differ from the last ones written): slot 0 holds (left, right), slot 1 (right, left), so a
     /// one-eye pass bound at slot `e` reads its eye as `eyes[0]`.
     pub fn upload_views(&mut self, ctx: &GpuContext, frame: &GatheredFrame) {
         let exposure = frame.exposure as f32;
@@ -326,6 +330,10 @@ impl SceneBuffers {
                 .to_array(),
         };
         let (l, r) = (view(0), view(1));
+        if self.views_written == Some([l, r]) {
+            return;
+        }
+        self.views_written = Some([l, r]);
         ctx.queue
             .write_buffer(&self.views, 0, bytemuck::cast_slice(&[l, r]));
         ctx.queue.write_buffer(

@@ -51,7 +51,13 @@ impl TestScene {
     }
 
     /// Runs the scene systems once (propagate, bounds, cull, gather).
+    ///
+    /// First it ends the previous frame as a bevy `App` and `FrameLoop::step` do
+    /// (`World::clear_trackers`): removal messages older than a frame are dropped, so a
+    /// long loop of spawns and despawns keeps flat memory. Change detection needs no help:
+    /// each system compares change ticks with its own last run, whatever happened between.
     pub fn update(&mut self) -> &mut Self {
+        self.world.clear_trackers();
         self.schedule.run(&mut self.world);
         self
     }

@@ -5,9 +5,11 @@
 //! twice: in f64 world space for the reference renderer, and in f32 relative to the
 //! [`RenderOrigin`] for the GPU, composed in f64 before the cast.
 
+mod items;
+
 use std::ops::Range;
 
-use bevy_ecs::entity::{Entity, EntityHashSet};
+use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::resource::Resource;
@@ -17,12 +19,13 @@ use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
 use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec2, Vec3};
 
+pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
+
 use crate::light::RefusedLights;
-use crate::light_lists::build_list;
 use crate::{
-    AlphaMode, AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle,
-    HiddenArea, InstanceSlots, Material, Material3d, MaxLightsPerItem, Mesh, Mesh3d, PointLight,
-    RenderOrigin, SpotLight, StereoView, Texture, ViewVisibility, WorldBounds,
+    AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, HiddenArea,
+    InstanceSlots, Material, Material3d, MaxLightsPerItem, Mesh, Mesh3d, PointLight, RenderOrigin,
+    SpotLight, StereoView, Texture, ViewVisibility, WorldBounds,
 };
 
 /// One eye's view of the frame.
@@ -106,7 +109,10 @@ pub struct DrawItem {
     /// The normal matrix in f32.
     pub normal_from_local_f32: Mat3,
     /// Distance from the head to the item's bounds centre along the head's view direction
-    /// (metres): sort key for near-to-far and back-to-front order.
+    /// (metres): sort key for near-to-far and back-to-front order. Exact every frame for
+    /// blended items; for opaque and masked ones (where the order only helps early depth
+    /// rejection) kept within [`DEPTH_SLACK`] and [`HEAD_SLACK`] of exact, so a moving scene
+    /// is not re-sorted every frame.
     pub view_depth: f64,
     /// The lights that shade the item (see [`light_lists`](crate::light_lists)): a range into
     /// [`GatheredFrame::light_indices`].
@@ -146,8 +152,15 @@ pub struct FrameChanges {
 pub struct FrameStamps {
     /// New when [`FrameChanges::items`] is set.
     pub items: u64,
-    /// New when [`FrameChanges::lights`] is set.
+    /// New when the lights or the ambient term changed.
     pub lights: u64,
+    /// New when the draw order may have changed: an item came, went, or changed its
+    /// pass, features, mesh, texture or sort depth.
+    pub order: u64,
+    /// The stamp of the last time every item was rebuilt: every entry of
+    /// [`GatheredFrame::item_stamps`] is at least this, and a renderer that last uploaded
+    /// another base (another world's frames, or before a rebuild) compares every item.
+    pub base: u64,
 }
 
 /// A process-wide counter behind [`FrameStamps`] (0 is never handed out).
@@ -171,9 +184,13 @@ pub struct GatheredFrame {
     /// All lights, ordered by kind (directional, point, spot), then by entity: a stable
     /// order.
     pub lights: Vec<GatheredLight>,
-    /// The visible draw items, in query order (the renderers follow
-    /// [`DrawOrder`](crate::DrawOrder)).
+    /// The visible draw items, in no particular order (kept between frames, updated where
+    /// something changed; the renderers follow [`DrawOrder`](crate::DrawOrder)).
     pub items: Vec<DrawItem>,
+    /// For each item, the [`FrameStamps::items`] of the frame its contents last changed
+    /// in: a renderer that uploaded stamp `s` rewrites only the items stamped after `s`.
+    /// Empty in a hand-built frame, which a renderer then treats as all changed.
+    pub item_stamps: Vec<u64>,
     /// One past the highest [`DrawItem::slot`] in use (hidden entities hold slots too): the
     /// length of a per-slot buffer.
     pub slots: u32,
@@ -272,17 +289,24 @@ type Touched = Or<(
     Changed<WorldBounds>,
 )>;
 
+/// What [`gather`] reads of each mesh entity.
+type ItemQuery = (
+    Entity,
+    &'static Mesh3d,
+    &'static Material3d,
+    &'static GlobalTransform,
+    &'static WorldBounds,
+    &'static ViewVisibility,
+);
+
 /// What [`gather`] remembers between frames: the asset stamps and origin it saw, the lights
 /// it already reported as cut, and scratch buffers.
 #[derive(Default)]
 pub struct GatherMemory {
-    seen: Option<(u64, u64, DVec3)>,
-    reported_cut: EntityHashSet,
-    /// Entities whose mesh or material handle did not resolve, reported once each.
-    reported_missing: EntityHashSet,
+    seen: Option<(u64, u64, DVec3, usize)>,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
-    ranked: Vec<(f64, u32)>,
+    items: items::ItemMemory,
 }
 
 /// Writes the [`GatheredFrame`] for this frame from the culled scene: the views, the lights,
@@ -308,15 +332,8 @@ pub fn gather(
     ),
     meshes: Res<Assets<Mesh>>,
     materials: Res<Assets<Material>>,
-    items: Query<(
-        Entity,
-        &Mesh3d,
-        &Material3d,
-        &GlobalTransform,
-        &WorldBounds,
-        &ViewVisibility,
-    )>,
-    touched: Query<(), (With<Mesh3d>, Touched)>,
+    items: Query<ItemQuery>,
+    touched: Query<ItemQuery, Touched>,
     with_mesh: Query<(), With<Mesh3d>>,
     mut removed: RemovedComponents<Mesh3d>,
     (directional, point, spot): LightQueries,
@@ -396,113 +413,102 @@ pub fn gather(
     std::mem::swap(&mut frame.lights, lights);
     frame.ambient = ambient;
     frame.exposure = exposure.0 as f64;
-
-    // Slots: freed when the mesh goes (a despawn included), before new ones are handed out.
-    let mut any_removed = false;
-    for e in removed.read() {
-        any_removed = true;
-        if !with_mesh.contains(e) {
-            slots.free(e);
-        }
-    }
-
-    // Items.
-    let seen = Some((meshes.stamp(), materials.stamp(), o));
-    frame.changes.items = !touched.is_empty() || any_removed || memory.seen != seen;
-    memory.seen = seen;
-    if frame.changes.items {
-        frame.stamps.items = next_stamp();
-    }
     if frame.changes.lights {
         frame.stamps.lights = next_stamp();
     }
-    frame.render_origin = o;
-    frame.items.clear();
-    frame.light_indices.clear();
-    frame.culled = 0;
-    frame.lights_cut = 0;
-    let cap = cap.0 as usize;
-    for (entity, mesh3d, material3d, global, bounds, visible) in &items {
-        let slot = slots.slot_of(entity);
-        let (Some(mesh), Some(material)) = (meshes.get(mesh3d.0), materials.get(material3d.0))
-        else {
-            // Not drawn, but never silently: said once while it lasts.
-            if memory.reported_missing.insert(entity) {
-                tracing::warn!(
-                    ?entity,
-                    "not drawn: its {} was removed from the asset store",
-                    if meshes.contains(mesh3d.0) {
-                        "material"
-                    } else {
-                        "mesh"
-                    }
-                );
+
+    gather_items(
+        frame,
+        &mut slots,
+        memory,
+        &items::Ctx {
+            meshes: &meshes,
+            materials: &materials,
+            origin: o,
+            head,
+            forward,
+            cap: cap.0 as usize,
+        },
+        (&items, &touched, &with_mesh),
+        &mut removed,
+    );
+}
+
+#[allow(clippy::type_complexity)]
+/// The item part of [`gather`]: every item rebuilt when an asset store, the lights, the
+/// render origin, the light cap changed or the head moved far; otherwise only those of entities that
+/// changed, came or went.
+fn gather_items(
+    frame: &mut GatheredFrame,
+    slots: &mut InstanceSlots,
+    memory: &mut GatherMemory,
+    ctx: &items::Ctx,
+    (all, touched, with_mesh): (
+        &Query<ItemQuery>,
+        &Query<ItemQuery, Touched>,
+        &Query<(), With<Mesh3d>>,
+    ),
+    removed: &mut RemovedComponents<Mesh3d>,
+) {
+    let seen = Some((
+        ctx.meshes.stamp(),
+        ctx.materials.stamp(),
+        ctx.origin,
+        ctx.cap,
+    ));
+    let (head, forward) = (ctx.head, ctx.forward);
+    let store = &mut memory.items;
+    let rebuild = memory.seen != seen
+        || frame.changes.lights
+        || frame.stamps.base == 0
+        || store.head_moved_far(head, forward);
+    memory.seen = seen;
+    // Burnt if nothing changes: stamps need only be unique and increasing.
+    let stamp = next_stamp();
+    let mut changed = items::Changed::default();
+    // Slots: freed when the mesh goes (a despawn included), before new ones are handed out.
+    for e in removed.read() {
+        if !with_mesh.contains(e) {
+            if !rebuild {
+                store.remove(frame, slots, e);
+                changed.content = true;
+                changed.order = true;
             }
-            frame.culled += 1;
-            continue;
-        };
-        if !memory.reported_missing.is_empty() {
-            memory.reported_missing.remove(&entity);
+            slots.free(e);
         }
-        if !visible.0 {
-            frame.culled += 1;
-            continue;
-        }
-        let start = frame.light_indices.len() as u32;
-        let cut = build_list(
-            &frame.lights,
-            bounds,
-            cap,
-            &mut frame.light_indices,
-            &mut memory.ranked,
-        );
-        if let Some((i, n)) = cut {
-            frame.lights_cut += n;
-            let light = frame.lights[i as usize].entity;
-            if memory.reported_cut.insert(light) {
-                tracing::warn!(
-                    ?light,
-                    item = ?entity,
-                    cap,
-                    "a light was left out of an item's light list: more than \
-                     MaxLightsPerItem lights reach it and this one is among the least significant"
-                );
-            }
-        }
-        let world_from_local = global.affine();
-        let mut origin_from_local = world_from_local;
-        origin_from_local.translation -= o;
-        let normal = global.normal_matrix();
-        let texture = material.base_color_texture.filter(|_| mesh.uvs().is_some());
-        let (pass, alpha_cutoff) = match material.alpha_mode {
-            AlphaMode::Opaque => (DrawPass::Opaque, 0.0),
-            AlphaMode::Mask(c) => (DrawPass::Mask, c),
-            AlphaMode::Blend => (DrawPass::Blend, 0.0),
-        };
-        frame.items.push(DrawItem {
-            entity,
-            slot,
-            mesh: mesh3d.0,
-            material: material3d.0,
-            texture,
-            features: DrawFeatures {
-                pass,
-                model: material.model,
-                textured: texture.is_some(),
-                vertex_colors: mesh.colors().is_some(),
-                double_sided: material.double_sided,
-                mirrored: global.is_mirrored(),
-            },
-            alpha_cutoff,
-            world_from_local,
-            normal_from_local: normal,
-            origin_from_local: DMat4::from(origin_from_local).as_mat4(),
-            normal_from_local_f32: normal.as_mat3(),
-            view_depth: (bounds.center - head).dot(forward),
-            lights: start..frame.light_indices.len() as u32,
-        });
     }
+    if rebuild {
+        store.clear(frame);
+        store.reserve(frame, all.iter().len());
+        store.sorted_head = Some((head, forward));
+        for data in all {
+            store.visit(frame, slots, ctx, data, stamp);
+        }
+        frame.stamps.base = stamp;
+        changed.content = true;
+        changed.order = true;
+    } else {
+        for data in touched {
+            changed.or(store.visit(frame, slots, ctx, data, stamp));
+        }
+        if store.last_head != Some((head, forward)) {
+            changed.or(store.refresh_blended(frame, slots, head, forward, |e| {
+                all.get(e).ok().map(|d| *d.4)
+            }));
+        }
+    }
+    store.last_head = Some((head, forward));
+    store.compact(frame);
+    frame.changes.items = changed.content;
+    if changed.content {
+        frame.stamps.items = stamp;
+    }
+    if changed.order {
+        frame.stamps.order = stamp;
+    }
+    frame.render_origin = ctx.origin;
     frame.slots = slots.len();
+    frame.culled = (with_mesh.iter().len() - frame.items.len()) as u32;
 }
 
 fn gathered(entity: Entity, world: l64::Light, origin: DVec3) -> GatheredLight {

@@ -1,0 +1,410 @@
+//! Gather's draw items, kept from frame to frame and updated in proportion to what changed.
+//!
+//! An entity's [`DrawItem`] is rebuilt only when one of its components changed (placement,
+//! bounds, mesh or material choice, visibility) or it came or went; every item is rebuilt
+//! when an asset store, the lights, the render origin changed, or the head moved far
+//! ([`HEAD_SLACK`]). Items live at positions in [`GatheredFrame::items`] found through their
+//! stable slot; a removed item's place is taken by the last one (so the items are in no
+//! particular order: the renderers follow [`DrawOrder`](crate::DrawOrder)).
+//!
+//! [`GatheredFrame::item_stamps`] says, position by position, when each item last changed,
+//! so a renderer rewrites only those.
+//!
+//! **Sort depth.** [`DrawItem::view_depth`] orders opaque and masked items near to far,
+//! which only helps the depth test reject hidden fragments early; it never decides what is
+//! seen (except between fragments at exactly equal depth, where both renderers follow the
+//! same [`DrawOrder`](crate::DrawOrder) built from these same items, so they still agree).
+//! So an opaque item keeps its depth while it moves less than [`DEPTH_SLACK`] along the
+//! view direction, and every depth is recomputed when the head has moved [`HEAD_SLACK`]
+//! metres or turned [`TURN_SLACK`] since: a moving scene does not re-sort every frame.
+//! Blended items are exact every frame (back to front decides what is seen).
+
+use std::ops::Range;
+
+use bevy_ecs::entity::{Entity, EntityHashSet};
+use glam::{DMat4, DVec3};
+
+use super::{DrawFeatures, DrawItem, DrawPass, GatheredFrame, GatheredLight};
+use crate::light_lists::build_list;
+use crate::{
+    AlphaMode, Assets, GlobalTransform, InstanceSlots, Material, Material3d, Mesh, Mesh3d,
+    ViewVisibility, WorldBounds, same_draw,
+};
+
+/// How far (metres, along the head's view direction) an opaque or masked item may move
+/// before its sort depth is recomputed.
+pub const DEPTH_SLACK: f64 = 0.25;
+/// How far (metres) the head may move before every item's sort depth is recomputed.
+pub const HEAD_SLACK: f64 = 0.25;
+/// How far (radians) the head may turn before every item's sort depth is recomputed.
+pub const TURN_SLACK: f64 = 0.17;
+
+/// What [`gather`](crate::gather) reads of one mesh entity.
+pub(super) type ItemData<'a> = (
+    Entity,
+    &'a Mesh3d,
+    &'a Material3d,
+    &'a GlobalTransform,
+    &'a WorldBounds,
+    &'a ViewVisibility,
+);
+
+/// What an item is built from besides its entity.
+pub(super) struct Ctx<'a> {
+    pub meshes: &'a Assets<Mesh>,
+    pub materials: &'a Assets<Material>,
+    pub origin: DVec3,
+    pub head: DVec3,
+    pub forward: DVec3,
+    pub cap: usize,
+}
+
+/// Whether a frame's update changed any item's contents, and the draw order.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Changed {
+    pub content: bool,
+    pub order: bool,
+}
+
+impl Changed {
+    pub fn or(&mut self, other: Changed) {
+        self.content |= other.content;
+        self.order |= other.order;
+    }
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The item store's memory: where each slot's item is, the blended items, what was
+/// reported, scratch lists.
+#[derive(Default)]
+pub(super) struct ItemMemory {
+    /// Position in `GatheredFrame::items` of each slot's item (`NONE`: not drawn).
+    pos_of_slot: Vec<u32>,
+    /// Light-list entries cut from each item (parallel to the items).
+    cuts: Vec<u32>,
+    /// Entries of `light_indices` no item's range covers.
+    garbage: usize,
+    blended: EntityHashSet,
+    /// The head's position and direction when every depth was last computed.
+    pub sorted_head: Option<(DVec3, DVec3)>,
+    /// The head's position and direction last frame.
+    pub last_head: Option<(DVec3, DVec3)>,
+    reported_cut: EntityHashSet,
+    /// Entities whose mesh or material handle did not resolve, reported once each.
+    reported_missing: EntityHashSet,
+    ranked: Vec<(f64, u32)>,
+    list: Vec<u32>,
+    compacted: Vec<u32>,
+}
+
+impl ItemMemory {
+    /// Whether the head moved or turned far enough since the depths were computed that
+    /// they should all be recomputed.
+    pub fn head_moved_far(&self, head: DVec3, forward: DVec3) -> bool {
+        self.sorted_head
+            .is_none_or(|(p, f)| p.distance(head) > HEAD_SLACK || f.dot(forward) < TURN_SLACK.cos())
+    }
+
+    /// Forgets every item (before a rebuild).
+    pub fn clear(&mut self, frame: &mut GatheredFrame) {
+        frame.items.clear();
+        frame.item_stamps.clear();
+        frame.light_indices.clear();
+        frame.lights_cut = 0;
+        self.pos_of_slot.fill(NONE);
+        self.cuts.clear();
+        self.garbage = 0;
+        self.blended.clear();
+    }
+
+    /// Reserves room for `n` items, exactly, so a large scene's item list takes what it
+    /// needs and not the next power of two.
+    pub fn reserve(&mut self, frame: &mut GatheredFrame, n: usize) {
+        let more = n.saturating_sub(frame.items.len());
+        frame.items.reserve_exact(more);
+        frame.item_stamps.reserve_exact(more);
+        self.cuts.reserve_exact(more);
+    }
+
+    fn pos(&self, slot: u32) -> Option<usize> {
+        match self.pos_of_slot.get(slot as usize) {
+            Some(&p) if p != NONE => Some(p as usize),
+            _ => None,
+        }
+    }
+
+    /// Removes the item of `entity` (if drawn); call before its slot is freed.
+    pub fn remove(&mut self, frame: &mut GatheredFrame, slots: &InstanceSlots, entity: Entity) {
+        if let Some(p) = slots.get(entity).and_then(|s| self.pos(s)) {
+            self.remove_at(frame, p);
+        }
+    }
+
+    fn remove_at(&mut self, frame: &mut GatheredFrame, p: usize) {
+        let item = frame.items.swap_remove(p);
+        frame.item_stamps.swap_remove(p);
+        frame.lights_cut -= self.cuts.swap_remove(p);
+        self.garbage += item.lights.len();
+        self.pos_of_slot[item.slot as usize] = NONE;
+        if item.features.pass == DrawPass::Blend {
+            self.blended.remove(&item.entity);
+        }
+        if let Some(moved) = frame.items.get(p) {
+            self.pos_of_slot[moved.slot as usize] = p as u32;
+        }
+    }
+
+    /// Brings the item of one mesh entity up to date, stamping it with `stamp` if its
+    /// contents changed.
+    pub fn visit(
+        &mut self,
+        frame: &mut GatheredFrame,
+        slots: &mut InstanceSlots,
+        ctx: &Ctx,
+        data: ItemData,
+        stamp: u64,
+    ) -> Changed {
+        let slot = slots.slot_of(data.0);
+        if self.pos_of_slot.len() <= slot as usize {
+            self.pos_of_slot.resize(slot as usize + 1, NONE);
+        }
+        let pos = self.pos(slot);
+        let built = self.build(ctx, &frame.lights, data, slot);
+        let Some((mut item, cut)) = built else {
+            return match pos {
+                Some(p) => {
+                    self.remove_at(frame, p);
+                    Changed {
+                        content: true,
+                        order: true,
+                    }
+                }
+                None => Changed::default(),
+            };
+        };
+        let blended = item.features.pass == DrawPass::Blend;
+        let Some(p) = pos else {
+            item.lights = place(
+                &mut frame.light_indices,
+                None,
+                &self.list,
+                &mut self.garbage,
+            );
+            self.pos_of_slot[slot as usize] = frame.items.len() as u32;
+            if blended {
+                self.blended.insert(item.entity);
+            }
+            frame.items.push(item);
+            frame.item_stamps.push(stamp);
+            self.cuts.push(cut);
+            frame.lights_cut += cut;
+            return Changed {
+                content: true,
+                order: true,
+            };
+        };
+        let old = &frame.items[p];
+        let same_run = same_draw(old, &item);
+        if same_run && !blended && (item.view_depth - old.view_depth).abs() <= DEPTH_SLACK {
+            item.view_depth = old.view_depth;
+        }
+        let order = !same_run || item.view_depth.to_bits() != old.view_depth.to_bits();
+        let list_changed = frame.lights_of(old) != self.list.as_slice();
+        item.lights = if list_changed {
+            let old_range = old.lights.clone();
+            place(
+                &mut frame.light_indices,
+                Some(old_range),
+                &self.list,
+                &mut self.garbage,
+            )
+        } else {
+            old.lights.clone()
+        };
+        let content = list_changed || item != frame.items[p];
+        if old_is_blended(&frame.items[p]) != blended {
+            if blended {
+                self.blended.insert(item.entity);
+            } else {
+                self.blended.remove(&item.entity);
+            }
+        }
+        frame.lights_cut = frame.lights_cut - self.cuts[p] + cut;
+        self.cuts[p] = cut;
+        if content {
+            frame.item_stamps[p] = stamp;
+        }
+        frame.items[p] = item;
+        Changed { content, order }
+    }
+
+    /// Recomputes the blended items' depths (exact every frame the head moves): `bounds`
+    /// looks up an entity's bounds.
+    pub fn refresh_blended(
+        &mut self,
+        frame: &mut GatheredFrame,
+        slots: &InstanceSlots,
+        head: DVec3,
+        forward: DVec3,
+        bounds: impl Fn(Entity) -> Option<WorldBounds>,
+    ) -> Changed {
+        let mut changed = Changed::default();
+        for &e in &self.blended {
+            let (Some(p), Some(b)) = (slots.get(e).and_then(|s| self.pos(s)), bounds(e)) else {
+                continue;
+            };
+            let depth = (b.center - head).dot(forward);
+            let item = &mut frame.items[p];
+            if item.view_depth.to_bits() != depth.to_bits() {
+                item.view_depth = depth;
+                changed.order = true;
+            }
+        }
+        changed
+    }
+
+    /// Packs the light lists when more than half of `light_indices` is no longer used.
+    pub fn compact(&mut self, frame: &mut GatheredFrame) {
+        if self.garbage < 4096 || self.garbage * 2 < frame.light_indices.len() {
+            return;
+        }
+        let out = &mut self.compacted;
+        out.clear();
+        for item in &mut frame.items {
+            let start = out.len() as u32;
+            out.extend_from_slice(
+                &frame.light_indices[item.lights.start as usize..item.lights.end as usize],
+            );
+            item.lights = start..out.len() as u32;
+        }
+        std::mem::swap(out, &mut frame.light_indices);
+        self.garbage = 0;
+    }
+
+    /// The item of one entity (its light list in `self.list`) and how many light-list
+    /// entries were cut from it; `None` when it is not drawn (hidden, out of view, or an
+    /// asset it names is gone, which is reported once).
+    fn build(
+        &mut self,
+        ctx: &Ctx,
+        lights: &[GatheredLight],
+        (entity, mesh3d, material3d, global, bounds, visible): ItemData,
+        slot: u32,
+    ) -> Option<(DrawItem, u32)> {
+        let (Some(mesh), Some(material)) =
+            (ctx.meshes.get(mesh3d.0), ctx.materials.get(material3d.0))
+        else {
+            // Not drawn, but never silently: said once while it lasts.
+            if self.reported_missing.insert(entity) {
+                tracing::warn!(
+                    ?entity,
+                    "not drawn: its {} was removed from the asset store",
+                    if ctx.meshes.contains(mesh3d.0) {
+                        "material"
+                    } else {
+                        "mesh"
+                    }
+                );
+            }
+            return None;
+        };
+        if !self.reported_missing.is_empty() {
+            self.reported_missing.remove(&entity);
+        }
+        if !visible.0 {
+            return None;
+        }
+        self.list.clear();
+        let mut cut_count = 0;
+        if let Some((i, n)) = build_list(lights, bounds, ctx.cap, &mut self.list, &mut self.ranked)
+        {
+            cut_count = n;
+            let light = lights[i as usize].entity;
+            if self.reported_cut.insert(light) {
+                tracing::warn!(
+                    ?light,
+                    item = ?entity,
+                    cap = ctx.cap,
+                    "a light was left out of an item's light list: more than \
+                     MaxLightsPerItem lights reach it and this one is among the least significant"
+                );
+            }
+        }
+        let world_from_local = global.affine();
+        let mut origin_from_local = world_from_local;
+        origin_from_local.translation -= ctx.origin;
+        let normal = global.normal_matrix();
+        let texture = material.base_color_texture.filter(|_| mesh.uvs().is_some());
+        let (pass, alpha_cutoff) = match material.alpha_mode {
+            AlphaMode::Opaque => (DrawPass::Opaque, 0.0),
+            AlphaMode::Mask(c) => (DrawPass::Mask, c),
+            AlphaMode::Blend => (DrawPass::Blend, 0.0),
+        };
+        let item = DrawItem {
+            entity,
+            slot,
+            mesh: mesh3d.0,
+            material: material3d.0,
+            texture,
+            features: DrawFeatures {
+                pass,
+                model: material.model,
+                textured: texture.is_some(),
+                vertex_colors: mesh.colors().is_some(),
+                double_sided: material.double_sided,
+                mirrored: global.is_mirrored(),
+            },
+            alpha_cutoff,
+            world_from_local,
+            normal_from_local: normal,
+            origin_from_local: DMat4::from(origin_from_local).as_mat4(),
+            normal_from_local_f32: normal.as_mat3(),
+            view_depth: (bounds.center - ctx.head).dot(ctx.forward),
+            lights: 0..0,
+        };
+        Some((item, cut_count))
+    }
+}
+
+fn old_is_blended(item: &DrawItem) -> bool {
+    item.features.pass == DrawPass::Blend
+}
+
+/// Puts `list` into `indices`: over the item's old range where it fits, else at the end.
+fn place(
+    indices: &mut Vec<u32>,
+    old: Option<Range<u32>>,
+    list: &[u32],
+    garbage: &mut usize,
+) -> Range<u32> {
+    if let Some(r) = old {
+        let len = r.len();
+        if list.len() <= len {
+            let start = r.start as usize;
+            indices[start..start + list.len()].copy_from_slice(list);
+            *garbage += len - list.len();
+            return r.start..r.start + list.len() as u32;
+        }
+        *garbage += len;
+    }
+    let start = indices.len() as u32;
+    indices.extend_from_slice(list);
+    start..indices.len() as u32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::place;
+
+    #[test]
+    fn a_light_list_is_rewritten_in_place_when_it_fits_and_appended_when_not() {
+        let mut indices = vec![1, 2, 3];
+        let mut garbage = 0;
+        assert_eq!(place(&mut indices, Some(0..3), &[7], &mut garbage), 0..1);
+        assert_eq!((indices.as_slice(), garbage), (&[7, 2, 3][..], 2));
+        assert_eq!(place(&mut indices, Some(0..1), &[4, 5], &mut garbage), 3..5);
+        assert_eq!((indices.as_slice(), garbage), (&[7, 2, 3, 4, 5][..], 3));
+        assert_eq!(place(&mut indices, None, &[], &mut garbage), 5..5);
+    }
+}

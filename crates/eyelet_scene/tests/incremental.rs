@@ -1,0 +1,392 @@
+//! Incremental frames: among 100,000 still entities, one change (a transform, a material or
+//! mesh handle, a light, a despawn, a spawn, a reparent, hiding) shows in the very next
+//! gathered frame, exactly as a full rebuild of every item would give it; and a frame in
+//! which nothing changed changes no stamp.
+//!
+//! The oracle: the incremental frame's items (keyed by entity, with their light lists) are
+//! compared with those of a rebuild forced by touching the material store, which makes
+//! gather rebuild every item from the components.
+
+use std::collections::BTreeMap;
+
+use bevy_ecs::prelude::*;
+use eyelet_scene::*;
+use glam::{DVec3, Vec3};
+
+const N: usize = 100_000;
+
+struct Scene {
+    world: World,
+    schedule: Schedule,
+    cube: Handle<Mesh>,
+    big: Handle<Mesh>,
+    red: Handle<Material>,
+    blue: Handle<Material>,
+    entities: Vec<Entity>,
+}
+
+/// `N` 4 cm cubes in a 100 × 100 × 10 block ahead of the head, all in view, a sun and one short point
+/// light near the block's front corner.
+fn scene() -> Scene {
+    let mut world = World::new();
+    init_scene(&mut world);
+    let mut schedule = Schedule::default();
+    add_scene_systems(&mut schedule);
+    let (cube, big) = {
+        let mut meshes = world.resource_mut::<Assets<Mesh>>();
+        (
+            meshes.insert(Mesh::cube(0.04)).unwrap(),
+            meshes.insert(Mesh::cube(0.6)).unwrap(),
+        )
+    };
+    let (red, blue) = {
+        let mut m = world.resource_mut::<Assets<Material>>();
+        (
+            m.insert(Material::new(ShadingModel::Lambert, Vec3::X))
+                .unwrap(),
+            m.insert(Material::new(ShadingModel::BlinnPhong, Vec3::Z))
+                .unwrap(),
+        )
+    };
+    let entities = world
+        .spawn_batch((0..N).map(move |i| {
+            let (x, y, z) = (i % 100, (i / 100) % 100, i / 10_000);
+            (
+                Mesh3d(cube),
+                Material3d(red),
+                Transform::from_xyz(
+                    -2.5 + 0.05 * x as f64,
+                    -0.9 + 0.05 * y as f64,
+                    -3.0 - 0.1 * z as f64,
+                ),
+            )
+        }))
+        .collect();
+    world.spawn((
+        DirectionalLight {
+            color: Vec3::ONE,
+            illuminance: 1.0,
+        },
+        Transform::IDENTITY,
+    ));
+    let mut s = Scene {
+        world,
+        schedule,
+        cube,
+        big,
+        red,
+        blue,
+        entities,
+    };
+    s.update();
+    s
+}
+
+impl Scene {
+    fn update(&mut self) {
+        self.schedule.run(&mut self.world);
+        self.world.clear_trackers();
+    }
+
+    fn frame(&self) -> &GatheredFrame {
+        self.world.resource::<GatheredFrame>()
+    }
+
+    fn item(&self, e: Entity) -> Option<&DrawItem> {
+        self.frame().items.iter().find(|i| i.entity == e)
+    }
+}
+
+/// What an item draws, by entity, with its light list (ranges differ between rebuilds) and
+/// without the opaque sort depth (kept within a slack between rebuilds).
+type Snapshot = BTreeMap<Entity, (DrawItem, Vec<u32>)>;
+
+fn snapshot(frame: &GatheredFrame) -> Snapshot {
+    frame
+        .items
+        .iter()
+        .map(|i| {
+            let mut item = i.clone();
+            item.lights = 0..0;
+            if item.features.pass != DrawPass::Blend {
+                item.view_depth = 0.0;
+            }
+            (i.entity, (item, frame.lights_of(i).to_vec()))
+        })
+        .collect()
+}
+
+/// Checks the incremental frame against a full rebuild of the same world.
+fn assert_same_as_rebuilt(s: &mut Scene, what: &str) {
+    let incremental = snapshot(s.frame());
+    let (items, culled, cut) = (
+        s.frame().items.len(),
+        s.frame().culled,
+        s.frame().lights_cut,
+    );
+    let handle = s.red;
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(handle, |_| {})
+        .unwrap();
+    s.update();
+    let rebuilt = snapshot(s.frame());
+    assert_eq!(
+        (items, culled, cut),
+        (
+            s.frame().items.len(),
+            s.frame().culled,
+            s.frame().lights_cut
+        ),
+        "{what}: (items, culled, lights cut) incrementally, then rebuilt"
+    );
+    let differ: Vec<_> = incremental
+        .iter()
+        .filter(|(e, v)| rebuilt.get(e) != Some(v))
+        .map(|(e, _)| *e)
+        .chain(
+            rebuilt
+                .keys()
+                .filter(|e| !incremental.contains_key(e))
+                .copied(),
+        )
+        .take(5)
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{what}: the incremental items differ from a full rebuild for {differ:?}"
+    );
+}
+
+/// The item stamps that changed between two frames, as a count.
+fn restamped(before: &GatheredFrame, after: &GatheredFrame) -> usize {
+    let stamp_of = |f: &GatheredFrame| -> BTreeMap<Entity, u64> {
+        f.items
+            .iter()
+            .zip(&f.item_stamps)
+            .map(|(i, &s)| (i.entity, s))
+            .collect()
+    };
+    let (a, b) = (stamp_of(before), stamp_of(after));
+    b.iter().filter(|(e, s)| a.get(e) != Some(s)).count()
+}
+
+#[test]
+fn a_still_frame_among_100k_entities_changes_no_stamp_and_no_item() {
+    let mut s = scene();
+    let before = s.frame().clone();
+    assert_eq!(before.items.len(), N, "every cube is in view");
+    s.update();
+    let after = s.frame();
+    assert_eq!(
+        after.stamps, before.stamps,
+        "nothing changed, so no stamp moves"
+    );
+    assert!(
+        !after.changes.items && !after.changes.lights,
+        "{:?}",
+        after.changes
+    );
+    assert_eq!(restamped(&before, after), 0);
+}
+
+#[test]
+fn moving_one_of_100k_entities_restamps_only_its_item_on_the_next_frame() {
+    let mut s = scene();
+    let before = s.frame().clone();
+    let e = s.entities[12_345];
+    s.world.get_mut::<Transform>(e).unwrap().translation.y += 0.03;
+    s.update();
+    let item = s.item(e).expect("still in view");
+    let want = s.world.get::<GlobalTransform>(e).unwrap().affine();
+    assert_eq!(
+        item.world_from_local, want,
+        "the item follows the transform"
+    );
+    assert!(s.frame().changes.items);
+    assert_ne!(s.frame().stamps.items, before.stamps.items);
+    assert_eq!(
+        restamped(&before, s.frame()),
+        1,
+        "only the moved item is restamped"
+    );
+    assert_eq!(
+        s.frame().stamps.order,
+        before.stamps.order,
+        "3 cm is within the depth slack"
+    );
+    assert_same_as_rebuilt(&mut s, "one moved");
+}
+
+#[test]
+fn changing_one_material_handle_among_100k_shows_on_the_next_frame() {
+    let mut s = scene();
+    let e = s.entities[777];
+    s.world.get_mut::<Material3d>(e).unwrap().0 = s.blue;
+    let before = s.frame().clone();
+    s.update();
+    let item = s.item(e).unwrap();
+    assert_eq!(item.material, s.blue);
+    assert_eq!(item.features.model, ShadingModel::BlinnPhong);
+    assert_eq!(restamped(&before, s.frame()), 1);
+    assert_ne!(
+        s.frame().stamps.order,
+        before.stamps.order,
+        "a new run: a new order"
+    );
+    assert_same_as_rebuilt(&mut s, "one material handle");
+}
+
+#[test]
+fn changing_one_mesh_handle_among_100k_updates_its_bounds_and_item() {
+    let mut s = scene();
+    let e = s.entities[50_000];
+    s.world.get_mut::<Mesh3d>(e).unwrap().0 = s.big;
+    s.update();
+    let item = s.item(e).unwrap();
+    assert_eq!(item.mesh, s.big);
+    let b = s.world.get::<WorldBounds>(e).unwrap();
+    assert!(
+        (b.half_extents - DVec3::splat(0.3)).abs().max_element() < 1e-6,
+        "bounds follow the new mesh: {b:?}"
+    );
+    assert_same_as_rebuilt(&mut s, "one mesh handle");
+    let _ = s.cube;
+}
+
+#[test]
+fn a_light_moved_among_100k_entities_rewrites_the_lists_it_reaches() {
+    let mut s = scene();
+    let lamp = s
+        .world
+        .spawn((
+            PointLight {
+                color: Vec3::ONE,
+                intensity: 1.0,
+                range: Some(0.3),
+            },
+            Transform::from_xyz(-2.5, -0.9, -3.0),
+        ))
+        .id();
+    s.update();
+    let reached = |s: &Scene| {
+        s.frame()
+            .items
+            .iter()
+            .filter(|i| s.frame().lights_of(i).len() == 2)
+            .count()
+    };
+    let near_corner = reached(&s);
+    assert!(
+        near_corner > 0 && near_corner < 200,
+        "{near_corner} reached"
+    );
+    s.world.get_mut::<Transform>(lamp).unwrap().translation = DVec3::new(2.5, 4.0, -3.0);
+    s.update();
+    assert!(s.frame().changes.lights);
+    let item = s.item(s.entities[0]).unwrap();
+    assert_eq!(
+        s.frame().lights_of(item).len(),
+        1,
+        "the corner cube lost the lamp"
+    );
+    assert_same_as_rebuilt(&mut s, "a moved light");
+}
+
+#[test]
+fn despawning_and_spawning_among_100k_entities_show_on_the_next_frame() {
+    let mut s = scene();
+    let gone = s.entities[3];
+    s.world.despawn(gone);
+    let new = s
+        .world
+        .spawn((
+            Mesh3d(s.cube),
+            Material3d(s.blue),
+            Transform::from_xyz(0.0, 1.6, -2.0),
+        ))
+        .id();
+    s.update();
+    assert!(s.item(gone).is_none(), "the despawned entity is not drawn");
+    let item = s.item(new).expect("the spawned entity is drawn");
+    assert_eq!(
+        s.world.resource::<InstanceSlots>().get(new),
+        Some(item.slot),
+        "the new entity's item carries its slot"
+    );
+    assert_eq!(s.frame().items.len(), N);
+    assert_same_as_rebuilt(&mut s, "despawn and spawn");
+}
+
+#[test]
+fn reparenting_and_hiding_among_100k_entities_show_on_the_next_frame() {
+    let mut s = scene();
+    let parent = s.world.spawn(Transform::from_xyz(0.0, 0.5, 0.0)).id();
+    let child = s.entities[10];
+    let before = s.world.get::<GlobalTransform>(child).unwrap().translation();
+    s.world.entity_mut(child).insert(ChildOf(parent));
+    let hidden = s.entities[20];
+    s.world.entity_mut(hidden).insert(Visibility::Hidden);
+    s.update();
+    let item = s.item(child).unwrap();
+    assert_eq!(
+        item.world_from_local.translation,
+        before + DVec3::new(0.0, 0.5, 0.0),
+        "the child follows its new parent"
+    );
+    assert!(s.item(hidden).is_none(), "a hidden entity is not drawn");
+    assert_eq!(s.frame().culled, 1);
+    // Moving the parent moves the child.
+    s.world.get_mut::<Transform>(parent).unwrap().translation.x += 0.2;
+    s.update();
+    let item = s.item(child).unwrap();
+    assert!(
+        (item.world_from_local.translation - before - DVec3::new(0.2, 0.5, 0.0)).length() < 1e-12
+    );
+    // And back to a root.
+    s.world.entity_mut(child).remove::<ChildOf>();
+    s.update();
+    assert_eq!(s.item(child).unwrap().world_from_local.translation, before);
+    assert_same_as_rebuilt(&mut s, "reparented and hidden");
+}
+
+#[test]
+fn turning_the_head_keeps_blended_items_exactly_back_to_front() {
+    let mut s = scene();
+    let glass = {
+        let mut m = s.world.resource_mut::<Assets<Material>>();
+        m.insert(Material {
+            alpha_mode: AlphaMode::Blend,
+            ..Material::new(ShadingModel::Lambert, Vec3::ONE)
+        })
+        .unwrap()
+    };
+    let pane = s
+        .world
+        .spawn((
+            Mesh3d(s.cube),
+            Material3d(glass),
+            Transform::from_xyz(0.0, 1.6, -2.0),
+        ))
+        .id();
+    s.update();
+    let head = s.world.resource::<StereoView>().head_position();
+    // A few centimetres: within the head slack, so opaque depths stay; the blended one is
+    // exact.
+    let moved = head + DVec3::new(0.0, 0.0, 0.05);
+    *s.world.resource_mut::<StereoView>() = StereoView::from_head(
+        moved,
+        glam::DQuat::IDENTITY,
+        0.063,
+        Fov::symmetric(1.6, 1.6),
+    );
+    s.update();
+    let item = s.item(pane).unwrap();
+    let want = (DVec3::new(0.0, 1.6, -2.0) - s.world.resource::<StereoView>().head_position())
+        .dot(s.world.resource::<StereoView>().head_forward());
+    assert!(
+        (item.view_depth - want).abs() < 1e-12,
+        "blended depth {} is exact ({want})",
+        item.view_depth
+    );
+}
