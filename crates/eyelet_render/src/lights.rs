@@ -147,8 +147,6 @@ mod tests {
             alpha_cutoff: 0.0,
             world_from_local: glam::DAffine3::IDENTITY,
             normal_from_local: glam::DMat3::IDENTITY,
-            origin_from_local: glam::Mat4::IDENTITY,
-            normal_from_local_f32: glam::Mat3::IDENTITY,
             view_depth: 0.0,
             lights,
         };

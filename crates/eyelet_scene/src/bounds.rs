@@ -2,16 +2,18 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::query::{Changed, Or};
+use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res};
-use bevy_ecs::world::Mut;
+use bevy_ecs::world::{Mut, Ref};
 use glam::DVec3;
 
+use crate::changed::{any_changed, rows};
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
 /// Written by [`update_bounds`].
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[component(summary_tick)]
 pub struct WorldBounds {
     /// The box's centre.
     pub center: DVec3,
@@ -36,10 +38,12 @@ impl WorldBounds {
 }
 
 /// Recomputes [`WorldBounds`] for entities whose placement or mesh changed (only those are
-/// visited), and for all of them when a mesh asset changed.
+/// visited: tables where neither changed are skipped whole), and for all of them when a
+/// mesh asset changed.
 #[allow(clippy::type_complexity)]
 pub fn update_bounds(
     meshes: Res<Assets<Mesh>>,
+    scan: Query<(Ref<GlobalTransform>, Ref<Mesh3d>), With<WorldBounds>>,
     mut queries: ParamSet<(
         Query<(&GlobalTransform, &Mesh3d, &mut WorldBounds)>,
         Query<
@@ -53,7 +57,10 @@ pub fn update_bounds(
     *seen_stamp = meshes.stamp();
     if all {
         queries.p0().iter_mut().for_each(|q| update(&meshes, q));
-    } else {
+        return;
+    }
+    let mut chunks = scan.contiguous_iter().expect("table components");
+    if chunks.any(|(globals, mesh3d)| any_changed(&[rows(globals), rows(mesh3d)])) {
         queries.p1().iter_mut().for_each(|q| update(&meshes, q));
     }
 }

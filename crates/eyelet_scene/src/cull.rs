@@ -2,15 +2,17 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::query::{Changed, Or};
+use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res};
-use bevy_ecs::world::Mut;
+use bevy_ecs::world::{Mut, Ref};
 use glam::{DVec3, DVec4};
 
+use crate::changed::{any_changed, rows};
 use crate::{EyeView, StereoView, WorldBounds};
 
 /// Whether the user wants an entity drawn. Hidden entities are never gathered.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[component(summary_tick)]
 pub enum Visibility {
     /// Drawn when in view.
     #[default]
@@ -21,6 +23,7 @@ pub enum Visibility {
 
 /// Whether an entity is in view of at least one eye this frame. Written by [`cull`].
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[component(summary_tick)]
 pub struct ViewVisibility(pub bool);
 
 /// One eye's view volume as five inward-facing planes `(n, d)` with `n·p + d ≥ 0` inside:
@@ -76,6 +79,7 @@ impl Frustum {
 #[allow(clippy::type_complexity)]
 pub fn cull(
     view: Res<StereoView>,
+    scan: Query<(Ref<Visibility>, Ref<WorldBounds>), With<ViewVisibility>>,
     mut queries: ParamSet<(
         Query<(&Visibility, &WorldBounds, &mut ViewVisibility)>,
         Query<
@@ -93,7 +97,10 @@ pub fn cull(
             seen.set_if_neq(ViewVisibility(visible));
         };
     if *last == Some(frusta) {
-        queries.p1().iter_mut().for_each(test);
+        let mut chunks = scan.contiguous_iter().expect("table components");
+        if chunks.any(|(visibility, bounds)| any_changed(&[rows(visibility), rows(bounds)])) {
+            queries.p1().iter_mut().for_each(test);
+        }
     } else {
         queries.p0().iter_mut().for_each(test);
     }

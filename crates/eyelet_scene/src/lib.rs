@@ -23,6 +23,7 @@
 
 mod assets;
 mod bounds;
+mod changed;
 mod cull;
 mod gather;
 mod hidden_area;

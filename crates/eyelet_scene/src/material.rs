@@ -123,4 +123,5 @@ impl Asset for Material {
 
 /// The material an entity is drawn with (alongside a [`Mesh3d`](crate::Mesh3d)).
 #[derive(bevy_ecs::component::Component, Clone, Copy, Debug, PartialEq, Eq)]
+#[component(summary_tick)]
 pub struct Material3d(pub Handle<Material>);

@@ -309,4 +309,5 @@ impl Asset for Mesh {
     crate::ViewVisibility,
     crate::WorldBounds
 )]
+#[component(summary_tick)]
 pub struct Mesh3d(pub crate::Handle<Mesh>);

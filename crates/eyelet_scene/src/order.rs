@@ -18,10 +18,11 @@ use crate::{DrawFeatures, DrawItem, DrawPass, Handle, Mesh, Texture};
 /// What makes a run: the items sharing it draw in one instanced draw.
 type RunKey = (DrawFeatures, Handle<Mesh>, Option<Handle<Texture>>);
 
-/// A depth as bits that sort as `f64::total_cmp` does.
-fn depth_bits(d: f64) -> u64 {
-    let b = d.to_bits() as i64;
-    ((b ^ (((b >> 63) as u64) >> 1) as i64) as u64) ^ (1 << 63)
+/// A depth, rounded to f32 (micrometres at 100 m: ample for an early-Z order), as bits
+/// that sort as `f32::total_cmp` does.
+fn depth_bits(d: f64) -> u32 {
+    let b = (d as f32).to_bits() as i32;
+    ((b ^ (((b >> 31) as u32) >> 1) as i32) as u32) ^ (1 << 31)
 }
 
 /// A run of consecutive entries of [`DrawOrder::items`] that share (features, mesh,
@@ -51,8 +52,9 @@ pub struct DrawOrder {
     scratch: Vec<u32>,
     /// (nearest depth, start in `scratch`, length) per run of opaque draws.
     spans: Vec<(f64, u32, u32)>,
-    /// Sort keys: (run key's rank, depth bits, entity bits, item index).
-    keys: Vec<(u32, u64, u64, u32)>,
+    /// Sort keys, 16 bytes each: (run key's rank above the depth's bits, the entity's
+    /// index (unique among live entities), the item's index).
+    keys: Vec<(u64, u32, u32)>,
     /// The distinct run keys of the opaque items, and each one's index in `groups`.
     groups: Vec<RunKey>,
     group_of: HashMap<RunKey, u32>,
@@ -73,9 +75,9 @@ impl DrawOrder {
         self.runs.clear();
         let at = |i: u32| &items[i as usize];
 
-        // Opaque and masked: by (pass, features, mesh, texture), then near to far, then by
-        // entity; the comparison runs on precomputed keys (the run key's rank among the
-        // frame's distinct run keys, the depth's bits, the entity's bits).
+        // Opaque and masked: by (pass, features, mesh, texture), then near to far (in f32),
+        // then by entity; the comparison runs on precomputed keys (the run key's rank among
+        // the frame's distinct run keys, the depth's bits, the entity's index).
         self.keys.clear();
         self.groups.clear();
         self.group_of.clear();
@@ -98,9 +100,8 @@ impl DrawOrder {
                 }
             };
             self.keys.push((
-                g,
-                depth_bits(item.view_depth),
-                item.entity.to_bits(),
+                (u64::from(g) << 32) | u64::from(depth_bits(item.view_depth)),
+                item.entity.index_u32(),
                 i as u32,
             ));
         }
@@ -116,12 +117,13 @@ impl DrawOrder {
             self.rank[g as usize] = r as u32;
         }
         for k in &mut self.keys {
-            k.0 = self.rank[k.0 as usize];
+            let rank = self.rank[(k.0 >> 32) as usize];
+            k.0 = (u64::from(rank) << 32) | (k.0 & u64::from(u32::MAX));
         }
         self.keys.sort_unstable();
         let s = &mut self.scratch;
         s.clear();
-        s.extend(self.keys.iter().map(|k| k.3));
+        s.extend(self.keys.iter().map(|k| k.2));
         self.spans.clear();
         let mut start = 0;
         while start < s.len() {

@@ -6,9 +6,10 @@ use bevy_ecs::hierarchy::{ChildOf, Children};
 use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With, Without};
 use bevy_ecs::system::{Local, Query};
-use bevy_ecs::world::Mut;
+use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
+use crate::changed::{push_changed, rows};
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -20,6 +21,7 @@ use crate::{GlobalTransform, Transform};
 /// scene costs next to nothing however large.
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn propagate_transforms(
+    scan: Query<(Entity, Ref<Transform>), Without<ChildOf>>,
     changed_roots: Query<Entity, (Without<ChildOf>, Changed<Transform>)>,
     changed_nodes: Query<Entity, (With<ChildOf>, Or<(Changed<Transform>, Changed<ChildOf>)>)>,
     mut roots: Query<(&Transform, &mut GlobalTransform), Without<ChildOf>>,
@@ -27,11 +29,19 @@ pub fn propagate_transforms(
     children: Query<&Children>,
     mut orphaned: RemovedComponents<ChildOf>,
     mut stack: Local<Vec<(Entity, DAffine3)>>,
+    mut moved: Local<Vec<Entity>>,
 ) {
     stack.clear();
+    moved.clear();
+    for (entities, transforms) in scan
+        .contiguous_iter()
+        .expect("Transform is a table component")
+    {
+        push_changed(entities, &[rows(transforms)], &mut moved);
+    }
     // Roots: their own transform; orphans became roots and are recomputed too.
     let orphans = orphaned.read().filter(|e| !changed_roots.contains(*e));
-    for e in orphans.chain(&changed_roots) {
+    for e in orphans.chain(moved.iter().copied()) {
         if let Ok((transform, mut global)) = roots.get_mut(e) {
             let affine = transform.to_affine();
             write(&mut global, affine);

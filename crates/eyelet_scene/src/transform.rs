@@ -19,6 +19,7 @@ use glam::{DAffine3, DMat3, DQuat, DVec3};
 /// ```
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 #[require(GlobalTransform)]
+#[component(summary_tick)]
 pub struct Transform {
     /// Position in the parent's space, metres.
     pub translation: DVec3,
@@ -105,6 +106,7 @@ impl Transform {
 /// World placement: the product of the [`Transform`]s from the root down. Written by
 /// [`propagate_transforms`](crate::propagate_transforms); read it, do not write it.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[component(summary_tick)]
 pub struct GlobalTransform(pub DAffine3);
 
 impl Default for GlobalTransform {

@@ -231,14 +231,14 @@ fn scene_10000_km_from_origin_keeps_sub_millimetre_relative_placement() {
         .iter()
         .find(|i| i.entity == a)
         .unwrap()
-        .origin_from_local
+        .origin_from_local(frame.render_origin)
         .w_axis;
     let pb = frame
         .items
         .iter()
         .find(|i| i.entity == b)
         .unwrap()
-        .origin_from_local
+        .origin_from_local(frame.render_origin)
         .w_axis;
     let rel = (pb - pa).x;
     assert!(

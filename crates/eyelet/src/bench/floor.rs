@@ -232,7 +232,10 @@ impl Floor {
             };
             a.mesh.index().cmp(&b.mesh.index()).then(depth)
         });
-        let matrices: Vec<Mat4> = items.iter().map(|i| i.origin_from_local).collect();
+        let matrices: Vec<Mat4> = items
+            .iter()
+            .map(|i| i.origin_from_local(frame.render_origin))
+            .collect();
         let instances = buffer(
             ctx,
             "floor instances",

@@ -161,8 +161,8 @@ impl SceneBuffers {
                 continue;
             };
             let instance = GpuInstance {
-                origin_from_local: cols4(item.origin_from_local),
-                normal_from_local: cols3(item.normal_from_local_f32),
+                origin_from_local: cols4(item.origin_from_local(frame.render_origin)),
+                normal_from_local: cols3(item.normal_from_local_f32()),
                 base_color: m.base_color.to_array(),
                 ka_ns: m.ka.extend(m.ns).to_array(),
                 ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),

@@ -22,7 +22,7 @@
 use std::ops::Range;
 
 use bevy_ecs::entity::{Entity, EntityHashSet};
-use glam::{DMat4, DVec3};
+use glam::DVec3;
 
 use super::{DrawFeatures, DrawItem, DrawPass, GatheredFrame, GatheredLight};
 use crate::light_lists::build_list;
@@ -332,8 +332,6 @@ impl ItemMemory {
             }
         }
         let world_from_local = global.affine();
-        let mut origin_from_local = world_from_local;
-        origin_from_local.translation -= ctx.origin;
         let normal = global.normal_matrix();
         let texture = material.base_color_texture.filter(|_| mesh.uvs().is_some());
         let (pass, alpha_cutoff) = match material.alpha_mode {
@@ -358,8 +356,6 @@ impl ItemMemory {
             alpha_cutoff,
             world_from_local,
             normal_from_local: normal,
-            origin_from_local: DMat4::from(origin_from_local).as_mat4(),
-            normal_from_local_f32: normal.as_mat3(),
             view_depth: (bounds.center - ctx.head).dot(ctx.forward),
             lights: 0..0,
         };

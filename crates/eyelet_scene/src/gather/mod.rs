@@ -14,6 +14,7 @@ use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::resource::Resource;
 use bevy_ecs::system::{Local, Query, Res, ResMut};
+use bevy_ecs::world::Ref;
 use eyelet_shading::lighting::{f32 as l32, f64 as l64};
 use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
@@ -21,6 +22,7 @@ use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec2, Vec3};
 
 pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
 
+use crate::changed::{any_changed, rows};
 use crate::light::RefusedLights;
 use crate::{
     AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, HiddenArea,
@@ -104,10 +106,6 @@ pub struct DrawItem {
     pub world_from_local: DAffine3,
     /// The normal matrix (inverse-transpose of the linear part, f64).
     pub normal_from_local: DMat3,
-    /// Local to render-origin-relative space (f32), for the GPU.
-    pub origin_from_local: Mat4,
-    /// The normal matrix in f32.
-    pub normal_from_local_f32: Mat3,
     /// Distance from the head to the item's bounds centre along the head's view direction
     /// (metres): sort key for near-to-far and back-to-front order. Exact every frame for
     /// blended items; for opaque and masked ones (where the order only helps early depth
@@ -117,6 +115,25 @@ pub struct DrawItem {
     /// The lights that shade the item (see [`light_lists`](crate::light_lists)): a range into
     /// [`GatheredFrame::light_indices`].
     pub lights: Range<u32>,
+}
+
+impl DrawItem {
+    /// Local to render-origin-relative space (f32), for the GPU: the translation is made
+    /// relative to `origin` (the frame's [`GatheredFrame::render_origin`]) in f64, then
+    /// cast, so placements far from the world origin keep their precision. Computed where
+    /// needed, not stored: a renderer needs it only for items whose slot it rewrites.
+    #[must_use]
+    pub fn origin_from_local(&self, origin: DVec3) -> Mat4 {
+        let mut m = self.world_from_local;
+        m.translation -= origin;
+        DMat4::from(m).as_mat4()
+    }
+
+    /// The normal matrix in f32.
+    #[must_use]
+    pub fn normal_from_local_f32(&self) -> Mat3 {
+        self.normal_from_local.as_mat3()
+    }
 }
 
 /// One light, in both precisions.
@@ -280,7 +297,7 @@ type LightQueries<'w, 's> = (
     Query<'w, 's, (Entity, &'static SpotLight, &'static GlobalTransform)>,
 );
 
-/// The change filters of [`gather`]: any of these on a mesh entity changes the frame's items.
+/// The change filters of [`gather`]: any of these on a mesh entity changes its item.
 type Touched = Or<(
     Changed<GlobalTransform>,
     Changed<Mesh3d>,
@@ -288,6 +305,16 @@ type Touched = Or<(
     Changed<ViewVisibility>,
     Changed<WorldBounds>,
 )>;
+
+/// What [`gather`] checks the summary ticks of, to skip the [`Touched`] scan when nothing
+/// changed.
+type Summary = (
+    Ref<'static, GlobalTransform>,
+    Ref<'static, Mesh3d>,
+    Ref<'static, Material3d>,
+    Ref<'static, ViewVisibility>,
+    Ref<'static, WorldBounds>,
+);
 
 /// What [`gather`] reads of each mesh entity.
 type ItemQuery = (
@@ -333,6 +360,7 @@ pub fn gather(
     meshes: Res<Assets<Mesh>>,
     materials: Res<Assets<Material>>,
     items: Query<ItemQuery>,
+    summary: Query<Summary, With<Mesh3d>>,
     touched: Query<ItemQuery, Touched>,
     with_mesh: Query<(), With<Mesh3d>>,
     mut removed: RemovedComponents<Mesh3d>,
@@ -429,7 +457,7 @@ pub fn gather(
             forward,
             cap: cap.0 as usize,
         },
-        (&items, &touched, &with_mesh),
+        (&items, &touched, &with_mesh, &summary),
         &mut removed,
     );
 }
@@ -443,10 +471,11 @@ fn gather_items(
     slots: &mut InstanceSlots,
     memory: &mut GatherMemory,
     ctx: &items::Ctx,
-    (all, touched, with_mesh): (
+    (all, touched, with_mesh, summary): (
         &Query<ItemQuery>,
         &Query<ItemQuery, Touched>,
         &Query<(), With<Mesh3d>>,
+        &Query<Summary, With<Mesh3d>>,
     ),
     removed: &mut RemovedComponents<Mesh3d>,
 ) {
@@ -488,8 +517,20 @@ fn gather_items(
         changed.content = true;
         changed.order = true;
     } else {
-        for data in touched {
-            changed.or(store.visit(frame, slots, ctx, data, stamp));
+        let mut chunks = summary.contiguous_iter().expect("table components");
+        let any = chunks.any(|(globals, mesh3d, material3d, visible, bounds)| {
+            any_changed(&[
+                rows(globals),
+                rows(mesh3d),
+                rows(material3d),
+                rows(visible),
+                rows(bounds),
+            ])
+        });
+        if any {
+            for data in touched {
+                changed.or(store.visit(frame, slots, ctx, data, stamp));
+            }
         }
         if store.last_head != Some((head, forward)) {
             changed.or(store.refresh_blended(frame, slots, head, forward, |e| {
