@@ -1,16 +1,19 @@
 //! World bounds: each mesh entity's local [`Aabb`](crate::Aabb) carried into world space.
 
-use bevy_ecs::change_detection::{DetectChanges, DetectChangesMut};
+use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::system::{Local, Query, Res};
-use bevy_ecs::world::Ref;
+use bevy_ecs::query::{Changed, Or, With};
+use bevy_ecs::system::{Local, ParamSet, Query, Res};
+use bevy_ecs::world::{Mut, Ref};
 use glam::DVec3;
 
+use crate::changed::{any_changed, rows};
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
 /// Written by [`update_bounds`].
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[component(summary_tick)]
 pub struct WorldBounds {
     /// The box's centre.
     pub center: DVec3,
@@ -34,31 +37,49 @@ impl WorldBounds {
     }
 }
 
-/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed, and for all of
-/// them when a mesh asset changed.
+/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed (only those are
+/// visited: tables where neither changed are skipped whole), and for all of them when a
+/// mesh asset changed.
+#[allow(clippy::type_complexity)]
 pub fn update_bounds(
     meshes: Res<Assets<Mesh>>,
-    mut query: Query<(Ref<GlobalTransform>, Ref<Mesh3d>, &mut WorldBounds)>,
+    scan: Query<(Ref<GlobalTransform>, Ref<Mesh3d>), With<WorldBounds>>,
+    mut queries: ParamSet<(
+        Query<(&GlobalTransform, &Mesh3d, &mut WorldBounds)>,
+        Query<
+            (&GlobalTransform, &Mesh3d, &mut WorldBounds),
+            Or<(Changed<GlobalTransform>, Changed<Mesh3d>)>,
+        >,
+    )>,
     mut seen_stamp: Local<u64>,
 ) {
     let all = meshes.stamp() != *seen_stamp;
     *seen_stamp = meshes.stamp();
-    for (global, mesh, mut bounds) in &mut query {
-        if !(all || global.is_changed() || mesh.is_changed()) {
-            continue;
-        }
-        let Some(mesh) = meshes.get(mesh.0) else {
-            continue;
-        };
-        let aabb = mesh.aabb();
-        let m = global.0.matrix3;
-        let center = global.0.transform_point3(aabb.center());
-        let e = aabb.half_extents();
-        // The world box of a transformed box: |M| applied to the half extents.
-        let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
-        bounds.set_if_neq(WorldBounds {
-            center,
-            half_extents,
-        });
+    if all {
+        queries.p0().iter_mut().for_each(|q| update(&meshes, q));
+        return;
     }
+    let mut chunks = scan.contiguous_iter().expect("table components");
+    if chunks.any(|(globals, mesh3d)| any_changed(&[rows(globals), rows(mesh3d)])) {
+        queries.p1().iter_mut().for_each(|q| update(&meshes, q));
+    }
+}
+
+fn update(
+    meshes: &Assets<Mesh>,
+    (global, mesh, mut bounds): (&GlobalTransform, &Mesh3d, Mut<WorldBounds>),
+) {
+    let Some(mesh) = meshes.get(mesh.0) else {
+        return;
+    };
+    let aabb = mesh.aabb();
+    let m = global.0.matrix3;
+    let center = global.0.transform_point3(aabb.center());
+    let e = aabb.half_extents();
+    // The world box of a transformed box: |M| applied to the half extents.
+    let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
+    bounds.set_if_neq(WorldBounds {
+        center,
+        half_extents,
+    });
 }

@@ -2,9 +2,12 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::system::{Local, Query, Res, ResMut};
+use bevy_ecs::query::{Changed, Or, With};
+use bevy_ecs::system::{Local, ParamSet, Query, Res, ResMut};
+use bevy_ecs::world::{Mut, Ref};
 use glam::{DAffine3, DVec3, DVec4};
 
+use crate::changed::{any_changed, rows};
 use crate::occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
 use crate::{
     Aabb, AlphaMode, Assets, EyeView, GlobalTransform, Material, Material3d, Mesh, Mesh3d,
@@ -13,6 +16,7 @@ use crate::{
 
 /// Whether the user wants an entity drawn. Hidden entities are never gathered.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[component(summary_tick)]
 pub enum Visibility {
     /// Drawn when in view.
     #[default]
@@ -23,6 +27,7 @@ pub enum Visibility {
 
 /// Whether an entity is in view of at least one eye this frame. Written by [`cull`].
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[component(summary_tick)]
 pub struct ViewVisibility(pub bool);
 
 /// One eye's view volume as five inward-facing planes `(n, d)` with `n·p + d ≥ 0` inside:
@@ -71,10 +76,12 @@ impl Frustum {
     }
 }
 
-/// What [`cull`] keeps between frames: per item its frustum answer, the occluder
+/// What [`cull`] keeps between frames: last frame's frusta, settings and asset stamps (to
+/// know when everything must be tested again), per item its frustum answer, the occluder
 /// candidates and both eyes' occlusion buffers (so a frame allocates nothing).
 #[derive(Default)]
 pub struct CullState {
+    last: Option<([Frustum; 2], OcclusionCulling, u64, u64)>,
     in_frustum: Vec<[bool; 2]>,
     candidates: Vec<Candidate>,
     buffers: [OcclusionBuffer; 2],
@@ -89,29 +96,76 @@ struct Candidate {
     double_sided: bool,
 }
 
+/// The components [`cull`] reads of every entity it may draw.
+type CullItem<'a> = (
+    &'a Visibility,
+    &'a WorldBounds,
+    &'a mut ViewVisibility,
+    Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
+);
+
 /// Marks each [`Visibility::Visible`] entity as in view when its [`WorldBounds`] meet either
 /// eye's frustum and, with [`OcclusionCulling`] on, are not hidden from both eyes behind the
 /// biggest opaque occluders (see [`occlusion`](crate::occlusion)). Runs once per frame for
 /// both eyes; writes only entities whose answer changed.
-#[allow(clippy::type_complexity)]
+///
+/// When the view, the settings and the asset stores are as last frame, only entities whose
+/// bounds or visibility changed are tested again, except while occluders are drawn: then
+/// any change (a moved occluder uncovers what was behind it) tests every entity again.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn cull(
     view: Res<StereoView>,
     settings: Option<Res<OcclusionCulling>>,
     meshes: Res<Assets<Mesh>>,
     materials: Res<Assets<Material>>,
     mut stats: Option<ResMut<OcclusionStats>>,
-    mut state: Local<CullState>,
-    mut query: Query<(
-        &Visibility,
-        &WorldBounds,
-        &mut ViewVisibility,
-        Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    scan: Query<(Ref<Visibility>, Ref<WorldBounds>), With<ViewVisibility>>,
+    scan_handles: Query<(Ref<Mesh3d>, Ref<Material3d>)>,
+    mut queries: ParamSet<(
+        Query<CullItem>,
+        Query<
+            (&Visibility, &WorldBounds, &mut ViewVisibility),
+            Or<(Changed<WorldBounds>, Changed<Visibility>)>,
+        >,
     )>,
+    mut state: Local<CullState>,
 ) {
     let settings = settings.map(|s| *s).unwrap_or_default();
     let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
-    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
     let state = &mut *state;
+    let now = (frusta, settings, meshes.stamp(), materials.stamp());
+    let occluding = state.buffers.iter().any(|b| b.occluders() > 0);
+    if state.last == Some(now) {
+        let mut chunks = scan.contiguous_iter().expect("table components");
+        let mut changed =
+            chunks.any(|(visibility, bounds)| any_changed(&[rows(visibility), rows(bounds)]));
+        if occluding && !changed {
+            // A new mesh or material can make an occluder of an entity, or stop it being one.
+            let mut chunks = scan_handles.contiguous_iter().expect("table components");
+            changed = chunks.any(|(mesh, material)| any_changed(&[rows(mesh), rows(material)]));
+        }
+        if !changed {
+            return;
+        }
+        if !occluding {
+            // The buffers are empty: a frustum test of what changed is the whole answer.
+            queries.p1().iter_mut().for_each(
+                |(visibility, bounds, mut seen): (
+                    &Visibility,
+                    &WorldBounds,
+                    Mut<ViewVisibility>,
+                )| {
+                    let visible = *visibility == Visibility::Visible
+                        && frusta.iter().any(|f| f.intersects(bounds));
+                    seen.set_if_neq(ViewVisibility(visible));
+                },
+            );
+            return;
+        }
+    }
+    state.last = Some(now);
+    let mut query = queries.p0();
+    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
     state.in_frustum.clear();
     state.candidates.clear();
     for (visibility, bounds, _, drawn) in &query {

@@ -11,7 +11,24 @@
 //! the reference both follow it: that is what keeps coplanar surfaces (a decal on a wall)
 //! the same in both.
 
-use crate::{DrawItem, DrawPass};
+use std::collections::HashMap;
+
+use crate::{DrawFeatures, DrawItem, DrawMaps, DrawPass, Handle, Mesh, Texture};
+
+/// What makes a run: the items sharing it draw in one instanced draw.
+type RunKey = (
+    DrawFeatures,
+    Handle<Mesh>,
+    Option<Handle<Texture>>,
+    DrawMaps,
+);
+
+/// A depth, rounded to f32 (micrometres at 100 m: ample for an early-Z order), as bits
+/// that sort as `f32::total_cmp` does.
+fn depth_bits(d: f64) -> u32 {
+    let b = (d as f32).to_bits() as i32;
+    ((b ^ (((b >> 31) as u32) >> 1) as i32) as u32) ^ (1 << 31)
+}
 
 /// A run of consecutive entries of [`DrawOrder::items`] that share (features, mesh,
 /// texture): one instanced draw.
@@ -40,6 +57,14 @@ pub struct DrawOrder {
     scratch: Vec<u32>,
     /// (nearest depth, start in `scratch`, length) per run of opaque draws.
     spans: Vec<(f64, u32, u32)>,
+    /// Sort keys, 16 bytes each: (run key's rank above the depth's bits, the entity's
+    /// index (unique among live entities), the item's index).
+    keys: Vec<(u64, u32, u32)>,
+    /// The distinct run keys of the opaque items, and each one's index in `groups`.
+    groups: Vec<RunKey>,
+    group_of: HashMap<RunKey, u32>,
+    rank: Vec<u32>,
+    by_key: Vec<u32>,
 }
 
 /// What makes two items share a draw.
@@ -55,17 +80,55 @@ impl DrawOrder {
         self.runs.clear();
         let at = |i: u32| &items[i as usize];
 
-        // Opaque and masked: by (pass, features, mesh, textures), then near to far.
+        // Opaque and masked: by (pass, features, mesh, textures), then near to far (in f32),
+        // then by entity; the comparison runs on precomputed keys (the run key's rank among
+        // the frame's distinct run keys, the depth's bits, the entity's index).
+        self.keys.clear();
+        self.groups.clear();
+        self.group_of.clear();
+        let mut last: Option<(RunKey, u32)> = None;
+        for (i, item) in items.iter().enumerate() {
+            if item.features.pass == DrawPass::Blend {
+                continue;
+            }
+            let key = (item.features, item.mesh, item.texture, item.maps);
+            let g = match last {
+                Some((k, g)) if k == key => g,
+                _ => {
+                    let next = self.groups.len() as u32;
+                    let g = *self.group_of.entry(key).or_insert(next);
+                    if g == next {
+                        self.groups.push(key);
+                    }
+                    last = Some((key, g));
+                    g
+                }
+            };
+            self.keys.push((
+                (u64::from(g) << 32) | u64::from(depth_bits(item.view_depth)),
+                item.entity.index_u32(),
+                i as u32,
+            ));
+        }
+        // Ranks of the groups in (features, mesh, textures) order.
+        let by_key = &mut self.by_key;
+        by_key.clear();
+        by_key.extend(0..self.groups.len() as u32);
+        let groups = &self.groups;
+        by_key.sort_unstable_by(|&a, &b| groups[a as usize].cmp(&groups[b as usize]));
+        self.rank.clear();
+        self.rank.resize(self.groups.len(), 0);
+        for (r, &g) in by_key.iter().enumerate() {
+            self.rank[g as usize] = r as u32;
+        }
+        for k in &mut self.keys {
+            let rank = self.rank[(k.0 >> 32) as usize];
+            k.0 = (u64::from(rank) << 32) | (k.0 & u64::from(u32::MAX));
+        }
+        self.keys.sort_unstable();
         let s = &mut self.scratch;
         s.clear();
-        s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass != DrawPass::Blend));
-        s.sort_unstable_by(|&a, &b| {
-            let (x, y) = (at(a), at(b));
-            (x.features, x.mesh, x.texture, x.maps)
-                .cmp(&(y.features, y.mesh, y.texture, y.maps))
-                .then(x.view_depth.total_cmp(&y.view_depth))
-                .then(x.entity.cmp(&y.entity))
-        });
+        s.extend(self.keys.iter().map(|k| k.2));
         self.spans.clear();
         let mut start = 0;
         while start < s.len() {

@@ -351,7 +351,7 @@ impl Floor {
         let per_instance: Vec<[Vec4; 5]> = items
             .iter()
             .map(|i| {
-                let m: Mat4 = i.origin_from_local;
+                let m: Mat4 = i.origin_from_local(frame.render_origin);
                 let kd = assets
                     .materials
                     .get(i.material)
