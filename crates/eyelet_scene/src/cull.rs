@@ -2,9 +2,10 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
+use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res, ResMut};
-use bevy_ecs::world::{Mut, Ref};
+use bevy_ecs::world::Ref;
 use glam::{DAffine3, DVec3, DVec4};
 
 use crate::changed::{any_changed, rows};
@@ -120,12 +121,18 @@ pub fn cull(
     materials: Res<Assets<Material>>,
     mut stats: Option<ResMut<OcclusionStats>>,
     scan: Query<(Ref<Visibility>, Ref<WorldBounds>), With<ViewVisibility>>,
-    scan_handles: Query<(Ref<Mesh3d>, Ref<Material3d>)>,
+    scan_handles: Query<(Ref<Mesh3d>, Ref<Material3d>, Ref<GlobalTransform>)>,
+    mut removed: RemovedComponents<Mesh3d>,
     mut queries: ParamSet<(
         Query<CullItem>,
         Query<
-            (&Visibility, &WorldBounds, &mut ViewVisibility),
-            Or<(Changed<WorldBounds>, Changed<Visibility>)>,
+            CullItem,
+            Or<(
+                Changed<WorldBounds>,
+                Changed<Visibility>,
+                Changed<Mesh3d>,
+                Changed<Material3d>,
+            )>,
         >,
     )>,
     mut state: Local<CullState>,
@@ -135,65 +142,55 @@ pub fn cull(
     let state = &mut *state;
     let now = (frusta, settings, meshes.stamp(), materials.stamp());
     let occluding = state.buffers.iter().any(|b| b.occluders() > 0);
+    let despawned = removed.read().count() > 0;
     if state.last == Some(now) {
         let mut chunks = scan.contiguous_iter().expect("table components");
         let mut changed =
             chunks.any(|(visibility, bounds)| any_changed(&[rows(visibility), rows(bounds)]));
-        if occluding && !changed {
-            // A new mesh or material can make an occluder of an entity, or stop it being one.
+        if !changed {
+            // A new mesh, material or placement (a wall turned round inside the same bounds)
+            // can make an occluder of an entity, or change or end one.
             let mut chunks = scan_handles.contiguous_iter().expect("table components");
-            changed = chunks.any(|(mesh, material)| any_changed(&[rows(mesh), rows(material)]));
+            changed = chunks.any(|(mesh, material, global)| {
+                any_changed(&[rows(mesh), rows(material), rows(global)])
+            });
+        }
+        // A despawned occluder uncovers what was behind it.
+        if occluding && despawned {
+            changed = true;
         }
         if !changed {
             return;
         }
         if !occluding {
-            // The buffers are empty: a frustum test of what changed is the whole answer.
-            queries.p1().iter_mut().for_each(
-                |(visibility, bounds, mut seen): (
-                    &Visibility,
-                    &WorldBounds,
-                    Mut<ViewVisibility>,
-                )| {
-                    let visible = *visibility == Visibility::Visible
-                        && frusta.iter().any(|f| f.intersects(bounds));
-                    seen.set_if_neq(ViewVisibility(visible));
-                },
-            );
-            return;
+            // The buffers are empty: a frustum test of what changed is the whole answer,
+            // unless what changed has become an occluder.
+            let mut new_occluder = false;
+            for (visibility, bounds, mut seen, drawn) in &mut queries.p1() {
+                let in_frustum = in_view(visibility, bounds, &frusta);
+                new_occluder |= settings.enabled
+                    && candidate(
+                        &settings, &view, in_frustum, bounds, drawn, &meshes, &materials,
+                    )
+                    .is_some();
+                seen.set_if_neq(ViewVisibility(in_frustum != [false; 2]));
+            }
+            if !new_occluder {
+                return;
+            }
         }
     }
     state.last = Some(now);
     let mut query = queries.p0();
-    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
     state.in_frustum.clear();
     state.candidates.clear();
     for (visibility, bounds, _, drawn) in &query {
-        let seen = if *visibility == Visibility::Visible {
-            frusta.map(|f| f.intersects(bounds))
-        } else {
-            [false; 2]
-        };
+        let seen = in_view(visibility, bounds, &frusta);
         state.in_frustum.push(seen);
         if settings.enabled
-            && seen != [false; 2]
-            && let Some((mesh, material, global)) = drawn
-            && let Some(mesh) = meshes.get(mesh.0)
-            && let Some(shape) = mesh.occluder()
-            && let Some(material) = materials.get(material.0)
-            && material.alpha_mode == AlphaMode::Opaque
+            && let Some(c) = candidate(&settings, &view, seen, bounds, drawn, &meshes, &materials)
         {
-            let distance = bounds.distance_to(head).max(view.near);
-            let size = bounds.radius() / distance;
-            if size >= settings.min_occluder_size {
-                state.candidates.push(Candidate {
-                    size,
-                    world_from_local: global.0,
-                    local: mesh.aabb(),
-                    shape,
-                    double_sided: material.double_sided,
-                });
-            }
+            state.candidates.push(c);
         }
     }
     let keep = settings.max_occluders.min(state.candidates.len());
@@ -225,4 +222,44 @@ pub fn cull(
             occluded,
         });
     }
+}
+
+/// Whether each eye's frustum meets `bounds` (neither, for a hidden entity).
+fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Frustum; 2]) -> [bool; 2] {
+    if *visibility == Visibility::Visible {
+        frusta.map(|f| f.intersects(bounds))
+    } else {
+        [false; 2]
+    }
+}
+
+/// The occluder an entity in view makes: an opaque box or rectangle big enough on screen.
+fn candidate(
+    settings: &OcclusionCulling,
+    view: &StereoView,
+    in_frustum: [bool; 2],
+    bounds: &WorldBounds,
+    drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    meshes: &Assets<Mesh>,
+    materials: &Assets<Material>,
+) -> Option<Candidate> {
+    let (mesh, material, global) = drawn?;
+    if in_frustum == [false; 2] {
+        return None;
+    }
+    let mesh = meshes.get(mesh.0)?;
+    let shape = mesh.occluder()?;
+    let material = materials.get(material.0)?;
+    if material.alpha_mode != AlphaMode::Opaque {
+        return None;
+    }
+    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
+    let size = bounds.radius() / bounds.distance_to(head).max(view.near);
+    (size >= settings.min_occluder_size).then(|| Candidate {
+        size,
+        world_from_local: global.0,
+        local: mesh.aabb(),
+        shape,
+        double_sided: material.double_sided,
+    })
 }

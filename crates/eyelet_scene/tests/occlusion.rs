@@ -310,3 +310,94 @@ fn moving_the_wall_away_brings_the_cube_back_next_frame() {
         "the cube stayed culled after the wall moved"
     );
 }
+
+#[test]
+fn despawning_the_wall_brings_the_cube_back_next_frame() {
+    let mut s = Scene::new();
+    let wall = s.spawn(
+        Mesh::quad(6.0, 4.0),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -4.0),
+    );
+    let cube = s.spawn(
+        Mesh::cube(0.3),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -8.0),
+    );
+    assert!(!s.gathered().contains(&cube));
+    s.world.despawn(wall);
+    assert!(
+        s.gathered().contains(&cube),
+        "the cube stayed culled after the wall was despawned"
+    );
+}
+
+#[test]
+fn turning_a_one_sided_wall_round_in_place_brings_the_cube_back_next_frame() {
+    let mut s = Scene::new();
+    let wall = s.spawn(
+        Mesh::quad(6.0, 4.0),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -4.0),
+    );
+    let cube = s.spawn(
+        Mesh::cube(0.3),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -8.0),
+    );
+    assert!(!s.gathered().contains(&cube));
+    // The same bounds, now facing away: its back face is culled, the cube shows.
+    s.world.get_mut::<Transform>(wall).unwrap().rotation =
+        DQuat::from_rotation_y(std::f64::consts::PI);
+    assert!(
+        s.gathered().contains(&cube),
+        "the cube stayed culled behind a turned wall"
+    );
+}
+
+#[test]
+fn a_wall_appearing_in_a_still_scene_hides_the_cube_next_frame() {
+    let mut s = Scene::new();
+    let cube = s.spawn(
+        Mesh::cube(0.3),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -8.0),
+    );
+    assert!(s.gathered().contains(&cube));
+    assert!(s.gathered().contains(&cube));
+    s.spawn(
+        Mesh::quad(6.0, 4.0),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -4.0),
+    );
+    assert!(!s.gathered().contains(&cube), "the new wall hid nothing");
+}
+
+#[test]
+fn making_the_wall_glass_brings_the_cube_back_next_frame() {
+    let mut s = Scene::new();
+    let wall = s.spawn(
+        Mesh::quad(6.0, 4.0),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -4.0),
+    );
+    let cube = s.spawn(
+        Mesh::cube(0.3),
+        Material::default(),
+        Vec3::new(0.0, 1.6, -8.0),
+    );
+    assert!(!s.gathered().contains(&cube));
+    let glass = s
+        .world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material {
+            alpha_mode: AlphaMode::Blend,
+            ..Material::default()
+        })
+        .unwrap();
+    s.world.get_mut::<Material3d>(wall).unwrap().0 = glass;
+    assert!(
+        s.gathered().contains(&cube),
+        "the cube stayed culled behind glass"
+    );
+}
