@@ -156,23 +156,30 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     );
 }
 
+/// Runs `eyelet bench SUITE --quick --size 32 --out DIR` as CI runs it and returns its
+/// standard output; panics with both outputs when it fails.
+fn quick_suite(suite: &str, dir: &std::path::Path) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args(["bench", suite, "--quick", "--size", "32", "--out"])
+        .arg(dir)
+        .output()
+        .expect("the eyelet command runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
 /// The command as CI runs it: `eyelet bench skip --quick` (here at 32 × 32) writes its
 /// files and prints its Markdown.
 #[test]
 fn the_bench_command_runs_the_quick_skip_suite() {
     let dir = std::env::temp_dir().join(format!("eyelet_bench_cli_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
-        .args(["bench", "skip", "--quick", "--size", "32", "--out"])
-        .arg(&dir)
-        .output()
-        .expect("the eyelet command runs");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = quick_suite("skip", &dir);
     assert!(stdout.contains("# eyelet bench skip"), "{stdout}");
     check_files(&dir, "skip");
     parse_csv(&dir.join("skip.csv"));
@@ -257,17 +264,7 @@ fn the_floor_shades_the_benchmark_cubes_like_the_engine() {
 fn the_quick_tradeoff_suite_writes_its_csv_markdown_and_png() {
     let dir = std::env::temp_dir().join(format!("eyelet_tradeoff_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
-        .args(["bench", "tradeoff", "--quick", "--size", "32", "--out"])
-        .arg(&dir)
-        .output()
-        .expect("the eyelet command runs");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stdout = quick_suite("tradeoff", &dir);
     check_files(&dir, "tradeoff");
     let rows = parse_csv(&dir.join("tradeoff.csv"));
     assert_eq!(rows[0], bench::tradeoff_columns(), "tradeoff.csv's header");

@@ -184,6 +184,23 @@ impl Scene {
             .id()
     }
 
+    /// A 6 m × 4 m wall 4 m ahead and a 0.3 m cube 4 m behind it, which the first frame
+    /// culls (checked here).
+    fn wall_and_cube(&mut self) -> (Entity, Entity) {
+        let wall = self.spawn(
+            Mesh::quad(6.0, 4.0),
+            Material::default(),
+            Vec3::new(0.0, 1.6, -4.0),
+        );
+        let cube = self.spawn(
+            Mesh::cube(0.3),
+            Material::default(),
+            Vec3::new(0.0, 1.6, -8.0),
+        );
+        assert!(!self.gathered().contains(&cube), "the wall hid nothing");
+        (wall, cube)
+    }
+
     fn gathered(&mut self) -> Vec<Entity> {
         self.schedule.run(&mut self.world);
         self.world.clear_trackers();
@@ -293,17 +310,7 @@ fn cube_seen_by_one_eye_past_the_wall_edge_is_kept() {
 #[test]
 fn moving_the_wall_away_brings_the_cube_back_next_frame() {
     let mut s = Scene::new();
-    let wall = s.spawn(
-        Mesh::quad(6.0, 4.0),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -4.0),
-    );
-    let cube = s.spawn(
-        Mesh::cube(0.3),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -8.0),
-    );
-    assert!(!s.gathered().contains(&cube));
+    let (wall, cube) = s.wall_and_cube();
     s.world.get_mut::<Transform>(wall).unwrap().translation = DVec3::new(10.0, 1.6, -4.0);
     assert!(
         s.gathered().contains(&cube),
@@ -314,17 +321,7 @@ fn moving_the_wall_away_brings_the_cube_back_next_frame() {
 #[test]
 fn despawning_the_wall_brings_the_cube_back_next_frame() {
     let mut s = Scene::new();
-    let wall = s.spawn(
-        Mesh::quad(6.0, 4.0),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -4.0),
-    );
-    let cube = s.spawn(
-        Mesh::cube(0.3),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -8.0),
-    );
-    assert!(!s.gathered().contains(&cube));
+    let (wall, cube) = s.wall_and_cube();
     s.world.despawn(wall);
     assert!(
         s.gathered().contains(&cube),
@@ -335,17 +332,7 @@ fn despawning_the_wall_brings_the_cube_back_next_frame() {
 #[test]
 fn turning_a_one_sided_wall_round_in_place_brings_the_cube_back_next_frame() {
     let mut s = Scene::new();
-    let wall = s.spawn(
-        Mesh::quad(6.0, 4.0),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -4.0),
-    );
-    let cube = s.spawn(
-        Mesh::cube(0.3),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -8.0),
-    );
-    assert!(!s.gathered().contains(&cube));
+    let (wall, cube) = s.wall_and_cube();
     // The same bounds, now facing away: its back face is culled, the cube shows.
     s.world.get_mut::<Transform>(wall).unwrap().rotation =
         DQuat::from_rotation_y(std::f64::consts::PI);
@@ -376,17 +363,7 @@ fn a_wall_appearing_in_a_still_scene_hides_the_cube_next_frame() {
 #[test]
 fn making_the_wall_glass_brings_the_cube_back_next_frame() {
     let mut s = Scene::new();
-    let wall = s.spawn(
-        Mesh::quad(6.0, 4.0),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -4.0),
-    );
-    let cube = s.spawn(
-        Mesh::cube(0.3),
-        Material::default(),
-        Vec3::new(0.0, 1.6, -8.0),
-    );
-    assert!(!s.gathered().contains(&cube));
+    let (wall, cube) = s.wall_and_cube();
     let glass = s
         .world
         .resource_mut::<Assets<Material>>()

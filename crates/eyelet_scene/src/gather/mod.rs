@@ -18,7 +18,7 @@ use bevy_ecs::world::Ref;
 use eyelet_shading::lighting::{f32 as l32, f64 as l64};
 use eyelet_shading::projection::reverse_z_infinite;
 use eyelet_shading::{Fov, LightKind, ShadingModel};
-use glam::{DAffine3, DMat3, DMat4, DVec3, Mat3, Mat4, Vec2, Vec3};
+use glam::{DAffine3, DMat3, DMat4, DVec3, Mat4, Vec2, Vec3};
 
 pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
 
@@ -155,12 +155,6 @@ impl DrawItem {
         let mut m = self.world_from_local;
         m.translation -= origin;
         DMat4::from(m).as_mat4()
-    }
-
-    /// The normal matrix in f32.
-    #[must_use]
-    pub fn normal_from_local_f32(&self) -> Mat3 {
-        self.normal_from_local.as_mat3()
     }
 }
 
