@@ -117,7 +117,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     let scale = bench::run(&gpu, Suite::Scale, &tiny(), &dir).unwrap();
     check_files(&dir, "scale");
     let rows = parse_csv(&dir.join("scale.csv"));
-    assert_eq!(rows.len(), 1 + 2 * 3, "two sizes, three modes");
+    assert_eq!(rows.len(), 1 + 2 * 5, "two sizes, five modes");
     for h in column(&rows, "host_bytes_per_entity") {
         let h: f64 = h.parse().expect("the counting allocator is installed");
         assert!(h > 0.0, "{h}");
@@ -142,9 +142,33 @@ fn skip_and_scale_write_csv_markdown_and_png() {
             render[i]
         );
     }
-    for r in column(&rows, "engine_over_floor") {
+    let modes: Vec<&str> = column(&rows, "mode").collect();
+    for (r, mode) in column(&rows, "engine_over_floor").zip(&modes) {
+        if mode.starts_with("behind a wall") {
+            assert_eq!(r, "", "{mode}: the floor draws no wall, so no ratio to it");
+            continue;
+        }
         let r: f64 = r.parse().unwrap();
-        assert!(r.is_finite() && r > 0.0, "engine ÷ floor {r}");
+        assert!(r.is_finite() && r > 0.0, "{mode}: engine ÷ floor {r}");
+    }
+    // Occlusion culling measured: behind the wall it draws only the wall, without it all.
+    let visible: Vec<u64> = column(&rows, "visible")
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let ns: Vec<u64> = column(&rows, "n").map(|x| x.parse().unwrap()).collect();
+    for i in 0..modes.len() {
+        match modes[i] {
+            "behind a wall" => assert_eq!(visible[i], 1, "N {}: only the wall is drawn", ns[i]),
+            "behind a wall, no occlusion culling" => {
+                assert_eq!(
+                    visible[i],
+                    ns[i] + 1,
+                    "N {}: every cube and the wall",
+                    ns[i]
+                );
+            }
+            _ => {}
+        }
     }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));

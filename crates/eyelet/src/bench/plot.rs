@@ -51,11 +51,13 @@ pub struct Bar {
     pub color: usize,
 }
 
-const COLORS: [RGBColor; 4] = [
+const COLORS: [RGBColor; 6] = [
     RGBColor(40, 100, 200),
     RGBColor(230, 120, 30),
     RGBColor(150, 150, 150),
     RGBColor(40, 160, 80),
+    RGBColor(140, 60, 170),
+    RGBColor(200, 40, 40),
 ];
 
 /// Horizontal bars from 1 to each ratio on a log scale, the first at the top.

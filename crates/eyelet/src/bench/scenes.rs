@@ -166,14 +166,18 @@ pub fn block_scene(n: usize, behind: impl Fn(usize) -> bool) -> TestScene {
     s
 }
 
-/// [`block_scene`] with a 4.4 m square wall 4 m ahead hiding the whole block: occlusion
-/// culling's case. `occlusion` switches it on or off.
+/// [`block_scene`] with a square wall 4 m ahead hiding the whole block (4.4 m, or wider for
+/// a block wider than 10 cubes): occlusion culling's case. `occlusion` switches it on or off.
 #[must_use]
 pub fn walled_block_scene(n: usize, occlusion: bool) -> TestScene {
     let mut s = TestScene::new(format!("{n} cubes behind a wall"));
     block(&mut s, n, |_| false);
+    // Seen from the eyes, the block's nearest layer (8 m away, 0.6 m per cube) spans half as
+    // much at the wall's 4 m: 0.3 m per cube, and a margin for the eyes' offsets.
+    let side = (n as f64).cbrt().ceil() as f32;
+    let wall = (0.3 * side + 1.4).max(4.4);
     s.add(
-        Mesh::quad(4.4, 4.4),
+        Mesh::quad(wall, wall),
         Material::new(ShadingModel::Lambert, Vec3::new(0.5, 0.45, 0.4)),
         Transform::from_xyz(-0.3, EYE_HEIGHT, -4.0),
     );

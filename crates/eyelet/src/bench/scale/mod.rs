@@ -1,7 +1,10 @@
 //! `eyelet bench scale`: N = 1k, 10k, 100k cubes (one mesh, one material, a block ahead of
 //! the viewer), each N in three modes rendered interleaved: *static* (nothing changes),
 //! *dynamic* (every transform changes every frame), *churn* (1% of the entities despawned
-//! and as many spawned each frame). Per mode: the CPU time of each stage (the scene
+//! and as many spawned each frame), and occlusion culling's two: *behind a wall* (a wall
+//! hides the block; the head moves 1 mm each frame, as a worn headset always does, so cull
+//! tests every entity against the occluders every frame) and the same with occlusion culling
+//! off. Per mode: the CPU time of each stage (the scene
 //! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
@@ -26,7 +29,16 @@ use super::{BenchError, BenchOptions, live_bytes, scenes};
 
 pub(super) type R<T> = std::result::Result<T, BenchError>;
 
-pub(super) const MODES: [&str; 3] = ["static", "dynamic", "churn"];
+pub(super) const MODES: [&str; 5] = [
+    "static",
+    "dynamic",
+    "churn",
+    "behind a wall",
+    "behind a wall, no occlusion culling",
+];
+
+/// The modes the bare-wgpu floor draws the same cubes as (the wall modes add a wall).
+pub(super) const FLOOR_MODES: usize = 3;
 
 /// One N: the three modes measured, and the memory the first mode's scene took.
 pub(super) struct Size {
@@ -87,6 +99,20 @@ fn churn(world: &mut World, _frame: u64) {
     }
 }
 
+/// Moves the head 1 mm sideways and back, alternating: the view changes every frame, as a
+/// worn headset's does, and nothing else.
+fn sway_head(world: &mut World, frame: u64) {
+    let dx = if frame.is_multiple_of(2) {
+        0.001
+    } else {
+        -0.001
+    };
+    let mut view = world.resource_mut::<eyelet_scene::StereoView>();
+    for eye in &mut view.eyes {
+        eye.position.x += dx;
+    }
+}
+
 fn frames_for(n: usize, o: &BenchOptions) -> Frames {
     if n >= 50_000 {
         Frames {
@@ -105,13 +131,18 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
     let mut gpu_buffers = 0;
     for (i, mode) in MODES.into_iter().enumerate() {
         let before = live_bytes();
-        let scene = scenes::block_scene(n, |_| false);
+        let scene = match mode {
+            "behind a wall" => scenes::walled_block_scene(n, true),
+            "behind a wall, no occlusion culling" => scenes::walled_block_scene(n, false),
+            _ => scenes::block_scene(n, |_| false),
+        };
         let after_scene = live_bytes();
         let run = SceneRun::new(gpu, mode, scene, RendererSettings::default(), o.size)?;
         let mut run = match mode {
             "dynamic" => run.with_step(scenes::move_all),
             "churn" => run.with_step(churn),
-            _ => run,
+            "static" => run,
+            _ => run.with_step(sway_head),
         };
         let first = run.frame()?;
         first_cpu_ms.push(first.stats.cpu_ms);

@@ -8,7 +8,7 @@ use super::super::ab::{self, Measured};
 use super::super::plot::{self, Curve};
 use super::super::report::{Mark, SuiteReport, Table, num};
 use super::super::{BenchOptions, context_line, device_line};
-use super::{MODES, R, Size, growth};
+use super::{FLOOR_MODES, MODES, R, Size, growth};
 
 /// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
 /// and encode (which `render_ms` holds with the rest of `Renderer::render`).
@@ -64,6 +64,15 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
             let host = s.host_bytes.map_or(String::new(), |(a, b)| {
                 format!("{:.1}", (a + b) as f64 / s.n as f64)
             });
+            // The wall modes draw a wall the floor does not: no ratio to it.
+            let (floor_ms, over_floor) = if i < FLOOR_MODES {
+                (
+                    format!("{:.3}", s.floor.wall_ms()),
+                    format!("{:.4}", ab::ratio(&s.floor, m)),
+                )
+            } else {
+                (String::new(), String::new())
+            };
             table.push(vec![
                 s.n.to_string(),
                 m.name.clone(),
@@ -84,8 +93,8 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
                 format!("{:.0}", m.median_of(|s| s.bytes_uploaded as f64)),
                 host,
                 format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
-                format!("{:.3}", s.floor.wall_ms()),
-                format!("{:.4}", ab::ratio(&s.floor, m)),
+                floor_ms,
+                over_floor,
             ]);
         }
     }
@@ -114,6 +123,11 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
         ));
     }
     add_fit("GPU ms, static", series(0, &|_, m| m.gpu_ms()));
+    add_fit("GPU ms, behind a wall", series(3, &|_, m| m.gpu_ms()));
+    add_fit(
+        "GPU ms, behind a wall, no occlusion culling",
+        series(4, &|_, m| m.gpu_ms()),
+    );
     add_fit(
         "bytes uploaded, dynamic",
         series(1, &|_, m| m.median_of(|s| s.bytes_uploaded as f64)),
@@ -268,6 +282,23 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
             ));
         }
     }
+    for s in sizes {
+        let (on, off) = (&s.m[3], &s.m[4]);
+        notes.push(format!(
+            "Behind a wall, {} cubes: occlusion culling draws {} of {} instances (without it \
+             {}); the frame takes {}× the time of the one without it (pair median), its GPU \
+             {} ms against {} ms; cull costs {} ms of CPU against {} ms.",
+            s.n,
+            on.last().visible,
+            s.n + 1,
+            off.last().visible,
+            num(ab::ratio(off, on)),
+            num(on.gpu_ms()),
+            num(off.gpu_ms()),
+            num(on.median_of(|f| f.cpu_parts.cull_ms)),
+            num(off.median_of(|f| f.cpu_parts.cull_ms)),
+        ));
+    }
     notes.push(
         "Host memory is the Rust heap's growth (a counting global allocator) while the static \
          scene was built and run (World, gathered frame, instance slots) and while its \
@@ -384,7 +415,7 @@ pub fn plot(report: &SuiteReport, path: &Path) -> R<()> {
     curves.push(Curve {
         name: "bare-wgpu floor, whole frame".into(),
         points: floor,
-        color: 3,
+        color: MODES.len(),
         dashed: false,
     });
     let title = format!(
