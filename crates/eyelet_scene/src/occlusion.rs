@@ -12,7 +12,8 @@
 //!   is affine in screen space, so its extremes over a cell are at the corners);
 //! - an item is hidden only when every cell its projected bounds touch holds an occluder
 //!   depth nearer than the nearest corner of its bounds, by a relative margin far above the
-//!   GPU's depth rounding.
+//!   GPU's depth rounding (the projected bounds: the screen rectangle of the bounds' box in
+//!   view space, which holds the bounds' projected corners).
 //!
 //! The price of exactness: occluders do not merge. A cell on the seam between two abutting
 //! occluders is covered by neither, so the work is done by big occluders (walls, floors,
@@ -274,39 +275,64 @@ impl OcclusionBuffer {
         if self.occluders == 0 {
             return false;
         }
-        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
-        let mut nearest = 0.0f64;
-        for i in 0..8 {
-            let sign = DVec3::new(
-                if i & 1 == 0 { -1.0 } else { 1.0 },
-                if i & 2 == 0 { -1.0 } else { 1.0 },
-                if i & 4 == 0 { -1.0 } else { 1.0 },
-            );
-            let world = bounds.center + bounds.half_extents * sign;
-            let Some((cell, depth)) = self.project(self.view_from_world.transform_point3(world))
-            else {
-                return false;
-            };
-            lo = lo.min(cell);
-            hi = hi.max(cell);
-            nearest = nearest.max(depth);
+        // The bounds' own box in view space (centre ± the half-axes' absolute sums), whose
+        // screen rectangle holds the bounds' eight projected corners: five divisions instead
+        // of projecting each corner (an eighth of the work, and the test runs per item and
+        // eye every frame the head moves). Its nearest depth is the corners' nearest exactly.
+        let m = &self.view_from_world.matrix3;
+        let c = self.view_from_world.transform_point3(bounds.center);
+        let h = bounds.half_extents;
+        let e = m.x_axis.abs() * h.x + m.y_axis.abs() * h.y + m.z_axis.abs() * h.z;
+        let (t_min, t_max) = (-(c.z + e.z), -(c.z - e.z));
+        // NaN fails too.
+        if !(t_min > self.near && t_max.is_finite()) {
+            return false;
         }
+        // The least and the greatest of 2·v / t over t in t_min..=t_max.
+        let least = |v: f64| 2.0 * v / if v < 0.0 { t_min } else { t_max };
+        let greatest = |v: f64| 2.0 * v / if v > 0.0 { t_min } else { t_max };
+        let (x_lo, x_hi) = (least(c.x - e.x), greatest(c.x + e.x));
+        let (y_lo, y_hi) = (least(c.y - e.y), greatest(c.y + e.y));
+        if !(x_lo.is_finite() && x_hi.is_finite() && y_lo.is_finite() && y_hi.is_finite()) {
+            return false;
+        }
+        let [rl_sum, rl, ud_sum, ud] = self.tangents;
         let res = self.resolution as f64;
+        let cell = |s: f64, sum: f64, span: f64| ((s - sum) / span + 1.0) * 0.5 * res;
+        let (lo, hi) = (
+            DVec2::new(cell(x_lo, rl_sum, rl), cell(y_lo, ud_sum, ud)),
+            DVec2::new(cell(x_hi, rl_sum, rl), cell(y_hi, ud_sum, ud)),
+        );
+        let nearest = self.near / t_min;
         if !(lo.x < res && lo.y < res && hi.x > 0.0 && hi.y > 0.0) {
             return false;
         }
-        let x0 = lo.x.floor().max(0.0) as usize;
-        let y0 = lo.y.floor().max(0.0) as usize;
-        let x1 = (hi.x.ceil().min(res) as usize).max(x0 + 1) - 1;
-        let y1 = (hi.y.ceil().min(res) as usize).max(y0 + 1) - 1;
+        // floor and ceil by truncation, on values clamped to 0..=res (no libm calls).
+        let floor = |v: f64| v.max(0.0) as usize;
+        let ceil = |v: f64| {
+            let v = v.min(res);
+            let t = v as usize;
+            t + usize::from((t as f64) < v)
+        };
+        let (x0, y0) = (floor(lo.x), floor(lo.y));
+        let x1 = ceil(hi.x).max(x0 + 1) - 1;
+        let y1 = ceil(hi.y).max(y0 + 1) - 1;
         // The finest level where the cells x0..=x1, y0..=y1 span at most two per side.
         let mut k = 0;
         while (x1 >> k) - (x0 >> k) > 1 || (y1 >> k) - (y0 >> k) > 1 {
             k += 1;
         }
         let r = self.resolution >> k;
+        let level = &self.levels[k];
         let needed = nearest * (1.0 + DEPTH_MARGIN);
-        (y0 >> k..=y1 >> k).all(|y| (x0 >> k..=x1 >> k).all(|x| self.levels[k][y * r + x] > needed))
+        for y in y0 >> k..=y1 >> k {
+            for x in x0 >> k..=x1 >> k {
+                if level[y * r + x] <= needed {
+                    return false;
+                }
+            }
+        }
+        true
     }
 }
 
