@@ -162,8 +162,12 @@ pub struct Labelled {
     pub preset: Option<Preset>,
 }
 
-/// The points to measure: the grid (all of it, or [`QUICK`]) and each preset not already
-/// in it (`balanced` is the base).
+/// The axis of the A/A point: the base measured a second time, interleaved with the rest,
+/// so the run shows how far two identical settings' times come apart (its noise).
+pub const AGAIN: &str = "A/A";
+
+/// The points to measure: the grid (all of it, or [`QUICK`]), each preset not already
+/// in it (`balanced` is the base), and the base once more ([`AGAIN`]).
 #[must_use]
 pub fn points(quick: bool) -> Vec<Labelled> {
     let mut out: Vec<Labelled> = GRID
@@ -189,6 +193,12 @@ pub fn points(quick: bool) -> Vec<Labelled> {
             }),
         }
     }
+    out.push(Labelled {
+        axis: AGAIN.to_owned(),
+        value: "base again".to_owned(),
+        point: Point::BASE,
+        preset: None,
+    });
     out
 }
 
@@ -225,7 +235,7 @@ mod tests {
         };
         for l in all
             .iter()
-            .filter(|l| l.axis != "preset" && l.axis != "base")
+            .filter(|l| l.axis != "preset" && l.axis != "base" && l.axis != AGAIN)
         {
             assert_eq!(fields(&l.point), 1, "{l:?} changes one setting");
         }

@@ -239,13 +239,26 @@ fn cell(
     }
 }
 
-/// The points on the front: none other is at most as slow and at least as accurate, and
-/// better in one of the two (time: [`Measurement::time_ratio`]; error:
-/// [`Measurement::psnr_best`], infinite PSNR counted as the largest). Only points for which
-/// `among` holds compete (the others are off the front).
+/// The run's time noise: the A/A point's [`Measurement::time_ratio`] (the base against
+/// itself) as a distance of its logarithm from 0, doubled (one such sample is about one
+/// standard deviation of a median ratio), at least 1%. 0 where there is no A/A point.
 #[must_use]
-pub fn front(points: &[Measurement], among: impl Fn(&Measurement) -> bool) -> Vec<bool> {
-    let key = |m: &Measurement| (m.time_ratio(), m.psnr_best());
+pub fn noise(points: &[Measurement]) -> f64 {
+    points
+        .iter()
+        .find(|m| m.label.axis == grid::AGAIN)
+        .map_or(0.0, |m| (2.0 * m.time_ratio().ln().abs()).max(0.01))
+}
+
+/// The points on the front: none other is faster by more than the run's noise `tol` (a
+/// difference of log time ratios, see [`noise`]) and at least as accurate, nor as fast
+/// within `tol` and more accurate (time: [`Measurement::time_ratio`]; error:
+/// [`Measurement::psnr_best`], infinite PSNR counted as the largest). Only points for which
+/// `among` holds compete (the others are off the front); the A/A point never does.
+#[must_use]
+pub fn front(points: &[Measurement], tol: f64, among: impl Fn(&Measurement) -> bool) -> Vec<bool> {
+    let among = |m: &Measurement| m.label.axis != grid::AGAIN && among(m);
+    let key = |m: &Measurement| (m.time_ratio().ln(), m.psnr_best());
     points
         .iter()
         .map(|a| {
@@ -253,7 +266,7 @@ pub fn front(points: &[Measurement], among: impl Fn(&Measurement) -> bool) -> Ve
             among(a)
                 && !points.iter().filter(|b| among(b)).any(|b| {
                     let (tb, eb) = key(b);
-                    tb <= ta && eb >= ea && (tb < ta || eb > ea)
+                    (tb < ta - tol && eb >= ea) || (tb <= ta + tol && eb > ea)
                 })
         })
         .collect()
@@ -266,4 +279,70 @@ pub fn front(points: &[Measurement], among: impl Fn(&Measurement) -> bool) -> Ve
 pub fn preset_settable(m: &Measurement) -> bool {
     let (p, b) = (m.label.point, Point::BASE);
     (p.model, p.sectors, p.scale, p.float_target) == (b.model, b.sectors, b.scale, b.float_target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(axis: &str, ratio: f64, db: f64) -> Measurement {
+        let error = Error {
+            psnr_db: db,
+            p999: 0,
+            max: 0,
+            share: 1.0,
+        };
+        Measurement {
+            label: Labelled {
+                axis: axis.to_owned(),
+                value: String::new(),
+                point: Point::BASE,
+                preset: None,
+            },
+            cells: vec![Cell {
+                scene: "s",
+                gpu_ms: ratio,
+                wall_ms: ratio,
+                ratio,
+                same: error,
+                best: error,
+            }],
+        }
+    }
+
+    #[test]
+    fn noise_is_twice_the_a_a_points_log_ratio_and_at_least_one_percent() {
+        let aa = |r| [point("base", 1.0, 50.0), point(grid::AGAIN, r, 50.0)];
+        assert!((noise(&aa(1.05)) - 2.0 * 1.05f64.ln()).abs() < 1e-12);
+        assert!((noise(&aa(1.0 / 1.05)) - 2.0 * 1.05f64.ln()).abs() < 1e-12);
+        assert_eq!(noise(&aa(1.001)), 0.01);
+        assert_eq!(noise(&[point("base", 1.0, 50.0)]), 0.0, "no A/A point");
+    }
+
+    #[test]
+    fn a_point_faster_only_within_the_noise_does_not_push_an_equal_one_off_the_front() {
+        let points = [
+            point("base", 1.0, 55.0),
+            point("light cap", 0.95, 55.0),
+            point("MSAA", 2.0, 58.0),
+            point("fast", 0.3, 20.0),
+            point(grid::AGAIN, 0.96, 55.0),
+        ];
+        assert_eq!(
+            front(&points, 0.0, |_| true),
+            [false, true, true, true, false],
+            "without noise the 5% faster twin wins, and the A/A point never competes"
+        );
+        assert_eq!(
+            front(&points, noise(&points), |_| true),
+            [true, true, true, true, false],
+            "within twice the A/A's 4% both twins are on the front"
+        );
+        // As fast within the noise and more accurate: that one wins.
+        let sharper = [point("base", 1.0, 55.0), point("light cap", 1.03, 56.0)];
+        assert_eq!(front(&sharper, 0.05, |_| true), [false, true]);
+        // Faster beyond the noise and as accurate: that one wins.
+        let faster = [point("base", 1.0, 55.0), point("light cap", 0.8, 55.0)];
+        assert_eq!(front(&faster, 0.05, |_| true), [false, true]);
+    }
 }

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use eyelet_render::{GpuContext, Preset};
 
-use super::{Measurement, SCENES, front, preset_settable};
+use super::{Measurement, SCENES, front, noise, preset_settable};
 use crate::bench::plot::{self, Dot};
 use crate::bench::report::{Mark, SuiteReport, Table, num};
 use crate::bench::{BenchError, BenchOptions};
@@ -54,8 +54,9 @@ fn preset_name(m: &Measurement) -> String {
 }
 
 pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, points: &[Measurement]) -> SuiteReport {
-    let on_front = front(points, |_| true);
-    let on_preset_front = front(points, preset_settable);
+    let tol = noise(points);
+    let on_front = front(points, tol, |_| true);
+    let on_preset_front = front(points, tol, preset_settable);
     let mut csv = Table::new(&COLUMNS);
     for ((m, &f), &pf) in points.iter().zip(&on_front).zip(&on_preset_front) {
         let p = m.label.point;
@@ -208,6 +209,17 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, points: &[Measurement])
              per-pair frame-time ratio to the base, measured interleaved in one run; ms \
              columns are median GPU times."
                 .to_owned(),
+            format!(
+                "Noise: the A/A point (the base measured again, interleaved) came out at {}× \
+                 the base; a point is off the front only where another is faster by more \
+                 than twice that (here {:.1}%, at least 1%) and at least as accurate, or as \
+                 fast within it and more accurate.",
+                points
+                    .iter()
+                    .find(|m| m.label.axis == super::grid::AGAIN)
+                    .map_or("(not measured)".to_owned(), |m| num(m.time_ratio())),
+                (tol.exp() - 1.0) * 100.0
+            ),
         ],
     }
 }
