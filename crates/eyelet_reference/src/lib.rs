@@ -58,7 +58,7 @@ mod raster;
 mod render;
 pub mod sample;
 mod shade;
-pub mod srgb;
+pub use eyelet_shading::srgb;
 mod vertex;
 
 pub use error::{MAX_DIMENSION, ReferenceError};

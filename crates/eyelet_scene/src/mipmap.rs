@@ -16,6 +16,9 @@
 //!   Colour is not weighted by alpha (the GPU filters straight, not premultiplied, colour).
 //!
 //! Everything is f64 arithmetic in a fixed order, so the result is the same on every host.
+//! The sRGB curve is [`eyelet_shading::srgb`]'s, the one the reference renderer decodes with.
+
+use eyelet_shading::srgb::{encode_srgb8, srgb8_decode_table, unorm8};
 
 /// The number of levels of a full chain for a `width × height` texture (both at least 1):
 /// `⌊log2(max(width, height))⌋ + 1`.
@@ -116,39 +119,15 @@ fn box_weights(n: u32, m: u32) -> Vec<Vec<(u32, f64)>> {
 }
 
 fn decode_table(srgb: bool) -> [f64; 256] {
-    std::array::from_fn(|i| {
-        let c = i as f64 / 255.0;
-        if srgb { srgb_to_linear(c) } else { c }
-    })
+    if srgb {
+        srgb8_decode_table()
+    } else {
+        std::array::from_fn(|i| i as f64 / 255.0)
+    }
 }
 
 fn encode(x: f64, srgb: bool) -> u8 {
-    unorm8(if srgb { linear_to_srgb(x) } else { x })
-}
-
-/// `c ≤ 0.04045 ? c/12.92 : ((c + 0.055)/1.055)^2.4` (IEC 61966-2-1; the reference renderer
-/// decodes with the same formula).
-fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
-/// `x ≤ 0.0031308 ? 12.92x : 1.055·x^(1/2.4) − 0.055`, for `x` in [0, 1].
-fn linear_to_srgb(x: f64) -> f64 {
-    let x = x.clamp(0.0, 1.0);
-    if x <= 0.0031308 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// `⌊255·x + ½⌋` for `x` clamped to [0, 1].
-fn unorm8(x: f64) -> u8 {
-    (x.clamp(0.0, 1.0) * 255.0 + 0.5).floor().min(255.0) as u8
+    if srgb { encode_srgb8(x) } else { unorm8(x) }
 }
 
 #[cfg(test)]
@@ -192,7 +171,7 @@ mod tests {
     #[test]
     fn the_srgb_curve_round_trips_every_code() {
         for i in 0..=255u8 {
-            let back = encode(srgb_to_linear(i as f64 / 255.0), true);
+            let back = encode(eyelet_shading::srgb::srgb_to_linear(i as f64 / 255.0), true);
             assert_eq!(back, i, "sRGB code {i} decoded and encoded gave {back}");
         }
     }

@@ -5,6 +5,9 @@
 //! `*Srgb` texture format does) and encoded once when the final image is stored
 //! ([`linear_to_srgb`], [`encode_srgb8`]). Everything in between is linear. The piecewise
 //! definition is used, not a pure power curve, because that is what the hardware implements.
+//!
+//! Shared by the reference renderer (texel decoding, image encoding) and the scene's mipmap
+//! generation (sRGB texels averaged in linear light), so both use one curve.
 
 /// Decodes one sRGB-encoded channel in [0, 1] to linear:
 /// `c ≤ 0.04045 ? c/12.92 : ((c + 0.055)/1.055)^2.4`.
@@ -62,9 +65,15 @@ pub fn srgb8_decode_table() -> [f64; 256] {
 
 /// Clamps to [0, 1]; `max` returns the non-NaN operand, so NaN maps to 0 (as `saturate` does).
 /// `f64::clamp` would pass NaN through, which is why it is not used.
+///
+/// ```
+/// use eyelet_shading::srgb::clamp01;
+/// assert_eq!((clamp01(f64::NAN), clamp01(-1.0), clamp01(0.25), clamp01(9.0)), (0.0, 0.0, 0.25, 1.0));
+/// ```
+#[must_use]
 #[inline]
 #[allow(clippy::manual_clamp)]
-pub(crate) fn clamp01(x: f64) -> f64 {
+pub fn clamp01(x: f64) -> f64 {
     x.max(0.0).min(1.0)
 }
 
