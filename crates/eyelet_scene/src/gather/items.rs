@@ -137,6 +137,16 @@ impl ItemMemory {
         }
     }
 
+    /// Forgets what was reported about `entity`, which lost its mesh or was despawned, so
+    /// the sets of reported entities stay as small as the scene.
+    pub fn forget_reports(&mut self, entity: Entity) {
+        for reported in [&mut self.reported_missing, &mut self.reported_unmapped] {
+            if !reported.is_empty() {
+                reported.remove(&entity);
+            }
+        }
+    }
+
     /// Removes the item of `entity` (if drawn); call before its slot is freed.
     pub fn remove(&mut self, frame: &mut GatheredFrame, slots: &InstanceSlots, entity: Entity) {
         if let Some(p) = slots.get(entity).and_then(|s| self.pos(s)) {
@@ -415,7 +425,29 @@ fn place(
 
 #[cfg(test)]
 mod tests {
-    use super::place;
+    use super::{ItemMemory, place};
+    use bevy_ecs::entity::Entity;
+
+    #[test]
+    fn a_despawned_entitys_reports_are_forgotten_and_others_kept() {
+        let mut memory = ItemMemory::default();
+        let (gone, kept) = (
+            Entity::from_raw_u32(1).unwrap(),
+            Entity::from_raw_u32(2).unwrap(),
+        );
+        for e in [gone, kept] {
+            memory.reported_missing.insert(e);
+            memory.reported_unmapped.insert(e);
+        }
+        memory.forget_reports(gone);
+        for set in [&memory.reported_missing, &memory.reported_unmapped] {
+            assert_eq!(
+                set.iter().copied().collect::<Vec<_>>(),
+                [kept],
+                "only the live entity's report is kept"
+            );
+        }
+    }
 
     #[test]
     fn a_light_list_is_rewritten_in_place_when_it_fits_and_appended_when_not() {

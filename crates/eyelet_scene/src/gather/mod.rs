@@ -520,6 +520,7 @@ fn gather_items(
     // Slots: freed when the mesh goes (a despawn included), before new ones are handed out.
     for e in removed.read() {
         if !with_mesh.contains(e) {
+            store.forget_reports(e);
             if !rebuild {
                 store.remove(frame, slots, e);
                 changed.content = true;
