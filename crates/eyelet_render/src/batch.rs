@@ -33,8 +33,6 @@ pub(crate) struct Plan {
     pub batches: Vec<Batch>,
     /// The distinct pipeline keys of `batches`.
     pub keys: Vec<PipelineKey>,
-    /// Instance slots, draw by draw.
-    pub order: Vec<u32>,
     /// Whether `order` changed in the last [`build`](Self::build) (it was rebuilt).
     pub rebuilt: bool,
     draw_order: DrawOrder,
@@ -43,6 +41,11 @@ pub(crate) struct Plan {
 }
 
 impl Plan {
+    /// Instance slots, draw by draw: what the draw-order list holds.
+    pub fn order(&self) -> &[u32] {
+        &self.draw_order.slots
+    }
+
     /// Forgets the last build, so the next one sorts again.
     pub fn forget(&mut self) {
         self.built_for = None;
@@ -75,13 +78,6 @@ impl Plan {
         let items = &frame.items;
         self.draw_order.build(items);
         self.batches.clear();
-        self.order.clear();
-        self.order.extend(
-            self.draw_order
-                .items
-                .iter()
-                .map(|&i| items[i as usize].slot),
-        );
         for run in &self.draw_order.runs {
             let item = &items[self.draw_order.items[run.first as usize] as usize];
             self.batches.push(Batch {

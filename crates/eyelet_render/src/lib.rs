@@ -323,7 +323,7 @@ impl Renderer {
             passes: encoded.passes,
             draw_calls: encoded.draw_calls,
             batches: encoded.draw_calls / passes,
-            instances: self.plan.order.len() as u32,
+            instances: self.plan.order().len() as u32,
             visible: frame.items.len() as u32,
             culled: frame.culled,
             pipelines: self.plan.keys.len() as u32,
@@ -460,7 +460,7 @@ impl Renderer {
         if self.plan.rebuilt {
             up.order = self
                 .scene
-                .upload_order(&self.ctx, layouts, &self.plan.order);
+                .upload_order(&self.ctx, layouts, self.plan.order());
         }
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
         self.scene.upload_views(&self.ctx, frame);

@@ -6,6 +6,13 @@
 //! before they are shaded. Blended items follow, back to front; only neighbours in that order
 //! share a run. Ties go by entity, which is stable across frames and table moves.
 //!
+//! **Rebuilt in proportion to what changed.** A frame where 1% of 100k items come and go
+//! would re-sort everything (about 20 ms). Instead [`DrawOrder::build`] lays this frame's
+//! keys out in the last build's order (found by slot), which is already sorted wherever
+//! nothing changed; the entries out of place and the new items are sorted apart (few) and
+//! merged in. The keys are total (the entity breaks every tie), so the result is exactly
+//! the full sort's, whatever changed; only the time differs.
+//!
 //! The order decides which of two fragments at exactly equal depth stays (the first drawn,
 //! under the `Greater` depth test) and how blended layers stack, so the GPU renderer and
 //! the reference both follow it: that is what keeps coplanar surfaces (a decal on a wall)
@@ -46,25 +53,86 @@ pub struct DrawRun {
 /// use eyelet_scene::{DrawOrder, GatheredFrame};
 /// let mut order = DrawOrder::default();
 /// order.build(&GatheredFrame::default().items);
-/// assert!(order.items.is_empty() && order.runs.is_empty());
+/// assert!(order.items.is_empty() && order.runs.is_empty() && order.slots.is_empty());
 /// ```
 #[derive(Clone, Debug, Default)]
 pub struct DrawOrder {
     /// Item indices in draw order.
     pub items: Vec<u32>,
+    /// The same items' instance slots ([`DrawItem::slot`]), in the same order.
+    pub slots: Vec<u32>,
     /// The runs, in draw order, covering `items`.
     pub runs: Vec<DrawRun>,
-    scratch: Vec<u32>,
-    /// (nearest depth, start in `scratch`, length) per run of opaque draws.
+    /// (nearest depth, start in `keys`, length) per run of opaque draws.
     spans: Vec<(f64, u32, u32)>,
     /// Sort keys, 16 bytes each: (run key's rank above the depth's bits, the entity's
-    /// index (unique among live entities), the item's index).
+    /// index (unique among live entities), the item's index); [`BLENDED`] for a blended
+    /// item while they are laid out by position.
     keys: Vec<(u64, u32, u32)>,
     /// The distinct run keys of the opaque items, and each one's index in `groups`.
     groups: Vec<RunKey>,
     group_of: HashMap<RunKey, u32>,
     rank: Vec<u32>,
     by_key: Vec<u32>,
+    /// The blended items' positions.
+    blended: Vec<u32>,
+    /// Each item's slot, by position (one pass over the items reads them all).
+    slot_at: Vec<u32>,
+    /// The opaque and masked items' slots in the last build's sorted order.
+    last_slots: Vec<u32>,
+    /// Scratch: each slot's position in the items (`u32::MAX`: none), the keys out of
+    /// place, and the layout's and the merge's output.
+    position: Vec<u32>,
+    late: Vec<(u64, u32, u32)>,
+    merged: Vec<(u64, u32, u32)>,
+}
+
+/// The key of a blended item or of one already laid out (no opaque key is this large: a
+/// rank is below 2³², and this rank's depth bits would be a NaN's).
+const BLENDED: u64 = u64::MAX;
+
+/// Sorts `keys`, which are in ascending order except for some entries (a changed item's, a
+/// new one's): the longest ascending run kept greedily stays in place, the rest go to
+/// `late`, are sorted there and merged back (through `merged`). Linear when few are out of
+/// place; a full sort's cost at worst. Keys are distinct, so the result is the sort's.
+fn sort_nearly_sorted<T: Ord + Copy>(keys: &mut Vec<T>, late: &mut Vec<T>, merged: &mut Vec<T>) {
+    late.clear();
+    let mut kept = 0;
+    for i in 0..keys.len() {
+        let k = keys[i];
+        if kept == 0 || keys[kept - 1] < k {
+            keys[kept] = k;
+            kept += 1;
+        } else {
+            late.push(k);
+        }
+    }
+    if late.is_empty() {
+        return;
+    }
+    keys.truncate(kept);
+    if late.len() * 4 > keys.len() {
+        // Most of it out of place: one sort of everything is cheaper than a merge.
+        keys.extend_from_slice(late);
+        keys.sort_unstable();
+        return;
+    }
+    late.sort_unstable();
+    merged.clear();
+    merged.reserve(keys.len() + late.len());
+    let (mut a, mut b) = (0, 0);
+    while a < keys.len() && b < late.len() {
+        if keys[a] < late[b] {
+            merged.push(keys[a]);
+            a += 1;
+        } else {
+            merged.push(late[b]);
+            b += 1;
+        }
+    }
+    merged.extend_from_slice(&keys[a..]);
+    merged.extend_from_slice(&late[b..]);
+    std::mem::swap(keys, merged);
 }
 
 /// What makes two items share a draw.
@@ -77,18 +145,26 @@ impl DrawOrder {
     /// Sorts `items` into draw order.
     pub fn build(&mut self, items: &[DrawItem]) {
         self.items.clear();
+        self.slots.clear();
         self.runs.clear();
         let at = |i: u32| &items[i as usize];
 
         // Opaque and masked: by (pass, features, mesh, textures), then near to far (in f32),
         // then by entity; the comparison runs on precomputed keys (the run key's rank among
-        // the frame's distinct run keys, the depth's bits, the entity's index).
+        // the frame's distinct run keys, the depth's bits, the entity's index). One pass
+        // over the items (which are large: the only pass that reads them all) makes every
+        // key, by position.
         self.keys.clear();
         self.groups.clear();
         self.group_of.clear();
+        self.blended.clear();
+        self.slot_at.clear();
         let mut last: Option<(RunKey, u32)> = None;
         for (i, item) in items.iter().enumerate() {
+            self.slot_at.push(item.slot);
             if item.features.pass == DrawPass::Blend {
+                self.keys.push((BLENDED, 0, i as u32));
+                self.blended.push(i as u32);
                 continue;
             }
             let key = (item.features, item.mesh, item.texture, item.maps);
@@ -122,21 +198,28 @@ impl DrawOrder {
             self.rank[g as usize] = r as u32;
         }
         for k in &mut self.keys {
-            let rank = self.rank[(k.0 >> 32) as usize];
-            k.0 = (u64::from(rank) << 32) | (k.0 & u64::from(u32::MAX));
+            if k.0 != BLENDED {
+                let rank = self.rank[(k.0 >> 32) as usize];
+                k.0 = (u64::from(rank) << 32) | (k.0 & u64::from(u32::MAX));
+            }
         }
-        self.keys.sort_unstable();
-        let s = &mut self.scratch;
-        s.clear();
-        s.extend(self.keys.iter().map(|k| k.2));
+        self.lay_out_as_last_time();
+        sort_nearly_sorted(&mut self.keys, &mut self.late, &mut self.merged);
+        self.last_slots.clear();
+        let slot_at = &self.slot_at;
+        self.last_slots
+            .extend(self.keys.iter().map(|k| slot_at[k.2 as usize]));
+
+        // Runs: each stretch of one rank (one run key: what `same_draw` compares).
         self.spans.clear();
         let mut start = 0;
-        while start < s.len() {
-            let first = at(s[start]);
+        while start < self.keys.len() {
+            let rank = self.keys[start].0 >> 32;
             let mut end = start + 1;
-            while end < s.len() && same_draw(first, at(s[end])) {
+            while end < self.keys.len() && self.keys[end].0 >> 32 == rank {
                 end += 1;
             }
+            let first = at(self.keys[start].2);
             self.spans
                 .push((first.view_depth, start as u32, (end - start) as u32));
             start = end;
@@ -149,21 +232,19 @@ impl DrawOrder {
                 first: self.items.len() as u32,
                 count,
             });
-            self.items
-                .extend_from_slice(&s[from as usize..(from + count) as usize]);
+            let keys = &self.keys[from as usize..(from + count) as usize];
+            self.items.extend(keys.iter().map(|k| k.2));
         }
 
         // Blended: back to front; only neighbours in that order share a run.
-        s.clear();
-        s.extend((0..items.len() as u32).filter(|&i| at(i).features.pass == DrawPass::Blend));
-        s.sort_unstable_by(|&a, &b| {
+        self.blended.sort_unstable_by(|&a, &b| {
             let (x, y) = (at(a), at(b));
             y.view_depth
                 .total_cmp(&x.view_depth)
                 .then(x.entity.cmp(&y.entity))
         });
         let mut prev: Option<u32> = None;
-        for &i in s.iter() {
+        for &i in &self.blended {
             match (prev, self.runs.last_mut()) {
                 (Some(p), Some(run)) if same_draw(at(p), at(i)) => run.count += 1,
                 _ => self.runs.push(DrawRun {
@@ -174,5 +255,47 @@ impl DrawOrder {
             self.items.push(i);
             prev = Some(i);
         }
+        self.slots
+            .extend(self.items.iter().map(|&i| slot_at[i as usize]));
+    }
+
+    /// Puts the opaque keys (by position in `keys`, blended ones [`BLENDED`]) in the last
+    /// build's order, found by slot, then the items it did not have in position order: a
+    /// sequence sorted wherever nothing changed.
+    fn lay_out_as_last_time(&mut self) {
+        let n = self.keys.len();
+        let slots = self
+            .slot_at
+            .iter()
+            .map(|&s| s as usize + 1)
+            .max()
+            .unwrap_or(0);
+        if self.last_slots.is_empty() || slots > 4 * n + 1024 {
+            // Nothing to follow (or slots far sparser than the items, a hand-built frame):
+            // position order, blended items left out.
+            self.keys.retain(|k| k.0 != BLENDED);
+            return;
+        }
+        self.position.clear();
+        self.position.resize(slots, u32::MAX);
+        for (i, &slot) in self.slot_at.iter().enumerate() {
+            self.position[slot as usize] = i as u32;
+        }
+        let out = &mut self.merged;
+        out.clear();
+        out.reserve(n);
+        for &slot in &self.last_slots {
+            let Some(&p) = self.position.get(slot as usize) else {
+                continue;
+            };
+            if let Some(k) = self.keys.get_mut(p as usize)
+                && k.0 != BLENDED
+            {
+                out.push(*k);
+                k.0 = BLENDED;
+            }
+        }
+        out.extend(self.keys.iter().filter(|k| k.0 != BLENDED));
+        std::mem::swap(&mut self.keys, out);
     }
 }
