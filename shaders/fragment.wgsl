@@ -5,6 +5,7 @@
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
 // then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
 // sample of that map, or a constant where the key has none, which then declares none),
+// `fragment_uv` and `fragment_color` (the varying, or 0 and 1 where the key has none),
 // `fragment_tangent`, `surface_radiance` (per pixel `shade`, per vertex
 // `vertex_lit_radiance`) and the `fs_main` entry point, which returns
 // `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
@@ -51,12 +52,13 @@ fn occlusion_factor(ao: f32, strength: f32) -> f32 {
 // The fragment's colour; `discard`s a masked fragment below the cutoff.
 fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     // Sampled before any discard, in uniform control flow.
-    let texel = base_texture(in.uv);
-    let normal_texel = normal_map(in.uv);
-    let ao = occlusion_map(in.uv);
-    let emissive_texel = emissive_map(in.uv);
+    let uv = fragment_uv(in);
+    let texel = base_texture(uv);
+    let normal_texel = normal_map(uv);
+    let ao = occlusion_map(uv);
+    let emissive_texel = emissive_map(uv);
     let inst = instances[in.instance];
-    let base = texel * in.color;
+    let base = texel * fragment_color(in);
     // clamp(base.a · material alpha, 0, 1), NaN to 0, before the cutoff test.
     let a = inst.base_color.a * base.a;
     var alpha = select(0.0, min(a, 1.0), a > 0.0);

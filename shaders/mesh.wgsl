@@ -2,7 +2,7 @@
 // a storage buffer through the batch's draw-order list, clip position and varyings.
 //
 // `eyelet_render::pipeline` prepends the structural features (the `VertexInput` struct with
-// the attributes the pipeline has, `vertex_uv`, `vertex_color`, `with_tangent` and the
+// the attributes the pipeline has, `with_uv_color`, `with_tangent` and the
 // `vs_main` entry point, which passes `@builtin(view_index)` in a multiview pass and 0 in a
 // one-eye pass), then appends lighting.wgsl and fragment.wgsl. In a normal-mapped pipeline
 // it also replaces the TANGENT_VARYING line below with the tangent varying (xyz in
@@ -52,9 +52,9 @@ struct VertexOutput {
     @location(0) position: vec3<f32>,
     // The transformed, not yet normalized, normal.
     @location(1) normal: vec3<f32>,
-    @location(2) uv: vec2<f32>,
-    // Linear RGBA vertex colour (1 without vertex colours).
-    @location(3) color: vec4<f32>,
+    // UV_COLOR_VARYINGS: only where the key has them (eyelet_render::pipeline), `uv` at
+    // location 2 and the linear RGBA vertex colour `color` at location 3: a constant passed
+    // as a varying still costs every vertex and triangle on a software rasterizer.
     // Which instance slot (index into `instances` and, by stride, `light_lists`).
     @location(4) @interpolate(flat) instance: u32,
     // Which entry of the bound `views` (0 in a one-eye pass).
@@ -87,9 +87,7 @@ fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
     out.clip = views.eyes[eye].clip_from_origin * p;
     out.position = p.xyz;
     out.normal = normal_from_local(inst.origin_from_local, inst.emissive_normal_scale.w) * in.normal;
-    out.uv = vertex_uv(in);
-    out.color = vertex_color(in);
     out.instance = slot;
     out.eye = eye;
-    return with_tangent(out, in, inst);
+    return with_tangent(with_uv_color(out, in), in, inst);
 }

@@ -25,6 +25,10 @@ const VERTEX_LIGHTING_VARYINGS: &str = "    @location(12) lit_diffuse: vec3<f32>
      @location(13) lit_specular: vec3<f32>,\n    @location(14) lit_back_diffuse: vec3<f32>,\n    \
      @location(15) lit_back_specular: vec3<f32>,\n    // VERTEX_LIGHTING_VARYINGS";
 
+/// The line of `shaders/mesh.wgsl`'s `VertexOutput` before which a pipeline with uvs or vertex
+/// colours declares those varyings.
+const UV_COLOR_MARKER: &str = "    // UV_COLOR_VARYINGS";
+
 /// The line of `shaders/mesh.wgsl`'s `VertexOutput` that a normal-mapped pipeline replaces
 /// with its tangent varying.
 const TANGENT_MARKER: &str = "    // TANGENT_VARYING\n";
@@ -91,23 +95,38 @@ pub fn shader_source(key: &PipelineKey) -> String {
              fn fragment_tangent(in: VertexOutput) -> vec4<f32> { return vec4<f32>(0.0); }\n",
         );
     }
-    let uv = if key.uses_uvs() {
-        "in.uv"
-    } else {
-        "vec2<f32>(0.0)"
-    };
-    let color = if key.vertex_colors {
-        "in.color"
-    } else {
-        "vec4<f32>(1.0)"
-    };
+    // uv and the vertex colour are varyings only where the key has them (each one costs
+    // every vertex and triangle on a software rasterizer); else the fragment stage reads
+    // the constant.
+    let mut with = String::new();
+    if key.uses_uvs() {
+        with.push_str("o.uv = in.uv; ");
+    }
+    if key.vertex_colors {
+        with.push_str("o.color = in.color; ");
+    }
     let _ = writeln!(
         s,
-        "fn vertex_uv(in: VertexInput) -> vec2<f32> {{ return {uv}; }}"
+        "fn with_uv_color(out: VertexOutput, in: VertexInput) -> VertexOutput \
+         {{ var o = out; {with}return o; }}"
     );
     let _ = writeln!(
         s,
-        "fn vertex_color(in: VertexInput) -> vec4<f32> {{ return {color}; }}"
+        "fn fragment_uv(in: VertexOutput) -> vec2<f32> {{ return {}; }}",
+        if key.uses_uvs() {
+            "in.uv"
+        } else {
+            "vec2<f32>(0.0)"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "fn fragment_color(in: VertexOutput) -> vec4<f32> {{ return {}; }}",
+        if key.vertex_colors {
+            "in.color"
+        } else {
+            "vec4<f32>(1.0)"
+        }
     );
     let alpha = match key.pass {
         DrawPass::Opaque => 0,
@@ -203,6 +222,17 @@ pub fn shader_source(key: &PipelineKey) -> String {
         "vec3<f32>(1.0)",
     );
     let mut mesh = std::borrow::Cow::Borrowed(MESH_WGSL);
+    let mut uv_color = String::new();
+    if key.uses_uvs() {
+        uv_color.push_str("    @location(2) uv: vec2<f32>,\n");
+    }
+    if key.vertex_colors {
+        uv_color.push_str("    @location(3) color: vec4<f32>,\n");
+    }
+    if !uv_color.is_empty() {
+        uv_color.push_str(UV_COLOR_MARKER);
+        mesh = mesh.replacen(UV_COLOR_MARKER, &uv_color, 1).into();
+    }
     if key.normal_mapped {
         mesh = mesh
             .replace(TANGENT_MARKER, "    @location(6) tangent: vec4<f32>,\n")
@@ -280,6 +310,13 @@ mod tests {
                         key.normal_mapped
                     );
                     assert_eq!(src.contains("@location(4) tangent"), key.normal_mapped);
+                    // The attribute and the varying, or neither.
+                    let both = |present: bool| if present { 2 } else { 0 };
+                    assert_eq!(src.matches("@location(2) uv").count(), both(key.uses_uvs()));
+                    assert_eq!(
+                        src.matches("@location(3) color").count(),
+                        both(key.vertex_colors)
+                    );
                     assert_eq!(src.contains("@location(6) tangent"), key.normal_mapped);
                     assert_eq!(src.contains("occlusion_map_texture"), key.occlusion_mapped);
                     assert_eq!(src.contains("emissive_map_texture"), key.emissive_mapped);
