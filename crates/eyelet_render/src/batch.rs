@@ -39,7 +39,14 @@ pub(crate) struct Plan {
     pub rebuilt: bool,
     draw_order: DrawOrder,
     /// The frame's order stamp and the pass shape the plan was last built for.
-    built_for: Option<(u64, bool, u32, wgpu::TextureFormat, bool)>,
+    built_for: Option<(
+        u64,
+        bool,
+        u32,
+        wgpu::TextureFormat,
+        bool,
+        eyelet_scene::LightingRate,
+    )>,
 }
 
 impl Plan {
@@ -48,8 +55,9 @@ impl Plan {
         self.built_for = None;
     }
 
-    /// Sorts `frame`'s items into draws for passes of the given shape; nothing to do when
-    /// the frame's order stamp and the shape are those of the last build.
+    /// Sorts `frame`'s items into draws for passes of the given shape and lighting rate
+    /// (part of every pipeline key); nothing to do when the frame's order stamp, the shape
+    /// and the rate are those of the last build.
     pub fn build(
         &mut self,
         frame: &GatheredFrame,
@@ -66,6 +74,7 @@ impl Plan {
             samples,
             format,
             fragment_depth,
+            lighting,
         );
         self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
         if !self.rebuilt {

@@ -171,6 +171,8 @@ pub struct Renderer {
     stats: FrameStats,
     /// Frames rendered so far: the number of the next one.
     frames_rendered: u64,
+    /// The last target format's features, as the adapter gave them.
+    format_features: Option<(wgpu::TextureFormat, wgpu::TextureFormatFeatures)>,
 }
 
 impl Renderer {
@@ -192,6 +194,7 @@ impl Renderer {
             last_wall: Arc::default(),
             stats: FrameStats::default(),
             frames_rendered: 0,
+            format_features: None,
         }
     }
 
@@ -273,8 +276,6 @@ impl Renderer {
     ) -> Result<&FrameStats, RenderError> {
         let start = Instant::now();
         self.check(frame, targets)?;
-        let device = self.ctx.device.clone();
-        let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let multiview = self.uses_multiview();
         self.prepare_attachments(targets, multiview);
 
@@ -298,19 +299,16 @@ impl Renderer {
         };
         let encode_start = Instant::now();
         let (encoder, encoded, timer) = self.encode(targets, multiview);
-        let end = Instant::now();
+        // wgpu records a pass as a list and encodes it here: part of encoding.
+        let commands = encoder.finish();
+        let submit_start = Instant::now();
+        let mut end = submit_start;
+        let wait = (self.settings.wait_for_gpu, &self.last_wall);
+        let time = submit::submit(&self.ctx, commands, timer, wait, &mut end)?;
         let cpu_ms = (end - start).as_secs_f64() * 1e3;
         let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
-        let time = submit::submit(
-            &self.ctx,
-            encoder,
-            timer,
-            self.settings.wait_for_gpu,
-            &self.last_wall,
-        )?;
-        if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(RenderError::Gpu(e.to_string()));
-        }
+        // A validation error of the frame reached the device's error slot (no error scope:
+        // pushing and popping one every frame costs more than the check).
         if let Some(e) = self.ctx.take_error() {
             return Err(RenderError::Gpu(e));
         }
@@ -344,7 +342,8 @@ impl Renderer {
                 render_ms: cpu_ms,
                 batch_ms: ms(batch_start, upload_start),
                 upload_ms: ms(upload_start, encode_start),
-                encode_ms: ms(encode_start, end),
+                encode_ms: ms(encode_start, submit_start),
+                submit_ms: ms(submit_start, end),
                 ..CpuParts::default()
             },
             gpu_ms: time.ms,
@@ -357,7 +356,7 @@ impl Renderer {
     }
 
     /// Refuses a frame or targets this renderer cannot draw, before anything is touched.
-    fn check(&self, frame: &GatheredFrame, targets: &EyeTargets) -> Result<(), RenderError> {
+    fn check(&mut self, frame: &GatheredFrame, targets: &EyeTargets) -> Result<(), RenderError> {
         frame.validate()?;
         if frame.views.len() != 2 {
             return Err(RenderError::InvalidFrame(format!(
@@ -372,7 +371,15 @@ impl Renderer {
             )));
         }
         check_target_format(targets.format)?;
-        let format_features = self.ctx.adapter.get_texture_format_features(targets.format);
+        // Asked of the driver once per format, not every frame.
+        let format_features = match self.format_features {
+            Some((format, features)) if format == targets.format => features,
+            _ => {
+                let features = self.ctx.adapter.get_texture_format_features(targets.format);
+                self.format_features = Some((targets.format, features));
+                features
+            }
+        };
         if !format_features
             .allowed_usages
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)

@@ -116,20 +116,24 @@ pub struct CpuParts {
     pub cull_ms: f64,
     /// Gather.
     pub gather_ms: f64,
-    /// `Renderer::render` up to the submit: batch, upload, encode.
+    /// `Renderer::render` up to the queue taking the frame (not the wait for the GPU that
+    /// may follow): batch, upload, encode, submit, and the checks and set-up around them.
     pub render_ms: f64,
     /// Of `render_ms`: the batch plan (draw order, instanced draws, pipeline keys).
     pub batch_ms: f64,
     /// Of `render_ms`: pipelines built and what changed uploaded (assets, instance slots,
     /// light lists, draw order, lights, views, the hidden area).
     pub upload_ms: f64,
-    /// Of `render_ms`: the passes recorded.
+    /// Of `render_ms`: the passes recorded and encoded (wgpu encodes a pass's commands in
+    /// `CommandEncoder::finish`, so that is counted here).
     pub encode_ms: f64,
+    /// Of `render_ms`: the command buffer handed to the queue (`Queue::submit`).
+    pub submit_ms: f64,
 }
 
 impl CpuParts {
-    /// The parts added up, milliseconds (`batch_ms`, `upload_ms` and `encode_ms` lie inside
-    /// `render_ms` and are not added again).
+    /// The parts added up, milliseconds (`batch_ms`, `upload_ms`, `encode_ms` and
+    /// `submit_ms` lie inside `render_ms` and are not added again).
     #[must_use]
     pub fn sum_ms(&self) -> f64 {
         self.propagate_ms + self.bounds_ms + self.cull_ms + self.gather_ms + self.render_ms

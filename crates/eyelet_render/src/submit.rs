@@ -80,23 +80,26 @@ pub(crate) struct GpuTime {
     pub timer: &'static str,
 }
 
-/// Submits `encoder`. With `wait`, blocks until the GPU has finished and returns its time;
-/// without, returns the wall time of the latest frame that has completed since.
+/// Submits `commands` and sets `submitted` to the moment the queue took them (the end of
+/// the frame's CPU time: what follows is waiting). With `wait`, blocks until the GPU has
+/// finished and returns its time; without, returns the wall time of the latest frame that
+/// has completed since.
 pub(crate) fn submit(
     ctx: &GpuContext,
-    encoder: wgpu::CommandEncoder,
+    commands: wgpu::CommandBuffer,
     timer: Option<&GpuTimer>,
-    wait: bool,
-    last_wall: &Arc<Mutex<Option<f64>>>,
+    (wait, last_wall): (bool, &Arc<Mutex<Option<f64>>>),
+    submitted: &mut Instant,
 ) -> Result<GpuTime, RenderError> {
     let start = Instant::now();
     let slot = last_wall.clone();
-    ctx.queue.submit([encoder.finish()]);
+    ctx.queue.submit([commands]);
     ctx.queue.on_submitted_work_done(move || {
         if let Ok(mut s) = slot.lock() {
             *s = Some(start.elapsed().as_secs_f64() * 1e3);
         }
     });
+    *submitted = Instant::now();
     if !wait {
         let _ = ctx.device.poll(wgpu::PollType::Poll);
         let ms = last_wall.lock().ok().and_then(|s| *s);

@@ -123,3 +123,44 @@ fn unlit_pipelines_are_the_same_at_either_rate() {
         stats.backend
     );
 }
+
+#[test]
+fn changing_the_lighting_rate_of_a_live_renderer_draws_as_a_fresh_renderer_at_that_rate() {
+    let scene = lit_spheres(Content {
+        model: ShadingModel::BlinnPhong,
+        sectors: 8,
+    });
+    let (mut renderer, eyes) = render_with(
+        &scene,
+        RendererSettings::default(),
+        SIZE,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+    );
+    // The scene does not change, so its draw order stamp stays: only the setting does.
+    for rate in [LightingRate::PerVertex, LightingRate::PerPixel] {
+        renderer.set_settings(RendererSettings {
+            lighting: rate,
+            ..RendererSettings::default()
+        });
+        renderer
+            .render(scene.frame(), &scene.assets(), eyes.targets())
+            .expect("render");
+        let live = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+        let (fresh, stats) = render_srgb(
+            &scene,
+            RendererSettings {
+                lighting: rate,
+                ..RendererSettings::default()
+            },
+        );
+        for eye in 0..2 {
+            let d = eyelet_testkit::compare::max_difference(&live[eye].rgba8, &fresh[eye].rgba8);
+            assert_eq!(
+                d, 0,
+                "[{}] eye {eye} at {rate:?}: expected the live renderer's image to equal a \
+                 fresh renderer's, max difference {d}",
+                stats.backend
+            );
+        }
+    }
+}
