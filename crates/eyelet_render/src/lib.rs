@@ -301,11 +301,13 @@ impl Renderer {
         let (encoder, encoded, timer) = self.encode(targets, multiview);
         // wgpu records a pass as a list and encodes it here: part of encoding.
         let commands = encoder.finish();
+        // The frame's CPU time ends here: on GL the submit runs the frame's GL calls, so
+        // it holds the driver's rendering too; it is counted apart (`submit_ms`).
         let submit_start = Instant::now();
-        let mut end = submit_start;
+        let mut submitted = submit_start;
         let wait = (self.settings.wait_for_gpu, &self.last_wall);
-        let time = submit::submit(&self.ctx, commands, timer, wait, &mut end)?;
-        let cpu_ms = (end - start).as_secs_f64() * 1e3;
+        let time = submit::submit(&self.ctx, commands, timer, wait, &mut submitted)?;
+        let cpu_ms = (submit_start - start).as_secs_f64() * 1e3;
         let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
         // A validation error of the frame reached the device's error slot (no error scope:
         // pushing and popping one every frame costs more than the check).
@@ -343,7 +345,7 @@ impl Renderer {
                 batch_ms: ms(batch_start, upload_start),
                 upload_ms: ms(upload_start, encode_start),
                 encode_ms: ms(encode_start, submit_start),
-                submit_ms: ms(submit_start, end),
+                submit_ms: ms(submit_start, submitted),
                 ..CpuParts::default()
             },
             gpu_ms: time.ms,

@@ -90,7 +90,9 @@ pub struct FrameStats {
     /// and never shaded (0 without a visibility mask).
     pub hidden_pixels: u64,
     /// The frame's CPU time, milliseconds: from the schedule's run (user systems, then
-    /// propagation, bounds, culling, gather) to the renderer's submit, where a frame runner
+    /// propagation, bounds, culling, gather) to the renderer's submit (wgpu's encoding of
+    /// the passes in `CommandEncoder::finish` included; the submit itself is
+    /// `cpu_parts.submit_ms`), where a frame runner
     /// filled it ([`add_scene_time`](Self::add_scene_time)); the renderer alone knows only
     /// its own part and gives `cpu_parts.render_ms`. The parts sum to at most this.
     pub cpu_ms: f64,
@@ -116,8 +118,8 @@ pub struct CpuParts {
     pub cull_ms: f64,
     /// Gather.
     pub gather_ms: f64,
-    /// `Renderer::render` up to the queue taking the frame (not the wait for the GPU that
-    /// may follow): batch, upload, encode, submit, and the checks and set-up around them.
+    /// `Renderer::render` up to the submit: batch, upload, encode, and the checks and
+    /// set-up around them.
     pub render_ms: f64,
     /// Of `render_ms`: the batch plan (draw order, instanced draws, pipeline keys).
     pub batch_ms: f64,
@@ -127,13 +129,16 @@ pub struct CpuParts {
     /// Of `render_ms`: the passes recorded and encoded (wgpu encodes a pass's commands in
     /// `CommandEncoder::finish`, so that is counted here).
     pub encode_ms: f64,
-    /// Of `render_ms`: the command buffer handed to the queue (`Queue::submit`).
+    /// After `render_ms`, not in it nor in `cpu_ms`: the command buffer handed to the queue
+    /// (`Queue::submit`, without the wait for the GPU that may follow). On Vulkan this is
+    /// wgpu's and the driver's bookkeeping; on GL the submit issues the frame's GL calls, so
+    /// a software driver (llvmpipe) renders the frame inside it.
     pub submit_ms: f64,
 }
 
 impl CpuParts {
-    /// The parts added up, milliseconds (`batch_ms`, `upload_ms`, `encode_ms` and
-    /// `submit_ms` lie inside `render_ms` and are not added again).
+    /// The parts added up, milliseconds (`batch_ms`, `upload_ms` and `encode_ms` lie inside
+    /// `render_ms` and are not added again; `submit_ms` follows `cpu_ms`).
     #[must_use]
     pub fn sum_ms(&self) -> f64 {
         self.propagate_ms + self.bounds_ms + self.cull_ms + self.gather_ms + self.render_ms

@@ -80,10 +80,9 @@ pub(crate) struct GpuTime {
     pub timer: &'static str,
 }
 
-/// Submits `commands` and sets `submitted` to the moment the queue took them (the end of
-/// the frame's CPU time: what follows is waiting). With `wait`, blocks until the GPU has
-/// finished and returns its time; without, returns the wall time of the latest frame that
-/// has completed since.
+/// Submits `commands` and sets `submitted` to the moment the queue took them (what follows
+/// is waiting). With `wait`, blocks until the GPU has finished and returns its time;
+/// without, returns the wall time of the latest frame that has completed since.
 pub(crate) fn submit(
     ctx: &GpuContext,
     commands: wgpu::CommandBuffer,

@@ -208,7 +208,7 @@ fn a_scene_without_textures_binds_none() {
 }
 
 #[test]
-fn the_render_time_covers_encoding_in_finish_and_the_submit_but_not_the_wait() {
+fn the_cpu_time_covers_encoding_in_finish_and_ends_at_the_submit() {
     let scene = test_scenes::cubes(100, &[blinn(Vec3::X)]);
     let (mut renderer, eyes) = render_with(
         &scene,
@@ -223,21 +223,22 @@ fn the_render_time_covers_encoding_in_finish_and_the_submit_but_not_the_wait() {
         .clone();
     let call_ms = start.elapsed().as_secs_f64() * 1e3;
     let p = stats.cpu_parts;
-    let inside = p.batch_ms + p.upload_ms + p.encode_ms + p.submit_ms;
+    let inside = p.batch_ms + p.upload_ms + p.encode_ms;
     assert!(
         p.encode_ms > 0.0 && p.submit_ms > 0.0,
         "expected encoding (finish included) and the submit to take time, got {p:?}"
     );
     assert!(
         inside <= p.render_ms && p.render_ms == stats.cpu_ms,
-        "expected batch + upload + encode + submit ({inside} ms) within render_ms ({} ms), \
-         which is the renderer's cpu_ms ({} ms)",
+        "expected batch + upload + encode ({inside} ms) within render_ms ({} ms), which is \
+         the renderer's cpu_ms ({} ms)",
         p.render_ms,
         stats.cpu_ms
     );
     assert!(
-        stats.cpu_ms <= call_ms,
-        "cpu_ms {} ms exceeds the whole call ({call_ms} ms)",
-        stats.cpu_ms
+        stats.cpu_ms + p.submit_ms <= call_ms,
+        "cpu_ms {} ms and the submit's {} ms exceed the whole call ({call_ms} ms)",
+        stats.cpu_ms,
+        p.submit_ms
     );
 }

@@ -2,7 +2,8 @@
 //! the viewer), each N in three modes rendered interleaved: *static* (nothing changes),
 //! *dynamic* (every transform changes every frame), *churn* (1% of the entities despawned
 //! and as many spawned each frame). Per mode: the CPU time of each stage (the scene
-//! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
+//! systems' laps and the renderer's batch, upload and encode up to the submit, and the
+//! submit apart), GPU time,
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu

@@ -11,8 +11,10 @@ use super::super::{BenchOptions, context_line, device_line};
 use super::{MODES, R, Size, growth};
 
 /// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
-/// and encode (which `render_ms` holds with the rest of `Renderer::render`).
-fn parts(m: &Measured) -> [f64; 7] {
+/// and encode (`CommandEncoder::finish` included; `render_ms` holds them with the rest of
+/// `Renderer::render` up to the submit), and the submit after them (outside `cpu_ms`: on GL
+/// it holds the driver's rendering).
+fn parts(m: &Measured) -> [f64; 8] {
     [
         m.median_of(|s| s.cpu_parts.propagate_ms),
         m.median_of(|s| s.cpu_parts.bounds_ms),
@@ -21,10 +23,11 @@ fn parts(m: &Measured) -> [f64; 7] {
         m.median_of(|s| s.cpu_parts.batch_ms),
         m.median_of(|s| s.cpu_parts.upload_ms),
         m.median_of(|s| s.cpu_parts.encode_ms),
+        m.median_of(|s| s.cpu_parts.submit_ms),
     ]
 }
 
-const PART_NAMES: [&str; 7] = [
+const PART_NAMES: [&str; 8] = [
     "propagate",
     "bounds",
     "cull",
@@ -32,6 +35,7 @@ const PART_NAMES: [&str; 7] = [
     "batch",
     "upload",
     "encode",
+    "submit",
 ];
 
 pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
@@ -46,6 +50,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
         "batch_ms",
         "upload_ms",
         "encode_ms",
+        "submit_ms",
         "render_ms",
         "gpu_ms",
         "wall_ms",
@@ -75,6 +80,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
                 format!("{:.4}", p[4]),
                 format!("{:.4}", p[5]),
                 format!("{:.4}", p[6]),
+                format!("{:.4}", p[7]),
                 format!("{:.4}", m.median_of(|s| s.cpu_parts.render_ms)),
                 format!("{:.3}", m.gpu_ms()),
                 format!("{:.3}", m.wall_ms()),
@@ -317,6 +323,7 @@ fn markdown(t: &Table) -> Table {
         ("batch_ms", "batch"),
         ("upload_ms", "upload"),
         ("encode_ms", "encode"),
+        ("submit_ms", "submit"),
         ("gpu_ms", "GPU ms"),
         ("first_frame_cpu_ms", "1st frame CPU ms"),
         ("draw_calls", "draws"),
