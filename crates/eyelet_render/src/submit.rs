@@ -91,20 +91,27 @@ pub(crate) fn submit(
     submitted: &mut Instant,
 ) -> Result<GpuTime, RenderError> {
     let start = Instant::now();
-    let slot = last_wall.clone();
     ctx.queue.submit([commands]);
-    ctx.queue.on_submitted_work_done(move || {
-        if let Ok(mut s) = slot.lock() {
-            *s = Some(start.elapsed().as_secs_f64() * 1e3);
-        }
-    });
-    *submitted = Instant::now();
     if !wait {
+        // The frame completes later: its wall time arrives through a callback.
+        let slot = last_wall.clone();
+        ctx.queue.on_submitted_work_done(move || {
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(start.elapsed().as_secs_f64() * 1e3);
+            }
+        });
+        *submitted = Instant::now();
         let _ = ctx.device.poll(wgpu::PollType::Poll);
         let ms = last_wall.lock().ok().and_then(|s| *s);
         return Ok(GpuTime { ms, timer: "wall" });
     }
+    *submitted = Instant::now();
+    // Waiting, the wall time is read here: no callback (and its allocation) per frame.
     ctx.wait_idle()?;
+    let wall = start.elapsed().as_secs_f64() * 1e3;
+    if let Ok(mut s) = last_wall.lock() {
+        *s = Some(wall);
+    }
     if let Some(t) = timer
         && let Some(ms) = t.read(ctx)
     {
@@ -113,6 +120,8 @@ pub(crate) fn submit(
             timer: "timestamp",
         });
     }
-    let ms = last_wall.lock().ok().and_then(|s| *s);
-    Ok(GpuTime { ms, timer: "wall" })
+    Ok(GpuTime {
+        ms: Some(wall),
+        timer: "wall",
+    })
 }
