@@ -33,11 +33,19 @@ pub(crate) struct Plan {
     pub batches: Vec<Batch>,
     /// The distinct pipeline keys of `batches`.
     pub keys: Vec<PipelineKey>,
-    /// Whether `order` changed in the last [`build`](Self::build) (it was rebuilt).
+    /// Whether [`order`](Self::order) changed in the last [`build`](Self::build) (it was
+    /// rebuilt).
     pub rebuilt: bool,
     draw_order: DrawOrder,
     /// The frame's order stamp and the pass shape the plan was last built for.
-    built_for: Option<(u64, bool, u32, wgpu::TextureFormat, bool)>,
+    built_for: Option<(
+        u64,
+        bool,
+        u32,
+        wgpu::TextureFormat,
+        bool,
+        eyelet_scene::LightingRate,
+    )>,
 }
 
 impl Plan {
@@ -51,8 +59,9 @@ impl Plan {
         self.built_for = None;
     }
 
-    /// Sorts `frame`'s items into draws for passes of the given shape; nothing to do when
-    /// the frame's order stamp and the shape are those of the last build.
+    /// Sorts `frame`'s items into draws for passes of the given shape and lighting rate
+    /// (part of every pipeline key); nothing to do when the frame's order stamp, the shape
+    /// and the rate are those of the last build.
     pub fn build(
         &mut self,
         frame: &GatheredFrame,
@@ -69,6 +78,7 @@ impl Plan {
             samples,
             format,
             fragment_depth,
+            lighting,
         );
         self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
         if !self.rebuilt {

@@ -80,29 +80,38 @@ pub(crate) struct GpuTime {
     pub timer: &'static str,
 }
 
-/// Submits `encoder`. With `wait`, blocks until the GPU has finished and returns its time;
+/// Submits `commands` and sets `submitted` to the moment the queue took them (what follows
+/// is waiting). With `wait`, blocks until the GPU has finished and returns its time;
 /// without, returns the wall time of the latest frame that has completed since.
 pub(crate) fn submit(
     ctx: &GpuContext,
-    encoder: wgpu::CommandEncoder,
+    commands: wgpu::CommandBuffer,
     timer: Option<&GpuTimer>,
-    wait: bool,
-    last_wall: &Arc<Mutex<Option<f64>>>,
+    (wait, last_wall): (bool, &Arc<Mutex<Option<f64>>>),
+    submitted: &mut Instant,
 ) -> Result<GpuTime, RenderError> {
     let start = Instant::now();
-    let slot = last_wall.clone();
-    ctx.queue.submit([encoder.finish()]);
-    ctx.queue.on_submitted_work_done(move || {
-        if let Ok(mut s) = slot.lock() {
-            *s = Some(start.elapsed().as_secs_f64() * 1e3);
-        }
-    });
+    ctx.queue.submit([commands]);
     if !wait {
+        // The frame completes later: its wall time arrives through a callback.
+        let slot = last_wall.clone();
+        ctx.queue.on_submitted_work_done(move || {
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(start.elapsed().as_secs_f64() * 1e3);
+            }
+        });
+        *submitted = Instant::now();
         let _ = ctx.device.poll(wgpu::PollType::Poll);
         let ms = last_wall.lock().ok().and_then(|s| *s);
         return Ok(GpuTime { ms, timer: "wall" });
     }
+    *submitted = Instant::now();
+    // Waiting, the wall time is read here: no callback (and its allocation) per frame.
     ctx.wait_idle()?;
+    let wall = start.elapsed().as_secs_f64() * 1e3;
+    if let Ok(mut s) = last_wall.lock() {
+        *s = Some(wall);
+    }
     if let Some(t) = timer
         && let Some(ms) = t.read(ctx)
     {
@@ -111,6 +120,8 @@ pub(crate) fn submit(
             timer: "timestamp",
         });
     }
-    let ms = last_wall.lock().ok().and_then(|s| *s);
-    Ok(GpuTime { ms, timer: "wall" })
+    Ok(GpuTime {
+        ms: Some(wall),
+        timer: "wall",
+    })
 }

@@ -4,8 +4,8 @@
 //! and as many spawned each frame), and occlusion culling's two: *behind a wall* (a wall
 //! hides the block; the head moves 1 mm each frame, as a worn headset always does, so cull
 //! tests every entity against the occluders every frame) and the same with occlusion culling
-//! off. Per mode: the CPU time of each stage (the scene
-//! systems' laps and the renderer's batch, upload and encode up to the submit), GPU time,
+//! off. Per mode: the CPU time of each stage (the scene systems' laps and the renderer's
+//! batch, upload and encode up to the submit, and the submit apart), GPU time,
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
