@@ -17,6 +17,7 @@ pub(crate) struct Rows<'w> {
 impl Rows<'_> {
     /// Whether row `i` changed since the system last ran.
     #[inline]
+    #[allow(dead_code)]
     pub fn at(&self, i: usize) -> bool {
         self.changed[i].is_newer_than(self.last_run, self.this_run)
     }
@@ -39,16 +40,4 @@ pub(crate) fn rows<'w, T>(column: ContiguousRef<'w, T>) -> Option<Rows<'w>> {
 /// Whether any table's summary tick says one of `columns` changed.
 pub(crate) fn any_changed(columns: &[Option<Rows>]) -> bool {
     columns.iter().any(Option::is_some)
-}
-
-/// Appends to `out` the entities of one table whose row changed in any of `columns`.
-pub(crate) fn push_changed<E: Copy>(entities: &[E], columns: &[Option<Rows>], out: &mut Vec<E>) {
-    if columns.iter().all(Option::is_none) {
-        return;
-    }
-    for (i, &e) in entities.iter().enumerate() {
-        if columns.iter().flatten().any(|c| c.at(i)) {
-            out.push(e);
-        }
-    }
 }

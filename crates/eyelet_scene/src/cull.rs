@@ -167,13 +167,14 @@ pub fn cull(
             // unless what changed has become an occluder.
             let mut new_occluder = false;
             for (visibility, bounds, mut seen, drawn) in &mut queries.p1() {
-                let in_frustum = in_view(visibility, bounds, &frusta);
+                // Either eye is enough here (the second is tested only when the first
+                // misses): without occluders the answer is whether any eye sees it.
+                let in_any = *visibility == Visibility::Visible
+                    && (frusta[0].intersects(bounds) || frusta[1].intersects(bounds));
                 new_occluder |= settings.enabled
-                    && candidate(
-                        &settings, &view, in_frustum, bounds, drawn, &meshes, &materials,
-                    )
-                    .is_some();
-                seen.set_if_neq(ViewVisibility(in_frustum != [false; 2]));
+                    && candidate(&settings, &view, in_any, bounds, drawn, &meshes, &materials)
+                        .is_some();
+                seen.set_if_neq(ViewVisibility(in_any));
             }
             if !new_occluder {
                 return;
@@ -188,7 +189,15 @@ pub fn cull(
         let seen = in_view(visibility, bounds, &frusta);
         state.in_frustum.push(seen);
         if settings.enabled
-            && let Some(c) = candidate(&settings, &view, seen, bounds, drawn, &meshes, &materials)
+            && let Some(c) = candidate(
+                &settings,
+                &view,
+                seen != [false; 2],
+                bounds,
+                drawn,
+                &meshes,
+                &materials,
+            )
         {
             state.candidates.push(c);
         }
@@ -237,14 +246,20 @@ fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Frustum; 2])
 fn candidate(
     settings: &OcclusionCulling,
     view: &StereoView,
-    in_frustum: [bool; 2],
+    in_view: bool,
     bounds: &WorldBounds,
     drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
     meshes: &Assets<Mesh>,
     materials: &Assets<Material>,
 ) -> Option<Candidate> {
     let (mesh, material, global) = drawn?;
-    if in_frustum == [false; 2] {
+    if !in_view {
+        return None;
+    }
+    // The size first: most entities are too small on screen, and it needs no asset.
+    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
+    let size = bounds.radius() / bounds.distance_to(head).max(view.near);
+    if size.is_nan() || size < settings.min_occluder_size {
         return None;
     }
     let mesh = meshes.get(mesh.0)?;
@@ -253,9 +268,7 @@ fn candidate(
     if material.alpha_mode != AlphaMode::Opaque {
         return None;
     }
-    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
-    let size = bounds.radius() / bounds.distance_to(head).max(view.near);
-    (size >= settings.min_occluder_size).then(|| Candidate {
+    Some(Candidate {
         size,
         world_from_local: global.0,
         local: mesh.aabb(),

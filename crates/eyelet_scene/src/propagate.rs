@@ -1,6 +1,7 @@
 //! Hierarchy propagation: [`GlobalTransform`] from the [`Transform`]s along bevy's
 //! `ChildOf` / `Children` relationship, touching only subtrees where something changed.
 
+use bevy_ecs::change_detection::DetectChanges;
 use bevy_ecs::entity::Entity;
 use bevy_ecs::hierarchy::{ChildOf, Children};
 use bevy_ecs::lifecycle::RemovedComponents;
@@ -9,7 +10,7 @@ use bevy_ecs::system::{Local, Query};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::changed::{push_changed, rows};
+use crate::changed::rows;
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -24,28 +25,41 @@ pub fn propagate_transforms(
     scan: Query<(Entity, Ref<Transform>), Without<ChildOf>>,
     changed_roots: Query<Entity, (Without<ChildOf>, Changed<Transform>)>,
     changed_nodes: Query<Entity, (With<ChildOf>, Or<(Changed<Transform>, Changed<ChildOf>)>)>,
-    mut roots: Query<(&Transform, &mut GlobalTransform), Without<ChildOf>>,
+    mut roots: Query<
+        (
+            Entity,
+            Ref<Transform>,
+            &mut GlobalTransform,
+            Option<&Children>,
+        ),
+        Without<ChildOf>,
+    >,
     mut nodes: Query<(&Transform, &mut GlobalTransform, &ChildOf)>,
     children: Query<&Children>,
     mut orphaned: RemovedComponents<ChildOf>,
     mut stack: Local<Vec<(Entity, DAffine3)>>,
-    mut moved: Local<Vec<Entity>>,
 ) {
     stack.clear();
-    moved.clear();
-    for (entities, transforms) in scan
+    let mut tables = scan
         .contiguous_iter()
-        .expect("Transform is a table component")
-    {
-        push_changed(entities, &[rows(transforms)], &mut moved);
-    }
+        .expect("Transform is a table component");
+    let any_root_moved = tables.any(|(_, transforms)| rows(transforms).is_some());
     // Roots: their own transform; orphans became roots and are recomputed too.
-    let orphans = orphaned.read().filter(|e| !changed_roots.contains(*e));
-    for e in orphans.chain(moved.iter().copied()) {
-        if let Ok((transform, mut global)) = roots.get_mut(e) {
+    for e in orphaned.read().filter(|e| !changed_roots.contains(*e)) {
+        if let Ok((_, transform, mut global, kids)) = roots.get_mut(e) {
             let affine = transform.to_affine();
             write(&mut global, affine);
-            push_children(&children, e, affine, &mut stack);
+            push_kids(kids, affine, &mut stack);
+        }
+    }
+    // The changed roots, in table order: each row's own data, no lookup by entity.
+    if any_root_moved {
+        for (_, transform, mut global, kids) in &mut roots {
+            if transform.is_changed() {
+                let affine = transform.to_affine();
+                write(&mut global, affine);
+                push_kids(kids, affine, &mut stack);
+            }
         }
     }
     // A changed node whose ancestors all stand still: from its parent's placement. One with
@@ -70,7 +84,7 @@ pub fn propagate_transforms(
         let parent = child_of.parent();
         let parent_affine = roots
             .get(parent)
-            .map(|(_, g)| g.0)
+            .map(|(_, _, g, _)| g.0)
             .or_else(|_| nodes.get(parent).map(|(_, g, _)| g.0));
         if let Ok(parent_affine) = parent_affine {
             stack.push((e, parent_affine));
@@ -90,6 +104,12 @@ fn write(global: &mut Mut<GlobalTransform>, affine: DAffine3) {
     let new = GlobalTransform(affine);
     if **global != new {
         **global = new;
+    }
+}
+
+fn push_kids(kids: Option<&Children>, affine: DAffine3, stack: &mut Vec<(Entity, DAffine3)>) {
+    if let Some(kids) = kids {
+        stack.extend(kids.iter().map(|&c| (c, affine)));
     }
 }
 

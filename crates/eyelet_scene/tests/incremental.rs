@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
-use glam::{DVec3, Vec3};
+use glam::{DMat3, DVec3, Vec3};
 
 const N: usize = 100_000;
 
@@ -216,6 +216,53 @@ fn moving_one_of_100k_entities_restamps_only_its_item_on_the_next_frame() {
         "3 cm is within the depth slack"
     );
     assert_same_as_rebuilt(&mut s, "one moved");
+}
+
+#[test]
+fn moving_all_100k_entities_updates_their_items_in_place_exactly_as_a_rebuild() {
+    // The placement-only path of gather: every entity moves, one starts mirroring, one
+    // collapses to a zero scale, one moves into a short-range lamp's reach.
+    let mut s = scene();
+    s.world.spawn((
+        PointLight {
+            range: Some(0.1),
+            ..PointLight::default()
+        },
+        Transform::from_xyz(0.0, 0.0, -2.8),
+    ));
+    s.update();
+    let before = s.frame().clone();
+    for mut t in s
+        .world
+        .query_filtered::<&mut Transform, With<Mesh3d>>()
+        .iter_mut(&mut s.world)
+    {
+        t.translation.x += 0.01;
+    }
+    let (mirrored, flat, lit) = (s.entities[10], s.entities[20], s.entities[30]);
+    s.world.get_mut::<Transform>(mirrored).unwrap().scale = DVec3::new(-1.0, 1.0, 1.0);
+    s.world.get_mut::<Transform>(flat).unwrap().scale = DVec3::ZERO;
+    s.world.get_mut::<Transform>(lit).unwrap().translation = DVec3::new(0.0, 0.0, -2.8);
+    s.update();
+    assert_eq!(
+        restamped(&before, s.frame()),
+        N,
+        "every moved item is restamped"
+    );
+    let item = s.item(mirrored).unwrap();
+    assert!(item.features.mirrored, "the mirrored cube's item mirrors");
+    assert_eq!(s.item(flat).unwrap().normal_from_local, DMat3::ZERO);
+    assert_eq!(
+        s.frame().lights_of(s.item(lit).unwrap()).len(),
+        2,
+        "the cube moved to the lamp has the sun and the lamp"
+    );
+    assert_ne!(
+        s.frame().stamps.order,
+        before.stamps.order,
+        "mirroring re-sorts"
+    );
+    assert_same_as_rebuilt(&mut s, "all moved");
 }
 
 #[test]

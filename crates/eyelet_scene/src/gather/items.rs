@@ -173,6 +173,11 @@ impl ItemMemory {
             self.pos_of_slot.resize(slot as usize + 1, NONE);
         }
         let pos = self.pos(slot);
+        if let Some(p) = pos
+            && let Some(changed) = self.moved(frame, ctx, &data, p, stamp)
+        {
+            return changed;
+        }
         let built = self.build(ctx, &frame.lights, data, slot);
         let Some((mut item, cut)) = built else {
             return match pos {
@@ -240,6 +245,78 @@ impl ItemMemory {
         }
         frame.items[p] = item;
         Changed { content, order }
+    }
+
+    /// The fast path of [`visit`](Self::visit) for an entity whose item exists and that
+    /// still draws the same mesh with the same material, visible: only what its placement
+    /// decides is brought up to date in place (the matrices, the mirroring, the sort depth
+    /// and the light list). Everything else an item holds comes from the mesh and material
+    /// assets, and the stores have not changed since the item was built (a change to either
+    /// rebuilds every item), so it would be built again exactly as it is. `None` when the
+    /// entity does not qualify (the full path then decides).
+    fn moved(
+        &mut self,
+        frame: &mut GatheredFrame,
+        ctx: &Ctx,
+        (_, mesh3d, material3d, global, bounds, visible): &ItemData,
+        p: usize,
+        stamp: u64,
+    ) -> Option<Changed> {
+        let old = &frame.items[p];
+        if !visible.0 || old.mesh != mesh3d.0 || old.material != material3d.0 {
+            return None;
+        }
+        self.list.clear();
+        let cut = match build_list(
+            &frame.lights,
+            bounds,
+            ctx.cap,
+            &mut self.list,
+            &mut self.ranked,
+        ) {
+            // A cut list may name a light not yet reported: the full path reports it.
+            Some((i, _)) if !self.reported_cut.contains(&frame.lights[i as usize].entity) => {
+                return None;
+            }
+            Some((_, n)) => n,
+            None => 0,
+        };
+        let (normal, mirrored) = global.normal_matrix_and_mirrored();
+        let world_from_local = global.affine();
+        let blended = old.features.pass == DrawPass::Blend;
+        let same_run = old.features.mirrored == mirrored;
+        let mut view_depth = (bounds.center - ctx.head).dot(ctx.forward);
+        if same_run && !blended && (view_depth - old.view_depth).abs() <= DEPTH_SLACK {
+            view_depth = old.view_depth;
+        }
+        let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
+        let list_changed = frame.lights_of(old) != self.list.as_slice();
+        let content = list_changed
+            || old.world_from_local != world_from_local
+            || old.normal_from_local != normal
+            || !same_run
+            || old.view_depth != view_depth;
+        if list_changed {
+            let old_range = old.lights.clone();
+            let lights = place(
+                &mut frame.light_indices,
+                Some(old_range),
+                &self.list,
+                &mut self.garbage,
+            );
+            frame.items[p].lights = lights;
+        }
+        let item = &mut frame.items[p];
+        item.world_from_local = world_from_local;
+        item.normal_from_local = normal;
+        item.features.mirrored = mirrored;
+        item.view_depth = view_depth;
+        frame.lights_cut = frame.lights_cut - self.cuts[p] + cut;
+        self.cuts[p] = cut;
+        if content {
+            frame.item_stamps[p] = stamp;
+        }
+        Some(Changed { content, order })
     }
 
     /// Recomputes the blended items' depths (exact every frame the head moves): `bounds`
@@ -335,7 +412,7 @@ impl ItemMemory {
             }
         }
         let world_from_local = global.affine();
-        let normal = global.normal_matrix();
+        let (normal, mirrored) = global.normal_matrix_and_mirrored();
         let has_uvs = mesh.uvs().is_some();
         let texture = material.base_color_texture.filter(|_| has_uvs);
         let normal_usable = has_uvs && mesh.tangents().is_some();
@@ -372,7 +449,7 @@ impl ItemMemory {
                 textured: texture.is_some(),
                 vertex_colors: mesh.colors().is_some(),
                 double_sided: material.double_sided,
-                mirrored: global.is_mirrored(),
+                mirrored,
                 normal_mapped: maps.normal.is_some(),
                 occlusion_mapped: maps.occlusion.is_some(),
                 emissive_mapped: maps.emissive.is_some(),
