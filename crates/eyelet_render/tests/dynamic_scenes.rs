@@ -290,6 +290,66 @@ fn replacing_a_mesh_recomputes_the_light_lists_of_its_entities() {
 }
 
 #[test]
+fn an_entity_moved_into_more_lights_than_the_list_stride_holds_widens_every_list() {
+    // Two cubes before a wall, a sun, and three short-range lamps by the second cube's
+    // destination: the
+    // lists hold one light (stride 2 words) until the move, which gives the moved cube four
+    // (stride 8). Only that cube is stamped, so the renderer first compares with the stride
+    // it has, finds the list too long, and compares again with the wider one.
+    let mut s = TestScene::new("moved into the lamps");
+    let cube = s.mesh(Mesh::cube(0.8));
+    let m = s.material(blinn(Vec3::splat(0.8)));
+    s.spawn(cube, m, Transform::from_xyz(-0.6, 1.6, -3.0));
+    let moved = s.spawn(cube, m, Transform::from_xyz(0.6, 1.6, -3.0));
+    let wall = s.mesh(Mesh::quad(8.0, 8.0));
+    s.spawn(wall, m, Transform::from_xyz(0.0, 1.6, -4.5));
+    s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::splat(0.5), 0.5);
+    for x in [-0.3, 0.0, 0.3] {
+        s.point_light(DVec3::new(x, 2.6, -1.9), Vec3::ONE, 1.0, Some(0.6));
+    }
+    let mut kept = Kept::new(SIZE);
+    kept.render(&mut s);
+    let lights_of = |s: &TestScene| {
+        s.frame()
+            .items
+            .iter()
+            .find(|i| i.entity == moved)
+            .unwrap()
+            .lights
+            .len()
+    };
+    assert_eq!(lights_of(&s), 1, "before the move: the sun only");
+    s.world.get_mut::<Transform>(moved).unwrap().translation = DVec3::new(0.0, 1.9, -2.1);
+    let st = kept.render(&mut s);
+    assert_eq!(
+        lights_of(&s),
+        4,
+        "after the move: the sun and the three lamps"
+    );
+    let stride = 8 * 4;
+    assert_eq!(
+        st.light_list_bytes,
+        3 * stride,
+        "the wider stride rewrites every slot's list: {st:?}"
+    );
+    assert_eq!(
+        st.instance_bytes,
+        eyelet_render::INSTANCE_SIZE,
+        "only the moved cube's instance is written: {st:?}"
+    );
+    assert_matches_reference(&kept, &s, "moved into the lamps", &Thresholds::default());
+    let mut fresh = Kept::new(SIZE);
+    fresh
+        .renderer
+        .render(s.frame(), &s.assets(), fresh.eyes.targets())
+        .unwrap();
+    assert!(
+        kept.images() == fresh.images(),
+        "the kept renderer's eyes differ from a fresh renderer's on the same frame"
+    );
+}
+
+#[test]
 fn a_thousand_lights_are_honoured_as_the_reference_honours_them() {
     for n in [129, 1_000] {
         let mut s = test_scenes::many_lights(n);

@@ -48,11 +48,14 @@ pub(crate) struct GpuInstance {
 /// a zero normal, as before.
 fn normal_scale(normal_from_local: &glam::DMat3, origin_from_local: glam::Mat4) -> f32 {
     let det = normal_from_local.determinant();
-    let m = origin_from_local.as_dmat4();
+    // One square root, of the longest squared length: the root is monotonic and correctly
+    // rounded, so this is the longest of the three lengths, bit for bit.
+    let m = origin_from_local;
     let longest = [m.x_axis, m.y_axis, m.z_axis]
         .iter()
-        .map(|c| c.truncate().length())
-        .fold(0.0, f64::max);
+        .map(|c| c.truncate().as_dvec3().length_squared())
+        .fold(0.0, f64::max)
+        .sqrt();
     if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
         return 0.0;
     }
@@ -99,6 +102,9 @@ impl SlotShadow {
     }
 }
 
+/// A light list longer than the stride the slots were compared with.
+struct Outgrown;
+
 /// Calls `write(first_slot, slots)` once per run of consecutive slots in `dirty` (sorted).
 fn runs(dirty: &[u32], mut write: impl FnMut(u32, u32)) {
     let mut i = 0;
@@ -133,8 +139,43 @@ impl SceneBuffers {
         if self.shadow.seen == seen {
             return InstanceBytes::default();
         }
+        // The light-list stride never shrinks. When only stamped items may have changed,
+        // the others' lists fit the stride they were written with, so it is kept without a
+        // pass over every item; a stamped item whose list outgrows it restarts the frame's
+        // comparison with the stride of all items.
+        let only_stamped = matches!(self.shadow.seen, Some((stamps, materials))
+            if materials == assets.materials.stamp()
+                && stamps.base == frame.stamps.base
+                && stamps.lights == frame.stamps.lights
+                && frame.item_stamps.len() == frame.items.len())
+            && self.shadow.stride > 0;
+        let mut stride = if only_stamped {
+            self.shadow.stride
+        } else {
+            list_stride(frame).max(self.shadow.stride)
+        };
+        loop {
+            match self.write_slots(ctx, layouts, frame, assets, seen, stride) {
+                Ok(bytes) => return bytes,
+                // With every item's stride no list can outgrow it: a second round ends.
+                Err(Outgrown) => stride = list_stride(frame).max(self.shadow.stride),
+            }
+        }
+    }
+
+    /// [`upload_instances`](Self::upload_instances) with light lists of `stride` words;
+    /// `Err` (having written nothing to the GPU, and forgotten the slots it compared) when
+    /// an item's list does not fit.
+    fn write_slots(
+        &mut self,
+        ctx: &GpuContext,
+        layouts: &Layouts,
+        frame: &GatheredFrame,
+        assets: &SceneAssets,
+        seen: Option<(eyelet_scene::FrameStamps, u64)>,
+        stride: u32,
+    ) -> Result<InstanceBytes, Outgrown> {
         let slots = frame.slots as usize;
-        let stride = list_stride(frame).max(self.shadow.stride);
         let tally = &mut self.tally;
         let grown_instances =
             self.instances
@@ -185,6 +226,18 @@ impl SceneBuffers {
             {
                 continue;
             }
+            if item.lights.len() >= words {
+                // The count and the indices do not fit: compare again with a wider stride
+                // (the slots compared so far are written then).
+                for &s in &shadow.dirty_instances {
+                    shadow.instance_known[s as usize] = false;
+                }
+                for &s in &shadow.dirty_lists {
+                    shadow.list_known[s as usize] = false;
+                }
+                shadow.seen = None;
+                return Err(Outgrown);
+            }
             let slot = item.slot as usize;
             let Some(m) = assets.materials.get(item.material) else {
                 continue;
@@ -208,7 +261,12 @@ impl SceneBuffers {
             }
             pack_list(frame, item, stride, &mut shadow.list);
             let at = slot * words..(slot + 1) * words;
-            if !shadow.list_known[slot] || shadow.lists[at.clone()] != shadow.list[..] {
+            // A few words: compared in line (a slice comparison calls memcmp).
+            let differs = shadow.lists[at.clone()]
+                .iter()
+                .zip(&shadow.list)
+                .any(|(a, b)| a != b);
+            if !shadow.list_known[slot] || differs {
                 shadow.lists[at].copy_from_slice(&shadow.list);
                 shadow.list_known[slot] = true;
                 shadow.dirty_lists.push(item.slot);
@@ -232,7 +290,7 @@ impl SceneBuffers {
             queue.write_buffer(&self.light_lists.buffer, a as u64 * 4, data);
             bytes.light_lists += data.len() as u64;
         });
-        bytes
+        Ok(bytes)
     }
 
     /// Writes the draw-order list (instance slots, draw by draw) if it differs from the last
