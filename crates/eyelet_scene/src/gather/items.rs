@@ -3,7 +3,9 @@
 //! An entity's [`DrawItem`] is rebuilt only when one of its components changed (placement,
 //! bounds, mesh or material choice, visibility) or it came or went; every item is rebuilt
 //! when an asset store, the lights, the render origin changed, or the head moved far
-//! ([`HEAD_SLACK`]). Items live at positions in [`GatheredFrame::items`] found through their
+//! ([`HEAD_SLACK`]). An entity that only moved (same mesh, same material, still visible)
+//! has its item updated in place: the matrices, the mirroring, the sort depth and the
+//! light list, the rest being what its unchanged assets gave it. Items live at positions in [`GatheredFrame::items`] found through their
 //! stable slot; a removed item's place is taken by the last one (so the items are in no
 //! particular order: the renderers follow [`DrawOrder`](crate::DrawOrder)).
 //!
