@@ -7,7 +7,7 @@ use bevy_ecs::system::{Local, ParamSet, Query, Res};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DVec3;
 
-use crate::changed::{any_changed, rows};
+use crate::changed::may_have_changed;
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
@@ -60,7 +60,7 @@ pub fn update_bounds(
         return;
     }
     let mut chunks = scan.contiguous_iter().expect("table components");
-    if chunks.any(|(globals, mesh3d)| any_changed(&[rows(globals), rows(mesh3d)])) {
+    if chunks.any(|(globals, mesh3d)| may_have_changed(globals) || may_have_changed(mesh3d)) {
         queries.p1().iter_mut().for_each(|q| update(&meshes, q));
     }
 }

@@ -8,7 +8,7 @@ use bevy_ecs::system::{Local, ParamSet, Query, Res, ResMut};
 use bevy_ecs::world::Ref;
 use glam::{DAffine3, DVec3, DVec4};
 
-use crate::changed::{any_changed, rows};
+use crate::changed::may_have_changed;
 use crate::occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
 use crate::{
     Aabb, AlphaMode, Assets, EyeView, GlobalTransform, Material, Material3d, Mesh, Mesh3d,
@@ -145,14 +145,14 @@ pub fn cull(
     let despawned = removed.read().count() > 0;
     if state.last == Some(now) {
         let mut chunks = scan.contiguous_iter().expect("table components");
-        let mut changed =
-            chunks.any(|(visibility, bounds)| any_changed(&[rows(visibility), rows(bounds)]));
+        let mut changed = chunks
+            .any(|(visibility, bounds)| may_have_changed(visibility) || may_have_changed(bounds));
         if !changed {
             // A new mesh, material or placement (a wall turned round inside the same bounds)
             // can make an occluder of an entity, or change or end one.
             let mut chunks = scan_handles.contiguous_iter().expect("table components");
             changed = chunks.any(|(mesh, material, global)| {
-                any_changed(&[rows(mesh), rows(material), rows(global)])
+                may_have_changed(mesh) || may_have_changed(material) || may_have_changed(global)
             });
         }
         // A despawned occluder uncovers what was behind it.

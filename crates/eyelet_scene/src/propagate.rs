@@ -10,7 +10,7 @@ use bevy_ecs::system::{Local, Query};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::changed::rows;
+use crate::changed::may_have_changed;
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -43,7 +43,7 @@ pub fn propagate_transforms(
     let mut tables = scan
         .contiguous_iter()
         .expect("Transform is a table component");
-    let any_root_moved = tables.any(|(_, transforms)| rows(transforms).is_some());
+    let any_root_moved = tables.any(|(_, transforms)| may_have_changed(transforms));
     // Roots: their own transform; orphans became roots and are recomputed too.
     for e in orphaned.read().filter(|e| !changed_roots.contains(*e)) {
         if let Ok((_, transform, mut global, kids)) = roots.get_mut(e) {

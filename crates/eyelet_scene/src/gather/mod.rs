@@ -22,7 +22,7 @@ use glam::{DAffine3, DMat3, DMat4, DVec3, Mat4, Vec2, Vec3};
 
 pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
 
-use crate::changed::{any_changed, rows};
+use crate::changed::may_have_changed;
 use crate::light::RefusedLights;
 use crate::{
     AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, HiddenArea,
@@ -542,13 +542,11 @@ fn gather_items(
     } else {
         let mut chunks = summary.contiguous_iter().expect("table components");
         let any = chunks.any(|(globals, mesh3d, material3d, visible, bounds)| {
-            any_changed(&[
-                rows(globals),
-                rows(mesh3d),
-                rows(material3d),
-                rows(visible),
-                rows(bounds),
-            ])
+            may_have_changed(globals)
+                || may_have_changed(mesh3d)
+                || may_have_changed(material3d)
+                || may_have_changed(visible)
+                || may_have_changed(bounds)
         });
         if any {
             for data in touched {
