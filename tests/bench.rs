@@ -122,26 +122,28 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         let h: f64 = h.parse().expect("the counting allocator is installed");
         assert!(h > 0.0, "{h}");
     }
-    // The renderer's parts lie inside its share of the frame.
+    // The renderer's parts lie inside its share of the frame. Each frame's part is at most
+    // its render time, so each part's median is at most the render median (order statistics
+    // keep the order); their sum need not be, since medians do not add up.
     let f = |name| {
         column(&rows, name)
             .map(|x| x.parse::<f64>().unwrap())
             .collect::<Vec<_>>()
     };
-    let (batch, upload, encode, render) = (
-        f("batch_ms"),
-        f("upload_ms"),
-        f("encode_ms"),
-        f("render_ms"),
-    );
-    for i in 0..render.len() {
-        let inside = batch[i] + upload[i] + encode[i];
-        assert!(
-            inside > 0.0 && inside <= render[i] * 1.01 + 1e-3,
-            "row {i}: {inside} of {}",
-            render[i]
-        );
+    let render = f("render_ms");
+    for part in ["batch_ms", "upload_ms", "encode_ms"] {
+        for (i, (p, r)) in f(part).iter().zip(&render).enumerate() {
+            assert!(
+                *p >= 0.0 && *p <= r * 1.01 + 1e-3,
+                "row {i}: the median {part} {p} ms is more than the median render time {r} ms"
+            );
+        }
     }
+    let encode = f("encode_ms");
+    assert!(
+        encode.iter().all(|&e| e > 0.0),
+        "every frame encodes: {encode:?}"
+    );
     let modes: Vec<&str> = column(&rows, "mode").collect();
     for (r, mode) in column(&rows, "engine_over_floor").zip(&modes) {
         if mode.starts_with("behind a wall") {
