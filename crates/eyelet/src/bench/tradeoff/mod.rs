@@ -239,15 +239,21 @@ fn cell(
     }
 }
 
-/// The run's time noise: the A/A point's [`Measurement::time_ratio`] (the base against
-/// itself) as a distance of its logarithm from 0, doubled (one such sample is about one
-/// standard deviation of a median ratio), at least 1%. 0 where there is no A/A point.
+/// The run's time noise: how far the A/A point (the base against itself) came from 1 on its
+/// worst scene, as the distance of its ratio's logarithm from 0, at least 1%. 0 where there
+/// is no A/A point. The worst scene, not the geometric mean over scenes that the front
+/// compares: one A/A point's mean can land near 1 by chance while a scene moved by 8%.
 #[must_use]
 pub fn noise(points: &[Measurement]) -> f64 {
     points
         .iter()
         .find(|m| m.label.axis == grid::AGAIN)
-        .map_or(0.0, |m| (2.0 * m.time_ratio().ln().abs()).max(0.01))
+        .map_or(0.0, |m| {
+            m.cells
+                .iter()
+                .map(|c| c.ratio.ln().abs())
+                .fold(0.01, f64::max)
+        })
 }
 
 /// The points on the front: none other is faster by more than the run's noise `tol` (a
@@ -311,12 +317,22 @@ mod tests {
     }
 
     #[test]
-    fn noise_is_twice_the_a_a_points_log_ratio_and_at_least_one_percent() {
+    fn noise_is_the_a_a_points_worst_scene_and_at_least_one_percent() {
         let aa = |r| [point("base", 1.0, 50.0), point(grid::AGAIN, r, 50.0)];
-        assert!((noise(&aa(1.05)) - 2.0 * 1.05f64.ln()).abs() < 1e-12);
-        assert!((noise(&aa(1.0 / 1.05)) - 2.0 * 1.05f64.ln()).abs() < 1e-12);
+        assert!((noise(&aa(1.05)) - 1.05f64.ln()).abs() < 1e-12);
+        assert!((noise(&aa(1.0 / 1.05)) - 1.05f64.ln()).abs() < 1e-12);
         assert_eq!(noise(&aa(1.001)), 0.01);
         assert_eq!(noise(&[point("base", 1.0, 50.0)]), 0.0, "no A/A point");
+        // Two scenes whose A/A ratios cancel in the mean: the worst one counts.
+        let mut two = point(grid::AGAIN, 1.08, 50.0);
+        let mut other = two.cells[0].clone();
+        other.ratio = 1.0 / 1.08;
+        two.cells.push(other);
+        assert!((two.time_ratio() - 1.0).abs() < 1e-12, "the mean is 1");
+        assert!(
+            (noise(&[two]) - 1.08f64.ln()).abs() < 1e-12,
+            "the worst scene's 8%"
+        );
     }
 
     #[test]
@@ -326,7 +342,7 @@ mod tests {
             point("light cap", 0.95, 55.0),
             point("MSAA", 2.0, 58.0),
             point("fast", 0.3, 20.0),
-            point(grid::AGAIN, 0.96, 55.0),
+            point(grid::AGAIN, 0.94, 55.0),
         ];
         assert_eq!(
             front(&points, 0.0, |_| true),
@@ -336,7 +352,7 @@ mod tests {
         assert_eq!(
             front(&points, noise(&points), |_| true),
             [true, true, true, true, false],
-            "within twice the A/A's 4% both twins are on the front"
+            "within the A/A's 6% both twins are on the front"
         );
         // As fast within the noise and more accurate: that one wins.
         let sharper = [point("base", 1.0, 55.0), point("light cap", 1.03, 56.0)];

@@ -211,14 +211,14 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, points: &[Measurement])
                 .to_owned(),
             format!(
                 "Noise: the A/A point (the base measured again, interleaved) came out at {}× \
-                 the base; a point is off the front only where another is faster by more \
-                 than twice that (here {:.1}%, at least 1%) and at least as accurate, or as \
-                 fast within it and more accurate.",
+                 the base over the scenes and {}% from it on its worst scene; a point is off \
+                 the front only where another is faster by more than that (at least 1%) and \
+                 at least as accurate, or as fast within it and more accurate.",
                 points
                     .iter()
                     .find(|m| m.label.axis == super::grid::AGAIN)
                     .map_or("(not measured)".to_owned(), |m| num(m.time_ratio())),
-                (tol.exp() - 1.0) * 100.0
+                num((tol.exp() - 1.0) * 100.0)
             ),
         ],
     }
