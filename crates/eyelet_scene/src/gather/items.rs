@@ -77,6 +77,16 @@ impl Changed {
 
 const NONE: u32 = u32::MAX;
 
+/// The sort depth an item keeps: its old one while it moved less than [`DEPTH_SLACK`] and
+/// `may_keep` (the same run, not blended), else `depth`.
+fn sort_depth(old: &DrawItem, depth: f64, may_keep: bool) -> f64 {
+    if may_keep && (depth - old.view_depth).abs() <= DEPTH_SLACK {
+        old.view_depth
+    } else {
+        depth
+    }
+}
+
 /// The item store's memory: where each slot's item is, the blended items, what was
 /// reported, scratch lists.
 #[derive(Default)]
@@ -226,9 +236,7 @@ impl ItemMemory {
         };
         let old = &frame.items[p];
         let same_run = same_draw(old, &item);
-        if same_run && !blended && (item.view_depth - old.view_depth).abs() <= DEPTH_SLACK {
-            item.view_depth = old.view_depth;
-        }
+        item.view_depth = sort_depth(old, item.view_depth, same_run && !blended);
         let order = !same_run || item.view_depth.to_bits() != old.view_depth.to_bits();
         let list_changed = frame.lights_of(old) != self.list.as_slice();
         item.lights = if list_changed {
@@ -297,10 +305,11 @@ impl ItemMemory {
         let world_from_local = global.affine();
         let blended = old.features.pass == DrawPass::Blend;
         let same_run = old.features.mirrored == mirrored;
-        let mut view_depth = (bounds.center - ctx.head).dot(ctx.forward);
-        if same_run && !blended && (view_depth - old.view_depth).abs() <= DEPTH_SLACK {
-            view_depth = old.view_depth;
-        }
+        let view_depth = sort_depth(
+            old,
+            (bounds.center - ctx.head).dot(ctx.forward),
+            same_run && !blended,
+        );
         let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
         let list_changed = frame.lights_of(old) != self.list.as_slice();
         let content = list_changed
