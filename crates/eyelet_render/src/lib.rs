@@ -304,9 +304,8 @@ impl Renderer {
         // The frame's CPU time ends here: on GL the submit runs the frame's GL calls, so
         // it holds the driver's rendering too; it is counted apart (`submit_ms`).
         let submit_start = Instant::now();
-        let mut submitted = submit_start;
-        let wait = (self.settings.wait_for_gpu, &self.last_wall);
-        let time = submit::submit(&self.ctx, commands, timer, wait, &mut submitted)?;
+        let wait = self.settings.wait_for_gpu;
+        let (time, submitted) = submit::submit(&self.ctx, commands, timer, wait, &self.last_wall)?;
         let cpu_ms = (submit_start - start).as_secs_f64() * 1e3;
         let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
         // A validation error of the frame reached the device's error slot (no error scope:

@@ -80,16 +80,16 @@ pub(crate) struct GpuTime {
     pub timer: &'static str,
 }
 
-/// Submits `commands` and sets `submitted` to the moment the queue took them (what follows
-/// is waiting). With `wait`, blocks until the GPU has finished and returns its time;
-/// without, returns the wall time of the latest frame that has completed since.
+/// Submits `commands`; returns the GPU time and the moment the queue took them (what
+/// follows is waiting). With `wait`, blocks until the GPU has finished and returns its
+/// time; without, the wall time of the latest frame that has completed since.
 pub(crate) fn submit(
     ctx: &GpuContext,
     commands: wgpu::CommandBuffer,
     timer: Option<&GpuTimer>,
-    (wait, last_wall): (bool, &Arc<Mutex<Option<f64>>>),
-    submitted: &mut Instant,
-) -> Result<GpuTime, RenderError> {
+    wait: bool,
+    last_wall: &Arc<Mutex<Option<f64>>>,
+) -> Result<(GpuTime, Instant), RenderError> {
     let start = Instant::now();
     ctx.queue.submit([commands]);
     if !wait {
@@ -100,12 +100,12 @@ pub(crate) fn submit(
                 *s = Some(start.elapsed().as_secs_f64() * 1e3);
             }
         });
-        *submitted = Instant::now();
+        let submitted = Instant::now();
         let _ = ctx.device.poll(wgpu::PollType::Poll);
         let ms = last_wall.lock().ok().and_then(|s| *s);
-        return Ok(GpuTime { ms, timer: "wall" });
+        return Ok((GpuTime { ms, timer: "wall" }, submitted));
     }
-    *submitted = Instant::now();
+    let submitted = Instant::now();
     // Waiting, the wall time is read here: no callback (and its allocation) per frame.
     ctx.wait_idle()?;
     let wall = start.elapsed().as_secs_f64() * 1e3;
@@ -115,13 +115,15 @@ pub(crate) fn submit(
     if let Some(t) = timer
         && let Some(ms) = t.read(ctx)
     {
-        return Ok(GpuTime {
+        let time = GpuTime {
             ms: Some(ms),
             timer: "timestamp",
-        });
+        };
+        return Ok((time, submitted));
     }
-    Ok(GpuTime {
+    let time = GpuTime {
         ms: Some(wall),
         timer: "wall",
-    })
+    };
+    Ok((time, submitted))
 }
