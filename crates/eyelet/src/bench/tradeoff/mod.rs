@@ -239,21 +239,24 @@ fn cell(
     }
 }
 
+/// The A/A point (the base measured again), if the run has one.
+#[must_use]
+pub fn again(points: &[Measurement]) -> Option<&Measurement> {
+    points.iter().find(|m| m.label.axis == grid::AGAIN)
+}
+
 /// The run's time noise: how far the A/A point (the base against itself) came from 1 on its
 /// worst scene, as the distance of its ratio's logarithm from 0, at least 1%. 0 where there
 /// is no A/A point. The worst scene, not the geometric mean over scenes that the front
 /// compares: one A/A point's mean can land near 1 by chance while a scene moved by 8%.
 #[must_use]
 pub fn noise(points: &[Measurement]) -> f64 {
-    points
-        .iter()
-        .find(|m| m.label.axis == grid::AGAIN)
-        .map_or(0.0, |m| {
-            m.cells
-                .iter()
-                .map(|c| c.ratio.ln().abs())
-                .fold(0.01, f64::max)
-        })
+    again(points).map_or(0.0, |m| {
+        m.cells
+            .iter()
+            .map(|c| c.ratio.ln().abs())
+            .fold(0.01, f64::max)
+    })
 }
 
 /// The points on the front: none other is faster by more than the run's noise `tol` (a

@@ -214,10 +214,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, points: &[Measurement])
                  the base over the scenes and {}% from it on its worst scene; a point is off \
                  the front only where another is faster by more than that (at least 1%) and \
                  at least as accurate, or as fast within it and more accurate.",
-                points
-                    .iter()
-                    .find(|m| m.label.axis == super::grid::AGAIN)
-                    .map_or("(not measured)".to_owned(), |m| num(m.time_ratio())),
+                super::again(points).map_or("(not measured)".to_owned(), |m| num(m.time_ratio())),
                 num((tol.exp() - 1.0) * 100.0)
             ),
         ],
