@@ -213,7 +213,8 @@ fn the_bench_command_runs_the_quick_skip_suite() {
 
 /// The floor is a fair baseline: for the scenes `engine ÷ floor` is measured on (the scale
 /// suite's Lambert block, the criterion bench's three Blinn-Phong materials) it draws the
-/// same pixels as the engine, so the ratio compares the same image made two ways.
+/// same pixels as the engine, with the depth resolved the same way (written by the fragment
+/// stage where the engine writes it), so the ratio compares the same image made two ways.
 #[test]
 fn the_floor_shades_the_benchmark_cubes_like_the_engine() {
     use eyelet::bench::floor::{CLEAR, Floor, Order};
@@ -260,6 +261,12 @@ fn the_floor_shades_the_benchmark_cubes_like_the_engine() {
             floor_eyes.targets(),
             renderer.uses_multiview(),
             Order::NearToFar,
+        );
+        assert_eq!(
+            floor.writes_fragment_depth(),
+            renderer.writes_fragment_depth(),
+            "{name}: the floor resolves depth as the engine does on this device (expected the \
+             floor to write fragment depth exactly where the engine does)"
         );
         floor.render(&gpu, scene.frame(), floor_eyes.targets());
         let a = read_eyes(&gpu, &engine_eyes.texture).expect("readback");

@@ -2,8 +2,16 @@
 //! (the same lighting model, the frame's lights, ambient and exposure, the items' material
 //! numbers), with the least a stereo frame needs: one vertex buffer, one instance buffer of
 //! matrices and kD as vertex attributes, the lights and the shared material numbers as
-//! shader constants. So `engine / floor` is what the engine's generality costs. The criterion benches (`benches/`) and
-//! `eyelet bench scale` both measure against it.
+//! shader constants. So `engine / floor` is what the engine's generality costs. The criterion
+//! benches (`benches/`) and `eyelet bench scale` both measure against it.
+//!
+//! Depth is resolved as the engine must resolve it on the device: where the rasterized depth
+//! loses reversed-Z's precision (`Capabilities::depth_precision_lost`, wgpu's GL backend),
+//! the floor's fragment stage writes the same `near / d` depth the engine's does, or it
+//! would draw a different image (far surfaces a hair apart resolved by chance) and the
+//! ratio would price the backend's depth, not the engine. A context with the capability
+//! cleared gives the floor with the rasterized depth, which `eyelet bench scale` reports
+//! beside it.
 
 use std::num::NonZeroU32;
 
@@ -69,8 +77,7 @@ fn vertex(in: VertexInput, eye: u32) -> VertexOutput {
     return out;
 }
 
-@fragment
-fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+fn fragment(in: VertexOutput) -> vec4<f32> {
     let n = normalize(in.normal);
     let v = normalize(views.eyes[in.eye].position.xyz - in.position);
     var c = EMISSIVE + KA * AMBIENT;
@@ -171,6 +178,26 @@ fn lighting_wgsl(frame: &GatheredFrame, material: &Material) -> String {
     format!("{consts}{}", FLOOR_WGSL.replace("LIGHTS", &body))
 }
 
+const FS_RASTERIZED_DEPTH: &str = "
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> { return fragment(in); }
+";
+
+/// The engine's `fragment_depth` (shaders/fragment.wgsl): the view's clip z of the point
+/// times the interpolated `1 / w`.
+const FS_FRAGMENT_DEPTH: &str = "
+struct FragmentOutput {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+};
+@fragment
+fn fs_main(in: VertexOutput) -> FragmentOutput {
+    let m = views.eyes[in.eye].clip_from_origin;
+    let z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0));
+    return FragmentOutput(fragment(in), saturate(z * in.clip.w));
+}
+";
+
 const VS_ONE_EYE: &str = "
 @vertex
 fn vs_main(in: VertexInput) -> VertexOutput { return vertex(in, 0u); }
@@ -211,6 +238,7 @@ pub struct Floor {
     depth_layers: [wgpu::TextureView; 2],
     depth_array: wgpu::TextureView,
     multiview: bool,
+    fragment_depth: bool,
 }
 
 impl Floor {
@@ -246,10 +274,16 @@ impl Floor {
                 "the floor shades every item with the first one's material but kD"
             );
         }
+        let fragment_depth = ctx.caps.depth_precision_lost.is_some();
         let source = format!(
-            "{}{}",
+            "{}{}{}",
             lighting_wgsl(frame, &material),
-            if multiview { VS_MULTIVIEW } else { VS_ONE_EYE }
+            if multiview { VS_MULTIVIEW } else { VS_ONE_EYE },
+            if fragment_depth {
+                FS_FRAGMENT_DEPTH
+            } else {
+                FS_RASTERIZED_DEPTH
+            }
         );
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("floor"),
@@ -435,7 +469,15 @@ impl Floor {
             ],
             depth_array: depth_view(wgpu::TextureViewDimension::D2Array, 0, 2),
             multiview,
+            fragment_depth,
         }
+    }
+
+    /// Whether the fragment stage writes each fragment's depth (as the engine's does on a
+    /// device whose rasterized depth loses reversed-Z's precision).
+    #[must_use]
+    pub fn writes_fragment_depth(&self) -> bool {
+        self.fragment_depth
     }
 
     /// One stereo frame: writes both eyes' views from `frame` (a headset moves every frame),

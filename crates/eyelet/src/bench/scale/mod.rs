@@ -52,10 +52,14 @@ pub(super) struct Size {
     gpu_buffers: u64,
     /// The floor drawing the same cubes, interleaved with the modes.
     floor: Measured,
+    /// Where the engine writes fragment depth (GL): the floor with the rasterized depth
+    /// instead, what the backend's depth costs a bare program that accepts its precision.
+    floor_rasterized: Option<Measured>,
 }
 
 /// The bare-wgpu floor ([`Floor`]) drawing a scene's gathered cubes.
 struct FloorRun {
+    name: &'static str,
     gpu: GpuContext,
     scene: eyelet_testkit::scenes::TestScene,
     eyes: EyeTextures,
@@ -64,7 +68,7 @@ struct FloorRun {
 
 impl Variant for FloorRun {
     fn name(&self) -> &str {
-        "floor"
+        self.name
     }
 
     /// One stereo frame of the floor (it waits for the GPU); its wall time is its GPU time.
@@ -155,9 +159,46 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         runs.push(run);
     }
     bar.set_message(format!("{n} entities"));
+    let multiview = runs[0].renderer().uses_multiview();
+    let mut floor = floor_run(gpu, o, n, multiview, "floor")?;
+    // The same floor with the backend's rasterized depth, where the engine cannot use it.
+    let mut rasterized = match gpu.caps.depth_precision_lost {
+        Some(_) => {
+            let mut ctx = gpu.clone();
+            ctx.caps.depth_precision_lost = None;
+            Some(floor_run(&ctx, o, n, multiview, "floor, rasterized depth")?)
+        }
+        None => None,
+    };
+    let mut vs: Vec<&mut dyn Variant> = runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+    vs.push(&mut floor);
+    if let Some(r) = &mut rasterized {
+        vs.push(r);
+    }
+    let mut m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
+    let floor_rasterized = rasterized.is_some().then(|| m.pop()).flatten();
+    let floor = m.pop().expect("the floor was measured");
+    Ok(Size {
+        n,
+        m,
+        first_cpu_ms,
+        host_bytes,
+        gpu_buffers,
+        floor,
+        floor_rasterized,
+    })
+}
+
+/// The bare-wgpu floor drawing `n` cubes as the block scene lays them out.
+fn floor_run(
+    gpu: &GpuContext,
+    o: &BenchOptions,
+    n: usize,
+    multiview: bool,
+    name: &'static str,
+) -> R<FloorRun> {
     let scene = scenes::block_scene(n, |_| false);
     let eyes = EyeTextures::new(gpu, o.size, o.size, wgpu::TextureFormat::Rgba8UnormSrgb)?;
-    let multiview = runs[0].renderer().uses_multiview();
     let floor = Floor::new(
         gpu,
         scene.frame(),
@@ -166,22 +207,11 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         multiview,
         Order::NearToFar,
     );
-    let mut floor = FloorRun {
+    Ok(FloorRun {
+        name,
         gpu: gpu.clone(),
         scene,
         eyes,
-        floor,
-    };
-    let mut vs: Vec<&mut dyn Variant> = runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
-    vs.push(&mut floor);
-    let mut m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
-    let floor = m.pop().expect("the floor was measured");
-    Ok(Size {
-        n,
-        m,
-        first_cpu_ms,
-        host_bytes,
-        gpu_buffers,
         floor,
     })
 }
@@ -193,7 +223,12 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
         .iter()
         .map(|&n| {
             let f = frames_for(n, o);
-            ((MODES.len() + 1) * (f.warm_up + f.measured)) as u64
+            let floors = if gpu.caps.depth_precision_lost.is_some() {
+                2
+            } else {
+                1
+            };
+            ((MODES.len() + floors) * (f.warm_up + f.measured)) as u64
         })
         .sum();
     let bar = o.bar(total, "bench scale");

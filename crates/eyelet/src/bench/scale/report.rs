@@ -305,6 +305,20 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
             num(off.median_of(|f| f.cpu_parts.cull_ms)),
         ));
     }
+    for s in sizes {
+        if let Some(r) = &s.floor_rasterized {
+            notes.push(format!(
+                "{} cubes: on this backend the engine writes each fragment's depth (the \
+                 rasterized depth loses reversed-Z's precision), and so does the floor it is \
+                 measured against; the floor with the rasterized depth takes {} ms ({}× the \
+                 floor's time), the engine {}× that.",
+                s.n,
+                num(r.wall_ms()),
+                num(ab::ratio(&s.floor, r)),
+                num(ab::ratio(r, &s.m[0])),
+            ));
+        }
+    }
     notes.push(
         "Host memory is the Rust heap's growth (a counting global allocator) while the static \
          scene was built and run (World, gathered frame, instance slots) and while its \
