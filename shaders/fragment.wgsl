@@ -7,7 +7,8 @@
 // sample of that map, or a constant where the key has none, which then declares none),
 // `fragment_uv` and `fragment_color` (the varying, or 0 and 1 where the key has none),
 // `fragment_tangent`, `surface_radiance` (per pixel `shade`, per vertex
-// `vertex_lit_radiance`) and the `fs_main` entry point, which returns
+// `vertex_lit_radiance`), `instance_lights` (lighting.wgsl: the instance's light list, or
+// the light set a specialised pipeline knows) and the `fs_main` entry point, which returns
 // `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
 // `fragment_depth(in)` as the fragment's depth.
 

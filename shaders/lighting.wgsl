@@ -122,10 +122,11 @@ fn spot_factor(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
     return t * t;
 }
 
-// The direction to `light` from `p` and the factor its radiance arrives with.
-fn incident(light: Light, p: vec3<f32>) -> Incident {
+// The direction to `light` from `p` and the factor its radiance arrives with; `kind` is
+// the light's kind (`light.kind.x`, or the constant a specialised pipeline knows it to be,
+// which then drops the other kinds' branches).
+fn incident(light: Light, kind: u32, p: vec3<f32>) -> Incident {
     var inc: Incident;
-    let kind = light.kind.x;
     if kind == LIGHT_DIRECTIONAL {
         inc.l = normalize_or_zero(-light.direction_cos_inner.xyz);
         inc.scale = 1.0;
@@ -172,9 +173,10 @@ fn blinn_phong_specular(n: vec3<f32>, l: vec3<f32>, v: vec3<f32>, ns: f32) -> f3
     return gate * specular_power(dot(n, h), ns);
 }
 
-// One light's contribution; `n` and `v` are already unit length (or zero).
-fn shade_light(model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, light: Light) -> vec3<f32> {
-    let inc = incident(light, p);
+// `sum` plus one light's contribution (`light` of kind `kind`, as `incident`); `n` and `v`
+// are already unit length (or zero).
+fn add_light(sum: vec3<f32>, model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, light: Light, kind: u32) -> vec3<f32> {
+    let inc = incident(light, kind, p);
     var specular = 0.0;
     if model == MODEL_PHONG {
         specular = phong_specular(n, inc.l, v, s.ns);
@@ -182,25 +184,23 @@ fn shade_light(model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>,
         specular = blinn_phong_specular(n, inc.l, v, s.ns);
     }
     let diffuse = diffuse_term(n, inc.l);
-    return light.radiance_cos_outer.xyz * inc.scale * (s.kd * diffuse + s.ks * specular);
+    return sum + light.radiance_cos_outer.xyz * inc.scale * (s.kd * diffuse + s.ks * specular);
 }
 
 // The radiance leaving `p` towards the viewer: Unlit gives kD + emissive, the others
 // emissive + kA·La + the sum over the lights on instance `slot`'s list (only those).
+// `instance_lights` (written by `eyelet_render::pipeline` from the key) adds them one by
+// one through `add_light`: walking the slot's list in `light_lists`, or, in a pipeline
+// specialised for a light set (every instance of its draws lit by the frame's lights 0..N),
+// lights 0..N unrolled with their kinds as constants.
 fn shade(model: u32, s: Surface, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>, slot: u32) -> vec3<f32> {
     if model == MODEL_UNLIT {
         return s.kd + s.emissive;
     }
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
-    var sum = s.emissive + s.ka * lights.ambient.xyz;
-    let stride = lights.count_stride.y;
-    let base = slot * stride;
-    let count = min(light_lists[base], stride - 1u);
-    for (var k = 0u; k < count; k++) {
-        sum += shade_light(model, s, n, v, p, lights.lights[light_lists[base + 1u + k]]);
-    }
-    return sum;
+    let sum = s.emissive + s.ka * lights.ambient.xyz;
+    return instance_lights(sum, model, s, n, v, p, slot);
 }
 
 // One exposure scale, then a clamp to [0, 1]; NaN becomes 0.

@@ -18,31 +18,33 @@ struct VertexLight {
     specular: vec3<f32>,
 };
 
+// `acc` plus the light `light` (of kind `kind`, as `incident`) gives a vertex at `p` with
+// unit (or zero) normal `n`, seen from unit (or zero) `v`.
+fn add_vertex_light(acc: VertexLight, model: u32, inst: Instance, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, light: Light, kind: u32) -> VertexLight {
+    var out = acc;
+    let inc = incident(light, kind, p);
+    var specular = 0.0;
+    if model == MODEL_PHONG {
+        specular = phong_specular(n, inc.l, v, inst.ka_ns.w);
+    } else if model == MODEL_BLINN_PHONG {
+        specular = blinn_phong_specular(n, inc.l, v, inst.ka_ns.w);
+    }
+    let arriving = light.radiance_cos_outer.xyz * inc.scale;
+    out.diffuse += arriving * inst.base_color.rgb * diffuse_term(n, inc.l);
+    out.specular += arriving * inst.ks_cutoff.xyz * specular;
+    return out;
+}
+
 // The light reaching a vertex at `p` with normal `n_in`, seen from `v_in`, from the lights
-// on instance `slot`'s list.
+// on instance `slot`'s list (`instance_vertex_lights`, written from the key as
+// `instance_lights` in lighting.wgsl: the slot's list, or a specialised pipeline's lights).
 fn vertex_light(model: u32, inst: Instance, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>, slot: u32) -> VertexLight {
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
     var out: VertexLight;
     out.diffuse = inst.ka_ns.xyz * lights.ambient.xyz;
     out.specular = vec3<f32>(0.0);
-    let stride = lights.count_stride.y;
-    let base = slot * stride;
-    let count = min(light_lists[base], stride - 1u);
-    for (var k = 0u; k < count; k++) {
-        let light = lights.lights[light_lists[base + 1u + k]];
-        let inc = incident(light, p);
-        var specular = 0.0;
-        if model == MODEL_PHONG {
-            specular = phong_specular(n, inc.l, v, inst.ka_ns.w);
-        } else if model == MODEL_BLINN_PHONG {
-            specular = blinn_phong_specular(n, inc.l, v, inst.ka_ns.w);
-        }
-        let arriving = light.radiance_cos_outer.xyz * inc.scale;
-        out.diffuse += arriving * inst.base_color.rgb * diffuse_term(n, inc.l);
-        out.specular += arriving * inst.ks_cutoff.xyz * specular;
-    }
-    return out;
+    return instance_vertex_lights(out, model, inst, n, v, p, slot);
 }
 
 // The vertex stage's output with the vertex's light filled in (`vs_main` calls it on what

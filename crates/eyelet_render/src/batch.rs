@@ -4,10 +4,15 @@
 //! A draw's instances are a range of the draw-order list, whose entries are instance slots
 //! ([`DrawItem::slot`](eyelet_scene::DrawItem::slot)): reordering or culling rewrites only
 //! that small list, never the instance data.
+//!
+//! A draw whose instances are all lit by every light of the frame (up to
+//! [`LightSet::MAX`]) gets a pipeline specialised for that [`LightSet`]; the others walk
+//! each instance's light list. Light lists change only with the items or the lights, so the
+//! choice is made again only when the frame's item or light stamp changes.
 
 use eyelet_scene::{DrawMaps, DrawOrder, GatheredFrame, Handle, Mesh, Texture};
 
-use crate::pipeline::PipelineKey;
+use crate::pipeline::{LightSet, PipelineKey};
 
 /// One instanced draw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,7 +50,10 @@ pub(crate) struct Plan {
         wgpu::TextureFormat,
         bool,
         eyelet_scene::LightingRate,
+        bool,
     )>,
+    /// The frame's item and light stamps the light sets were last chosen for.
+    lit_for: Option<(u64, u64)>,
 }
 
 impl Plan {
@@ -60,8 +68,11 @@ impl Plan {
     }
 
     /// Sorts `frame`'s items into draws for passes of the given shape and lighting rate
-    /// (part of every pipeline key); nothing to do when the frame's order stamp, the shape
-    /// and the rate are those of the last build.
+    /// (part of every pipeline key), with pipelines specialised for their light set where
+    /// `light_sets` allows; nothing to do when the frame's order stamp, the shape and the
+    /// rate are those of the last build, and only the light sets are chosen again when the
+    /// frame's item or light stamp changed.
+    #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
         frame: &GatheredFrame,
@@ -70,6 +81,7 @@ impl Plan {
         format: wgpu::TextureFormat,
         fragment_depth: bool,
         lighting: eyelet_scene::LightingRate,
+        light_sets: bool,
     ) {
         // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
         let shape = (
@@ -79,9 +91,14 @@ impl Plan {
             format,
             fragment_depth,
             lighting,
+            light_sets,
         );
         self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
         if !self.rebuilt {
+            let stamps = (frame.stamps.items, frame.stamps.lights);
+            if light_sets && self.lit_for != Some(stamps) {
+                self.choose_light_sets(frame);
+            }
             return;
         }
         self.built_for = Some(shape);
@@ -101,6 +118,34 @@ impl Plan {
                 count: run.count,
             });
         }
+        if light_sets {
+            self.choose_light_sets(frame);
+        } else {
+            self.lit_for = None;
+            self.collect_keys();
+        }
+    }
+
+    /// Gives each draw the pipeline specialised for the frame's lights where every one of
+    /// its instances is lit by all of them, the general one elsewhere: a pass over the
+    /// drawn items' light lists (at most [`LightSet::MAX`] entries each).
+    fn choose_light_sets(&mut self, frame: &GatheredFrame) {
+        self.lit_for = Some((frame.stamps.items, frame.stamps.lights));
+        let set = LightSet::of_frame(frame);
+        let order = &self.draw_order.items;
+        for b in &mut self.batches {
+            let all_lit = set.filter(|set| {
+                order[b.first as usize..(b.first + b.count) as usize]
+                    .iter()
+                    .all(|&i| set.lights(frame, &frame.items[i as usize]))
+            });
+            b.key = b.key.with_light_set(all_lit);
+        }
+        self.collect_keys();
+    }
+
+    /// The distinct keys of the draws.
+    fn collect_keys(&mut self) {
         self.keys.clear();
         for b in &self.batches {
             if !self.keys.contains(&b.key) {

@@ -44,7 +44,7 @@ use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
 pub use device::{Capabilities, GpuContext};
-pub use pipeline::{PipelineKey, shader_source};
+pub use pipeline::{LightSet, PipelineKey, shader_source};
 pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
@@ -141,6 +141,13 @@ pub struct RendererSettings {
     /// interpolated; `shaders/vertex_lighting.wgsl`). The reference renders either
     /// (`eyelet_reference::RenderSettings::lighting`).
     pub lighting: LightingRate,
+    /// Draws whose instances are all lit by every light of the frame (at most
+    /// [`LightSet::MAX`]) use pipelines specialised for those lights: no per-instance
+    /// light list, each light's kind a constant. The same equations in the same order, so
+    /// the image is the same; the cost is a pipeline built the first time a draw meets a
+    /// new set of light kinds. `false`: every draw walks its instances' light lists, and a
+    /// light that comes or goes never builds a pipeline.
+    pub specialise_lights: bool,
 }
 
 impl Default for RendererSettings {
@@ -152,6 +159,7 @@ impl Default for RendererSettings {
             wait_for_gpu: true,
             mipmaps: true,
             lighting: LightingRate::PerPixel,
+            specialise_lights: true,
         }
     }
 }
@@ -287,6 +295,7 @@ impl Renderer {
             targets.format,
             self.writes_fragment_depth(),
             self.settings.lighting,
+            self.settings.specialise_lights,
         );
         let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);
@@ -528,5 +537,12 @@ impl Renderer {
     #[must_use]
     pub fn pipeline_count(&self) -> usize {
         self.pipelines.len()
+    }
+
+    /// The distinct pipeline keys of the last frame's draws (which of them are specialised
+    /// for a [`LightSet`], for instance).
+    #[must_use]
+    pub fn pipeline_keys(&self) -> &[PipelineKey] {
+        &self.plan.keys
     }
 }

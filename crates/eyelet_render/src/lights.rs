@@ -3,7 +3,9 @@
 //! by the fragment stage from a read-only storage buffer that grows with the scene; and per
 //! instance slot a light list (a count, then indices into the array) in a buffer of its own.
 //!
-//! The number and kinds of lights are data: changing them never builds a pipeline. The lists
+//! The number and kinds of lights are data: changing them builds no pipeline, except where
+//! draws lit by all of the frame's lights use pipelines specialised for that light set
+//! ([`LightSet`](crate::LightSet), `RendererSettings::specialise_lights`). The lists
 //! are the gathered frame's ([`eyelet_scene::light_lists`]), so the reference renderer shades
 //! every item with exactly the same lights.
 

@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use eyelet_render::{EyeTextures, Renderer, RendererSettings};
+use eyelet_render::{EyeTextures, FrameStats, Renderer, RendererSettings};
 use eyelet_scene::*;
 use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DQuat, DVec3, Vec3};
@@ -124,17 +124,17 @@ fn moving_the_head_reorders_without_uploading_instances() {
     assert!(st.order_bytes > 0, "the draw order changed: {st:?}");
 }
 
-#[test]
-fn adding_or_removing_a_light_builds_no_pipeline() {
+/// Adds a spot light to the Phong shading scene, renders, removes it, renders; returns the
+/// stats of the three frames and the renderer.
+fn add_and_remove_a_spot_light(settings: RendererSettings) -> ([FrameStats; 3], Renderer) {
     let mut scene = test_scenes::shading(ShadingModel::Phong);
     let ctx = ctx();
-    let mut r = Renderer::new(ctx, RendererSettings::default());
+    let mut r = Renderer::new(ctx, settings);
     let eyes = EyeTextures::new(ctx, 32, 32, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
     let first = r
         .render(scene.frame(), &scene.assets(), eyes.targets())
         .unwrap()
         .clone();
-    assert!(first.pipelines_created > 0);
     let spot = scene.spot_light(
         DVec3::new(0.0, 1.6, 0.0),
         DVec3::new(0.0, 1.6, -5.0),
@@ -151,20 +151,51 @@ fn adding_or_removing_a_light_builds_no_pipeline() {
         .render(scene.frame(), &scene.assets(), eyes.targets())
         .unwrap()
         .clone();
-    assert_eq!(added.lights, first.lights + 1);
-    assert_eq!(
-        added.pipelines_created, 0,
-        "the first spot light built a pipeline"
-    );
     scene.world.despawn(spot);
     scene.update();
     let removed = r
         .render(scene.frame(), &scene.assets(), eyes.targets())
         .unwrap()
         .clone();
+    assert_eq!(added.lights, first.lights + 1);
     assert_eq!(removed.lights, first.lights);
+    ([first, added, removed], r)
+}
+
+#[test]
+fn adding_or_removing_a_light_builds_no_pipeline() {
+    let settings = RendererSettings {
+        specialise_lights: false,
+        ..RendererSettings::default()
+    };
+    let ([first, added, removed], r) = add_and_remove_a_spot_light(settings);
+    assert!(first.pipelines_created > 0);
+    assert_eq!(
+        added.pipelines_created, 0,
+        "the first spot light built a pipeline"
+    );
     assert_eq!(removed.pipelines_created, 0);
     assert_eq!(r.pipeline_count(), first.pipelines as usize);
+}
+
+#[test]
+fn with_specialised_pipelines_a_new_light_set_builds_its_pipelines_once() {
+    let ([first, added, removed], r) = add_and_remove_a_spot_light(RendererSettings::default());
+    assert!(first.pipelines_created > 0);
+    assert!(
+        r.pipeline_keys().iter().all(|k| k.light_set.is_some()),
+        "every draw of the shading scene is lit by all its lights: {:?}",
+        r.pipeline_keys()
+    );
+    assert_eq!(
+        added.pipelines_created, first.pipelines,
+        "the new light set (with the spot light) builds one pipeline per draw key"
+    );
+    assert_eq!(
+        removed.pipelines_created, 0,
+        "the light set without the spot light was built already"
+    );
+    assert_eq!(r.pipeline_count(), 2 * first.pipelines as usize);
 }
 
 #[test]

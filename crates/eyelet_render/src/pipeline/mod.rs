@@ -1,9 +1,12 @@
-//! Pipelines, cached by a [`PipelineKey`] of structural features only; light kinds and
-//! counts are data. The WGSL is `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl`
+//! Pipelines, cached by a [`PipelineKey`] of structural features; light kinds and counts
+//! are data, except in pipelines specialised for a draw lit by all of the frame's lights
+//! ([`LightSet`]). The WGSL is `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl`
 //! behind a short prelude written from the key (`source.rs`).
 
+mod light_set;
 mod source;
 
+pub use light_set::LightSet;
 pub use source::shader_source;
 
 use std::collections::HashMap;
@@ -51,6 +54,10 @@ pub struct PipelineKey {
     /// Lit per vertex (Gouraud): [`LightingRate::PerVertex`] for a lit model
     /// (`shaders/vertex_lighting.wgsl`); unlit pipelines are the same at either rate.
     pub vertex_lighting: bool,
+    /// The lights every instance of the draw is lit by, where the pipeline is specialised
+    /// for them (lights `0..N` of the frame, kinds known: no light list is read); `None`:
+    /// each instance's own light list. Always `None` for unlit pipelines.
+    pub light_set: Option<LightSet>,
 }
 
 impl PipelineKey {
@@ -77,6 +84,17 @@ impl PipelineKey {
             occlusion_mapped: features.occlusion_mapped,
             emissive_mapped: features.emissive_mapped,
             vertex_lighting: false,
+            light_set: None,
+        }
+    }
+
+    /// This key specialised for `set` (`None`: the general light loop); unlit pipelines
+    /// read no lights and stay general.
+    #[must_use]
+    pub fn with_light_set(self, set: Option<LightSet>) -> Self {
+        Self {
+            light_set: set.filter(|_| self.model != ShadingModel::Unlit),
+            ..self
         }
     }
 

@@ -3,13 +3,17 @@
 //! points, and each texture binding only where the key has that texture: the base colour in
 //! group 1; the normal, occlusion and emissive maps in group 2 at bindings 0/1, 2/3 and 4/5,
 //! texture then sampler); per-vertex pipelines ([`PipelineKey::vertex_lighting`]) also get
-//! `vertex_lighting.wgsl` and its varyings.
+//! `vertex_lighting.wgsl` and its varyings. `instance_lights` (and per vertex
+//! `instance_vertex_lights`) add the lights of an instance: its light list, or the
+//! [`LightSet`] the key is specialised for, unrolled.
 
 use std::fmt::Write as _;
 
 use eyelet_scene::DrawPass;
 
-use super::PipelineKey;
+use eyelet_shading::LightKind;
+
+use super::{LightSet, PipelineKey};
 
 const MESH_WGSL: &str = include_str!("../../../../shaders/mesh.wgsl");
 const LIGHTING_WGSL: &str = include_str!("../../../../shaders/lighting.wgsl");
@@ -58,6 +62,52 @@ fn map_function(
             "fn {name}(uv: vec2<f32>) -> {ty} {{ return {fallback}; }}"
         );
     }
+}
+
+/// Writes `fn {name}(acc: {ty}, {params}, slot: u32) -> {ty}`: `acc` with each light that
+/// shades instance `slot` added by `{add}(acc, {args}, light, kind)`, in list order. The
+/// general pipeline walks the slot's list in `light_lists`; one specialised for `set`
+/// adds the frame's lights `0..N` unrolled, each with its kind as a constant (so the
+/// driver drops the other kinds' branches), in the same order, hence the same sum.
+fn light_sum(
+    s: &mut String,
+    set: Option<&LightSet>,
+    name: &str,
+    ty: &str,
+    add: (&str, &str, &str),
+) {
+    let (add, params, args) = add;
+    let _ = writeln!(
+        s,
+        "fn {name}(acc: {ty}, {params}, slot: u32) -> {ty} {{\n    var sum = acc;"
+    );
+    match set {
+        None => {
+            let _ = writeln!(
+                s,
+                "    let stride = lights.count_stride.y;\n    \
+                 let base = slot * stride;\n    \
+                 let count = min(light_lists[base], stride - 1u);\n    \
+                 for (var k = 0u; k < count; k++) {{\n        \
+                 let light = lights.lights[light_lists[base + 1u + k]];\n        \
+                 sum = {add}(sum, {args}, light, light.kind.x);\n    }}"
+            );
+        }
+        Some(set) => {
+            for (k, kind) in set.kinds().enumerate() {
+                let kind = match kind {
+                    LightKind::Directional => "LIGHT_DIRECTIONAL",
+                    LightKind::Point => "LIGHT_POINT",
+                    LightKind::Spot => "LIGHT_SPOT",
+                };
+                let _ = writeln!(
+                    s,
+                    "    sum = {add}(sum, {args}, lights.lights[{k}], {kind});"
+                );
+            }
+        }
+    }
+    s.push_str("    return sum;\n}\n");
 }
 
 /// The WGSL source of the pipeline for `key`.
@@ -170,6 +220,31 @@ pub fn shader_source(key: &PipelineKey) -> String {
              return shade(SHADING_MODEL, s, n, v, in.position, in.instance);\n}\n",
         );
     }
+    let set = key.light_set.as_ref();
+    light_sum(
+        &mut s,
+        set,
+        "instance_lights",
+        "vec3<f32>",
+        (
+            "add_light",
+            "model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>",
+            "model, s, n, v, p",
+        ),
+    );
+    if key.vertex_lighting {
+        light_sum(
+            &mut s,
+            set,
+            "instance_vertex_lights",
+            "VertexLight",
+            (
+                "add_vertex_light",
+                "model: u32, inst: Instance, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>",
+                "model, inst, n, v, p",
+            ),
+        );
+    }
     if key.fragment_depth {
         s.push_str(
             "struct FragmentOutput {\n    @location(0) color: vec4<f32>,\n    \
@@ -256,6 +331,7 @@ pub fn shader_source(key: &PipelineKey) -> String {
 mod tests {
     use super::*;
     use eyelet_scene::{DrawFeatures, LightingRate, ShadingModel};
+    use eyelet_shading::LightKind;
 
     /// Every structural variant's WGSL parses and validates (no GPU needed), and declares
     /// exactly the textures and attributes its key has.
@@ -333,5 +409,115 @@ mod tests {
             }
         }
         assert_eq!(count, 4 * 3 * 1024);
+    }
+
+    /// The body of the generated `fn name` in `src`.
+    fn function<'a>(src: &'a str, name: &str) -> &'a str {
+        let start = src
+            .find(&format!("fn {name}("))
+            .unwrap_or_else(|| panic!("expected fn {name} in the WGSL"));
+        let len = src[start..].find("\n}\n").expect("the function's end");
+        &src[start..start + len]
+    }
+
+    /// A pipeline specialised for a light set validates at either lighting rate, reads no
+    /// light list, and adds exactly its lights in order with their kinds as constants; the
+    /// general one walks the slot's list with the light's own kind.
+    #[test]
+    fn light_set_variants_validate_and_unroll_their_lights() {
+        use LightKind::{Directional, Point, Spot};
+        let sets: [&[LightKind]; 5] = [
+            &[],
+            &[Directional],
+            &[Directional, Point, Spot],
+            &[Spot, Point],
+            &[
+                Directional,
+                Directional,
+                Point,
+                Point,
+                Point,
+                Spot,
+                Spot,
+                Spot,
+            ],
+        ];
+        for model in [
+            ShadingModel::Lambert,
+            ShadingModel::Phong,
+            ShadingModel::BlinnPhong,
+        ] {
+            for rate in [LightingRate::PerPixel, LightingRate::PerVertex] {
+                let features = DrawFeatures {
+                    model,
+                    double_sided: true,
+                    ..DrawFeatures::default()
+                };
+                let general =
+                    PipelineKey::new(&features, false, 1, wgpu::TextureFormat::Rgba8UnormSrgb)
+                        .with_lighting(rate);
+                for kinds in sets
+                    .iter()
+                    .map(|k| Some(LightSet::new(k).expect("at most 8")))
+                    .chain([None])
+                {
+                    let key = general.with_light_set(kinds);
+                    assert_eq!(key.light_set, kinds, "a lit model keeps its light set");
+                    let src = shader_source(&key);
+                    let module = naga::front::wgsl::parse_str(&src)
+                        .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+                    naga::valid::Validator::new(
+                        naga::valid::ValidationFlags::all(),
+                        naga::valid::Capabilities::MULTIVIEW,
+                    )
+                    .validate(&module)
+                    .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+                    let mut names = vec!["instance_lights"];
+                    if rate == LightingRate::PerVertex {
+                        names.push("instance_vertex_lights");
+                    }
+                    for name in names {
+                        let body = function(&src, name);
+                        match kinds {
+                            None => {
+                                assert!(body.contains("light_lists[base + 1u + k]"), "{body}");
+                                assert!(body.contains("light, light.kind.x)"), "{body}");
+                            }
+                            Some(set) => {
+                                assert!(
+                                    !body.contains("light_lists"),
+                                    "{key:?} reads a list: {body}"
+                                );
+                                let added: Vec<_> = body
+                                    .lines()
+                                    .filter(|l| l.contains("lights.lights["))
+                                    .collect();
+                                assert_eq!(added.len(), set.len(), "{body}");
+                                for (k, (line, kind)) in added.iter().zip(set.kinds()).enumerate() {
+                                    let constant =
+                                        ["LIGHT_DIRECTIONAL", "LIGHT_POINT", "LIGHT_SPOT"]
+                                            [kind.index() as usize];
+                                    assert!(
+                                        line.contains(&format!("lights.lights[{k}], {constant})")),
+                                        "light {k} should be added as a {kind:?}: {line}"
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let unlit = PipelineKey::new(
+            &DrawFeatures {
+                model: ShadingModel::Unlit,
+                ..DrawFeatures::default()
+            },
+            false,
+            1,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        )
+        .with_light_set(LightSet::new(&[Directional]));
+        assert_eq!(unlit.light_set, None, "an unlit pipeline reads no lights");
     }
 }
