@@ -8,7 +8,7 @@
 //! A draw whose instances are all lit by every light of the frame (up to
 //! [`LightSet::MAX`]) gets a pipeline specialised for that [`LightSet`]; the others walk
 //! each instance's light list. Light lists change only with the items or the lights, so the
-//! choice is made again only when the frame's item or light stamp changes.
+//! choice is made again only when the frame's light-list or light stamp changes.
 
 use eyelet_scene::{DrawMaps, DrawOrder, GatheredFrame, Handle, Mesh, Texture};
 
@@ -52,7 +52,7 @@ pub(crate) struct Plan {
         eyelet_scene::LightingRate,
         bool,
     )>,
-    /// The frame's item and light stamps the light sets were last chosen for.
+    /// The frame's light-list and light stamps the light sets were last chosen for.
     lit_for: Option<(u64, u64)>,
 }
 
@@ -71,7 +71,7 @@ impl Plan {
     /// (part of every pipeline key), with pipelines specialised for their light set where
     /// `light_sets` allows; nothing to do when the frame's order stamp, the shape and the
     /// rate are those of the last build, and only the light sets are chosen again when the
-    /// frame's item or light stamp changed.
+    /// frame's light-list or light stamp changed.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
@@ -95,7 +95,7 @@ impl Plan {
         );
         self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
         if !self.rebuilt {
-            let stamps = (frame.stamps.items, frame.stamps.lights);
+            let stamps = (frame.stamps.light_lists, frame.stamps.lights);
             if light_sets && self.lit_for != Some(stamps) {
                 self.choose_light_sets(frame);
             }
@@ -127,17 +127,23 @@ impl Plan {
     }
 
     /// Gives each draw the pipeline specialised for the frame's lights where every one of
-    /// its instances is lit by all of them, the general one elsewhere: a pass over the
-    /// drawn items' light lists (at most [`LightSet::MAX`] entries each).
+    /// its instances is lit by all of them, the general one elsewhere. One pass over the
+    /// items in memory order settles the common cases (every item lit by every light, or
+    /// none); only a frame with both visits the draws' items in draw order.
     fn choose_light_sets(&mut self, frame: &GatheredFrame) {
-        self.lit_for = Some((frame.stamps.items, frame.stamps.lights));
+        self.lit_for = Some((frame.stamps.light_lists, frame.stamps.lights));
         let set = LightSet::of_frame(frame);
+        let lit = set.map_or(0, |set| {
+            frame.items.iter().filter(|i| set.lights(frame, i)).count()
+        });
         let order = &self.draw_order.items;
         for b in &mut self.batches {
             let all_lit = set.filter(|set| {
-                order[b.first as usize..(b.first + b.count) as usize]
-                    .iter()
-                    .all(|&i| set.lights(frame, &frame.items[i as usize]))
+                lit == frame.items.len()
+                    || (lit > 0
+                        && order[b.first as usize..(b.first + b.count) as usize]
+                            .iter()
+                            .all(|&i| set.lights(frame, &frame.items[i as usize])))
             });
             b.key = b.key.with_light_set(all_lit);
         }

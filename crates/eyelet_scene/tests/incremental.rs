@@ -215,6 +215,11 @@ fn moving_one_of_100k_entities_restamps_only_its_item_on_the_next_frame() {
         before.stamps.order,
         "3 cm is within the depth slack"
     );
+    assert_eq!(
+        s.frame().stamps.light_lists,
+        before.stamps.light_lists,
+        "its light list (the sun alone) is unchanged, so the light-list stamp is kept"
+    );
     assert_same_as_rebuilt(&mut s, "one moved");
 }
 
@@ -328,6 +333,22 @@ fn a_light_moved_among_100k_entities_rewrites_the_lists_it_reaches() {
         near_corner > 0 && near_corner < 200,
         "{near_corner} reached"
     );
+    // The corner cube steps out of the lamp's reach (and back): only its list changes,
+    // which renews the light-list stamp.
+    let corner = s.entities[0];
+    for (dx, lights) in [(1.0, 1), (-1.0, 2)] {
+        let before = s.frame().stamps;
+        s.world.get_mut::<Transform>(corner).unwrap().translation.x += dx;
+        s.update();
+        let item = s.item(corner).unwrap();
+        assert_eq!(s.frame().lights_of(item).len(), lights, "moved by {dx} m");
+        assert!(!s.frame().changes.lights, "no light changed");
+        assert_ne!(
+            s.frame().stamps.light_lists,
+            before.light_lists,
+            "the corner cube's list changed (moved by {dx} m): a new light-list stamp"
+        );
+    }
     s.world.get_mut::<Transform>(lamp).unwrap().translation = DVec3::new(2.5, 4.0, -3.0);
     s.update();
     assert!(s.frame().changes.lights);

@@ -61,17 +61,20 @@ pub(super) struct Ctx<'a> {
     pub cap: usize,
 }
 
-/// Whether a frame's update changed any item's contents, and the draw order.
+/// Whether a frame's update changed any item's contents, the draw order, and any item's
+/// light list (an item that comes or goes counts).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Changed {
     pub content: bool,
     pub order: bool,
+    pub lists: bool,
 }
 
 impl Changed {
     pub fn or(&mut self, other: Changed) {
         self.content |= other.content;
         self.order |= other.order;
+        self.lists |= other.lists;
     }
 }
 
@@ -208,6 +211,7 @@ impl ItemMemory {
                     Changed {
                         content: true,
                         order: true,
+                        lists: true,
                     }
                 }
                 None => Changed::default(),
@@ -232,6 +236,7 @@ impl ItemMemory {
             return Changed {
                 content: true,
                 order: true,
+                lists: true,
             };
         };
         let old = &frame.items[p];
@@ -264,7 +269,11 @@ impl ItemMemory {
             frame.item_stamps[p] = stamp;
         }
         frame.items[p] = item;
-        Changed { content, order }
+        Changed {
+            content,
+            order,
+            lists: list_changed,
+        }
     }
 
     /// The fast path of [`visit`](Self::visit) for an entity whose item exists and that
@@ -337,7 +346,11 @@ impl ItemMemory {
         if content {
             frame.item_stamps[p] = stamp;
         }
-        Some(Changed { content, order })
+        Some(Changed {
+            content,
+            order,
+            lists: list_changed,
+        })
     }
 
     /// Recomputes the blended items' depths (exact every frame the head moves): `bounds`

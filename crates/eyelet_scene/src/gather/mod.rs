@@ -196,6 +196,9 @@ pub struct FrameStamps {
     /// New when the draw order may have changed: an item came, went, or changed its
     /// pass, features, mesh, texture or sort depth.
     pub order: u64,
+    /// New when some item's light list may have changed: its contents, or an item came or
+    /// went (a renderer that specialises draws by their light lists checks them again).
+    pub light_lists: u64,
     /// The stamp of the last time every item was rebuilt: every entry of
     /// [`GatheredFrame::item_stamps`] is at least this, and a renderer that last uploaded
     /// another base (another world's frames, or before a rebuild) compares every item.
@@ -525,6 +528,7 @@ fn gather_items(
                 store.remove(frame, slots, e);
                 changed.content = true;
                 changed.order = true;
+                changed.lists = true;
             }
             slots.free(e);
         }
@@ -539,6 +543,7 @@ fn gather_items(
         frame.stamps.base = stamp;
         changed.content = true;
         changed.order = true;
+        changed.lists = true;
     } else {
         let mut chunks = summary.contiguous_iter().expect("table components");
         let any = chunks.any(|(globals, mesh3d, material3d, visible, bounds)| {
@@ -567,6 +572,9 @@ fn gather_items(
     }
     if changed.order {
         frame.stamps.order = stamp;
+    }
+    if changed.lists {
+        frame.stamps.light_lists = stamp;
     }
     frame.render_origin = ctx.origin;
     frame.slots = slots.len();
