@@ -80,7 +80,7 @@ fn specialised_pipelines_draw_what_the_general_light_loop_draws() {
     kinds.update();
     scenes.push(kinds);
     let mut failures = Vec::new();
-    let mut specialised_draws = 0;
+    let mut mixed = false;
     for scene in &scenes {
         for rate in [LightingRate::PerPixel, LightingRate::PerVertex] {
             let (on, on_keys) = render_keys(scene, settings(true, rate));
@@ -90,7 +90,14 @@ fn specialised_pipelines_draw_what_the_general_light_loop_draws() {
                 "{} ({rate:?}): a pipeline was specialised with the setting off",
                 scene.name
             );
-            specialised_draws += on_keys.iter().filter(|&&s| s).count();
+            eprintln!("{} ({rate:?}): specialised draws {on_keys:?}", scene.name);
+            if !on_keys.contains(&true) {
+                failures.push(format!(
+                    "{} ({rate:?}): expected a draw lit by all the frame's lights to be                      specialised, got {on_keys:?}",
+                    scene.name
+                ));
+            }
+            mixed |= on_keys.contains(&true) && on_keys.contains(&false);
             for eye in 0..2 {
                 let (a, b) = (&on[eye].rgba8, &off[eye].rgba8);
                 let (db, max) = (psnr(a, b), max_difference(a, b));
@@ -110,10 +117,8 @@ fn specialised_pipelines_draw_what_the_general_light_loop_draws() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
     assert!(
-        specialised_draws >= scenes.len(),
-        "expected every scene to have a specialised draw at both rates, got {specialised_draws} \
-         for {} scenes",
-        scenes.len()
+        mixed,
+        "expected a frame with specialised and general draws (the 7 lights' short ranges)"
     );
 }
 
