@@ -18,7 +18,7 @@ struct VertexLight {
     specular: vec3<f32>,
 };
 
-// `acc` plus the light `light` (of kind `kind`, as `incident`) gives a vertex at `p` with
+// `acc` plus what `light` (of kind `kind`, as in `incident`) gives a vertex at `p` with
 // unit (or zero) normal `n`, seen from unit (or zero) `v`.
 fn add_vertex_light(acc: VertexLight, model: u32, inst: Instance, n: vec3<f32>, v: vec3<f32>, p: vec3<f32>, light: Light, kind: u32) -> VertexLight {
     var out = acc;
