@@ -83,7 +83,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     s.kd = inst.base_color.rgb * base.rgb;
     s.ks = inst.ks_cutoff.xyz;
     s.ns = inst.ka_ns.w;
-    s.emissive = inst.emissive_normal_scale.xyz * emissive_texel;
+    s.emissive = inst.emissive.xyz * emissive_texel;
     let view = views.eyes[in.eye];
     let v = view.position_exposure.xyz - in.position;
     // `shade` per pixel; per vertex the interpolated light (vertex_lighting.wgsl).

@@ -1,10 +1,10 @@
-// The mesh vertex stage: per-eye view-projection uniforms, per-instance placement read from
-// a storage buffer through the batch's draw-order list, clip position and varyings.
+// The mesh vertex stage: per-eye view-projection uniforms, per-instance placement fetched as
+// instance-rate vertex attributes in draw order (`Placement`), clip position and varyings.
 //
 // `eyelet_render::pipeline` prepends the structural features (the `VertexInput` struct with
 // the attributes the pipeline has, `with_uv_color`, `with_tangent` and the
-// `vs_main` entry point, which passes `@builtin(view_index)` in a multiview pass and 0 in a
-// one-eye pass), then appends lighting.wgsl and fragment.wgsl. In a normal-mapped pipeline
+// `vs_main` entry point, which passes its `Placement` and `@builtin(view_index)` in a
+// multiview pass and 0 in a one-eye pass), then appends lighting.wgsl and fragment.wgsl. In a normal-mapped pipeline
 // it also replaces the TANGENT_VARYING line below with the tangent varying (xyz in
 // render-origin space, unnormalized; w the handedness, negated under a mirroring placement).
 
@@ -21,30 +21,39 @@ struct Views {
     eyes: array<View, 2>,
 };
 
-// One draw item's slot: its placement and material numbers (its lights are the slot's list
-// in `light_lists`).
-//
-// 128 bytes: the placement, and no normal matrix: it is built here from the placement's
-// columns (`normal_from_local`). A vec4 of further per-material numbers goes
-// at the end (the GPU side of `eyelet_render::upload`'s `GpuInstance` follows this).
+// One draw item's slot: its material numbers (its placement comes as vertex attributes, in
+// `Placement`; its lights are the slot's list in `light_lists`). 80 bytes (the GPU side of
+// `eyelet_render::upload`'s `GpuInstance` follows this).
 struct Instance {
-    // Local to render-origin-relative space.
-    origin_from_local: mat4x4<f32>,
     // kD and alpha, linear.
     base_color: vec4<f32>,
     // kA, and ns in w.
     ka_ns: vec4<f32>,
     // kS, and the alpha-mask cutoff in w.
     ks_cutoff: vec4<f32>,
-    // Emitted radiance; w: the signed normal scale `k` (see `normal_from_local`).
-    emissive_normal_scale: vec4<f32>,
+    // Emitted radiance; w unused.
+    emissive: vec4<f32>,
     // x: the normal map's scale; y: the occlusion map's strength; zw unused.
     maps: vec4<f32>,
 };
 
+// One draw position's placement, an instance-rate vertex buffer written in draw order (the
+// GPU side of `eyelet_render::upload`'s `GpuPlacement`, 56 bytes), so the vertex stage
+// fetches it as the bare-wgpu floor does, with no storage read through an order list.
+struct Placement {
+    // Local to render-origin-relative space: the linear part's columns and the
+    // translation; x's w is the signed normal scale `k` (see `normal_from_local`).
+    @location(5) x_k: vec4<f32>,
+    @location(6) y: vec3<f32>,
+    @location(7) z: vec3<f32>,
+    @location(8) t: vec3<f32>,
+    // The instance slot (index into `instances` and, by stride, `light_lists`); bit 31 set:
+    // the linear part is conformal (a uniform scale times a rotation, perhaps mirrored).
+    @location(9) slot_conformal: u32,
+};
+
 @group(0) @binding(0) var<uniform> views: Views;
 @group(0) @binding(2) var<storage, read> instances: array<Instance>;
-@group(0) @binding(3) var<storage, read> draw_order: array<u32>;
 
 struct VertexOutput {
     @builtin(position) clip: vec4<f32>,
@@ -64,30 +73,42 @@ struct VertexOutput {
     // (eyelet_render::pipeline, vertex_lighting.wgsl).
 };
 
-// The normal matrix of the linear part M (columns a, b, c), up to a positive factor: the
-// cofactor matrix of k·M, (kb × kc, kc × ka, ka × kb), is k²·det(M)·M⁻ᵀ. `k` = sign(det M) /
-// (M's longest column), from the f64 placement: the scaled columns are at most unit length,
-// so the cofactors neither overflow nor vanish (for axes within ~1e18 of each other in
-// length), the sign turns
-// a mirroring placement's normals outwards, and k = 0 (a singular placement) gives the zero
-// normal. The fragment stage normalizes, so the factor never shows.
-fn normal_from_local(m: mat4x4<f32>, k: f32) -> mat3x3<f32> {
+// The normal matrix of the linear part M (columns a, b, c), up to a positive factor.
+// Conformal (M = s·R, R orthogonal, mirrored or not): M⁻ᵀ = M / s², so M itself, the
+// common case's three multiply-adds per component. Otherwise the cofactor matrix of k·M,
+// (kb × kc, kc × ka, ka × kb), which is k²·det(M)·M⁻ᵀ. `k` = sign(det M) / (M's longest
+// column), from the f64 placement: the scaled columns are at most unit length, so the
+// cofactors neither overflow nor vanish (for axes within ~1e18 of each other in length), the
+// sign turns a mirroring placement's normals outwards, and k = 0 (a singular placement)
+// gives the zero normal. The fragment stage normalizes, so the factor never shows.
+fn normal_from_local(m: mat3x3<f32>, k: f32, conformal: bool) -> mat3x3<f32> {
+    if conformal {
+        return m;
+    }
     let s = abs(k);
-    let a = m[0].xyz * s;
-    let b = m[1].xyz * s;
-    let c = m[2].xyz * s;
+    let a = m[0] * s;
+    let b = m[1] * s;
+    let c = m[2] * s;
     return mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b)) * sign(k);
 }
 
-fn vertex(in: VertexInput, instance_index: u32, eye: u32) -> VertexOutput {
-    let slot = draw_order[instance_index];
-    let inst = instances[slot];
-    let p = inst.origin_from_local * vec4<f32>(in.position, 1.0);
+fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
+    let slot = place.slot_conformal & 0x7fffffffu;
+    let conformal = (place.slot_conformal & 0x80000000u) != 0u;
+    // `mat4 × p`, as the engine always computed it (see `GpuInstance` in upload).
+    let model = mat4x4<f32>(
+        vec4<f32>(place.x_k.xyz, 0.0),
+        vec4<f32>(place.y, 0.0),
+        vec4<f32>(place.z, 0.0),
+        vec4<f32>(place.t, 1.0),
+    );
+    let linear = mat3x3<f32>(place.x_k.xyz, place.y, place.z);
+    let p = model * vec4<f32>(in.position, 1.0);
     var out: VertexOutput;
     out.clip = views.eyes[eye].clip_from_origin * p;
     out.position = p.xyz;
-    out.normal = normal_from_local(inst.origin_from_local, inst.emissive_normal_scale.w) * in.normal;
+    out.normal = normal_from_local(linear, place.x_k.w, conformal) * in.normal;
     out.instance = slot;
     out.eye = eye;
-    return with_tangent(with_uv_color(out, in), in, inst);
+    return with_tangent(with_uv_color(out, in), in, linear);
 }

@@ -190,6 +190,9 @@ fn pass(
                 };
                 set(tangents);
             }
+            // The placements in draw order, after the mesh's attributes (the pipeline's
+            // instance-rate buffer).
+            set(&input.scene.placements.buffer);
             rp.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             bound_mesh = Some(b.mesh);
         }

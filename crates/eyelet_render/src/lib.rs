@@ -49,7 +49,7 @@ pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
 pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
-pub use upload::{GpuBytes, INSTANCE_SIZE};
+pub use upload::{GpuBytes, INSTANCE_SIZE, PLACEMENT_SIZE};
 
 /// Why the renderer could not set up or draw a frame.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -465,11 +465,11 @@ impl Renderer {
         up.instances = self
             .scene
             .upload_instances(&self.ctx, layouts, frame, assets);
-        if self.plan.rebuilt {
-            up.order = self
-                .scene
-                .upload_order(&self.ctx, layouts, self.plan.order());
-        }
+        let placed = self
+            .scene
+            .upload_placements(&self.ctx, self.plan.order(), self.plan.rebuilt);
+        up.instances.instances += placed.moved;
+        up.order = placed.order;
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
         self.scene.upload_views(&self.ctx, frame);
         up

@@ -20,9 +20,13 @@ struct Kept {
 
 impl Kept {
     fn new(size: u32) -> Self {
+        Self::with(size, RendererSettings::default())
+    }
+
+    fn with(size: u32, settings: RendererSettings) -> Self {
         let ctx = ctx();
         Self {
-            renderer: Renderer::new(ctx, RendererSettings::default()),
+            renderer: Renderer::new(ctx, settings),
             eyes: EyeTextures::new(ctx, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)
                 .expect("eye textures"),
         }
@@ -177,6 +181,7 @@ fn uploads_are_in_proportion_to_what_changed() {
     let mut kept = Kept::new(32);
     kept.render(&mut s);
     let slot = eyelet_render::INSTANCE_SIZE;
+    let placement = eyelet_render::PLACEMENT_SIZE;
 
     // Move one cube.
     let (one, _) = s
@@ -188,8 +193,9 @@ fn uploads_are_in_proportion_to_what_changed() {
     s.world.get_mut::<Transform>(one).unwrap().translation.x += 0.05;
     let st = kept.render(&mut s);
     assert_eq!(
-        st.instance_bytes, slot,
-        "moving one entity writes one slot: {st:?}"
+        (st.instance_bytes, st.order_bytes),
+        (placement, 0),
+        "moving one entity writes its placement at its draw position: {st:?}"
     );
     assert_eq!(st.light_list_bytes + st.light_bytes, 0, "{st:?}");
 
@@ -332,10 +338,14 @@ fn an_entity_moved_into_more_lights_than_the_list_stride_holds_widens_every_list
         3 * stride,
         "the wider stride rewrites every slot's list: {st:?}"
     );
-    assert_eq!(
-        st.instance_bytes,
-        eyelet_render::INSTANCE_SIZE,
-        "only the moved cube's instance is written: {st:?}"
+    // The moved cube's placement, at its draw position, or (the move brought it nearer
+    // than the other cube) at the two positions whose slot the re-sort swapped.
+    let placement = eyelet_render::PLACEMENT_SIZE;
+    let placed = st.instance_bytes + st.order_bytes;
+    assert!(
+        placed == placement || (st.instance_bytes == 0 && placed == 2 * placement),
+        "only the moved cube's placement is written (with the cube it swapped places with): \
+         {st:?}"
     );
     assert_matches_reference(&kept, &s, "moved into the lamps", &Thresholds::default());
     let mut fresh = Kept::new(SIZE);
@@ -399,4 +409,137 @@ fn coplanar_surfaces_resolve_alike_in_both_renderers() {
         ..Thresholds::default()
     };
     assert_matches_reference(&kept, &s, "decal on a wall", &t);
+}
+
+/// Asserts the kept renderer's eyes are those of a fresh renderer (same settings) drawing the
+/// scene's current frame: what the kept one wrote in proportion to what changed left it
+/// holding the same data as a full upload.
+fn assert_same_as_fresh(kept: &Kept, s: &TestScene, settings: RendererSettings, step: &str) {
+    let mut fresh = Kept::with(SIZE, settings);
+    fresh
+        .renderer
+        .render(s.frame(), &s.assets(), fresh.eyes.targets())
+        .unwrap();
+    for (eye, (a, b)) in kept.images().iter().zip(&fresh.images()).enumerate() {
+        let d = max_difference(&a.rgba8, &b.rgba8);
+        assert_eq!(
+            d, 0,
+            "{step}, eye {eye}: the kept renderer differs from a fresh one by {d}/255"
+        );
+    }
+}
+
+#[test]
+fn moves_reorders_churn_and_despawns_draw_as_a_fresh_renderer_draws_them() {
+    for settings in [two_pass(), force_multiview()] {
+        let mut s = test_scenes::cubes(216, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
+        let mut kept = Kept::with(SIZE, settings);
+        let first = kept.render(&mut s);
+        let mode = if first.multiview {
+            "multiview"
+        } else {
+            "two passes"
+        };
+        eprintln!("{mode}: {} cubes drawn", first.instances);
+        assert_same_as_fresh(&kept, &s, settings, "first frame");
+        let cubes: Vec<Entity> = s
+            .world
+            .query_filtered::<Entity, With<Mesh3d>>()
+            .iter(&s.world)
+            .collect();
+
+        // Small moves that keep the order: each writes its placement at its position.
+        let nudged: Vec<Entity> = cubes.iter().copied().step_by(11).collect();
+        for &e in &nudged {
+            s.world.get_mut::<Transform>(e).unwrap().translation.y += 0.02;
+        }
+        let st = kept.render(&mut s);
+        assert_eq!(
+            (st.instance_bytes, st.order_bytes),
+            (nudged.len() as u64 * eyelet_render::PLACEMENT_SIZE, 0),
+            "{mode}: each nudged cube writes its placement, in place: {st:?}"
+        );
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, nudged"));
+
+        // Placements of every normal path: conformal, mirrored, non-uniform (these move
+        // the bounds, so the order may change too).
+        for (i, &e) in cubes.iter().enumerate().step_by(7) {
+            let mut t = s.world.get_mut::<Transform>(e).unwrap();
+            t.rotation = DQuat::from_rotation_y(0.3 * i as f64);
+            t.scale = match i % 4 {
+                0 => DVec3::splat(1.2),
+                1 => DVec3::new(-1.0, 1.0, 1.0),
+                2 => DVec3::new(1.5, 0.5, 1.0),
+                _ => DVec3::new(0.7, -0.7, 0.7),
+            };
+        }
+        let st = kept.render(&mut s);
+        assert!(
+            st.instance_bytes + st.order_bytes > 0,
+            "{mode}: the moves wrote placements: {st:?}"
+        );
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, turned and scaled"));
+
+        // A reorder alone: the head turns, no entity moves.
+        *s.world.resource_mut::<StereoView>() = StereoView::from_head(
+            DVec3::new(0.4, 1.6, -1.0),
+            DQuat::from_rotation_y(0.2),
+            0.063,
+            Fov::symmetric(1.2, 1.2),
+        );
+        let st = kept.render(&mut s);
+        assert_eq!(st.instance_bytes, 0, "{mode}: a turn moves nothing: {st:?}");
+        assert!(st.order_bytes > 0, "{mode}: the turn reordered: {st:?}");
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, reordered"));
+
+        // Churn: a few despawned, as many spawned (into the freed slots), some moved.
+        let mesh = s.mesh(Mesh::cube(0.25));
+        let m = s.material(blinn(Vec3::new(0.2, 0.9, 0.3)));
+        for (i, &e) in cubes.iter().enumerate().skip(3).step_by(19) {
+            s.world.despawn(e);
+            let x = (i % 6) as f64 * 0.5 - 1.5;
+            s.spawn(mesh, m, Transform::from_xyz(x, 1.6, -6.0 - (i % 5) as f64));
+        }
+        for &e in cubes.iter().skip(5).step_by(23) {
+            if let Some(mut t) = s.world.get_mut::<Transform>(e) {
+                t.translation.z += 0.7;
+            }
+        }
+        kept.render(&mut s);
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, churn"));
+
+        // Despawns: the order shrinks.
+        for &e in cubes.iter().skip(1).step_by(2) {
+            if s.world.get_entity(e).is_ok() {
+                s.world.despawn(e);
+            }
+        }
+        let st = kept.render(&mut s);
+        assert!(
+            st.instances < first.instances,
+            "{mode}: fewer drawn: {st:?}"
+        );
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, despawned"));
+
+        // Growth past the buffers' size: many spawned at once.
+        for i in 0..400 {
+            let t = Transform::from_xyz(
+                (i % 20) as f64 * 0.3 - 3.0,
+                0.4 + (i / 20) as f64 * 0.15,
+                -9.0,
+            );
+            s.spawn(mesh, m, t);
+        }
+        let st = kept.render(&mut s);
+        assert!(st.instances > first.instances, "{mode}: more drawn: {st:?}");
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, grown"));
+
+        // Nothing changed: nothing uploaded.
+        let st = kept.render(&mut s);
+        assert_eq!(
+            (st.bytes_uploaded, st.order_bytes),
+            (0, 0),
+            "{mode}: an unchanged frame uploads nothing: {st:?}"
+        );
+    }
 }

@@ -14,7 +14,7 @@ use eyelet_scene::{DrawFeatures, DrawPass, LightingRate, ShadingModel};
 use crate::GpuContext;
 use crate::lights::LIGHTS_MIN_SIZE;
 use crate::targets::DEPTH_FORMAT;
-use crate::upload::{INSTANCE_SIZE, VIEWS_SIZE};
+use crate::upload::{INSTANCE_SIZE, PLACEMENT_SIZE, VIEWS_SIZE};
 
 /// What a pipeline depends on: the structural features of a draw and of the pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -113,7 +113,7 @@ impl PipelineKey {
 
 /// The bind group layouts every pipeline shares.
 pub(crate) struct Layouts {
-    /// Group 0: views (dynamic offset), lights, instances, draw order.
+    /// Group 0: views (dynamic offset), lights, instances (material numbers), light lists.
     pub frame: wgpu::BindGroupLayout,
     /// Group 1: the base-colour texture and its sampler (textured pipelines only).
     pub texture: wgpu::BindGroupLayout,
@@ -163,7 +163,7 @@ impl Layouts {
                 // Lights and light lists: the vertex stage reads them in per-vertex pipelines.
                 entry(1, vf, storage(LIGHTS_MIN_SIZE)),
                 entry(2, vf, storage(INSTANCE_SIZE)),
-                entry(3, wgpu::ShaderStages::VERTEX, storage(4)),
+                // (Binding 3, the draw-order list, is gone: placements are vertex attributes.)
                 entry(4, vf, storage(4)),
             ],
         });
@@ -252,6 +252,13 @@ const UV: [wgpu::VertexAttribute; 1] = attribute(2, wgpu::VertexFormat::Float32x
 const COLOR: [wgpu::VertexAttribute; 1] = attribute(3, wgpu::VertexFormat::Float32x4);
 const TANGENT: [wgpu::VertexAttribute; 1] = attribute(4, wgpu::VertexFormat::Float32x4);
 
+/// The placement in draw order (`Placement` in shaders/mesh.wgsl, `GpuPlacement` in upload):
+/// the linear part's x column with the normal scale, its y and z columns, the translation,
+/// and the slot (bit 31: conformal).
+const PLACEMENT: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    5 => Float32x4, 6 => Float32x3, 7 => Float32x3, 8 => Float32x3, 9 => Uint32
+];
+
 fn buffer(stride: u64, attributes: &[wgpu::VertexAttribute]) -> wgpu::VertexBufferLayout<'_> {
     wgpu::VertexBufferLayout {
         array_stride: stride,
@@ -276,6 +283,12 @@ fn create(device: &wgpu::Device, layouts: &Layouts, key: &PipelineKey) -> wgpu::
     if key.normal_mapped {
         buffers.push(Some(buffer(16, &TANGENT)));
     }
+    // Last, after however many mesh attributes the key has (encode binds it there).
+    buffers.push(Some(wgpu::VertexBufferLayout {
+        array_stride: PLACEMENT_SIZE,
+        step_mode: wgpu::VertexStepMode::Instance,
+        attributes: &PLACEMENT,
+    }));
     let blend = key.pass == DrawPass::Blend;
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("eyelet mesh"),

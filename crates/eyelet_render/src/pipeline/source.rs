@@ -81,16 +81,15 @@ pub fn shader_source(key: &PipelineKey) -> String {
         let handedness = if key.mirrored { "-1.0" } else { "1.0" };
         let _ = writeln!(
             s,
-            "fn with_tangent(out: VertexOutput, in: VertexInput, inst: Instance) -> VertexOutput {{\n    \
+            "fn with_tangent(out: VertexOutput, in: VertexInput, m: mat3x3<f32>) -> VertexOutput {{\n    \
              var o = out;\n    \
-             let m = inst.origin_from_local;\n    \
-             o.tangent = vec4<f32>(mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz) * in.tangent.xyz, \
+             o.tangent = vec4<f32>(m * in.tangent.xyz, \
              in.tangent.w * {handedness});\n    return o;\n}}\n\
              fn fragment_tangent(in: VertexOutput) -> vec4<f32> {{ return in.tangent; }}"
         );
     } else {
         s.push_str(
-            "fn with_tangent(out: VertexOutput, in: VertexInput, inst: Instance) -> VertexOutput \
+            "fn with_tangent(out: VertexOutput, in: VertexInput, m: mat3x3<f32>) -> VertexOutput \
              { return out; }\n\
              fn fragment_tangent(in: VertexOutput) -> vec4<f32> { return vec4<f32>(0.0); }\n",
         );
@@ -146,15 +145,15 @@ pub fn shader_source(key: &PipelineKey) -> String {
     if key.multiview {
         let _ = writeln!(
             s,
-            "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32, \
+            "@vertex\nfn vs_main(in: VertexInput, place: Placement, \
              @builtin(view_index) view: u32) -> VertexOutput {{\n    \
-             return {lit}vertex(in, instance, view){lit_end};\n}}"
+             return {lit}vertex(in, place, view){lit_end};\n}}"
         );
     } else {
         let _ = writeln!(
             s,
-            "@vertex\nfn vs_main(in: VertexInput, @builtin(instance_index) instance: u32) \
-             -> VertexOutput {{\n    return {lit}vertex(in, instance, 0u){lit_end};\n}}"
+            "@vertex\nfn vs_main(in: VertexInput, place: Placement) \
+             -> VertexOutput {{\n    return {lit}vertex(in, place, 0u){lit_end};\n}}"
         );
     }
     if key.vertex_lighting {

@@ -11,65 +11,38 @@
 //! [`DrawItem::slot`]: eyelet_scene::DrawItem::slot
 
 use bytemuck::{Pod, Zeroable};
-use eyelet_scene::{GatheredFrame, SceneAssets};
+use eyelet_scene::{GatheredFrame, Handle, Material, SceneAssets};
 
 use super::SceneBuffers;
+use super::placements::{GpuPlacement, placement};
 use crate::GpuContext;
 use crate::lights::{list_stride, pack_list};
 use crate::pipeline::Layouts;
 
-/// One instance as `shaders/mesh.wgsl` reads it (std430), 144 bytes: the placement and the
-/// material numbers. There is no normal matrix: the vertex stage builds it from the
-/// placement's columns (their cofactors, see [`normal_scale`]), which saves 48 of the 176
-/// bytes it took. (The three rows of the 3 × 4 affine part would save 16 more, but lavapipe's
-/// forced multiview then drops a triangle in the right eye of `inside_view`: the rounding
-/// of `dot(row, p)` differs from `mat4 × p`'s and the driver's multiview clipping bug,
-/// `Capabilities::multiview_broken`, shows; `mat4 × p` is what the engine always computed.)
+/// One instance slot's material numbers as `shaders/mesh.wgsl` reads them (std430), 80
+/// bytes. The placement is not here: it is an instance-rate vertex attribute in draw order
+/// ([`GpuPlacement`](super::placements::GpuPlacement)), which the fragment stage does not
+/// read; the slot reaches the fragment stage as a flat varying.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuInstance {
-    pub origin_from_local: [[f32; 4]; 4],
     pub base_color: [f32; 4],
     pub ka_ns: [f32; 4],
     pub ks_cutoff: [f32; 4],
-    /// Emitted radiance; w: [`normal_scale`].
-    pub emissive_normal_scale: [f32; 4],
+    /// Emitted radiance; w unused.
+    pub emissive: [f32; 4],
     /// x: the normal map's scale; y: the occlusion strength; zw unused.
     pub maps: [f32; 4],
 }
 
-/// What the vertex stage scales the linear part by before taking its cofactors, signed:
-/// the cofactor matrix of `k·M` is `k²·det(M)·M⁻ᵀ`, so with `k = 1 / (the longest column)`
-/// it is the normal matrix `M⁻ᵀ` times a positive factor for every representable scale
-/// (unscaled, the cofactors of a 1e20 scale would overflow f32; products of the scaled
-/// columns stay normal f32 while the shortest column is within ~1e18 of the longest), and
-/// the sign of `det(M)` (taken from the f64 normal matrix) turns it the right way for a
-/// mirroring placement. 0 where the placement is singular (the f64 normal matrix is zero):
-/// a zero normal, as before.
-fn normal_scale(normal_from_local: &glam::DMat3, origin_from_local: glam::Mat4) -> f32 {
-    let det = normal_from_local.determinant();
-    // One square root, of the longest squared length: the root is monotonic and correctly
-    // rounded, so this is the longest of the three lengths, bit for bit.
-    let m = origin_from_local;
-    let longest = [m.x_axis, m.y_axis, m.z_axis]
-        .iter()
-        .map(|c| c.truncate().as_dvec3().length_squared())
-        .fold(0.0, f64::max)
-        .sqrt();
-    if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
-        return 0.0;
-    }
-    (det.signum() / longest) as f32
-}
-
-/// The bytes one instance slot takes in the instance buffer (placement and material
-/// numbers): what moving one entity uploads.
+/// The bytes one instance slot takes in the instance buffer (material numbers): what a
+/// material edit uploads per slot that uses it.
 pub const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
 
 /// Bytes written by [`SceneBuffers::upload_instances`], by kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(crate) struct InstanceBytes {
-    /// Instance slots (placement and material numbers).
+    /// Instance slots (material numbers).
     pub instances: u64,
     /// Light-list slots.
     pub light_lists: u64,
@@ -82,6 +55,15 @@ pub(crate) struct SlotShadow {
     pub instances: Vec<GpuInstance>,
     /// Whether `instances[slot]` is what the GPU holds (false: write it when next drawn).
     pub instance_known: Vec<bool>,
+    /// The material and alpha cutoff (bits) `instances[slot]` was packed from: a stamped
+    /// item with the same ones, under an unchanged material store, skips the packing.
+    material_of: Vec<Option<(Handle<Material>, u32)>>,
+    /// Each slot's placement as last computed (the placement buffer, by position, is
+    /// written from these).
+    pub placements: Vec<GpuPlacement>,
+    /// The slots whose placement changed in the last [`upload_instances`]
+    /// (SceneBuffers::upload_instances).
+    pub moved: Vec<u32>,
     /// `stride` words per slot.
     pub lists: Vec<u32>,
     pub list_known: Vec<bool>,
@@ -136,6 +118,7 @@ impl SceneBuffers {
             ..frame.stamps
         };
         let seen = Some((stamps, assets.materials.stamp()));
+        self.shadow.moved.clear();
         if self.shadow.seen == seen {
             return InstanceBytes::default();
         }
@@ -212,6 +195,8 @@ impl SceneBuffers {
         shadow.seen = seen;
         shadow.instances.resize(slots, GpuInstance::default());
         shadow.instance_known.resize(slots, false);
+        shadow.material_of.resize(slots, None);
+        shadow.placements.resize(slots, GpuPlacement::default());
         shadow.list_known.resize(slots, false);
         shadow.lists.resize(slots * stride as usize, 0);
 
@@ -239,25 +224,34 @@ impl SceneBuffers {
                 return Err(Outgrown);
             }
             let slot = item.slot as usize;
-            let Some(m) = assets.materials.get(item.material) else {
-                continue;
-            };
-            let origin_from_local = item.origin_from_local(frame.render_origin);
-            let instance = GpuInstance {
-                origin_from_local: origin_from_local.to_cols_array_2d(),
-                base_color: m.base_color.to_array(),
-                ka_ns: m.ka.extend(m.ns).to_array(),
-                ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
-                emissive_normal_scale: m
-                    .emissive
-                    .extend(normal_scale(&item.normal_from_local, origin_from_local))
-                    .to_array(),
-                maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
-            };
-            if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
-                shadow.instances[slot] = instance;
-                shadow.instance_known[slot] = true;
-                shadow.dirty_instances.push(item.slot);
+            let p = placement(item, frame.render_origin);
+            if shadow.placements[slot] != p {
+                shadow.placements[slot] = p;
+                shadow.moved.push(item.slot);
+            }
+            // Under the same material store (`since`), the same material and cutoff pack
+            // the same numbers: a moved entity skips them.
+            let material = (item.material, item.alpha_cutoff.to_bits());
+            if !(since.is_some()
+                && shadow.instance_known[slot]
+                && shadow.material_of[slot] == Some(material))
+            {
+                let Some(m) = assets.materials.get(item.material) else {
+                    continue;
+                };
+                let instance = GpuInstance {
+                    base_color: m.base_color.to_array(),
+                    ka_ns: m.ka.extend(m.ns).to_array(),
+                    ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
+                    emissive: m.emissive.extend(0.0).to_array(),
+                    maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
+                };
+                shadow.material_of[slot] = Some(material);
+                if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
+                    shadow.instances[slot] = instance;
+                    shadow.instance_known[slot] = true;
+                    shadow.dirty_instances.push(item.slot);
+                }
             }
             pack_list(frame, item, stride, &mut shadow.list);
             let at = slot * words..(slot + 1) * words;
@@ -292,37 +286,15 @@ impl SceneBuffers {
         });
         Ok(bytes)
     }
-
-    /// Writes the draw-order list (instance slots, draw by draw) if it differs from the last
-    /// one; returns the bytes written.
-    pub fn upload_order(&mut self, ctx: &GpuContext, layouts: &Layouts, order: &[u32]) -> u64 {
-        if order == self.last_order.as_slice() {
-            return 0;
-        }
-        let bytes: &[u8] = bytemuck::cast_slice(order);
-        if self
-            .order
-            .reserve(&ctx.device, bytes.len() as u64, &mut self.tally)
-        {
-            self.rebind(ctx, layouts);
-        }
-        if !bytes.is_empty() {
-            ctx.queue.write_buffer(&self.order.buffer, 0, bytes);
-        }
-        self.last_order.clear();
-        self.last_order.extend_from_slice(order);
-        bytes.len() as u64
-    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{GpuInstance, normal_scale, runs};
-    use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+    use super::{GpuInstance, runs};
 
     #[test]
-    fn the_instance_is_144_bytes_as_the_wgsl_struct() {
-        assert_eq!(std::mem::size_of::<GpuInstance>(), 144);
+    fn the_instance_is_80_bytes_as_the_wgsl_struct() {
+        assert_eq!(std::mem::size_of::<GpuInstance>(), 80);
         let key = crate::pipeline::PipelineKey::new(
             &eyelet_scene::DrawFeatures {
                 pass: eyelet_scene::DrawPass::Opaque,
@@ -346,56 +318,7 @@ mod tests {
             .iter()
             .find(|(_, t)| t.name.as_deref() == Some("Instance"))
             .expect("mesh.wgsl declares Instance");
-        assert_eq!(layouter[handle].size, 144, "WGSL Instance size");
-    }
-
-    /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written
-    /// out here in f32 as the shader evaluates it.
-    fn cofactor_normal(m: glam::Mat4, k: f32, n: Vec3) -> Vec3 {
-        let s = k.abs();
-        let (a, b, c) = (
-            m.x_axis.truncate() * s,
-            m.y_axis.truncate() * s,
-            m.z_axis.truncate() * s,
-        );
-        (b.cross(c) * n.x + c.cross(a) * n.y + a.cross(b) * n.z)
-            * k.signum()
-            * (k != 0.0) as u8 as f32
-    }
-
-    #[test]
-    fn cofactors_scaled_by_the_normal_scale_give_the_normal_matrix_direction_for_any_scale() {
-        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
-        let n = Vec3::new(0.2, -0.5, 0.84).normalize();
-        for scale in [
-            DVec3::ONE,
-            DVec3::new(3.0, 0.2, 1.5),
-            DVec3::new(-1.0, 2.0, 0.5),
-            DVec3::splat(1e20),
-            DVec3::splat(1e-15),
-            DVec3::new(1e6, 1e-3, -7.0),
-        ] {
-            let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
-            let normal: DMat3 = affine.matrix3.inverse().transpose();
-            let m = glam::DMat4::from(affine).as_mat4();
-            let got = cofactor_normal(m, normal_scale(&normal, m), n)
-                .as_dvec3()
-                .normalize();
-            let want = (normal * n.as_dvec3()).normalize();
-            assert!(
-                got.dot(want) > 1.0 - 1e-6,
-                "scale {scale}: the cofactor normal {got} is not the normal matrix's {want}"
-            );
-        }
-        let singular = normal_scale(
-            &DMat3::ZERO,
-            glam::Mat4::from_scale(Vec3::new(1.0, 0.0, 1.0)),
-        );
-        assert_eq!(singular, 0.0, "a singular placement's normal scale");
-        assert_eq!(
-            cofactor_normal(glam::Mat4::IDENTITY, singular, n),
-            Vec3::ZERO
-        );
+        assert_eq!(layouter[handle].size, 80, "WGSL Instance size");
     }
 
     #[test]

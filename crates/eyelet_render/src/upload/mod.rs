@@ -2,8 +2,10 @@
 //!
 //! - meshes and textures only when added or changed (their asset stamp is newer than the
 //!   one uploaded), freed when their handle no longer resolves in the store;
-//! - per instance slot, the instance data and the light list only where they changed;
-//! - the draw-order list only when the order changed (counted apart, in `order_bytes`);
+//! - per instance slot, the material numbers and the light list only where they changed;
+//! - per draw position, the placement (an instance-rate vertex buffer in draw order) where
+//!   its entity moved or, when the order changed, where the slot drawn there changed
+//!   (counted apart, in `order_bytes`);
 //! - the light array only when the lights changed;
 //! - the per-eye view uniforms every frame (in no byte count).
 //!
@@ -11,12 +13,13 @@
 //! freeing gives back what was allocated.
 
 //!
-//! [`assets`] holds the meshes and textures, [`instances`] the per-instance data, the light
-//! lists and the draw order; this module the buffers they share (views, lights, the frame
-//! bind group).
+//! [`assets`] holds the meshes and textures, [`instances`] the per-slot material numbers and
+//! light lists, [`placements`] the placements in draw order; this module the buffers they
+//! share (views, lights, the frame bind group).
 
 mod assets;
 mod instances;
+mod placements;
 
 use std::collections::HashMap;
 
@@ -31,6 +34,7 @@ use crate::pipeline::Layouts;
 pub(crate) use assets::{GpuMesh, GpuTexture};
 pub use instances::INSTANCE_SIZE;
 pub(crate) use instances::InstanceBytes;
+pub use placements::PLACEMENT_SIZE;
 
 /// One eye's view uniform.
 #[repr(C)]
@@ -46,20 +50,20 @@ pub(crate) const VIEWS_SIZE: u64 = 2 * std::mem::size_of::<GpuView>() as u64;
 /// Live GPU memory this renderer allocated, in bytes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct GpuBytes {
-    /// Buffers: meshes, instances, light lists, draw order, lights, views, timer queries.
+    /// Buffers: meshes, instances, light lists, placements, lights, views, timer queries.
     pub buffers: u64,
     /// Textures: base-colour textures, depth and MSAA attachments.
     pub textures: u64,
 }
 
-/// A storage buffer that grows as `Vec` does, by half its size at least (to what is needed
+/// A storage (or vertex) buffer that grows as `Vec` does, by half its size at least (to what is needed
 /// when that is more, so a scene built in one go gets an exact fit), and shrinks when far
 /// too large. Power-of-two growth left 100,000 instances in a 131,072-slot buffer (up to
 /// twice what they need); growth by 1.5 keeps the slack under a half while a scene grows
 /// and the number of reallocations logarithmic.
-struct GrowBuffer {
+pub(crate) struct GrowBuffer {
     label: &'static str,
-    buffer: wgpu::Buffer,
+    pub buffer: wgpu::Buffer,
     usage: wgpu::BufferUsages,
 }
 
@@ -145,8 +149,9 @@ pub(crate) struct SceneBuffers {
     instances: GrowBuffer,
     light_lists: GrowBuffer,
     shadow: instances::SlotShadow,
-    order: GrowBuffer,
-    last_order: Vec<u32>,
+    /// The placements in draw order (an instance-rate vertex buffer).
+    pub placements: GrowBuffer,
+    positions: placements::PositionShadow,
     light_bytes: Vec<u8>,
     /// Group 0, rebuilt when a storage buffer is replaced.
     pub frame_group: wgpu::BindGroup,
@@ -160,7 +165,6 @@ fn frame_group(
     views: &wgpu::Buffer,
     lights: &wgpu::Buffer,
     instances: &wgpu::Buffer,
-    order: &wgpu::Buffer,
     light_lists: &wgpu::Buffer,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -182,10 +186,6 @@ fn frame_group(
             wgpu::BindGroupEntry {
                 binding: 2,
                 resource: instances.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: order.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 4,
@@ -214,13 +214,17 @@ impl SceneBuffers {
         let lights = GrowBuffer::new(device, "eyelet lights", storage);
         let instances = GrowBuffer::new(device, "eyelet instances", storage);
         let light_lists = GrowBuffer::new(device, "eyelet light lists", storage);
-        let order = GrowBuffer::new(device, "eyelet draw order", storage);
+        let placements = GrowBuffer::new(
+            device,
+            "eyelet placements",
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        );
         let tally = GpuBytes {
             buffers: views.size()
                 + lights.buffer.size()
                 + instances.buffer.size()
                 + light_lists.buffer.size()
-                + order.buffer.size(),
+                + placements.buffer.size(),
             textures: 0,
         };
         let group = frame_group(
@@ -229,7 +233,6 @@ impl SceneBuffers {
             &views,
             &lights.buffer,
             &instances.buffer,
-            &order.buffer,
             &light_lists.buffer,
         );
         Self {
@@ -248,8 +251,8 @@ impl SceneBuffers {
             instances,
             light_lists,
             shadow: instances::SlotShadow::default(),
-            order,
-            last_order: Vec::new(),
+            placements,
+            positions: placements::PositionShadow::default(),
             light_bytes: Vec::new(),
             frame_group: group,
             tally,
@@ -261,7 +264,7 @@ impl SceneBuffers {
         self.shadow.forget();
         self.lights_seen = None;
         self.views_written = None;
-        self.last_order.clear();
+        self.positions.order.clear();
         for m in self.meshes.values_mut() {
             m.stamp = u64::MAX;
         }
@@ -375,7 +378,6 @@ impl SceneBuffers {
             &self.views,
             &self.lights.buffer,
             &self.instances.buffer,
-            &self.order.buffer,
             &self.light_lists.buffer,
         );
     }

@@ -1,0 +1,314 @@
+//! Placements in draw order: the instance-rate vertex buffer the vertex stage fetches.
+//!
+//! Position `p` of the buffer holds the placement of the item drawn `p`-th in the frame's
+//! [`DrawOrder`](eyelet_scene::DrawOrder) (a batch draws instances `first..first + count`),
+//! so the vertex stage reads it as the bare-wgpu floor does, with no storage read through an
+//! order list. What a frame writes is in proportion to what changed:
+//!
+//! - a moved entity: its placement at its draw position (found from its slot), 56 bytes;
+//! - a changed draw order: the positions whose slot changed (from each slot's placement as
+//!   last computed, kept on the CPU by slot, so no item is read again);
+//! - nothing changed: nothing, and no pass over the positions.
+
+use bytemuck::{Pod, Zeroable};
+use eyelet_scene::DrawItem;
+use glam::{DMat3, DVec3};
+
+use super::SceneBuffers;
+use crate::GpuContext;
+
+/// One draw position as `Placement` in `shaders/mesh.wgsl` reads it (instance-rate vertex
+/// attributes at locations 5–9), 56 bytes: the linear part's columns (local to
+/// render-origin-relative space, f32) with the signed normal scale `k` (see
+/// [`normal_scale`]) in `x_k`'s w, the translation, and the instance slot with bit 31 set
+/// where the linear part is [conformal](is_conformal).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuPlacement {
+    pub x_k: [f32; 4],
+    pub y: [f32; 3],
+    pub z: [f32; 3],
+    pub t: [f32; 3],
+    pub slot_conformal: u32,
+}
+
+/// The bytes one draw position takes in the placement buffer: what moving one entity
+/// uploads.
+pub const PLACEMENT_SIZE: u64 = std::mem::size_of::<GpuPlacement>() as u64;
+
+/// The flag in [`GpuPlacement::slot_conformal`] for a conformal linear part.
+const CONFORMAL: u32 = 1 << 31;
+
+/// How far from conformal a linear part may be, relative to its squared column length, for
+/// the vertex stage to use it as its own normal matrix: the direction error is then below
+/// ~2e-6 rad, under the f32 placement's own rounding of the cofactors.
+const CONFORMAL_TOLERANCE: f64 = 1e-6;
+
+/// Whether the linear part (columns `a`, `b`, `c`) is a uniform scale times a rotation,
+/// mirrored or not (equal, mutually orthogonal columns): then its inverse-transpose is
+/// itself divided by the squared scale, a positive factor the fragment stage's normalize
+/// removes, so the vertex stage skips the cofactors. A zero or non-finite part is not.
+#[must_use]
+pub(crate) fn is_conformal(m: &DMat3) -> bool {
+    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+    let l = a.length_squared();
+    if !(l > 0.0 && l.is_finite()) {
+        return false;
+    }
+    let tol = CONFORMAL_TOLERANCE * l;
+    (b.length_squared() - l).abs() <= tol
+        && (c.length_squared() - l).abs() <= tol
+        && a.dot(b).abs() <= tol
+        && b.dot(c).abs() <= tol
+        && c.dot(a).abs() <= tol
+}
+
+/// What the vertex stage scales the linear part by before taking its cofactors, signed:
+/// the cofactor matrix of `k·M` is `k²·det(M)·M⁻ᵀ`, so with `k = 1 / (the longest column)`
+/// it is the normal matrix `M⁻ᵀ` times a positive factor for every representable scale
+/// (unscaled, the cofactors of a 1e20 scale would overflow f32; products of the scaled
+/// columns stay normal f32 while the shortest column is within ~1e18 of the longest), and
+/// the sign of `det(M)` (taken from the f64 normal matrix) turns it the right way for a
+/// mirroring placement. 0 where the placement is singular (the f64 normal matrix is zero):
+/// a zero normal.
+#[must_use]
+pub(crate) fn normal_scale(normal_from_local: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
+    let det = normal_from_local.determinant();
+    // One square root, of the longest squared length: the root is monotonic and correctly
+    // rounded, so this is the longest of the three lengths, bit for bit.
+    let longest = columns
+        .iter()
+        .map(|c| glam::Vec3::from_array(*c).as_dvec3().length_squared())
+        .fold(0.0, f64::max)
+        .sqrt();
+    if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
+        return 0.0;
+    }
+    (det.signum() / longest) as f32
+}
+
+/// `item`'s placement relative to `origin`: the translation made relative in f64, then
+/// every number cast to f32 (as [`DrawItem::origin_from_local`] does).
+#[must_use]
+pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
+    let m = &item.world_from_local.matrix3;
+    let t = item.world_from_local.translation - origin;
+    let (x, y, z) = (
+        m.x_axis.as_vec3().to_array(),
+        m.y_axis.as_vec3().to_array(),
+        m.z_axis.as_vec3().to_array(),
+    );
+    debug_assert!(item.slot < CONFORMAL, "slots stay below 2³¹");
+    let (k, flag) = if is_conformal(m) {
+        // The cofactors are not taken: k is not read.
+        (0.0, CONFORMAL)
+    } else {
+        (normal_scale(&item.normal_from_local, [x, y, z]), 0)
+    };
+    GpuPlacement {
+        x_k: [x[0], x[1], x[2], k],
+        y,
+        z,
+        t: t.as_vec3().to_array(),
+        slot_conformal: item.slot | flag,
+    }
+}
+
+/// Bytes written by [`SceneBuffers::upload_placements`], by cause.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct PlacementBytes {
+    /// Positions whose slot kept its place but moved.
+    pub moved: u64,
+    /// Positions whose slot changed (the draw order changed).
+    pub order: u64,
+}
+
+/// What the GPU holds at each draw position, and the scratch that finds what to write.
+#[derive(Default)]
+pub(crate) struct PositionShadow {
+    /// The slot drawn at each position, as last written (empty: nothing known).
+    pub order: Vec<u32>,
+    /// The placement at each position, as last written.
+    by_position: Vec<GpuPlacement>,
+    /// Each slot's position in `order` (`u32::MAX`: not drawn).
+    position_of: Vec<u32>,
+    /// One bit per position to write this frame.
+    dirty: Vec<u64>,
+}
+
+impl SceneBuffers {
+    /// Writes the placements at the draw positions of `order` (instance slots, draw by
+    /// draw) whose slot changed (`rebuilt`: the order may have changed) or whose slot's
+    /// placement changed this frame (the moved slots [`upload_instances`] found); returns the
+    /// bytes written.
+    ///
+    /// [`upload_instances`]: SceneBuffers::upload_instances
+    pub fn upload_placements(
+        &mut self,
+        ctx: &GpuContext,
+        order: &[u32],
+        rebuilt: bool,
+    ) -> PlacementBytes {
+        let mut bytes = PlacementBytes::default();
+        let moved = &self.shadow.moved;
+        if !rebuilt && moved.is_empty() {
+            return bytes;
+        }
+        let n = order.len();
+        let at = &mut self.positions;
+        if self
+            .placements
+            .reserve(&ctx.device, n as u64 * PLACEMENT_SIZE, &mut self.tally)
+        {
+            // A new buffer holds nothing.
+            at.order.clear();
+        }
+        let slots = &self.shadow.placements;
+        // (A replaced buffer, or a forgotten one, has an empty order: every position differs.)
+        let reordered = (rebuilt || at.order.len() != n) && order != at.order.as_slice();
+        at.dirty.clear();
+        at.dirty.resize(n.div_ceil(64), 0);
+        let set = |dirty: &mut [u64], p: usize| {
+            let (w, b) = (p / 64, 1u64 << (p % 64));
+            let new = dirty[w] & b == 0;
+            dirty[w] |= b;
+            new
+        };
+        if reordered {
+            for (p, &slot) in order.iter().enumerate() {
+                if at.order.get(p) != Some(&slot) {
+                    set(&mut at.dirty, p);
+                    bytes.order += PLACEMENT_SIZE;
+                }
+            }
+            for &slot in &at.order {
+                if let Some(q) = at.position_of.get_mut(slot as usize) {
+                    *q = u32::MAX;
+                }
+            }
+            let need = order.iter().map(|&s| s as usize + 1).max().unwrap_or(0);
+            if at.position_of.len() < need {
+                at.position_of.resize(need, u32::MAX);
+            }
+            for (p, &slot) in order.iter().enumerate() {
+                at.position_of[slot as usize] = p as u32;
+            }
+            at.order.clear();
+            at.order.extend_from_slice(order);
+            at.by_position.resize(n, GpuPlacement::default());
+        }
+        for &slot in moved {
+            if let Some(&p) = at.position_of.get(slot as usize)
+                && p != u32::MAX
+                && set(&mut at.dirty, p as usize)
+            {
+                bytes.moved += PLACEMENT_SIZE;
+            }
+        }
+        // One write per run of neighbouring positions, from the by-position copy.
+        let queue = &ctx.queue;
+        let buffer = &self.placements.buffer;
+        let mut run: Option<(usize, usize)> = None;
+        let write = |(first, end): (usize, usize), by_position: &[GpuPlacement]| {
+            let data: &[u8] = bytemuck::cast_slice(&by_position[first..end]);
+            queue.write_buffer(buffer, first as u64 * PLACEMENT_SIZE, data);
+        };
+        for (w, &word) in at.dirty.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let p = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                at.by_position[p] = slots[at.order[p] as usize];
+                run = match run {
+                    Some((first, end)) if end == p => Some((first, p + 1)),
+                    Some(r) => {
+                        write(r, &at.by_position);
+                        Some((p, p + 1))
+                    }
+                    None => Some((p, p + 1)),
+                };
+            }
+        }
+        if let Some(r) = run {
+            write(r, &at.by_position);
+        }
+        bytes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{GpuPlacement, is_conformal, normal_scale};
+    use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+
+    #[test]
+    fn the_placement_is_56_bytes_as_the_vertex_layout() {
+        assert_eq!(std::mem::size_of::<GpuPlacement>(), 56);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, y), 16);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, z), 28);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, t), 40);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, slot_conformal), 52);
+    }
+
+    /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written
+    /// out here in f32 as the shader evaluates it.
+    fn shader_normal(m: glam::Mat3, k: f32, conformal: bool, n: Vec3) -> Vec3 {
+        if conformal {
+            return m * n;
+        }
+        let s = k.abs();
+        let (a, b, c) = (m.x_axis * s, m.y_axis * s, m.z_axis * s);
+        (b.cross(c) * n.x + c.cross(a) * n.y + a.cross(b) * n.z)
+            * k.signum()
+            * (k != 0.0) as u8 as f32
+    }
+
+    #[test]
+    fn the_vertex_stage_normal_is_the_normal_matrix_direction_for_any_scale() {
+        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
+        let n = Vec3::new(0.2, -0.5, 0.84).normalize();
+        for (scale, conformal) in [
+            (DVec3::ONE, true),
+            (DVec3::splat(-2.5), true),
+            (DVec3::new(1.0, -1.0, 1.0) * 3.0, true),
+            (DVec3::splat(1e20), true),
+            (DVec3::splat(1e-15), true),
+            (DVec3::new(3.0, 0.2, 1.5), false),
+            (DVec3::new(-1.0, 2.0, 0.5), false),
+            (DVec3::new(1e6, 1e-3, -7.0), false),
+            (DVec3::new(1.0, 1.0, 1.0001), false),
+        ] {
+            let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
+            let normal: DMat3 = affine.matrix3.inverse().transpose();
+            assert_eq!(is_conformal(&affine.matrix3), conformal, "scale {scale}");
+            let m = affine.matrix3.as_mat3();
+            let cols = m.to_cols_array_2d();
+            let got = shader_normal(m, normal_scale(&normal, cols), conformal, n)
+                .as_dvec3()
+                .normalize();
+            let want = (normal * n.as_dvec3()).normalize();
+            assert!(
+                got.dot(want) > 1.0 - 1e-6,
+                "scale {scale}: the vertex stage's normal {got} is not the normal matrix's {want}"
+            );
+            // The cofactor path holds for conformal placements too.
+            let cofactor = shader_normal(m, normal_scale(&normal, cols), false, n)
+                .as_dvec3()
+                .normalize();
+            assert!(cofactor.dot(want) > 1.0 - 1e-6, "scale {scale}: cofactors");
+        }
+        // A shear keeps equal column lengths in no case but is not conformal.
+        let sheared = DMat3::from_cols(DVec3::X, DVec3::new(0.1, 1.0, 0.0), DVec3::Z);
+        assert!(!is_conformal(&sheared), "a shear is not conformal");
+        assert!(
+            !is_conformal(&DMat3::ZERO),
+            "a zero placement is not conformal"
+        );
+        let singular = normal_scale(&DMat3::ZERO, glam::Mat3::ZERO.to_cols_array_2d());
+        assert_eq!(singular, 0.0, "a singular placement's normal scale");
+        assert_eq!(
+            shader_normal(glam::Mat3::IDENTITY, singular, false, n),
+            Vec3::ZERO
+        );
+    }
+}
