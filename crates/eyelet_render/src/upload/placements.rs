@@ -126,10 +126,9 @@ pub(crate) struct PlacementBytes {
 /// What the GPU holds at each draw position, and the scratch that finds what to write.
 #[derive(Default)]
 pub(crate) struct PositionShadow {
-    /// The slot drawn at each position, as last written (empty: nothing known).
+    /// The slot drawn at each position, as last written (empty: nothing known); what the
+    /// position holds is that slot's placement, so no copy by position is kept.
     pub order: Vec<u32>,
-    /// The placement at each position, as last written.
-    by_position: Vec<GpuPlacement>,
     /// Each slot's position in `order` (`u32::MAX`: not drawn).
     position_of: Vec<u32>,
     /// One bit per position to write this frame.
@@ -195,7 +194,6 @@ impl SceneBuffers {
             }
             at.order.clear();
             at.order.extend_from_slice(order);
-            at.by_position.resize(n, GpuPlacement::default());
         }
         for &slot in moved {
             if let Some(&p) = at.position_of.get(slot as usize)
@@ -205,24 +203,36 @@ impl SceneBuffers {
                 bytes.moved += PLACEMENT_SIZE;
             }
         }
-        // One write per run of neighbouring positions, from the by-position copy.
+        // One write per run of neighbouring positions, each slot's placement copied
+        // straight into wgpu's staging memory (no copy by position kept here).
         let queue = &ctx.queue;
         let buffer = &self.placements.buffer;
-        let mut run: Option<(usize, usize)> = None;
-        let write = |(first, end): (usize, usize), by_position: &[GpuPlacement]| {
-            let data: &[u8] = bytemuck::cast_slice(&by_position[first..end]);
-            queue.write_buffer(buffer, first as u64 * PLACEMENT_SIZE, data);
+        let write = |(first, end): (usize, usize)| {
+            let size = (end - first) as u64 * PLACEMENT_SIZE;
+            let Some(size) = wgpu::BufferSize::new(size) else {
+                return;
+            };
+            let Some(mut view) =
+                queue.write_buffer_with(buffer, first as u64 * PLACEMENT_SIZE, size)
+            else {
+                return;
+            };
+            let stride = PLACEMENT_SIZE as usize;
+            for (i, &slot) in at.order[first..end].iter().enumerate() {
+                view.slice(i * stride..(i + 1) * stride)
+                    .copy_from_slice(bytemuck::bytes_of(&slots[slot as usize]));
+            }
         };
+        let mut run: Option<(usize, usize)> = None;
         for (w, &word) in at.dirty.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
                 let p = w * 64 + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                at.by_position[p] = slots[at.order[p] as usize];
                 run = match run {
                     Some((first, end)) if end == p => Some((first, p + 1)),
                     Some(r) => {
-                        write(r, &at.by_position);
+                        write(r);
                         Some((p, p + 1))
                     }
                     None => Some((p, p + 1)),
@@ -230,7 +240,7 @@ impl SceneBuffers {
             }
         }
         if let Some(r) = run {
-            write(r, &at.by_position);
+            write(r);
         }
         bytes
     }
