@@ -264,7 +264,7 @@ impl SceneBuffers {
         self.shadow.forget();
         self.lights_seen = None;
         self.views_written = None;
-        self.positions.order.clear();
+        self.positions.forget();
         for m in self.meshes.values_mut() {
             m.stamp = u64::MAX;
         }

@@ -128,11 +128,19 @@ pub(crate) struct PlacementBytes {
 pub(crate) struct PositionShadow {
     /// The slot drawn at each position, as last written (empty: nothing known); what the
     /// position holds is that slot's placement, so no copy by position is kept.
-    pub order: Vec<u32>,
+    order: Vec<u32>,
     /// Each slot's position in `order` (`u32::MAX`: not drawn).
     position_of: Vec<u32>,
     /// One bit per position to write this frame.
     dirty: Vec<u64>,
+}
+
+impl PositionShadow {
+    /// Forgets what the GPU holds, so every position is written next time.
+    pub fn forget(&mut self) {
+        self.order.clear();
+        self.position_of.fill(u32::MAX);
+    }
 }
 
 impl SceneBuffers {
@@ -160,7 +168,7 @@ impl SceneBuffers {
             .reserve(&ctx.device, n as u64 * PLACEMENT_SIZE, &mut self.tally)
         {
             // A new buffer holds nothing.
-            at.order.clear();
+            at.forget();
         }
         let slots = &self.shadow.placements;
         // (A replaced buffer, or a forgotten one, has an empty order: every position differs.)
@@ -174,26 +182,43 @@ impl SceneBuffers {
             new
         };
         if reordered {
-            for (p, &slot) in order.iter().enumerate() {
-                if at.order.get(p) != Some(&slot) {
-                    set(&mut at.dirty, p);
-                    bytes.order += PLACEMENT_SIZE;
+            // The positions whose slot changed, found 64 at a time (a chunk compare is a
+            // memcmp): their old slots leave, then (once all have left, as a slot may only
+            // have changed places) the new ones arrive.
+            let old_len = at.order.len();
+            for (c, new) in order.chunks(64).enumerate() {
+                let from = c * 64;
+                let old = &at.order[from.min(old_len)..(from + new.len()).min(old_len)];
+                if old == new {
+                    continue;
+                }
+                for (i, &slot) in new.iter().enumerate() {
+                    let was = old.get(i).copied();
+                    if was != Some(slot) {
+                        if let Some(was) = was {
+                            at.position_of[was as usize] = u32::MAX;
+                        }
+                        set(&mut at.dirty, from + i);
+                        bytes.order += PLACEMENT_SIZE;
+                    }
                 }
             }
-            for &slot in &at.order {
-                if let Some(q) = at.position_of.get_mut(slot as usize) {
-                    *q = u32::MAX;
+            for &was in at.order.get(n..).unwrap_or_default() {
+                at.position_of[was as usize] = u32::MAX;
+            }
+            at.order.resize(n, 0);
+            if at.position_of.len() < slots.len() {
+                at.position_of.resize(slots.len(), u32::MAX);
+            }
+            for (w, &word) in at.dirty.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let p = w * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    at.order[p] = order[p];
+                    at.position_of[order[p] as usize] = p as u32;
                 }
             }
-            let need = order.iter().map(|&s| s as usize + 1).max().unwrap_or(0);
-            if at.position_of.len() < need {
-                at.position_of.resize(need, u32::MAX);
-            }
-            for (p, &slot) in order.iter().enumerate() {
-                at.position_of[slot as usize] = p as u32;
-            }
-            at.order.clear();
-            at.order.extend_from_slice(order);
         }
         for &slot in moved {
             if let Some(&p) = at.position_of.get(slot as usize)
@@ -217,10 +242,17 @@ impl SceneBuffers {
             else {
                 return;
             };
-            let stride = PLACEMENT_SIZE as usize;
-            for (i, &slot) in at.order[first..end].iter().enumerate() {
-                view.slice(i * stride..(i + 1) * stride)
-                    .copy_from_slice(bytemuck::bytes_of(&slots[slot as usize]));
+            // Gathered by slot 64 at a time on the stack, then one copy each.
+            let mut chunk = [GpuPlacement::default(); 64];
+            let mut at_byte = 0;
+            for drawn in at.order[first..end].chunks(64) {
+                for (to, &slot) in chunk.iter_mut().zip(drawn) {
+                    *to = slots[slot as usize];
+                }
+                let data: &[u8] = bytemuck::cast_slice(&chunk[..drawn.len()]);
+                view.slice(at_byte..at_byte + data.len())
+                    .copy_from_slice(data);
+                at_byte += data.len();
             }
         };
         let mut run: Option<(usize, usize)> = None;
