@@ -47,9 +47,8 @@ struct Placement {
     @location(6) y: vec3<f32>,
     @location(7) z: vec3<f32>,
     @location(8) t: vec3<f32>,
-    // The instance slot (index into `instances` and, by stride, `light_lists`); bit 31 set:
-    // the linear part is conformal (a uniform scale times a rotation, perhaps mirrored).
-    @location(9) slot_conformal: u32,
+    // The instance slot (index into `instances` and, by stride, `light_lists`).
+    @location(9) slot: u32,
 };
 
 @group(0) @binding(0) var<uniform> views: Views;
@@ -73,18 +72,15 @@ struct VertexOutput {
     // (eyelet_render::pipeline, vertex_lighting.wgsl).
 };
 
-// The normal matrix of the linear part M (columns a, b, c), up to a positive factor.
-// Conformal (M = s·R, R orthogonal, mirrored or not): M⁻ᵀ = M / s², so M itself, the
-// common case's three multiply-adds per component. Otherwise the cofactor matrix of k·M,
-// (kb × kc, kc × ka, ka × kb), which is k²·det(M)·M⁻ᵀ. `k` = sign(det M) / (M's longest
-// column), from the f64 placement: the scaled columns are at most unit length, so the
-// cofactors neither overflow nor vanish (for axes within ~1e18 of each other in length), the
-// sign turns a mirroring placement's normals outwards, and k = 0 (a singular placement)
-// gives the zero normal. The fragment stage normalizes, so the factor never shows.
-fn normal_from_local(m: mat3x3<f32>, k: f32, conformal: bool) -> mat3x3<f32> {
-    if conformal {
-        return m;
-    }
+// The normal matrix of the linear part M (columns a, b, c), up to a positive factor: the
+// cofactor matrix of k·M, (kb × kc, kc × ka, ka × kb), is k²·det(M)·M⁻ᵀ. `k` = sign(det M) /
+// (M's longest column), from the f64 placement: the scaled columns are at most unit length,
+// so the cofactors neither overflow nor vanish (for axes within ~1e18 of each other in
+// length), the sign turns a mirroring placement's normals outwards, and k = 0 (a singular
+// placement) gives the zero normal. The fragment stage normalizes, so the factor never
+// shows. (Using M itself for conformal placements, behind a per-instance flag or even for
+// all, measured no faster on lavapipe: docs/benchmarks.md, "placements in draw order".)
+fn normal_from_local(m: mat3x3<f32>, k: f32) -> mat3x3<f32> {
     let s = abs(k);
     let a = m[0] * s;
     let b = m[1] * s;
@@ -93,8 +89,6 @@ fn normal_from_local(m: mat3x3<f32>, k: f32, conformal: bool) -> mat3x3<f32> {
 }
 
 fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
-    let slot = place.slot_conformal & 0x7fffffffu;
-    let conformal = (place.slot_conformal & 0x80000000u) != 0u;
     // `mat4 × p`, as the engine always computed it (see `GpuInstance` in upload).
     let model = mat4x4<f32>(
         vec4<f32>(place.x_k.xyz, 0.0),
@@ -107,8 +101,8 @@ fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
     var out: VertexOutput;
     out.clip = views.eyes[eye].clip_from_origin * p;
     out.position = p.xyz;
-    out.normal = normal_from_local(linear, place.x_k.w, conformal) * in.normal;
-    out.instance = slot;
+    out.normal = normal_from_local(linear, place.x_k.w) * in.normal;
+    out.instance = place.slot;
     out.eye = eye;
     return with_tangent(with_uv_color(out, in), in, linear);
 }

@@ -541,5 +541,15 @@ fn moves_reorders_churn_and_despawns_draw_as_a_fresh_renderer_draws_them() {
             (0, 0),
             "{mode}: an unchanged frame uploads nothing: {st:?}"
         );
+
+        // Forgotten: everything written again, as a fresh renderer writes it.
+        kept.renderer.invalidate();
+        let st = kept.render(&mut s);
+        assert_eq!(
+            st.order_bytes,
+            st.instances as u64 * eyelet_render::PLACEMENT_SIZE,
+            "{mode}: every position is written again: {st:?}"
+        );
+        assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, invalidated"));
     }
 }

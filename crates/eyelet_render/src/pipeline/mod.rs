@@ -254,7 +254,7 @@ const TANGENT: [wgpu::VertexAttribute; 1] = attribute(4, wgpu::VertexFormat::Flo
 
 /// The placement in draw order (`Placement` in shaders/mesh.wgsl, `GpuPlacement` in upload):
 /// the linear part's x column with the normal scale, its y and z columns, the translation,
-/// and the slot (bit 31: conformal).
+/// and the slot.
 const PLACEMENT: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
     5 => Float32x4, 6 => Float32x3, 7 => Float32x3, 8 => Float32x3, 9 => Uint32
 ];

@@ -20,8 +20,7 @@ use crate::GpuContext;
 /// One draw position as `Placement` in `shaders/mesh.wgsl` reads it (instance-rate vertex
 /// attributes at locations 5–9), 56 bytes: the linear part's columns (local to
 /// render-origin-relative space, f32) with the signed normal scale `k` (see
-/// [`normal_scale`]) in `x_k`'s w, the translation, and the instance slot with bit 31 set
-/// where the linear part is [conformal](is_conformal).
+/// [`normal_scale`]) in `x_k`'s w, the translation, and the instance slot.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuPlacement {
@@ -29,39 +28,12 @@ pub(crate) struct GpuPlacement {
     pub y: [f32; 3],
     pub z: [f32; 3],
     pub t: [f32; 3],
-    pub slot_conformal: u32,
+    pub slot: u32,
 }
 
 /// The bytes one draw position takes in the placement buffer: what moving one entity
 /// uploads.
 pub const PLACEMENT_SIZE: u64 = std::mem::size_of::<GpuPlacement>() as u64;
-
-/// The flag in [`GpuPlacement::slot_conformal`] for a conformal linear part.
-const CONFORMAL: u32 = 1 << 31;
-
-/// How far from conformal a linear part may be, relative to its squared column length, for
-/// the vertex stage to use it as its own normal matrix: the direction error is then below
-/// ~2e-6 rad, under the f32 placement's own rounding of the cofactors.
-const CONFORMAL_TOLERANCE: f64 = 1e-6;
-
-/// Whether the linear part (columns `a`, `b`, `c`) is a uniform scale times a rotation,
-/// mirrored or not (equal, mutually orthogonal columns): then its inverse-transpose is
-/// itself divided by the squared scale, a positive factor the fragment stage's normalize
-/// removes, so the vertex stage skips the cofactors. A zero or non-finite part is not.
-#[must_use]
-pub(crate) fn is_conformal(m: &DMat3) -> bool {
-    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
-    let l = a.length_squared();
-    if !(l > 0.0 && l.is_finite()) {
-        return false;
-    }
-    let tol = CONFORMAL_TOLERANCE * l;
-    (b.length_squared() - l).abs() <= tol
-        && (c.length_squared() - l).abs() <= tol
-        && a.dot(b).abs() <= tol
-        && b.dot(c).abs() <= tol
-        && c.dot(a).abs() <= tol
-}
 
 /// What the vertex stage scales the linear part by before taking its cofactors, signed:
 /// the cofactor matrix of `k·M` is `k²·det(M)·M⁻ᵀ`, so with `k = 1 / (the longest column)`
@@ -98,19 +70,13 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
         m.y_axis.as_vec3().to_array(),
         m.z_axis.as_vec3().to_array(),
     );
-    debug_assert!(item.slot < CONFORMAL, "slots stay below 2³¹");
-    let (k, flag) = if is_conformal(m) {
-        // The cofactors are not taken: k is not read.
-        (0.0, CONFORMAL)
-    } else {
-        (normal_scale(&item.normal_from_local, [x, y, z]), 0)
-    };
+    let k = normal_scale(&item.normal_from_local, [x, y, z]);
     GpuPlacement {
         x_k: [x[0], x[1], x[2], k],
         y,
         z,
         t: t.as_vec3().to_array(),
-        slot_conformal: item.slot | flag,
+        slot: item.slot,
     }
 }
 
@@ -280,7 +246,7 @@ impl SceneBuffers {
 
 #[cfg(test)]
 mod tests {
-    use super::{GpuPlacement, is_conformal, normal_scale};
+    use super::{GpuPlacement, normal_scale};
     use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 
     #[test]
@@ -289,15 +255,12 @@ mod tests {
         assert_eq!(std::mem::offset_of!(GpuPlacement, y), 16);
         assert_eq!(std::mem::offset_of!(GpuPlacement, z), 28);
         assert_eq!(std::mem::offset_of!(GpuPlacement, t), 40);
-        assert_eq!(std::mem::offset_of!(GpuPlacement, slot_conformal), 52);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, slot), 52);
     }
 
     /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written
     /// out here in f32 as the shader evaluates it.
-    fn shader_normal(m: glam::Mat3, k: f32, conformal: bool, n: Vec3) -> Vec3 {
-        if conformal {
-            return m * n;
-        }
+    fn cofactor_normal(m: glam::Mat3, k: f32, n: Vec3) -> Vec3 {
         let s = k.abs();
         let (a, b, c) = (m.x_axis * s, m.y_axis * s, m.z_axis * s);
         (b.cross(c) * n.x + c.cross(a) * n.y + a.cross(b) * n.z)
@@ -306,50 +269,33 @@ mod tests {
     }
 
     #[test]
-    fn the_vertex_stage_normal_is_the_normal_matrix_direction_for_any_scale() {
+    fn cofactors_scaled_by_the_normal_scale_give_the_normal_matrix_direction_for_any_scale() {
         let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
         let n = Vec3::new(0.2, -0.5, 0.84).normalize();
-        for (scale, conformal) in [
-            (DVec3::ONE, true),
-            (DVec3::splat(-2.5), true),
-            (DVec3::new(1.0, -1.0, 1.0) * 3.0, true),
-            (DVec3::splat(1e20), true),
-            (DVec3::splat(1e-15), true),
-            (DVec3::new(3.0, 0.2, 1.5), false),
-            (DVec3::new(-1.0, 2.0, 0.5), false),
-            (DVec3::new(1e6, 1e-3, -7.0), false),
-            (DVec3::new(1.0, 1.0, 1.0001), false),
+        for scale in [
+            DVec3::ONE,
+            DVec3::new(3.0, 0.2, 1.5),
+            DVec3::new(-1.0, 2.0, 0.5),
+            DVec3::splat(1e20),
+            DVec3::splat(1e-15),
+            DVec3::new(1e6, 1e-3, -7.0),
         ] {
             let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
             let normal: DMat3 = affine.matrix3.inverse().transpose();
-            assert_eq!(is_conformal(&affine.matrix3), conformal, "scale {scale}");
             let m = affine.matrix3.as_mat3();
-            let cols = m.to_cols_array_2d();
-            let got = shader_normal(m, normal_scale(&normal, cols), conformal, n)
+            let got = cofactor_normal(m, normal_scale(&normal, m.to_cols_array_2d()), n)
                 .as_dvec3()
                 .normalize();
             let want = (normal * n.as_dvec3()).normalize();
             assert!(
                 got.dot(want) > 1.0 - 1e-6,
-                "scale {scale}: the vertex stage's normal {got} is not the normal matrix's {want}"
+                "scale {scale}: the cofactor normal {got} is not the normal matrix's {want}"
             );
-            // The cofactor path holds for conformal placements too.
-            let cofactor = shader_normal(m, normal_scale(&normal, cols), false, n)
-                .as_dvec3()
-                .normalize();
-            assert!(cofactor.dot(want) > 1.0 - 1e-6, "scale {scale}: cofactors");
         }
-        // A shear keeps equal column lengths in no case but is not conformal.
-        let sheared = DMat3::from_cols(DVec3::X, DVec3::new(0.1, 1.0, 0.0), DVec3::Z);
-        assert!(!is_conformal(&sheared), "a shear is not conformal");
-        assert!(
-            !is_conformal(&DMat3::ZERO),
-            "a zero placement is not conformal"
-        );
         let singular = normal_scale(&DMat3::ZERO, glam::Mat3::ZERO.to_cols_array_2d());
         assert_eq!(singular, 0.0, "a singular placement's normal scale");
         assert_eq!(
-            shader_normal(glam::Mat3::IDENTITY, singular, false, n),
+            cofactor_normal(glam::Mat3::IDENTITY, singular, n),
             Vec3::ZERO
         );
     }
