@@ -1,9 +1,11 @@
 //! Batch: the gathered draw items, in the frame's [`DrawOrder`] (the one the reference
 //! renderer follows too), as instanced draws: each run of the order is one draw.
 //!
-//! A draw's instances are a range of the draw-order list, whose entries are instance slots
-//! ([`DrawItem::slot`](eyelet_scene::DrawItem::slot)): reordering or culling rewrites only
-//! that small list, never the instance data.
+//! A draw's instances are a range of draw positions; the placement buffer holds, at each
+//! position, the placement of the instance slot
+//! ([`DrawItem::slot`](eyelet_scene::DrawItem::slot)) drawn there (an instance-rate vertex
+//! buffer, `upload::placements`): reordering or culling rewrites the placements at the
+//! positions whose slot changed, never the slots' material numbers or light lists.
 
 use eyelet_scene::{DrawMaps, DrawOrder, GatheredFrame, Handle, Mesh, Texture};
 
@@ -20,13 +22,13 @@ pub(crate) struct Batch {
     pub texture: Option<Handle<Texture>>,
     /// The bound normal, occlusion and emissive maps.
     pub maps: DrawMaps,
-    /// The first entry of the draw-order list.
+    /// The first draw position (instance index).
     pub first: u32,
     /// The number of instances.
     pub count: u32,
 }
 
-/// A frame's draws and draw-order list, reused between frames.
+/// A frame's draws and draw order, reused between frames.
 #[derive(Debug, Default)]
 pub(crate) struct Plan {
     /// Opaque and masked draws, then blended ones, in submission order.
@@ -49,7 +51,7 @@ pub(crate) struct Plan {
 }
 
 impl Plan {
-    /// Instance slots, draw by draw: what the draw-order list holds.
+    /// Instance slots, draw position by draw position.
     pub fn order(&self) -> &[u32] {
         &self.draw_order.slots
     }

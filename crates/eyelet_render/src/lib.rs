@@ -423,7 +423,8 @@ impl Renderer {
     }
 
     /// Builds the pipelines the plan needs and uploads what changed: meshes and textures,
-    /// instance slots and light lists, the draw order, the light array, the views.
+    /// instance slots and light lists, the placements in draw order, the light array, the
+    /// views.
     fn upload(&mut self, frame: &GatheredFrame, assets: &SceneAssets) -> Uploaded {
         let device = self.ctx.device.clone();
         let mut up = Uploaded::default();

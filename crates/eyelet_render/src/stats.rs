@@ -39,7 +39,8 @@ pub const STATS_KEYS: [&str; 23] = [
 ///
 /// The byte counts are scene data only: `bytes_uploaded` is the sum of `asset_bytes`,
 /// `instance_bytes`, `light_list_bytes` and `light_bytes`; `order_bytes` counts the
-/// draw-order list apart; the per-eye view uniforms, written every frame, are in none.
+/// placements a changed draw order wrote apart; the per-eye view uniforms, written every
+/// frame, are in none.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FrameStats {
     /// The frame's number: frames this renderer rendered before it (0 for the first). A
@@ -71,14 +72,18 @@ pub struct FrameStats {
     pub bytes_uploaded: u64,
     /// Mesh and texture bytes (added or changed assets).
     pub asset_bytes: u64,
-    /// Instance-slot bytes: placements and material numbers of items that moved, changed
-    /// material or came into a new slot.
+    /// Instance bytes: the placements of items that moved (at their draw positions,
+    /// [`PLACEMENT_SIZE`](crate::PLACEMENT_SIZE) each), and the material numbers of slots
+    /// whose material changed or that a new entity took ([`INSTANCE_SIZE`](crate::INSTANCE_SIZE)
+    /// each).
     pub instance_bytes: u64,
     /// Light-list bytes: the lists of items whose set of lights changed.
     pub light_list_bytes: u64,
     /// Light-array bytes (the lights or the ambient term changed).
     pub light_bytes: u64,
-    /// Draw-order bytes uploaded this frame.
+    /// Bytes the draw order changing uploaded this frame: the placements at the draw
+    /// positions whose instance slot changed (the placements are a vertex buffer in draw
+    /// order).
     pub order_bytes: u64,
     /// Lights in the frame's light array.
     pub lights: u32,
@@ -124,7 +129,7 @@ pub struct CpuParts {
     /// Of `render_ms`: the batch plan (draw order, instanced draws, pipeline keys).
     pub batch_ms: f64,
     /// Of `render_ms`: pipelines built and what changed uploaded (assets, instance slots,
-    /// light lists, draw order, lights, views, the hidden area).
+    /// light lists, placements in draw order, lights, views, the hidden area).
     pub upload_ms: f64,
     /// Of `render_ms`: the passes recorded and encoded (wgpu encodes a pass's commands in
     /// `CommandEncoder::finish`, so that is counted here).

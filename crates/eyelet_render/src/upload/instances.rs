@@ -1,12 +1,16 @@
-//! Per-instance data, light lists and the draw order, each written in proportion to what
-//! changed.
+//! Per-slot material numbers and light lists, each written in proportion to what changed,
+//! and each slot's placement as the draw positions are written from it ([`placements`]).
 //!
 //! Every drawn entity owns a stable slot ([`DrawItem::slot`]) in the instance buffer and in
 //! the light-list buffer. The renderer keeps a copy of what each slot holds on the GPU; when
-//! the frame's items, lights or materials changed, it packs the visible items and writes only
-//! the slots whose bytes differ, one `write_buffer` per run of neighbouring slots. So a moved
-//! entity writes its own slot, a material edit the slots that use it, a light edit the light
-//! array and the lists that changed, and culling none of them: only the draw-order list.
+//! the frame's items, lights or materials changed, it packs the changed items and writes only
+//! the slots whose bytes differ, one `write_buffer` per run of neighbouring slots. So a
+//! material edit writes the slots that use it, a light edit the light array and the lists
+//! that changed, a moved entity only its placement (at its draw position; its material
+//! numbers are not even packed again), and culling none of them: only the placements at the
+//! draw positions whose slot changed.
+//!
+//! [`placements`]: super::placements
 //!
 //! [`DrawItem::slot`]: eyelet_scene::DrawItem::slot
 
@@ -21,8 +25,8 @@ use crate::pipeline::Layouts;
 
 /// One instance slot's material numbers as `shaders/mesh.wgsl` reads them (std430), 80
 /// bytes. The placement is not here: it is an instance-rate vertex attribute in draw order
-/// ([`GpuPlacement`](super::placements::GpuPlacement)), which the fragment stage does not
-/// read; the slot reaches the fragment stage as a flat varying.
+/// (`GpuPlacement` in [`placements`](super::placements)), which the fragment stage does
+/// not read; the slot reaches the fragment stage as a flat varying.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct GpuInstance {
@@ -61,8 +65,8 @@ pub(crate) struct SlotShadow {
     /// Each slot's placement as last computed (the placement buffer, by position, is
     /// written from these).
     pub placements: Vec<GpuPlacement>,
-    /// The slots whose placement changed in the last [`upload_instances`]
-    /// (SceneBuffers::upload_instances).
+    /// The slots whose placement changed in the last
+    /// [`upload_instances`](SceneBuffers::upload_instances).
     pub moved: Vec<u32>,
     /// `stride` words per slot.
     pub lists: Vec<u32>,
