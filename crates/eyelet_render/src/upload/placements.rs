@@ -1,0 +1,302 @@
+//! Placements in draw order: the instance-rate vertex buffer the vertex stage fetches.
+//!
+//! Position `p` of the buffer holds the placement of the item drawn `p`-th in the frame's
+//! [`DrawOrder`](eyelet_scene::DrawOrder) (a batch draws instances `first..first + count`),
+//! so the vertex stage reads it as the bare-wgpu floor does, with no storage read through an
+//! order list. What a frame writes is in proportion to what changed:
+//!
+//! - a moved entity: its placement at its draw position (found from its slot), 56 bytes;
+//! - a changed draw order: the positions whose slot changed (from each slot's placement as
+//!   last computed, kept on the CPU by slot, so no item is read again);
+//! - nothing changed: nothing, and no pass over the positions.
+
+use bytemuck::{Pod, Zeroable};
+use eyelet_scene::DrawItem;
+use glam::{DMat3, DVec3};
+
+use super::SceneBuffers;
+use crate::GpuContext;
+
+/// One draw position as `Placement` in `shaders/mesh.wgsl` reads it (instance-rate vertex
+/// attributes at locations 5–9), 56 bytes: the linear part's columns (local to
+/// render-origin-relative space, f32) with the signed normal scale `k` (see
+/// [`normal_scale`]) in `x_k`'s w, the translation, and the instance slot.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub(crate) struct GpuPlacement {
+    pub x_k: [f32; 4],
+    pub y: [f32; 3],
+    pub z: [f32; 3],
+    pub t: [f32; 3],
+    pub slot: u32,
+}
+
+/// The bytes one draw position takes in the placement buffer: what moving one entity
+/// uploads.
+pub const PLACEMENT_SIZE: u64 = std::mem::size_of::<GpuPlacement>() as u64;
+
+/// What the vertex stage scales the linear part by before taking its cofactors, signed:
+/// the cofactor matrix of `k·M` is `k²·det(M)·M⁻ᵀ`, so with `k = 1 / (the longest column)`
+/// it is the normal matrix `M⁻ᵀ` times a positive factor for every representable scale
+/// (unscaled, the cofactors of a 1e20 scale would overflow f32; products of the scaled
+/// columns stay normal f32 while the shortest column is within ~1e18 of the longest), and
+/// the sign of `det(M)` (taken from the f64 normal matrix) turns it the right way for a
+/// mirroring placement. 0 where the placement is singular (the f64 normal matrix is zero):
+/// a zero normal.
+#[must_use]
+pub(crate) fn normal_scale(normal_from_local: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
+    let det = normal_from_local.determinant();
+    // One square root, of the longest squared length: the root is monotonic and correctly
+    // rounded, so this is the longest of the three lengths, bit for bit.
+    let longest = columns
+        .iter()
+        .map(|c| glam::Vec3::from_array(*c).as_dvec3().length_squared())
+        .fold(0.0, f64::max)
+        .sqrt();
+    if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
+        return 0.0;
+    }
+    (det.signum() / longest) as f32
+}
+
+/// `item`'s placement relative to `origin`: the translation made relative in f64, then
+/// every number cast to f32 (as [`DrawItem::origin_from_local`] does).
+#[must_use]
+pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
+    let m = &item.world_from_local.matrix3;
+    let t = item.world_from_local.translation - origin;
+    let (x, y, z) = (
+        m.x_axis.as_vec3().to_array(),
+        m.y_axis.as_vec3().to_array(),
+        m.z_axis.as_vec3().to_array(),
+    );
+    let k = normal_scale(&item.normal_from_local, [x, y, z]);
+    GpuPlacement {
+        x_k: [x[0], x[1], x[2], k],
+        y,
+        z,
+        t: t.as_vec3().to_array(),
+        slot: item.slot,
+    }
+}
+
+/// Bytes written by [`SceneBuffers::upload_placements`], by cause.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct PlacementBytes {
+    /// Positions whose slot kept its place but moved.
+    pub moved: u64,
+    /// Positions whose slot changed (the draw order changed).
+    pub order: u64,
+}
+
+/// What the GPU holds at each draw position, and the scratch that finds what to write.
+#[derive(Default)]
+pub(crate) struct PositionShadow {
+    /// The slot drawn at each position, as last written (empty: nothing known); what the
+    /// position holds is that slot's placement, so no copy by position is kept.
+    order: Vec<u32>,
+    /// Each slot's position in `order` (`u32::MAX`: not drawn).
+    position_of: Vec<u32>,
+    /// One bit per position to write this frame.
+    dirty: Vec<u64>,
+}
+
+impl PositionShadow {
+    /// Forgets what the GPU holds, so every position is written next time.
+    pub fn forget(&mut self) {
+        self.order.clear();
+        self.position_of.fill(u32::MAX);
+    }
+}
+
+impl SceneBuffers {
+    /// Writes the placements at the draw positions of `order` (instance slots, draw by
+    /// draw) whose slot changed (`rebuilt`: the order may have changed) or whose slot's
+    /// placement changed this frame (the moved slots [`upload_instances`] found); returns the
+    /// bytes written.
+    ///
+    /// [`upload_instances`]: SceneBuffers::upload_instances
+    pub fn upload_placements(
+        &mut self,
+        ctx: &GpuContext,
+        order: &[u32],
+        rebuilt: bool,
+    ) -> PlacementBytes {
+        let mut bytes = PlacementBytes::default();
+        let moved = &self.shadow.moved;
+        if !rebuilt && moved.is_empty() {
+            return bytes;
+        }
+        let n = order.len();
+        let at = &mut self.positions;
+        if self
+            .placements
+            .reserve(&ctx.device, n as u64 * PLACEMENT_SIZE, &mut self.tally)
+        {
+            // A new buffer holds nothing.
+            at.forget();
+        }
+        let slots = &self.shadow.placements;
+        // (A replaced buffer, or a forgotten one, has an empty order: every position differs.)
+        let reordered = (rebuilt || at.order.len() != n) && order != at.order.as_slice();
+        at.dirty.clear();
+        at.dirty.resize(n.div_ceil(64), 0);
+        let set = |dirty: &mut [u64], p: usize| {
+            let (w, b) = (p / 64, 1u64 << (p % 64));
+            let new = dirty[w] & b == 0;
+            dirty[w] |= b;
+            new
+        };
+        if reordered {
+            // The positions whose slot changed, found 64 at a time (a chunk compare is a
+            // memcmp): their old slots leave, then (once all have left, as a slot may only
+            // have changed places) the new ones arrive.
+            let old_len = at.order.len();
+            for (c, new) in order.chunks(64).enumerate() {
+                let from = c * 64;
+                let old = &at.order[from.min(old_len)..(from + new.len()).min(old_len)];
+                if old == new {
+                    continue;
+                }
+                for (i, &slot) in new.iter().enumerate() {
+                    let was = old.get(i).copied();
+                    if was != Some(slot) {
+                        if let Some(was) = was {
+                            at.position_of[was as usize] = u32::MAX;
+                        }
+                        set(&mut at.dirty, from + i);
+                        bytes.order += PLACEMENT_SIZE;
+                    }
+                }
+            }
+            for &was in at.order.get(n..).unwrap_or_default() {
+                at.position_of[was as usize] = u32::MAX;
+            }
+            at.order.resize(n, 0);
+            if at.position_of.len() < slots.len() {
+                at.position_of.resize(slots.len(), u32::MAX);
+            }
+            for (w, &word) in at.dirty.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let p = w * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    at.order[p] = order[p];
+                    at.position_of[order[p] as usize] = p as u32;
+                }
+            }
+        }
+        for &slot in moved {
+            if let Some(&p) = at.position_of.get(slot as usize)
+                && p != u32::MAX
+                && set(&mut at.dirty, p as usize)
+            {
+                bytes.moved += PLACEMENT_SIZE;
+            }
+        }
+        // One write per run of neighbouring positions, each slot's placement copied
+        // straight into wgpu's staging memory (no copy by position kept here).
+        let queue = &ctx.queue;
+        let buffer = &self.placements.buffer;
+        let write = |(first, end): (usize, usize)| {
+            let size = (end - first) as u64 * PLACEMENT_SIZE;
+            let Some(size) = wgpu::BufferSize::new(size) else {
+                return;
+            };
+            let Some(mut view) =
+                queue.write_buffer_with(buffer, first as u64 * PLACEMENT_SIZE, size)
+            else {
+                return;
+            };
+            // Gathered by slot 64 at a time on the stack, then one copy each.
+            let mut chunk = [GpuPlacement::default(); 64];
+            let mut at_byte = 0;
+            for drawn in at.order[first..end].chunks(64) {
+                for (to, &slot) in chunk.iter_mut().zip(drawn) {
+                    *to = slots[slot as usize];
+                }
+                let data: &[u8] = bytemuck::cast_slice(&chunk[..drawn.len()]);
+                view.slice(at_byte..at_byte + data.len())
+                    .copy_from_slice(data);
+                at_byte += data.len();
+            }
+        };
+        let mut run: Option<(usize, usize)> = None;
+        for (w, &word) in at.dirty.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let p = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                run = match run {
+                    Some((first, end)) if end == p => Some((first, p + 1)),
+                    Some(r) => {
+                        write(r);
+                        Some((p, p + 1))
+                    }
+                    None => Some((p, p + 1)),
+                };
+            }
+        }
+        if let Some(r) = run {
+            write(r);
+        }
+        bytes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{GpuPlacement, normal_scale};
+    use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+
+    #[test]
+    fn the_placement_is_56_bytes_as_the_vertex_layout() {
+        assert_eq!(std::mem::size_of::<GpuPlacement>(), 56);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, y), 16);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, z), 28);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, t), 40);
+        assert_eq!(std::mem::offset_of!(GpuPlacement, slot), 52);
+    }
+
+    /// The vertex stage's normal matrix (`normal_from_local` in shaders/mesh.wgsl), written
+    /// out here in f32 as the shader evaluates it.
+    fn cofactor_normal(m: glam::Mat3, k: f32, n: Vec3) -> Vec3 {
+        let s = k.abs();
+        let (a, b, c) = (m.x_axis * s, m.y_axis * s, m.z_axis * s);
+        (b.cross(c) * n.x + c.cross(a) * n.y + a.cross(b) * n.z)
+            * k.signum()
+            * (k != 0.0) as u8 as f32
+    }
+
+    #[test]
+    fn cofactors_scaled_by_the_normal_scale_give_the_normal_matrix_direction_for_any_scale() {
+        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
+        let n = Vec3::new(0.2, -0.5, 0.84).normalize();
+        for scale in [
+            DVec3::ONE,
+            DVec3::new(3.0, 0.2, 1.5),
+            DVec3::new(-1.0, 2.0, 0.5),
+            DVec3::splat(1e20),
+            DVec3::splat(1e-15),
+            DVec3::new(1e6, 1e-3, -7.0),
+        ] {
+            let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
+            let normal: DMat3 = affine.matrix3.inverse().transpose();
+            let m = affine.matrix3.as_mat3();
+            let got = cofactor_normal(m, normal_scale(&normal, m.to_cols_array_2d()), n)
+                .as_dvec3()
+                .normalize();
+            let want = (normal * n.as_dvec3()).normalize();
+            assert!(
+                got.dot(want) > 1.0 - 1e-6,
+                "scale {scale}: the cofactor normal {got} is not the normal matrix's {want}"
+            );
+        }
+        let singular = normal_scale(&DMat3::ZERO, glam::Mat3::ZERO.to_cols_array_2d());
+        assert_eq!(singular, 0.0, "a singular placement's normal scale");
+        assert_eq!(
+            cofactor_normal(glam::Mat3::IDENTITY, singular, n),
+            Vec3::ZERO
+        );
+    }
+}
