@@ -2,14 +2,77 @@
 //! tick* per table (`#[component(summary_tick)]`), so a scan over contiguous tables skips
 //! every table in which nothing changed without looking at its rows. A still scene of any
 //! size then costs one tick comparison per table and column, not per entity. Where
-//! something changed, the systems iterate with `Changed<T>` filters (sequential, in table
-//! order), or, for the roots of a hierarchy, walk the changed tables' rows.
+//! something changed, the systems walk the changed tables' rows as slices ([`Rows`],
+//! [`Column`]): one tick comparison per row and column, and each row's data read in place,
+//! cheaper than a query with `Changed<T>` filters fetching every row.
 
-use bevy_ecs::change_detection::{ContiguousComponentTicksRef, ContiguousRef};
+use bevy_ecs::change_detection::{
+    ContiguousComponentTicksMut, ContiguousComponentTicksRef, ContiguousMut, ContiguousRef, Tick,
+};
 
 /// Whether one column of one table may have changed since the system last ran: `false` only
 /// when its summary tick says nothing did (a column without a summary tick always may).
 pub(crate) fn may_have_changed<T>(column: ContiguousRef<'_, T>) -> bool {
     let (_, ticks): (&[T], ContiguousComponentTicksRef<'_>) = ContiguousRef::split(column);
     ticks.summary_tick_is_changed() != Some(false)
+}
+
+/// One table's column, read: its values and which rows changed since the system last ran.
+pub(crate) struct Rows<'w, T> {
+    /// The values, in table order.
+    pub values: &'w [T],
+    changed: &'w [Tick],
+    last_run: Tick,
+    this_run: Tick,
+    /// Whether any row may have changed (the summary tick's answer).
+    pub any: bool,
+}
+
+impl<'w, T> Rows<'w, T> {
+    pub fn new(column: ContiguousRef<'w, T>) -> Self {
+        let (values, ticks) = ContiguousRef::split(column);
+        Self {
+            values,
+            changed: ticks.changed(),
+            last_run: ticks.last_run(),
+            this_run: ticks.this_run(),
+            any: ticks.summary_tick_is_changed() != Some(false),
+        }
+    }
+
+    /// Whether row `i` changed since the system last ran (`Changed<T>` for that row).
+    #[inline]
+    pub fn changed(&self, i: usize) -> bool {
+        self.any && self.changed[i].is_newer_than(self.last_run, self.this_run)
+    }
+}
+
+/// One table's column, written through change detection one row at a time: a row whose
+/// value differs gets this run's change tick (and the column's summary tick), as
+/// `set_if_neq` on a `Mut` gives it; an equal value leaves the row's tick old.
+pub(crate) struct Column<'w, T> {
+    /// The values, in table order.
+    pub values: &'w mut [T],
+    ticks: ContiguousComponentTicksMut<'w>,
+}
+
+impl<'w, T: PartialEq> Column<'w, T> {
+    pub fn new(column: ContiguousMut<'w, T>) -> Self {
+        let (values, ticks) = ContiguousMut::bypass_change_detection_split(column);
+        Self { values, ticks }
+    }
+
+    /// Writes `value` to row `i` if it differs, marking the row changed; whether it did.
+    #[inline]
+    pub fn set_if_neq(&mut self, i: usize, value: T) -> bool {
+        if self.values[i] == value {
+            return false;
+        }
+        self.values[i] = value;
+        self.ticks
+            .reborrow()
+            .slice(i as u32..i as u32 + 1)
+            .mark_all_as_changed();
+        true
+    }
 }

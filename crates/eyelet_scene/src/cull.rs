@@ -77,6 +77,35 @@ impl Frustum {
     }
 }
 
+/// A [`Frustum`] prepared for testing many boxes: each plane's normal and its absolute
+/// value taken once, the arithmetic of [`Frustum::intersects`] otherwise unchanged (so the
+/// answers are the same, bit for bit).
+#[derive(Clone, Copy)]
+struct Prepared {
+    n: [DVec3; 5],
+    abs: [DVec3; 5],
+    w: [f64; 5],
+}
+
+impl Prepared {
+    fn new(f: &Frustum) -> Self {
+        let n = f.planes.map(|p| p.truncate());
+        Self {
+            n,
+            abs: n.map(DVec3::abs),
+            w: f.planes.map(|p| p.w),
+        }
+    }
+
+    #[inline]
+    fn intersects(&self, bounds: &WorldBounds) -> bool {
+        (0..5).all(|i| {
+            let r = bounds.half_extents.dot(self.abs[i]);
+            self.n[i].dot(bounds.center) + self.w[i] >= -r
+        })
+    }
+}
+
 /// What [`cull`] keeps between frames: last frame's frusta, settings and asset stamps (to
 /// know when everything must be tested again), per item its frustum answer, the occluder
 /// candidates and both eyes' occlusion buffers (so a frame allocates nothing).
@@ -139,6 +168,7 @@ pub fn cull(
 ) {
     let settings = settings.map(|s| *s).unwrap_or_default();
     let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
+    let prepared = frusta.each_ref().map(Prepared::new);
     let state = &mut *state;
     let now = (frusta, settings, meshes.stamp(), materials.stamp());
     let occluding = state.buffers.iter().any(|b| b.occluders() > 0);
@@ -170,7 +200,7 @@ pub fn cull(
                 // Either eye is enough here (the second is tested only when the first
                 // misses): without occluders the answer is whether any eye sees it.
                 let in_any = *visibility == Visibility::Visible
-                    && (frusta[0].intersects(bounds) || frusta[1].intersects(bounds));
+                    && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
                 new_occluder |= settings.enabled
                     && candidate(&settings, &view, in_any, bounds, drawn, &meshes, &materials)
                         .is_some();
@@ -186,7 +216,7 @@ pub fn cull(
     state.in_frustum.clear();
     state.candidates.clear();
     for (visibility, bounds, _, drawn) in &query {
-        let seen = in_view(visibility, bounds, &frusta);
+        let seen = in_view(visibility, bounds, &prepared);
         state.in_frustum.push(seen);
         if settings.enabled
             && let Some(c) = candidate(
@@ -234,7 +264,7 @@ pub fn cull(
 }
 
 /// Whether each eye's frustum meets `bounds` (neither, for a hidden entity).
-fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Frustum; 2]) -> [bool; 2] {
+fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Prepared; 2]) -> [bool; 2] {
     if *visibility == Visibility::Visible {
         frusta.map(|f| f.intersects(bounds))
     } else {
@@ -258,6 +288,9 @@ fn candidate(
     }
     // The size first: most entities are too small on screen, and it needs no asset.
     let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
+    if surely_small(bounds, head, view.near, settings.min_occluder_size) {
+        return None;
+    }
     let size = bounds.radius() / bounds.distance_to(head).max(view.near);
     if size.is_nan() || size < settings.min_occluder_size {
         return None;
@@ -275,4 +308,61 @@ fn candidate(
         shape,
         double_sided: material.double_sided,
     })
+}
+
+/// Whether `bounds` is surely smaller on screen than `min` (its radius over its distance from
+/// `head`, at least `near`), decided on squares without a square root or a division, with a
+/// margin far above their rounding: `false` near the threshold or for odd input, where
+/// [`candidate`] computes the size exactly. Most entities of a large scene are far too small
+/// to occlude, and this is their whole test.
+fn surely_small(bounds: &WorldBounds, head: DVec3, near: f64, min: f64) -> bool {
+    if !(near >= 0.0 && min >= 0.0) {
+        return false;
+    }
+    let gap = ((head - bounds.center).abs() - bounds.half_extents).max(DVec3::ZERO);
+    let far2 = gap.length_squared().max(near * near);
+    let r2 = bounds.half_extents.length_squared();
+    r2 < min * min * far2 * (1.0 - 1e-6)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn surely_small_only_says_so_of_boxes_whose_exact_size_is_below_the_minimum() {
+        let (head, near, min) = (DVec3::new(0.0, 1.6, 0.0), 0.05, 0.05);
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut small, mut said) = (0, 0);
+        for _ in 0..20_000 {
+            let bounds = WorldBounds {
+                center: head + DVec3::new(next() - 0.5, next() - 0.5, -next()) * 40.0,
+                half_extents: DVec3::new(next(), next(), next()) * next() * 2.0,
+            };
+            let exact = bounds.radius() / bounds.distance_to(head).max(near);
+            small += usize::from(exact < min);
+            if surely_small(&bounds, head, near, min) {
+                said += 1;
+                assert!(exact < min, "{bounds:?} called small, exact size {exact}");
+            }
+        }
+        assert!(
+            said * 10 >= small * 9,
+            "the pre-test should settle most small boxes: {said} of {small}"
+        );
+        let odd = WorldBounds {
+            center: DVec3::NAN,
+            half_extents: DVec3::ONE,
+        };
+        assert!(
+            !surely_small(&odd, head, near, min),
+            "NaN is left to the exact test"
+        );
+    }
 }

@@ -10,7 +10,7 @@ use bevy_ecs::system::{Local, Query};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::changed::may_have_changed;
+use crate::changed::{Column, Rows, may_have_changed};
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -25,15 +25,11 @@ pub fn propagate_transforms(
     scan: Query<(Entity, Ref<Transform>), Without<ChildOf>>,
     changed_roots: Query<Entity, (Without<ChildOf>, Changed<Transform>)>,
     changed_nodes: Query<Entity, (With<ChildOf>, Or<(Changed<Transform>, Changed<ChildOf>)>)>,
-    mut roots: Query<
-        (
-            Entity,
-            Ref<Transform>,
-            &mut GlobalTransform,
-            Option<&Children>,
-        ),
-        Without<ChildOf>,
+    mut leaves: Query<
+        (Ref<Transform>, &mut GlobalTransform),
+        (Without<ChildOf>, Without<Children>),
     >,
+    mut roots: Query<(Entity, Ref<Transform>, &mut GlobalTransform, &Children), Without<ChildOf>>,
     mut nodes: Query<(&Transform, &mut GlobalTransform, &ChildOf)>,
     children: Query<&Children>,
     mut orphaned: RemovedComponents<ChildOf>,
@@ -46,14 +42,32 @@ pub fn propagate_transforms(
     let any_root_moved = tables.any(|(_, transforms)| may_have_changed(transforms));
     // Roots: their own transform; orphans became roots and are recomputed too.
     for e in orphaned.read().filter(|e| !changed_roots.contains(*e)) {
-        if let Ok((_, transform, mut global, kids)) = roots.get_mut(e) {
+        if let Ok((transform, mut global)) = leaves.get_mut(e) {
+            write(&mut global, transform.to_affine());
+        } else if let Ok((_, transform, mut global, kids)) = roots.get_mut(e) {
             let affine = transform.to_affine();
             write(&mut global, affine);
             push_kids(kids, affine, &mut stack);
         }
     }
-    // The changed roots, in table order: each row's own data, no lookup by entity.
+    // The changed roots, in table order: each row's own data, no lookup by entity. Roots
+    // without children (most moving things) are walked as slices, row by row.
     if any_root_moved {
+        let tables = leaves
+            .contiguous_iter_mut()
+            .expect("Transform and GlobalTransform are table components");
+        for (transforms, globals) in tables {
+            let transforms = Rows::new(transforms);
+            if !transforms.any {
+                continue;
+            }
+            let mut globals = Column::new(globals);
+            for (i, transform) in transforms.values.iter().enumerate() {
+                if transforms.changed(i) {
+                    globals.set_if_neq(i, GlobalTransform(transform.to_affine()));
+                }
+            }
+        }
         for (_, transform, mut global, kids) in &mut roots {
             if transform.is_changed() {
                 let affine = transform.to_affine();
@@ -107,10 +121,8 @@ fn write(global: &mut Mut<GlobalTransform>, affine: DAffine3) {
     }
 }
 
-fn push_kids(kids: Option<&Children>, affine: DAffine3, stack: &mut Vec<(Entity, DAffine3)>) {
-    if let Some(kids) = kids {
-        stack.extend(kids.iter().map(|&c| (c, affine)));
-    }
+fn push_kids(kids: &Children, affine: DAffine3, stack: &mut Vec<(Entity, DAffine3)>) {
+    stack.extend(kids.iter().map(|&c| (c, affine)));
 }
 
 fn push_children(

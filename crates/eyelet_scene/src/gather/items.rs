@@ -24,7 +24,7 @@
 use std::ops::Range;
 
 use bevy_ecs::entity::{Entity, EntityHashSet};
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
 use super::{DrawFeatures, DrawItem, DrawMaps, DrawPass, GatheredFrame, GatheredLight};
 use crate::light_lists::build_list;
@@ -59,6 +59,9 @@ pub(super) struct Ctx<'a> {
     pub head: DVec3,
     pub forward: DVec3,
     pub cap: usize,
+    /// Whether every light reaches every box and none is cut (directional lights only, no
+    /// more than the cap): then every item's list is all the lights, whatever its bounds.
+    pub all_reach: bool,
 }
 
 /// Whether a frame's update changed any item's contents, and the draw order.
@@ -286,23 +289,38 @@ impl ItemMemory {
         if !visible.0 || old.mesh != mesh3d.0 || old.material != material3d.0 {
             return None;
         }
-        self.list.clear();
-        let cut = match build_list(
-            &frame.lights,
-            bounds,
-            ctx.cap,
-            &mut self.list,
-            &mut self.ranked,
-        ) {
-            // A cut list may name a light not yet reported: the full path reports it.
-            Some((i, _)) if !self.reported_cut.contains(&frame.lights[i as usize].entity) => {
-                return None;
+        // A list as long as the lights is all of them, in index order: the list every item
+        // gets when all reach, so it stands (the lights are as when it was built: a change
+        // to them rebuilds every item).
+        let keep_list = ctx.all_reach && old.lights.len() == frame.lights.len();
+        let cut = if keep_list {
+            0
+        } else {
+            self.list.clear();
+            match build_list(
+                &frame.lights,
+                bounds,
+                ctx.cap,
+                &mut self.list,
+                &mut self.ranked,
+            ) {
+                // A cut list may name a light not yet reported: the full path reports it.
+                Some((i, _)) if !self.reported_cut.contains(&frame.lights[i as usize].entity) => {
+                    return None;
+                }
+                Some((_, n)) => n,
+                None => 0,
             }
-            Some((_, n)) => n,
-            None => 0,
         };
-        let (normal, mirrored) = global.normal_matrix_and_mirrored();
         let world_from_local = global.affine();
+        // A move that kept the linear part (a translation: the common case) keeps the
+        // normal matrix and the mirroring, which are functions of it alone.
+        let (normal, mirrored) =
+            if same_bits(&old.world_from_local.matrix3, &world_from_local.matrix3) {
+                (old.normal_from_local, old.features.mirrored)
+            } else {
+                global.normal_matrix_and_mirrored()
+            };
         let blended = old.features.pass == DrawPass::Blend;
         let same_run = old.features.mirrored == mirrored;
         let view_depth = sort_depth(
@@ -311,7 +329,7 @@ impl ItemMemory {
             same_run && !blended,
         );
         let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
-        let list_changed = frame.lights_of(old) != self.list.as_slice();
+        let list_changed = !keep_list && !same_list(frame.lights_of(old), &self.list);
         let content = list_changed
             || old.world_from_local != world_from_local
             || old.normal_from_local != normal
@@ -483,6 +501,24 @@ impl ItemMemory {
         };
         Some((item, cut_count))
     }
+}
+
+/// Whether two matrices hold the same bits (so anything computed from one holds for the
+/// other: unlike `==`, `-0.0` and `0.0` differ and a NaN equals itself).
+fn same_bits(a: &DMat3, b: &DMat3) -> bool {
+    let (a, b) = (a.to_cols_array(), b.to_cols_array());
+    // Without short-circuits (an array comparison would call `memcmp`).
+    let mut same = true;
+    for (x, y) in a.iter().zip(&b) {
+        same &= x.to_bits() == y.to_bits();
+    }
+    same
+}
+
+/// `a == b` for the short light lists, element by element (a slice comparison calls
+/// `memcmp`, which costs more than the few entries it compares).
+fn same_list(a: &[u32], b: &[u32]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y)
 }
 
 fn old_is_blended(item: &DrawItem) -> bool {

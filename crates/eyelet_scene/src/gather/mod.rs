@@ -478,6 +478,11 @@ pub fn gather(
             head,
             forward,
             cap: cap.0 as usize,
+            all_reach: frame.lights.len() <= cap.0 as usize
+                && frame
+                    .lights
+                    .iter()
+                    .all(|l| l.world.kind == LightKind::Directional),
         },
         (&items, &touched, &with_mesh, &summary),
         &mut removed,
