@@ -3,12 +3,10 @@
 //! every table in which nothing changed without looking at its rows. A still scene of any
 //! size then costs one tick comparison per table and column, not per entity. Where
 //! something changed, the systems walk the changed tables' rows as slices ([`Rows`],
-//! [`Column`]): one tick comparison per row and column, and each row's data read in place,
-//! cheaper than a query with `Changed<T>` filters fetching every row.
+//! [`update_rows`]): one tick comparison per row and column and each row's data read in
+//! place, cheaper than a query with `Changed<T>` filters fetching every row.
 
-use bevy_ecs::change_detection::{
-    ContiguousComponentTicksMut, ContiguousComponentTicksRef, ContiguousMut, ContiguousRef, Tick,
-};
+use bevy_ecs::change_detection::{ContiguousComponentTicksRef, ContiguousMut, ContiguousRef, Tick};
 
 /// Whether one column of one table may have changed since the system last ran: `false` only
 /// when its summary tick says nothing did (a column without a summary tick always may).
@@ -47,32 +45,33 @@ impl<'w, T> Rows<'w, T> {
     }
 }
 
-/// One table's column, written through change detection one row at a time: a row whose
-/// value differs gets this run's change tick (and the column's summary tick), as
-/// `set_if_neq` on a `Mut` gives it; an equal value leaves the row's tick old.
-pub(crate) struct Column<'w, T> {
-    /// The values, in table order.
-    pub values: &'w mut [T],
-    ticks: ContiguousComponentTicksMut<'w>,
+/// What one row's update did: whether it wrote the value (then the row is marked changed).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Updated {
+    pub wrote: bool,
 }
 
-impl<'w, T: PartialEq> Column<'w, T> {
-    pub fn new(column: ContiguousMut<'w, T>) -> Self {
-        let (values, ticks) = ContiguousMut::bypass_change_detection_split(column);
-        Self { values, ticks }
-    }
-
-    /// Writes `value` to row `i` if it differs, marking the row changed; whether it did.
-    #[inline]
-    pub fn set_if_neq(&mut self, i: usize, value: T) -> bool {
-        if self.values[i] == value {
-            return false;
+/// Runs `update(row, &mut value)` on every row of one table's column, reading the row's
+/// own data only. Each row whose update wrote gets this run's change tick, and the column
+/// its summary tick, as `Mut` gives them.
+pub(crate) fn update_rows<T>(
+    column: ContiguousMut<'_, T>,
+    mut update: impl FnMut(usize, &mut T) -> Updated,
+) {
+    let (values, mut ticks) = ContiguousMut::bypass_change_detection_split(column);
+    let this_run = ticks.this_run();
+    let mut first = None;
+    for (i, (v, t)) in values.iter_mut().zip(ticks.changed_mut()).enumerate() {
+        if update(i, v).wrote {
+            *t = this_run;
+            first.get_or_insert(i);
         }
-        self.values[i] = value;
-        self.ticks
+    }
+    if let Some(i) = first {
+        // The summary tick (and, with bevy's location tracking, one row's location).
+        ticks
             .reborrow()
             .slice(i as u32..i as u32 + 1)
             .mark_all_as_changed();
-        true
     }
 }

@@ -10,7 +10,7 @@ use bevy_ecs::system::{Local, Query};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::changed::{Column, Rows, may_have_changed};
+use crate::changed::{Rows, Updated, may_have_changed, update_rows};
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -61,12 +61,17 @@ pub fn propagate_transforms(
             if !transforms.any {
                 continue;
             }
-            let mut globals = Column::new(globals);
-            for (i, transform) in transforms.values.iter().enumerate() {
-                if transforms.changed(i) {
-                    globals.set_if_neq(i, GlobalTransform(transform.to_affine()));
+            update_rows(globals, |i, global| {
+                if !transforms.changed(i) {
+                    return Updated::default();
                 }
-            }
+                let new = GlobalTransform(transforms.values[i].to_affine());
+                let wrote = *global != new;
+                if wrote {
+                    *global = new;
+                }
+                Updated { wrote }
+            });
         }
         for (_, transform, mut global, kids) in &mut roots {
             if transform.is_changed() {

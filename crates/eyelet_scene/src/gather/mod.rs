@@ -11,7 +11,7 @@ use std::ops::Range;
 
 use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
-use bevy_ecs::query::{Changed, Or, With};
+use bevy_ecs::query::With;
 use bevy_ecs::resource::Resource;
 use bevy_ecs::system::{Local, Query, Res, ResMut};
 use bevy_ecs::world::Ref;
@@ -22,7 +22,7 @@ use glam::{DAffine3, DMat3, DMat4, DVec3, Mat4, Vec2, Vec3};
 
 pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
 
-use crate::changed::may_have_changed;
+use crate::changed::Rows;
 use crate::light::RefusedLights;
 use crate::{
     AmbientLight, Assets, DirectionalLight, Exposure, GlobalTransform, Handle, HiddenArea,
@@ -319,23 +319,15 @@ type LightQueries<'w, 's> = (
     Query<'w, 's, (Entity, &'static SpotLight, &'static GlobalTransform)>,
 );
 
-/// The change filters of [`gather`]: any of these on a mesh entity changes its item.
-type Touched = Or<(
-    Changed<GlobalTransform>,
-    Changed<Mesh3d>,
-    Changed<Material3d>,
-    Changed<ViewVisibility>,
-    Changed<WorldBounds>,
-)>;
-
-/// What [`gather`] checks the summary ticks of, to skip the [`Touched`] scan when nothing
-/// changed.
-type Summary = (
-    Ref<'static, GlobalTransform>,
+/// What [`gather`] scans, table by table, for the mesh entities whose item may have changed:
+/// a change to any of these components changes the item.
+type Scan = (
+    Entity,
     Ref<'static, Mesh3d>,
     Ref<'static, Material3d>,
-    Ref<'static, ViewVisibility>,
+    Ref<'static, GlobalTransform>,
     Ref<'static, WorldBounds>,
+    Ref<'static, ViewVisibility>,
 );
 
 /// What [`gather`] reads of each mesh entity.
@@ -382,8 +374,7 @@ pub fn gather(
     meshes: Res<Assets<Mesh>>,
     materials: Res<Assets<Material>>,
     items: Query<ItemQuery>,
-    summary: Query<Summary, With<Mesh3d>>,
-    touched: Query<ItemQuery, Touched>,
+    scan: Query<Scan>,
     with_mesh: Query<(), With<Mesh3d>>,
     mut removed: RemovedComponents<Mesh3d>,
     (directional, point, spot): LightQueries,
@@ -484,7 +475,7 @@ pub fn gather(
                     .iter()
                     .all(|l| l.world.kind == LightKind::Directional),
         },
-        (&items, &touched, &with_mesh, &summary),
+        (&items, &with_mesh, &scan),
         &mut removed,
     );
 }
@@ -498,12 +489,7 @@ fn gather_items(
     slots: &mut InstanceSlots,
     memory: &mut GatherMemory,
     ctx: &items::Ctx,
-    (all, touched, with_mesh, summary): (
-        &Query<ItemQuery>,
-        &Query<ItemQuery, Touched>,
-        &Query<(), With<Mesh3d>>,
-        &Query<Summary, With<Mesh3d>>,
-    ),
+    (all, with_mesh, scan): (&Query<ItemQuery>, &Query<(), With<Mesh3d>>, &Query<Scan>),
     removed: &mut RemovedComponents<Mesh3d>,
 ) {
     let seen = Some((
@@ -545,17 +531,33 @@ fn gather_items(
         changed.content = true;
         changed.order = true;
     } else {
-        let mut chunks = summary.contiguous_iter().expect("table components");
-        let any = chunks.any(|(globals, mesh3d, material3d, visible, bounds)| {
-            may_have_changed(globals)
-                || may_have_changed(mesh3d)
-                || may_have_changed(material3d)
-                || may_have_changed(visible)
-                || may_have_changed(bounds)
-        });
-        if any {
-            for data in touched {
-                changed.or(store.visit(frame, slots, ctx, data, stamp));
+        // The entities whose item may have changed, in table order (the order a query
+        // with `Changed` filters gives), each row read in place.
+        let tables = scan.contiguous_iter().expect("table components");
+        for (entities, mesh3d, material3d, globals, bounds, visible) in tables {
+            let (mesh3d, material3d) = (Rows::new(mesh3d), Rows::new(material3d));
+            let (globals, bounds, visible) =
+                (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
+            if !(mesh3d.any || material3d.any || globals.any || bounds.any || visible.any) {
+                continue;
+            }
+            for (i, &e) in entities.iter().enumerate() {
+                if globals.changed(i)
+                    || mesh3d.changed(i)
+                    || material3d.changed(i)
+                    || visible.changed(i)
+                    || bounds.changed(i)
+                {
+                    let data = (
+                        e,
+                        &mesh3d.values[i],
+                        &material3d.values[i],
+                        &globals.values[i],
+                        &bounds.values[i],
+                        &visible.values[i],
+                    );
+                    changed.or(store.visit(frame, slots, ctx, data, stamp));
+                }
             }
         }
         if store.last_head != Some((head, forward)) {
