@@ -315,12 +315,10 @@ impl ItemMemory {
         let world_from_local = global.affine();
         // A move that kept the linear part (a translation: the common case) keeps the
         // normal matrix and the mirroring, which are functions of it alone.
-        let (normal, mirrored) =
-            if same_bits(&old.world_from_local.matrix3, &world_from_local.matrix3) {
-                (old.normal_from_local, old.features.mirrored)
-            } else {
-                global.normal_matrix_and_mirrored()
-            };
+        let linear_kept = same_bits(&old.world_from_local.matrix3, &world_from_local.matrix3);
+        // `None`: the normal matrix and the mirroring stand (the item's are left as they are).
+        let normal = (!linear_kept).then(|| global.normal_matrix_and_mirrored());
+        let mirrored = normal.map_or(old.features.mirrored, |n| n.1);
         let blended = old.features.pass == DrawPass::Blend;
         let same_run = old.features.mirrored == mirrored;
         let view_depth = sort_depth(
@@ -332,7 +330,7 @@ impl ItemMemory {
         let list_changed = !keep_list && !same_list(frame.lights_of(old), &self.list);
         let content = list_changed
             || old.world_from_local != world_from_local
-            || old.normal_from_local != normal
+            || normal.is_some_and(|n| old.normal_from_local != n.0)
             || !same_run
             || old.view_depth != view_depth;
         if list_changed {
@@ -347,8 +345,10 @@ impl ItemMemory {
         }
         let item = &mut frame.items[p];
         item.world_from_local = world_from_local;
-        item.normal_from_local = normal;
-        item.features.mirrored = mirrored;
+        if let Some((normal, mirrored)) = normal {
+            item.normal_from_local = normal;
+            item.features.mirrored = mirrored;
+        }
         item.view_depth = view_depth;
         frame.lights_cut = frame.lights_cut - self.cuts[p] + cut;
         self.cuts[p] = cut;
