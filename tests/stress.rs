@@ -25,6 +25,7 @@ use eyelet::render::{
     EyeTextures, GpuContext, Renderer, RendererSettings, read_eyes, read_eyes_f32,
 };
 use eyelet::scene::*;
+use eyelet_testkit::compare::image_psnr;
 use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DQuat, DVec3, Vec3};
 use proptest::prelude::*;
@@ -248,17 +249,6 @@ fn shift(scene: &mut TestScene, offset: DVec3) {
     }
 }
 
-/// PSNR of two sRGB8 images, dB (∞ when equal).
-fn psnr(a: &[[u8; 4]], b: &[[u8; 4]]) -> f64 {
-    let se: f64 = a
-        .iter()
-        .zip(b)
-        .flat_map(|(p, q)| (0..3).map(move |c| (f64::from(p[c]) - f64::from(q[c])).powi(2)))
-        .sum();
-    let mse = se / (3 * a.len()) as f64;
-    10.0 * (255.0f64.powi(2) / mse).log10()
-}
-
 #[test]
 fn a_head_walking_10000_km_away_sees_what_it_sees_at_the_origin_and_a_still_one_does_not_jitter() {
     let _serial = one_at_a_time();
@@ -293,7 +283,7 @@ fn a_head_walking_10000_km_away_sees_what_it_sees_at_the_origin_and_a_still_one_
             images.push(read_eyes(gpu, &eyes[i].texture).unwrap());
         }
         for (eye, (origin, away)) in images[0].iter().zip(&images[1]).enumerate() {
-            let db = psnr(&origin.rgba8, &away.rgba8);
+            let db = image_psnr(&origin.rgba8, &away.rgba8);
             assert!(
                 db >= 55.0,
                 "frame {frame} eye {eye}: {db:.1} dB against the origin (want >= 55)"

@@ -9,7 +9,7 @@ mod common;
 use common::*;
 use eyelet_render::{LightingRate, RendererSettings};
 use eyelet_scene::{Material, Mesh, ShadingModel, Transform};
-use eyelet_testkit::compare::max_difference;
+use eyelet_testkit::compare::{image_psnr, max_difference};
 use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DVec3, Vec3};
 
@@ -22,17 +22,6 @@ fn settings(specialise_lights: bool, lighting: LightingRate) -> RendererSettings
         lighting,
         ..RendererSettings::default()
     }
-}
-
-/// PSNR (dB) of `a` against `b` over the RGB channels of every pixel (infinite if equal).
-fn psnr(a: &[[u8; 4]], b: &[[u8; 4]]) -> f64 {
-    let sum: f64 = a
-        .iter()
-        .zip(b)
-        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] as f64 - q[c] as f64).powi(2)))
-        .sum();
-    let mse = sum / (3 * a.len()) as f64;
-    10.0 * (255.0f64.powi(2) / mse).log10()
 }
 
 /// Renders `scene` and returns its images and whether each of the frame's draws used a
@@ -93,14 +82,15 @@ fn specialised_pipelines_draw_what_the_general_light_loop_draws() {
             eprintln!("{} ({rate:?}): specialised draws {on_keys:?}", scene.name);
             if !on_keys.contains(&true) {
                 failures.push(format!(
-                    "{} ({rate:?}): expected a draw lit by all the frame's lights to be                      specialised, got {on_keys:?}",
+                    "{} ({rate:?}): expected a draw lit by all the frame's lights to be \
+                     specialised, got {on_keys:?}",
                     scene.name
                 ));
             }
             mixed |= on_keys.contains(&true) && on_keys.contains(&false);
             for eye in 0..2 {
                 let (a, b) = (&on[eye].rgba8, &off[eye].rgba8);
-                let (db, max) = (psnr(a, b), max_difference(a, b));
+                let (db, max) = (image_psnr(a, b), max_difference(a, b));
                 eprintln!(
                     "{} ({rate:?}) eye {eye}: {db:.1} dB, max {max}/255",
                     scene.name
@@ -138,6 +128,16 @@ fn row_with_a_near_light() -> (TestScene, bevy_ecs::entity::Entity) {
     (s, first)
 }
 
+/// Each item's light list (indices into the frame's lights), in item order.
+fn light_lists(scene: &TestScene) -> Vec<Vec<u32>> {
+    let frame = scene.frame();
+    frame
+        .items
+        .iter()
+        .map(|i| frame.lights_of(i).to_vec())
+        .collect()
+}
+
 fn check_against_reference(scene: &TestScene, images: &[eyelet_render::EyeImage; 2]) {
     let reference = reference(scene, SIZE);
     for eye in 0..2 {
@@ -153,12 +153,7 @@ fn check_against_reference(scene: &TestScene, images: &[eyelet_render::EyeImage;
 #[test]
 fn a_draw_whose_instances_have_different_light_lists_walks_their_lists() {
     let (mut s, first) = row_with_a_near_light();
-    let lists: Vec<_> = s
-        .frame()
-        .items
-        .iter()
-        .map(|i| s.frame().lights_of(i).len())
-        .collect();
+    let lists: Vec<_> = light_lists(&s).iter().map(Vec::len).collect();
     assert!(
         lists.contains(&1) && lists.contains(&2),
         "expected cubes with one and with two lights, got list lengths {lists:?}"
@@ -178,12 +173,7 @@ fn a_draw_whose_instances_have_different_light_lists_walks_their_lists() {
         .entity_mut(first)
         .insert(Transform::from_xyz(-1.5, 1.6, -6.0));
     s.update();
-    let lists: Vec<_> = s
-        .frame()
-        .items
-        .iter()
-        .map(|i| s.frame().lights_of(i).to_vec())
-        .collect();
+    let lists = light_lists(&s);
     assert!(
         lists.iter().all(|l| l == &[0]),
         "expected only the sun (light 0) on each list: {lists:?}"

@@ -272,6 +272,37 @@ pub fn compare_with_reference(
     )
 }
 
+/// PSNR (dB) of `a` against `b` over the RGB channels of every pixel, infinite when they
+/// are equal: how far apart two GPU images are (no reference, no edge mask; for that,
+/// [`compare`]).
+///
+/// ```
+/// use eyelet_testkit::compare::image_psnr;
+///
+/// let a = [[0, 0, 0, 255]; 4];
+/// assert_eq!(image_psnr(&a, &a), f64::INFINITY);
+/// let mut b = a;
+/// b[0][0] = 255; // one channel of one pixel off by 255: MSE 255² / 12
+/// assert!((image_psnr(&a, &b) - 10.0 * 12f64.log10()).abs() < 1e-12);
+/// ```
+///
+/// # Panics
+/// If the images differ in length.
+#[must_use]
+pub fn image_psnr(a: &[[u8; 4]], b: &[[u8; 4]]) -> f64 {
+    assert_eq!(a.len(), b.len(), "images of different sizes");
+    let squared: u64 = a
+        .iter()
+        .zip(b)
+        .flat_map(|(p, q)| (0..3).map(move |c| u64::from(p[c].abs_diff(q[c])).pow(2)))
+        .sum();
+    if squared == 0 {
+        return f64::INFINITY;
+    }
+    let mse = squared as f64 / (3 * a.len()) as f64;
+    10.0 * (255.0f64 * 255.0 / mse).log10()
+}
+
 /// The largest per-channel difference between two images of the same size (every pixel).
 ///
 /// # Panics
