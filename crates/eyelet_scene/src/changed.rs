@@ -45,24 +45,18 @@ impl<'w, T> Rows<'w, T> {
     }
 }
 
-/// What one row's update did: whether it wrote the value (then the row is marked changed).
-#[derive(Clone, Copy, Default)]
-pub(crate) struct Updated {
-    pub wrote: bool,
-}
-
 /// Runs `update(row, &mut value)` on every row of one table's column, reading the row's
-/// own data only. Each row whose update wrote gets this run's change tick, and the column
-/// its summary tick, as `Mut` gives them.
+/// own data only. Each row whose update returns `true` (it wrote the value) gets this run's
+/// change tick, and the column its summary tick, as `Mut` gives them.
 pub(crate) fn update_rows<T>(
     column: ContiguousMut<'_, T>,
-    mut update: impl FnMut(usize, &mut T) -> Updated,
+    mut update: impl FnMut(usize, &mut T) -> bool,
 ) {
     let (values, mut ticks) = ContiguousMut::bypass_change_detection_split(column);
     let this_run = ticks.this_run();
     let mut first = None;
     for (i, (v, t)) in values.iter_mut().zip(ticks.changed_mut()).enumerate() {
-        if update(i, v).wrote {
+        if update(i, v) {
             *t = this_run;
             first.get_or_insert(i);
         }

@@ -10,7 +10,7 @@ use bevy_ecs::system::{Local, Query};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::changed::{Rows, Updated, may_have_changed, update_rows};
+use crate::changed::{Rows, may_have_changed, update_rows};
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -63,14 +63,14 @@ pub fn propagate_transforms(
             }
             update_rows(globals, |i, global| {
                 if !transforms.changed(i) {
-                    return Updated::default();
+                    return false;
                 }
                 let new = GlobalTransform(transforms.values[i].to_affine());
                 let wrote = *global != new;
                 if wrote {
                     *global = new;
                 }
-                Updated { wrote }
+                wrote
             });
         }
         for (_, transform, mut global, kids) in &mut roots {

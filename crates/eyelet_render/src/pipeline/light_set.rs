@@ -51,14 +51,17 @@ impl LightSet {
     /// All of `frame`'s lights, or `None` where there are more than [`MAX`](Self::MAX).
     #[must_use]
     pub fn of_frame(frame: &GatheredFrame) -> Option<Self> {
-        let mut kinds = [LightKind::Directional; Self::MAX];
         if frame.lights.len() > Self::MAX {
             return None;
         }
-        for (k, l) in kinds.iter_mut().zip(&frame.lights) {
+        let mut set = Self {
+            len: frame.lights.len() as u8,
+            kinds: [LightKind::Directional; Self::MAX],
+        };
+        for (k, l) in set.kinds.iter_mut().zip(&frame.lights) {
             *k = l.origin.kind;
         }
-        Self::new(&kinds[..frame.lights.len()])
+        Some(set)
     }
 
     /// Whether `item` is lit by exactly this set: its light list is `0..len`.

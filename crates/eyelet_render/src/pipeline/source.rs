@@ -332,6 +332,21 @@ mod tests {
     use eyelet_scene::{DrawFeatures, LightingRate, ShadingModel};
     use eyelet_shading::LightKind;
 
+    /// The WGSL of `key`'s pipeline, parsed and validated by naga (a panic names the key and
+    /// the error).
+    fn validated_source(key: &PipelineKey) -> String {
+        let src = shader_source(key);
+        let module = naga::front::wgsl::parse_str(&src)
+            .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::MULTIVIEW,
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+        src
+    }
+
     /// Every structural variant's WGSL parses and validates (no GPU needed), and declares
     /// exactly the textures and attributes its key has.
     #[test]
@@ -370,15 +385,7 @@ mod tests {
                     } else {
                         LightingRate::PerPixel
                     });
-                    let src = shader_source(&key);
-                    let module = naga::front::wgsl::parse_str(&src)
-                        .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
-                    naga::valid::Validator::new(
-                        naga::valid::ValidationFlags::all(),
-                        naga::valid::Capabilities::MULTIVIEW,
-                    )
-                    .validate(&module)
-                    .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+                    let src = validated_source(&key);
                     assert_eq!(src.contains("base_color_texture: texture_2d"), key.textured);
                     assert_eq!(
                         src.contains("normal_map_texture: texture_2d"),
@@ -462,15 +469,7 @@ mod tests {
                 {
                     let key = general.with_light_set(kinds);
                     assert_eq!(key.light_set, kinds, "a lit model keeps its light set");
-                    let src = shader_source(&key);
-                    let module = naga::front::wgsl::parse_str(&src)
-                        .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
-                    naga::valid::Validator::new(
-                        naga::valid::ValidationFlags::all(),
-                        naga::valid::Capabilities::MULTIVIEW,
-                    )
-                    .validate(&module)
-                    .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+                    let src = validated_source(&key);
                     let mut names = vec!["instance_lights"];
                     if rate == LightingRate::PerVertex {
                         names.push("instance_vertex_lights");

@@ -59,23 +59,22 @@ pub(crate) fn normal_scale(normal_from_local: &DMat3, columns: [[f32; 3]; 3]) ->
     (det.signum() / longest) as f32
 }
 
-/// `item`'s placement relative to `origin`: the translation made relative in f64, then
-/// every number cast to f32 (as [`DrawItem::origin_from_local`] does).
+/// `item`'s placement relative to `origin`: [`DrawItem::origin_from_local`]'s columns (the
+/// translation made relative in f64, then every number cast to f32) and the normal scale.
 #[must_use]
 pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
-    let m = &item.world_from_local.matrix3;
-    let t = item.world_from_local.translation - origin;
+    let m = item.origin_from_local(origin);
     let (x, y, z) = (
-        m.x_axis.as_vec3().to_array(),
-        m.y_axis.as_vec3().to_array(),
-        m.z_axis.as_vec3().to_array(),
+        m.x_axis.truncate().to_array(),
+        m.y_axis.truncate().to_array(),
+        m.z_axis.truncate().to_array(),
     );
     let k = normal_scale(&item.normal_from_local, [x, y, z]);
     GpuPlacement {
         x_k: [x[0], x[1], x[2], k],
         y,
         z,
-        t: t.as_vec3().to_array(),
+        t: m.w_axis.truncate().to_array(),
         slot: item.slot,
     }
 }
