@@ -23,6 +23,7 @@ pub fn world_vertices(item: &DrawItem, mesh: &Mesh) -> Vec<Varyings> {
     let colors = mesh.colors();
     let tangents = mesh.tangents();
     let linear = item.world_from_local.matrix3;
+    let normal_from_local = item.normal_from_local();
     let handedness = if item.features.mirrored { -1.0 } else { 1.0 };
     mesh.positions()
         .iter()
@@ -30,7 +31,7 @@ pub fn world_vertices(item: &DrawItem, mesh: &Mesh) -> Vec<Varyings> {
         .enumerate()
         .map(|(i, (p, n))| Varyings {
             position: item.world_from_local.transform_point3(p.as_dvec3()),
-            normal: item.normal_from_local * n.as_dvec3(),
+            normal: normal_from_local * n.as_dvec3(),
             uv: uvs
                 .and_then(|uv| uv.get(i))
                 .map_or(DVec2::ZERO, |uv| uv.as_dvec2()),

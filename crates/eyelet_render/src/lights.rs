@@ -146,7 +146,6 @@ mod tests {
             },
             alpha_cutoff: 0.0,
             world_from_local: glam::DAffine3::IDENTITY,
-            normal_from_local: glam::DMat3::IDENTITY,
             view_depth: 0.0,
             lights,
         };

@@ -147,18 +147,6 @@ impl GlobalTransform {
         m.inverse().transpose()
     }
 
-    /// [`normal_matrix`](Self::normal_matrix) and [`is_mirrored`](Self::is_mirrored) at
-    /// once, the determinant taken once for both.
-    #[must_use]
-    pub fn normal_matrix_and_mirrored(&self) -> (DMat3, bool) {
-        let m = self.0.matrix3;
-        let det = m.determinant();
-        if det == 0.0 || !det.is_finite() {
-            return (DMat3::ZERO, det < 0.0);
-        }
-        (m.inverse().transpose(), det < 0.0)
-    }
-
     /// Whether the placement mirrors (negative determinant): triangles then wind the other way.
     #[must_use]
     pub fn is_mirrored(&self) -> bool {

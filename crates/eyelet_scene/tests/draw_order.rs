@@ -41,7 +41,6 @@ fn item(id: u32, mesh: usize, pass: usize, depth: f64) -> DrawItem {
         },
         alpha_cutoff: 0.0,
         world_from_local: DAffine3::IDENTITY,
-        normal_from_local: DMat3::IDENTITY,
         view_depth: depth,
         lights: 0..0,
     }

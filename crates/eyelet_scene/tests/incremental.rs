@@ -256,7 +256,7 @@ fn moving_all_100k_entities_updates_their_items_in_place_exactly_as_a_rebuild() 
     );
     let item = s.item(mirrored).unwrap();
     assert!(item.features.mirrored, "the mirrored cube's item mirrors");
-    assert_eq!(s.item(flat).unwrap().normal_from_local, DMat3::ZERO);
+    assert_eq!(s.item(flat).unwrap().normal_from_local(), DMat3::ZERO);
     assert_eq!(
         s.frame().lights_of(s.item(lit).unwrap()).len(),
         2,

@@ -40,12 +40,12 @@ pub const PLACEMENT_SIZE: u64 = std::mem::size_of::<GpuPlacement>() as u64;
 /// it is the normal matrix `M⁻ᵀ` times a positive factor for every representable scale
 /// (unscaled, the cofactors of a 1e20 scale would overflow f32; products of the scaled
 /// columns stay normal f32 while the shortest column is within ~1e18 of the longest), and
-/// the sign of `det(M)` (taken from the f64 normal matrix) turns it the right way for a
-/// mirroring placement. 0 where the placement is singular (the f64 normal matrix is zero):
-/// a zero normal.
+/// the sign of `det(M)` (of the f64 linear part) turns it the right way for a mirroring
+/// placement. 0 where the placement is singular (a zero or non-finite determinant, where the
+/// f64 normal matrix is zero): a zero normal.
 #[must_use]
-pub(crate) fn normal_scale(normal_from_local: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
-    let det = normal_from_local.determinant();
+pub(crate) fn normal_scale(linear: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
+    let det = linear.determinant();
     // One square root, of the longest squared length: the root is monotonic and correctly
     // rounded, so this is the longest of the three lengths, bit for bit.
     let longest = columns
@@ -69,7 +69,7 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
         m.y_axis.truncate().to_array(),
         m.z_axis.truncate().to_array(),
     );
-    let k = normal_scale(&item.normal_from_local, [x, y, z]);
+    let k = normal_scale(&item.world_from_local.matrix3, [x, y, z]);
     GpuPlacement {
         x_k: [x[0], x[1], x[2], k],
         y,
@@ -282,7 +282,7 @@ mod tests {
             let affine = DAffine3::from_scale_rotation_translation(scale, rotation, DVec3::X);
             let normal: DMat3 = affine.matrix3.inverse().transpose();
             let m = affine.matrix3.as_mat3();
-            let got = cofactor_normal(m, normal_scale(&normal, m.to_cols_array_2d()), n)
+            let got = cofactor_normal(m, normal_scale(&affine.matrix3, m.to_cols_array_2d()), n)
                 .as_dvec3()
                 .normalize();
             let want = (normal * n.as_dvec3()).normalize();

@@ -323,11 +323,13 @@ impl ItemMemory {
         };
         let world_from_local = global.affine();
         // A move that kept the linear part (a translation: the common case) keeps the
-        // normal matrix and the mirroring, which are functions of it alone.
+        // mirroring, a function of it alone.
         let linear_kept = same_bits(&old.world_from_local.matrix3, &world_from_local.matrix3);
-        // `None`: the normal matrix and the mirroring stand (the item's are left as they are).
-        let normal = (!linear_kept).then(|| global.normal_matrix_and_mirrored());
-        let mirrored = normal.map_or(old.features.mirrored, |n| n.1);
+        let mirrored = if linear_kept {
+            old.features.mirrored
+        } else {
+            global.is_mirrored()
+        };
         let blended = old.features.pass == DrawPass::Blend;
         let same_run = old.features.mirrored == mirrored;
         let view_depth = sort_depth(
@@ -339,7 +341,6 @@ impl ItemMemory {
         let list_changed = !keep_list && !same_list(frame.lights_of(old), &self.list);
         let content = list_changed
             || old.world_from_local != world_from_local
-            || normal.is_some_and(|n| old.normal_from_local != n.0)
             || !same_run
             || old.view_depth != view_depth;
         if list_changed {
@@ -354,10 +355,7 @@ impl ItemMemory {
         }
         let item = &mut frame.items[p];
         item.world_from_local = world_from_local;
-        if let Some((normal, mirrored)) = normal {
-            item.normal_from_local = normal;
-            item.features.mirrored = mirrored;
-        }
+        item.features.mirrored = mirrored;
         item.view_depth = view_depth;
         frame.lights_cut = frame.lights_cut - self.cuts[p] + cut;
         self.cuts[p] = cut;
@@ -464,7 +462,7 @@ impl ItemMemory {
             }
         }
         let world_from_local = global.affine();
-        let (normal, mirrored) = global.normal_matrix_and_mirrored();
+        let mirrored = global.is_mirrored();
         let has_uvs = mesh.uvs().is_some();
         let texture = material.base_color_texture.filter(|_| has_uvs);
         let normal_usable = has_uvs && mesh.tangents().is_some();
@@ -508,7 +506,6 @@ impl ItemMemory {
             },
             alpha_cutoff,
             world_from_local,
-            normal_from_local: normal,
             view_depth: (bounds.center - ctx.head).dot(ctx.forward),
             lights: 0..0,
         };

@@ -130,10 +130,10 @@ pub struct DrawItem {
     pub features: DrawFeatures,
     /// The alpha-mask cutoff (0 unless the pass is [`DrawPass::Mask`]).
     pub alpha_cutoff: f32,
-    /// Local to world (f64).
+    /// Local to world (f64). Its normal matrix is [`normal_from_local`](Self::normal_from_local),
+    /// computed where needed, not stored: the item stays small, and a moved item is cheap
+    /// to bring up to date.
     pub world_from_local: DAffine3,
-    /// The normal matrix (inverse-transpose of the linear part, f64).
-    pub normal_from_local: DMat3,
     /// Distance from the head to the item's bounds centre along the head's view direction
     /// (metres): sort key for near-to-far and back-to-front order. Exact every frame for
     /// blended items; for opaque and masked ones (where the order only helps early depth
@@ -155,6 +155,13 @@ impl DrawItem {
         let mut m = self.world_from_local;
         m.translation -= origin;
         DMat4::from(m).as_mat4()
+    }
+
+    /// The normal matrix: the inverse-transpose of the linear part (f64), zero where the
+    /// placement is singular: [`GlobalTransform::normal_matrix`] of the placement.
+    #[must_use]
+    pub fn normal_from_local(&self) -> DMat3 {
+        GlobalTransform(self.world_from_local).normal_matrix()
     }
 }
 
