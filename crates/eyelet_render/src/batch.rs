@@ -56,6 +56,11 @@ pub(crate) struct Plan {
     )>,
     /// The frame's light-list and light stamps the light sets were last chosen for.
     lit_for: Option<(u64, u64)>,
+    /// Whether the item at each position is lit by exactly the frame's [`LightSet`], as
+    /// last found: only the items stamped since are looked at again.
+    lit_at: Vec<bool>,
+    /// The frame's items stamp, base and lights stamp `lit_at` holds.
+    lit_at_for: Option<(u64, u64, u64)>,
 }
 
 impl Plan {
@@ -105,7 +110,8 @@ impl Plan {
         }
         self.built_for = Some(shape);
         let items = &frame.items;
-        self.draw_order.build(items);
+        self.draw_order
+            .build_changed(items, &frame.item_stamps, frame.stamps);
         self.batches.clear();
         for run in &self.draw_order.runs {
             let item = &items[self.draw_order.items[run.first as usize] as usize];
@@ -129,27 +135,57 @@ impl Plan {
     }
 
     /// Gives each draw the pipeline specialised for the frame's lights where every one of
-    /// its instances is lit by all of them, the general one elsewhere. One pass over the
-    /// items in memory order settles the common cases (every item lit by every light, or
-    /// none); only a frame with both visits the draws' items in draw order.
+    /// its instances is lit by all of them, the general one elsewhere. Whether each item is
+    /// lit by all is kept by position and found again only for the items stamped since
+    /// (every item when the lights change); the common cases (every item lit by every
+    /// light, or none) then need no visit of the draws' instances.
     fn choose_light_sets(&mut self, frame: &GatheredFrame) {
         self.lit_for = Some((frame.stamps.light_lists, frame.stamps.lights));
         let set = LightSet::of_frame(frame);
-        let lit = set.map_or(0, |set| {
-            frame.items.iter().filter(|i| set.lights(frame, i)).count()
-        });
-        let order = &self.draw_order.items;
+        let lit = set.map_or(0, |set| self.find_lit(frame, set));
+        let (order, lit_at) = (&self.draw_order.items, &self.lit_at);
         for b in &mut self.batches {
-            let all_lit = set.filter(|set| {
+            let all_lit = set.filter(|_| {
                 lit == frame.items.len()
                     || (lit > 0
                         && order[b.first as usize..(b.first + b.count) as usize]
                             .iter()
-                            .all(|&i| set.lights(frame, &frame.items[i as usize])))
+                            .all(|&i| lit_at[i as usize]))
             });
             b.key = b.key.with_light_set(all_lit);
         }
         self.collect_keys();
+    }
+
+    /// Brings `lit_at` up to date for `set` (the frame's), reading the items stamped since
+    /// it was last; returns how many items `set` lights.
+    fn find_lit(&mut self, frame: &GatheredFrame, set: LightSet) -> usize {
+        let s = frame.stamps;
+        let n = frame.items.len();
+        let since = match self.lit_at_for {
+            Some((items, base, lights))
+                if base == s.base && lights == s.lights && frame.item_stamps.len() == n =>
+            {
+                Some(items)
+            }
+            _ => None,
+        };
+        self.lit_at_for = (frame.item_stamps.len() == n).then_some((s.items, s.base, s.lights));
+        self.lit_at.truncate(n);
+        for (p, item) in frame.items.iter().enumerate() {
+            if let Some(since) = since
+                && p < self.lit_at.len()
+                && frame.item_stamps[p] <= since
+            {
+                continue;
+            }
+            let lit = set.lights(frame, item);
+            match self.lit_at.get_mut(p) {
+                Some(l) => *l = lit,
+                None => self.lit_at.push(lit),
+            }
+        }
+        self.lit_at.iter().filter(|&&l| l).count()
     }
 
     /// The distinct keys of the draws.

@@ -11,7 +11,10 @@
 //! keys out in the last build's order (found by slot), which is already sorted wherever
 //! nothing changed; the entries out of place and the new items are sorted apart (few) and
 //! merged in. The keys are total (the entity breaks every tie), so the result is exactly
-//! the full sort's, whatever changed; only the time differs.
+//! the full sort's, whatever changed; only the time differs. [`DrawOrder::build_changed`]
+//! also keeps what it read of each item by position and reads again only the items
+//! stamped since (and the blended ones), so a frame reads the few items that changed, not
+//! all of them.
 //!
 //! The order decides which of two fragments at exactly equal depth stays (the first drawn,
 //! under the `Greater` depth test) and how blended layers stack, so the GPU renderer and
@@ -20,7 +23,7 @@
 
 use std::collections::HashMap;
 
-use crate::{DrawFeatures, DrawItem, DrawMaps, DrawPass, Handle, Mesh, Texture};
+use crate::{DrawFeatures, DrawItem, DrawMaps, DrawPass, FrameStamps, Handle, Mesh, Texture};
 
 /// What makes a run: the items sharing it draw in one instanced draw.
 type RunKey = (
@@ -78,6 +81,13 @@ pub struct DrawOrder {
     blended: Vec<u32>,
     /// Each item's slot, by position (one pass over the items reads them all).
     slot_at: Vec<u32>,
+    /// What the last build read of each item, by position: what [`build_changed`]
+    /// reuses for the items not stamped since.
+    ///
+    /// [`build_changed`]: Self::build_changed
+    read: Vec<ItemKey>,
+    /// The frame's items stamp and base `read` holds (`None`: nothing to reuse).
+    read_for: Option<(u64, u64)>,
     /// The opaque and masked items' slots in the last build's sorted order.
     last_slots: Vec<u32>,
     /// Scratch: each slot's position in the items (`u32::MAX`: none), the keys out of
@@ -92,9 +102,11 @@ pub struct DrawOrder {
 const BLENDED: u64 = u64::MAX;
 
 /// Sorts `keys`, which are in ascending order except for some entries (a changed item's, a
-/// new one's): the longest ascending run kept greedily stays in place, the rest go to
-/// `late`, are sorted there and merged back (through `merged`). Linear when few are out of
-/// place; a full sort's cost at worst. Keys are distinct, so the result is the sort's.
+/// new one's): an ascending run kept greedily stays in place, the rest go to `late`, are
+/// sorted there and merged back (through `merged`). A kept entry that the next one shows
+/// to be a spike (too large for its place: a reused slot's new item) goes to `late`
+/// instead of every smaller entry after it. Linear when few are out of place; a full
+/// sort's cost at worst. Keys are distinct, so the result is the sort's.
 fn sort_nearly_sorted<T: Ord + Copy>(keys: &mut Vec<T>, late: &mut Vec<T>, merged: &mut Vec<T>) {
     late.clear();
     let mut kept = 0;
@@ -103,6 +115,11 @@ fn sort_nearly_sorted<T: Ord + Copy>(keys: &mut Vec<T>, late: &mut Vec<T>, merge
         if kept == 0 || keys[kept - 1] < k {
             keys[kept] = k;
             kept += 1;
+        } else if kept >= 2 && keys[kept - 2] < k && keys.get(i + 1).is_none_or(|&n| k < n) {
+            // The last kept entry is the one out of place (`keys[i + 1]` is not yet
+            // overwritten: `kept <= i`).
+            late.push(keys[kept - 1]);
+            keys[kept - 1] = k;
         } else {
             late.push(k);
         }
@@ -141,9 +158,52 @@ pub fn same_draw(a: &DrawItem, b: &DrawItem) -> bool {
     a.features == b.features && a.mesh == b.mesh && a.texture == b.texture && a.maps == b.maps
 }
 
+/// What the order needs of one item: its slot, its run key's index in `groups`
+/// ([`BLENDED_GROUP`] for a blended item, which is always read again: its depth changes
+/// with the head without a stamp), its depth's bits and its entity's index.
+#[derive(Clone, Copy, Debug)]
+struct ItemKey {
+    slot: u32,
+    group: u32,
+    depth: u32,
+    entity: u32,
+}
+
+const BLENDED_GROUP: u32 = u32::MAX;
+
+/// More distinct run keys than this kept between builds (keys that came and went) and
+/// [`DrawOrder::build_changed`] starts afresh.
+const MAX_KEPT_GROUPS: usize = 4096;
+
 impl DrawOrder {
     /// Sorts `items` into draw order.
     pub fn build(&mut self, items: &[DrawItem]) {
+        self.read_for = None;
+        self.sort(items, &[], None);
+    }
+
+    /// [`build`](Self::build) for a gathered frame's items, reading again only the items
+    /// stamped ([`GatheredFrame::item_stamps`](crate::GatheredFrame::item_stamps)) since
+    /// the last call, and the blended ones: the others' keys are as that call read them.
+    /// The order is exactly `build`'s; a frame of another base (or a hand-built one, with
+    /// no stamps) reads every item.
+    pub fn build_changed(&mut self, items: &[DrawItem], item_stamps: &[u64], stamps: FrameStamps) {
+        let since = match self.read_for {
+            Some((s, base))
+                if base == stamps.base
+                    && item_stamps.len() == items.len()
+                    && self.groups.len() <= MAX_KEPT_GROUPS =>
+            {
+                Some(s)
+            }
+            _ => None,
+        };
+        self.read_for = (item_stamps.len() == items.len()).then_some((stamps.items, stamps.base));
+        self.sort(items, item_stamps, since);
+    }
+
+    /// The sort, reusing `read[p]` where `item_stamps[p] <= since`.
+    fn sort(&mut self, items: &[DrawItem], item_stamps: &[u64], since: Option<u64>) {
         self.items.clear();
         self.slots.clear();
         self.runs.clear();
@@ -152,37 +212,65 @@ impl DrawOrder {
         // Opaque and masked: by (pass, features, mesh, textures), then near to far (in f32),
         // then by entity; the comparison runs on precomputed keys (the run key's rank among
         // the frame's distinct run keys, the depth's bits, the entity's index). One pass
-        // over the items (which are large: the only pass that reads them all) makes every
-        // key, by position.
+        // over the positions makes every key, reading only the items stamped since the
+        // last build (items are large: reading all of them is most of a re-sort's time).
         self.keys.clear();
-        self.groups.clear();
-        self.group_of.clear();
+        if since.is_none() {
+            // Group indices are kept only while `read` refers to them.
+            self.groups.clear();
+            self.group_of.clear();
+        }
         self.blended.clear();
         self.slot_at.clear();
+        self.read.truncate(items.len());
         let mut last: Option<(RunKey, u32)> = None;
         for (i, item) in items.iter().enumerate() {
-            self.slot_at.push(item.slot);
-            if item.features.pass == DrawPass::Blend {
+            let kept = since.and_then(|s| {
+                let k = *self.read.get(i)?;
+                (item_stamps[i] <= s && k.group != BLENDED_GROUP).then_some(k)
+            });
+            let k = match kept {
+                Some(k) => k,
+                None => {
+                    let group = if item.features.pass == DrawPass::Blend {
+                        BLENDED_GROUP
+                    } else {
+                        let key = (item.features, item.mesh, item.texture, item.maps);
+                        match last {
+                            Some((k, g)) if k == key => g,
+                            _ => {
+                                let next = self.groups.len() as u32;
+                                let g = *self.group_of.entry(key).or_insert(next);
+                                if g == next {
+                                    self.groups.push(key);
+                                }
+                                last = Some((key, g));
+                                g
+                            }
+                        }
+                    };
+                    let k = ItemKey {
+                        slot: item.slot,
+                        group,
+                        depth: depth_bits(item.view_depth),
+                        entity: item.entity.index_u32(),
+                    };
+                    match self.read.get_mut(i) {
+                        Some(r) => *r = k,
+                        None => self.read.push(k),
+                    }
+                    k
+                }
+            };
+            self.slot_at.push(k.slot);
+            if k.group == BLENDED_GROUP {
                 self.keys.push((BLENDED, 0, i as u32));
                 self.blended.push(i as u32);
                 continue;
             }
-            let key = (item.features, item.mesh, item.texture, item.maps);
-            let g = match last {
-                Some((k, g)) if k == key => g,
-                _ => {
-                    let next = self.groups.len() as u32;
-                    let g = *self.group_of.entry(key).or_insert(next);
-                    if g == next {
-                        self.groups.push(key);
-                    }
-                    last = Some((key, g));
-                    g
-                }
-            };
             self.keys.push((
-                (u64::from(g) << 32) | u64::from(depth_bits(item.view_depth)),
-                item.entity.index_u32(),
+                (u64::from(k.group) << 32) | u64::from(k.depth),
+                k.entity,
                 i as u32,
             ));
         }
@@ -297,5 +385,49 @@ impl DrawOrder {
         }
         out.extend(self.keys.iter().filter(|k| k.0 != BLENDED));
         std::mem::swap(&mut self.keys, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sort_nearly_sorted;
+
+    fn sorted(mut keys: Vec<u32>) -> (Vec<u32>, Vec<u32>) {
+        let (mut late, mut merged) = (Vec::new(), Vec::new());
+        sort_nearly_sorted(&mut keys, &mut late, &mut merged);
+        (keys, late)
+    }
+
+    #[test]
+    fn a_spike_goes_late_alone_not_every_smaller_entry_after_it() {
+        let mut keys: Vec<u32> = (0..100).collect();
+        keys.insert(3, 1000);
+        let (keys, late) = sorted(keys);
+        assert_eq!(late, [1000], "only the spike is out of place");
+        assert!(keys.is_sorted() && keys.len() == 101);
+    }
+
+    #[test]
+    fn a_dip_goes_late_alone() {
+        let mut keys: Vec<u32> = (10..110).collect();
+        keys.insert(50, 1);
+        let (keys, late) = sorted(keys);
+        assert_eq!(late, [1], "only the dip is out of place");
+        assert!(keys.is_sorted() && keys.len() == 101);
+    }
+
+    #[test]
+    fn any_order_comes_out_sorted() {
+        for keys in [
+            vec![],
+            vec![3],
+            vec![3, 1],
+            vec![5, 4, 3, 2, 1],
+            vec![2, 9, 1, 8, 3, 7],
+        ] {
+            let mut want = keys.clone();
+            want.sort_unstable();
+            assert_eq!(sorted(keys.clone()).0, want, "{keys:?} sorted");
+        }
     }
 }

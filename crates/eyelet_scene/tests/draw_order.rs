@@ -5,7 +5,7 @@
 
 use bevy_ecs::entity::Entity;
 use eyelet_scene::*;
-use glam::{DAffine3, DMat3};
+use glam::DAffine3;
 use proptest::prelude::*;
 
 /// Two meshes and two materials to draw with.
@@ -73,6 +73,15 @@ fn change() -> impl Strategy<Value = Change> {
     ]
 }
 
+/// The stamps of a frame whose items were last changed at `stamp` (one base throughout).
+fn stamped(stamp: u64) -> FrameStamps {
+    FrameStamps {
+        items: stamp,
+        base: 1,
+        ..FrameStamps::default()
+    }
+}
+
 proptest! {
     #[test]
     fn a_reused_draw_order_equals_a_fresh_one_after_any_changes(
@@ -87,15 +96,35 @@ proptest! {
         let mut next = items.len() as u32;
         let mut kept = DrawOrder::default();
         kept.build(&items);
+        // The same changes stamped as gather stamps them, for `build_changed`.
+        let mut stamp = 1;
+        let mut stamps = vec![stamp; items.len()];
+        let mut reread = DrawOrder::default();
+        reread.build_changed(&items, &stamps, stamped(stamp));
         for changes in frames {
+            stamp += 1;
             for c in changes {
                 let n = items.len();
+                if n > 0 {
+                    match c {
+                        Change::Depth(i, _) | Change::Mesh(i, _) | Change::Pass(i, _) => {
+                            stamps[i % n] = stamp;
+                        }
+                        _ => {}
+                    }
+                }
                 match c {
                     Change::Remove(i) if n > 0 => {
                         items.swap_remove(i % n);
+                        stamps.swap_remove(i % n);
+                        // The item moved into the place is stamped.
+                        if let Some(s) = stamps.get_mut(i % n) {
+                            *s = stamp;
+                        }
                     }
                     Change::Add(m, p, d) => {
                         items.push(item(next, m, p, f64::from(d % 16)));
+                        stamps.push(stamp);
                         next += 1;
                     }
                     Change::Depth(i, d) if n > 0 => items[i % n].view_depth = f64::from(d % 16),
@@ -116,9 +145,13 @@ proptest! {
                 }
             }
             kept.build(&items);
+            reread.build_changed(&items, &stamps, stamped(stamp));
             let (want_items, want_runs) = fresh(&items);
             prop_assert_eq!(&kept.items, &want_items, "items in draw order");
             prop_assert_eq!(&kept.runs, &want_runs, "runs");
+            prop_assert_eq!(&reread.items, &want_items, "items in draw order, stamped items read");
+            prop_assert_eq!(&reread.runs, &want_runs, "runs, stamped items read");
+            prop_assert_eq!(&reread.slots, &kept.slots, "slots, stamped items read");
         }
     }
 }
@@ -132,22 +165,40 @@ fn churning_one_percent_of_ten_thousand_items_keeps_the_fresh_order() {
         .collect();
     let mut kept = DrawOrder::default();
     kept.build(&items);
+    let mut stamps = vec![1; items.len()];
+    let mut reread = DrawOrder::default();
+    reread.build_changed(&items, &stamps, stamped(1));
     let mut next = 10_000;
     for frame in 0..5 {
+        let stamp = frame as u64 + 2;
         for k in 0..100 {
             let at = (frame * 7919 + k * 131) % items.len();
             items.swap_remove(at);
+            stamps.swap_remove(at);
+            if let Some(s) = stamps.get_mut(at) {
+                *s = stamp;
+            }
             items.push(item(
                 next,
                 (next % 2) as usize,
                 0,
                 f64::from(next % 977) * 0.01,
             ));
+            stamps.push(stamp);
             next += 1;
         }
         kept.build(&items);
+        reread.build_changed(&items, &stamps, stamped(stamp));
         let (want_items, want_runs) = fresh(&items);
         assert_eq!(kept.items, want_items, "frame {frame}: items in draw order");
         assert_eq!(kept.runs, want_runs, "frame {frame}: runs");
+        assert_eq!(
+            reread.items, want_items,
+            "frame {frame}: items in draw order, stamped items read"
+        );
+        assert_eq!(
+            reread.runs, want_runs,
+            "frame {frame}: runs, stamped items read"
+        );
     }
 }

@@ -166,15 +166,26 @@ impl ItemMemory {
     }
 
     /// Removes the item of `entity` (if drawn); call before its slot is freed.
-    pub fn remove(&mut self, frame: &mut GatheredFrame, slots: &InstanceSlots, entity: Entity) {
+    pub fn remove(
+        &mut self,
+        frame: &mut GatheredFrame,
+        slots: &InstanceSlots,
+        entity: Entity,
+        stamp: u64,
+    ) {
         if let Some(p) = slots.get(entity).and_then(|s| self.pos(s)) {
-            self.remove_at(frame, p);
+            self.remove_at(frame, p, stamp);
         }
     }
 
-    fn remove_at(&mut self, frame: &mut GatheredFrame, p: usize) {
+    /// Removes the item at `p`; the last item takes its place and is stamped with `stamp`
+    /// (what a position holds changed: a reader keeping data by position reads it again).
+    fn remove_at(&mut self, frame: &mut GatheredFrame, p: usize, stamp: u64) {
         let item = frame.items.swap_remove(p);
         frame.item_stamps.swap_remove(p);
+        if let Some(s) = frame.item_stamps.get_mut(p) {
+            *s = stamp;
+        }
         frame.lights_cut -= self.cuts.swap_remove(p);
         self.garbage += item.lights.len();
         self.pos_of_slot[item.slot as usize] = NONE;
@@ -210,7 +221,7 @@ impl ItemMemory {
         let Some((mut item, cut)) = built else {
             return match pos {
                 Some(p) => {
-                    self.remove_at(frame, p);
+                    self.remove_at(frame, p, stamp);
                     Changed {
                         content: true,
                         order: true,

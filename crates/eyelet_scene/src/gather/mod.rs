@@ -236,8 +236,9 @@ pub struct GatheredFrame {
     /// The visible draw items, in no particular order (kept between frames, updated where
     /// something changed; the renderers follow [`DrawOrder`](crate::DrawOrder)).
     pub items: Vec<DrawItem>,
-    /// For each item, the [`FrameStamps::items`] of the frame its contents last changed
-    /// in: a renderer that uploaded stamp `s` rewrites only the items stamped after `s`.
+    /// For each item, the [`FrameStamps::items`] of the frame its contents (or the item at
+    /// its position, when another was removed) last changed in: a renderer that uploaded
+    /// stamp `s` rewrites only the items stamped after `s`.
     /// Empty in a hand-built frame, which a renderer then treats as all changed.
     pub item_stamps: Vec<u64>,
     /// One past the highest [`DrawItem::slot`] in use (hidden entities hold slots too): the
@@ -523,7 +524,7 @@ fn gather_items(
         if !with_mesh.contains(e) {
             store.forget_reports(e);
             if !rebuild {
-                store.remove(frame, slots, e);
+                store.remove(frame, slots, e, stamp);
                 changed.content = true;
                 changed.order = true;
                 changed.lists = true;
