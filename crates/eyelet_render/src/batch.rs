@@ -162,15 +162,16 @@ impl Plan {
     fn find_lit(&mut self, frame: &GatheredFrame, set: LightSet) -> usize {
         let s = frame.stamps;
         let n = frame.items.len();
+        // A hand-built frame (no stamps, or a zero base, which gather never hands out) is
+        // looked at whole.
+        let stamped = s.base != 0 && frame.item_stamps.len() == n;
         let since = match self.lit_at_for {
-            Some((items, base, lights))
-                if base == s.base && lights == s.lights && frame.item_stamps.len() == n =>
-            {
+            Some((items, base, lights)) if stamped && base == s.base && lights == s.lights => {
                 Some(items)
             }
             _ => None,
         };
-        self.lit_at_for = (frame.item_stamps.len() == n).then_some((s.items, s.base, s.lights));
+        self.lit_at_for = stamped.then_some((s.items, s.base, s.lights));
         self.lit_at.truncate(n);
         for (p, item) in frame.items.iter().enumerate() {
             if let Some(since) = since

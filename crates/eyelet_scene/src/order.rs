@@ -186,19 +186,18 @@ impl DrawOrder {
     /// stamped ([`GatheredFrame::item_stamps`](crate::GatheredFrame::item_stamps)) since
     /// the last call, and the blended ones: the others' keys are as that call read them.
     /// The order is exactly `build`'s; a frame of another base (or a hand-built one, with
-    /// no stamps) reads every item.
+    /// no stamps or a zero base, which gather never hands out) reads every item.
     pub fn build_changed(&mut self, items: &[DrawItem], item_stamps: &[u64], stamps: FrameStamps) {
+        let stamped = stamps.base != 0 && item_stamps.len() == items.len();
         let since = match self.read_for {
             Some((s, base))
-                if base == stamps.base
-                    && item_stamps.len() == items.len()
-                    && self.groups.len() <= MAX_KEPT_GROUPS =>
+                if stamped && base == stamps.base && self.groups.len() <= MAX_KEPT_GROUPS =>
             {
                 Some(s)
             }
             _ => None,
         };
-        self.read_for = (item_stamps.len() == items.len()).then_some((stamps.items, stamps.base));
+        self.read_for = stamped.then_some((stamps.items, stamps.base));
         self.sort(items, item_stamps, since);
     }
 

@@ -202,3 +202,24 @@ fn churning_one_percent_of_ten_thousand_items_keeps_the_fresh_order() {
         );
     }
 }
+
+/// A hand-built frame's stamps (a zero base, which gather never hands out) say nothing:
+/// `build_changed` reads every item, so an item changed without a new stamp still sorts
+/// where it belongs.
+#[test]
+fn a_zero_base_reads_every_item_whatever_the_stamps_say() {
+    let mut items: Vec<DrawItem> = (0..50u32)
+        .map(|i| item(i, (i % 2) as usize, 0, f64::from(i)))
+        .collect();
+    let zeros = vec![0; items.len()];
+    let mut order = DrawOrder::default();
+    order.build_changed(&items, &zeros, FrameStamps::default());
+    items[3].view_depth = 100.0;
+    order.build_changed(&items, &zeros, FrameStamps::default());
+    let (want_items, want_runs) = fresh(&items);
+    assert_eq!(
+        order.items, want_items,
+        "items in draw order after an unstamped change"
+    );
+    assert_eq!(order.runs, want_runs, "runs after an unstamped change");
+}
