@@ -228,7 +228,7 @@ impl SceneBuffers {
                 return Err(Outgrown);
             }
             let slot = item.slot as usize;
-            let p = placement(item, frame.render_origin);
+            let p = placement(item, frame.render_origin, &shadow.placements[slot]);
             if shadow.placements[slot] != p {
                 shadow.placements[slot] = p;
                 shadow.moved.push(item.slot);

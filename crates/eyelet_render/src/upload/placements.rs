@@ -61,15 +61,30 @@ pub(crate) fn normal_scale(linear: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
 
 /// `item`'s placement relative to `origin`: [`DrawItem::origin_from_local`]'s columns (the
 /// translation made relative in f64, then every number cast to f32) and the normal scale.
+/// `previous` is the slot's last placement: where its columns are these bit for bit and
+/// its nonzero scale has the sign of this determinant, [`normal_scale`] would give its
+/// scale again (the longest column is the same), so the square root and the division are
+/// skipped (a moved entity that only translated).
 #[must_use]
-pub(crate) fn placement(item: &DrawItem, origin: DVec3) -> GpuPlacement {
+pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement) -> GpuPlacement {
     let m = item.origin_from_local(origin);
     let (x, y, z) = (
         m.x_axis.truncate().to_array(),
         m.y_axis.truncate().to_array(),
         m.z_axis.truncate().to_array(),
     );
-    let k = normal_scale(&item.world_from_local.matrix3, [x, y, z]);
+    let linear = &item.world_from_local.matrix3;
+    let was = previous.x_k[3];
+    let same_columns =
+        previous.x_k[..3] == x[..] && previous.y == y && previous.z == z && was != 0.0;
+    let k = if same_columns && {
+        let det = linear.determinant();
+        det != 0.0 && det.is_finite() && (det < 0.0) == (was < 0.0)
+    } {
+        was
+    } else {
+        normal_scale(linear, [x, y, z])
+    };
     GpuPlacement {
         x_k: [x[0], x[1], x[2], k],
         y,
@@ -245,8 +260,71 @@ impl SceneBuffers {
 
 #[cfg(test)]
 mod tests {
-    use super::{GpuPlacement, normal_scale};
+    use super::{GpuPlacement, normal_scale, placement};
+    use eyelet_scene::DrawItem;
     use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+
+    fn item_at(world_from_local: DAffine3) -> DrawItem {
+        let mut meshes = eyelet_scene::Assets::default();
+        let mut materials = eyelet_scene::Assets::default();
+        DrawItem {
+            entity: bevy_ecs::entity::Entity::PLACEHOLDER,
+            slot: 3,
+            mesh: meshes.insert(eyelet_scene::Mesh::cube(1.0)).unwrap(),
+            material: materials.insert(eyelet_scene::Material::default()).unwrap(),
+            texture: None,
+            maps: eyelet_scene::DrawMaps::default(),
+            features: eyelet_scene::DrawFeatures::default(),
+            alpha_cutoff: 0.0,
+            world_from_local,
+            view_depth: 0.0,
+            lights: 0..0,
+        }
+    }
+
+    #[test]
+    fn a_placement_reusing_the_previous_normal_scale_equals_a_fresh_one() {
+        let origin = DVec3::new(10.0, -2.0, 3.0);
+        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
+        let none = GpuPlacement::default();
+        for scale in [
+            DVec3::ONE,
+            DVec3::new(3.0, 0.2, 1.5),
+            DVec3::new(-1.0, 2.0, 0.5),
+            DVec3::ZERO,
+            DVec3::splat(1e-30),
+        ] {
+            let at = |t: DVec3| {
+                item_at(DAffine3::from_scale_rotation_translation(
+                    scale, rotation, t,
+                ))
+            };
+            let fresh = placement(&at(DVec3::X), origin, &none);
+            // Translated: the columns stand, the scale is reused.
+            let moved = placement(&at(DVec3::Y), origin, &fresh);
+            assert_eq!(
+                moved,
+                placement(&at(DVec3::Y), origin, &none),
+                "scale {scale}"
+            );
+            // A previous scale of the wrong sign or zero (another slot's, a default) is
+            // never reused.
+            let mut flipped = fresh;
+            flipped.x_k[3] = -flipped.x_k[3];
+            assert_eq!(
+                placement(&at(DVec3::X), origin, &flipped),
+                fresh,
+                "scale {scale}, flipped"
+            );
+            let mut zero = fresh;
+            zero.x_k[3] = 0.0;
+            assert_eq!(
+                placement(&at(DVec3::X), origin, &zero),
+                fresh,
+                "scale {scale}, zero"
+            );
+        }
+    }
 
     #[test]
     fn the_placement_is_56_bytes_as_the_vertex_layout() {
