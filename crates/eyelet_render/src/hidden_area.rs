@@ -233,19 +233,11 @@ mod tests {
 
     #[test]
     fn the_hidden_area_shader_validates_with_and_without_multiview() {
-        for source in [
-            HIDDEN_WGSL.to_string(),
-            format!("{HIDDEN_WGSL}{MULTIVIEW_WGSL}"),
-        ] {
-            let module = naga::front::wgsl::parse_str(&source)
-                .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
-            naga::valid::Validator::new(
-                naga::valid::ValidationFlags::all(),
-                naga::valid::Capabilities::MULTIVIEW,
-            )
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
-        }
+        crate::pipeline::validate_wgsl(HIDDEN_WGSL, "the hidden area shader");
+        crate::pipeline::validate_wgsl(
+            &format!("{HIDDEN_WGSL}{MULTIVIEW_WGSL}"),
+            "the hidden area shader, multiview",
+        );
     }
 
     #[test]

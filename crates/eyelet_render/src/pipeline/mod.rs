@@ -8,6 +8,8 @@ mod source;
 
 pub use light_set::LightSet;
 pub use source::shader_source;
+#[cfg(test)]
+pub(crate) use source::validate_wgsl;
 
 use std::collections::HashMap;
 use std::num::NonZeroU32;

@@ -326,6 +326,20 @@ pub fn shader_source(key: &PipelineKey) -> String {
     s
 }
 
+/// Parses and validates WGSL with naga as the device would (multiview allowed), for the
+/// tests of every shader this crate writes; a panic names `what` and the error.
+#[cfg(test)]
+pub(crate) fn validate_wgsl(source: &str, what: &str) {
+    let module = naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(source)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::MULTIVIEW,
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{what}: {}", e.emit_to_string(source)));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -336,14 +350,7 @@ mod tests {
     /// the error).
     fn validated_source(key: &PipelineKey) -> String {
         let src = shader_source(key);
-        let module = naga::front::wgsl::parse_str(&src)
-            .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::MULTIVIEW,
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{key:?}: {}", e.emit_to_string(&src)));
+        validate_wgsl(&src, &format!("{key:?}"));
         src
     }
 
