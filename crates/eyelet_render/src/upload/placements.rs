@@ -45,7 +45,9 @@ pub const PLACEMENT_SIZE: u64 = std::mem::size_of::<GpuPlacement>() as u64;
 /// f64 normal matrix is zero): a zero normal.
 #[must_use]
 pub(crate) fn normal_scale(linear: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
-    let det = linear.determinant();
+    let Some(sign) = determinant_sign(linear) else {
+        return 0.0;
+    };
     // One square root, of the longest squared length: the root is monotonic and correctly
     // rounded, so this is the longest of the three lengths, bit for bit.
     let longest = columns
@@ -53,10 +55,17 @@ pub(crate) fn normal_scale(linear: &DMat3, columns: [[f32; 3]; 3]) -> f32 {
         .map(|c| glam::Vec3::from_array(*c).as_dvec3().length_squared())
         .fold(0.0, f64::max)
         .sqrt();
-    if !(det != 0.0 && det.is_finite() && longest > 0.0 && longest.is_finite()) {
+    if !(longest > 0.0 && longest.is_finite()) {
         return 0.0;
     }
-    (det.signum() / longest) as f32
+    (sign / longest) as f32
+}
+
+/// The sign (±1) of the linear part's determinant; `None` where it is zero or not finite
+/// (a singular placement, whose normal scale is 0).
+fn determinant_sign(linear: &DMat3) -> Option<f64> {
+    let det = linear.determinant();
+    (det != 0.0 && det.is_finite()).then(|| det.signum())
 }
 
 /// `item`'s placement relative to `origin`: [`DrawItem::origin_from_local`]'s columns (the
@@ -75,12 +84,12 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement)
     );
     let linear = &item.world_from_local.matrix3;
     let was = previous.x_k[3];
-    let same_columns =
-        previous.x_k[..3] == x[..] && previous.y == y && previous.z == z && was != 0.0;
-    let k = if same_columns && {
-        let det = linear.determinant();
-        det != 0.0 && det.is_finite() && (det < 0.0) == (was < 0.0)
-    } {
+    let same_columns = previous.x_k[..3] == x[..] && previous.y == y && previous.z == z;
+    let kept = (same_columns && was != 0.0)
+        .then(|| determinant_sign(linear))
+        .flatten()
+        .is_some_and(|sign| sign == f64::from(was.signum()));
+    let k = if kept {
         was
     } else {
         normal_scale(linear, [x, y, z])
