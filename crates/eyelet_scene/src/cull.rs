@@ -1,7 +1,8 @@
 //! Visibility, stereo frustum culling and occlusion culling, once for both eyes.
 
-use bevy_ecs::change_detection::DetectChangesMut;
+use bevy_ecs::change_detection::{DetectChanges, DetectChangesMut};
 use bevy_ecs::component::Component;
+use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res, ResMut};
@@ -9,6 +10,7 @@ use bevy_ecs::world::Ref;
 use glam::{DAffine3, DVec3, DVec4};
 
 use crate::changed::may_have_changed;
+use crate::cull_cells::CellGrid;
 use crate::occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
 use crate::{
     Aabb, AlphaMode, Assets, EyeView, GlobalTransform, Material, Material3d, Mesh, Mesh3d,
@@ -106,15 +108,50 @@ impl Prepared {
     }
 }
 
+/// A box against one eye's frustum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Class {
+    /// Wholly outside a plane: so is every box inside it.
+    Out,
+    /// Wholly inside every plane: so is every box inside it.
+    In,
+    /// Neither, or not known (odd numbers).
+    Partial,
+}
+
+impl Prepared {
+    /// Where `b` lies, with a margin far above the rounding of [`Prepared::intersects`]
+    /// for any box inside `b`, so that `Out` and `In` are its answers for each of them.
+    fn classify(&self, b: &WorldBounds) -> Class {
+        let mut inside = true;
+        for i in 0..5 {
+            let r = b.half_extents.dot(self.abs[i]);
+            let d = self.n[i].dot(b.center) + self.w[i];
+            if !(d.is_finite() && r.is_finite()) {
+                return Class::Partial;
+            }
+            let slack = 1e-9 * (self.n[i].abs().dot(b.center.abs()) + self.w[i].abs() + r) + 1e-12;
+            if d + r < -slack {
+                return Class::Out;
+            }
+            inside &= d - r > slack;
+        }
+        if inside { Class::In } else { Class::Partial }
+    }
+}
+
 /// What [`cull`] keeps between frames: last frame's frusta, settings and asset stamps (to
 /// know when everything must be tested again), per item its frustum answer, the occluder
-/// candidates and both eyes' occlusion buffers (so a frame allocates nothing).
+/// candidates, both eyes' occlusion buffers (so a frame allocates nothing), and the loose
+/// grid of still entities ([`cull_cells`](crate::cull_cells)).
 #[derive(Default)]
 pub struct CullState {
     last: Option<([Frustum; 2], OcclusionCulling, u64, u64)>,
     in_frustum: Vec<[bool; 2]>,
     candidates: Vec<Candidate>,
     buffers: [OcclusionBuffer; 2],
+    grid: CellGrid,
+    classes: Vec<[Class; 2]>,
 }
 
 /// An opaque box or rectangle in view, scored by its angular size.
@@ -126,13 +163,37 @@ struct Candidate {
     double_sided: bool,
 }
 
-/// The components [`cull`] reads of every entity it may draw.
+/// The components [`cull`] reads of every entity it may draw (with their change ticks:
+/// what stayed still is placed in the grid).
 type CullItem<'a> = (
+    Entity,
+    Ref<'a, Visibility>,
+    Ref<'a, WorldBounds>,
+    &'a mut ViewVisibility,
+    Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
+);
+
+/// [`CullItem`] without the ticks, for the entities that changed.
+type ChangedItem<'a> = (
+    Entity,
     &'a Visibility,
     &'a WorldBounds,
     &'a mut ViewVisibility,
     Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
 );
+
+/// What deciding a cell's member one by one reads and writes (no more: each is fetched by
+/// entity).
+type MemberItem<'a> = (&'a WorldBounds, &'a mut ViewVisibility);
+
+/// What a frame's full test reads besides the entities.
+struct Frame<'a> {
+    view: &'a StereoView,
+    settings: OcclusionCulling,
+    prepared: [Prepared; 2],
+    meshes: &'a Assets<Mesh>,
+    materials: &'a Assets<Material>,
+}
 
 /// Marks each [`Visibility::Visible`] entity as in view when its [`WorldBounds`] meet either
 /// eye's frustum and, with [`OcclusionCulling`] on, are not hidden from both eyes behind the
@@ -142,6 +203,10 @@ type CullItem<'a> = (
 /// When the view, the settings and the asset stores are as last frame, only entities whose
 /// bounds or visibility changed are tested again, except while occluders are drawn: then
 /// any change (a moved occluder uncovers what was behind it) tests every entity again.
+/// When the view moved (a worn headset's always does), still entities are tested by the
+/// cell of a loose grid ([`cull_cells`](crate::cull_cells)) they lie in, and one by one only
+/// where a cell straddles a frustum plane or is partly covered; the answers are those of
+/// the test one by one.
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn cull(
     view: Res<StereoView>,
@@ -152,10 +217,11 @@ pub fn cull(
     scan: Query<(Ref<Visibility>, Ref<WorldBounds>), With<ViewVisibility>>,
     scan_handles: Query<(Ref<Mesh3d>, Ref<Material3d>, Ref<GlobalTransform>)>,
     mut removed: RemovedComponents<Mesh3d>,
+    mut gone: RemovedComponents<WorldBounds>,
     mut queries: ParamSet<(
         Query<CullItem>,
         Query<
-            CullItem,
+            ChangedItem,
             Or<(
                 Changed<WorldBounds>,
                 Changed<Visibility>,
@@ -163,6 +229,7 @@ pub fn cull(
                 Changed<Material3d>,
             )>,
         >,
+        Query<MemberItem, With<Visibility>>,
     )>,
     mut state: Local<CullState>,
 ) {
@@ -173,30 +240,35 @@ pub fn cull(
     let now = (frusta, settings, meshes.stamp(), materials.stamp());
     let occluding = state.buffers.iter().any(|b| b.occluders() > 0);
     let despawned = removed.read().count() > 0;
-    if state.last == Some(now) {
-        let mut chunks = scan.contiguous_iter().expect("table components");
-        let mut changed = chunks
-            .any(|(visibility, bounds)| may_have_changed(visibility) || may_have_changed(bounds));
-        if !changed {
-            // A new mesh, material or placement (a wall turned round inside the same bounds)
-            // can make an occluder of an entity, or change or end one.
-            let mut chunks = scan_handles.contiguous_iter().expect("table components");
-            changed = chunks.any(|(mesh, material, global)| {
-                may_have_changed(mesh) || may_have_changed(material) || may_have_changed(global)
-            });
-        }
-        // A despawned occluder uncovers what was behind it.
-        if occluding && despawned {
-            changed = true;
-        }
-        if !changed {
-            return;
-        }
-        if !occluding {
-            // The buffers are empty: a frustum test of what changed is the whole answer,
-            // unless what changed has become an occluder.
-            let mut new_occluder = false;
-            for (visibility, bounds, mut seen, drawn) in &mut queries.p1() {
+    for e in gone.read() {
+        state.grid.forget(e);
+    }
+    let same_view = state.last == Some(now);
+    let mut chunks = scan.contiguous_iter().expect("table components");
+    let changed =
+        chunks.any(|(visibility, bounds)| may_have_changed(visibility) || may_have_changed(bounds));
+    let handles_changed = same_view && !changed && {
+        // A new mesh, material or placement (a wall turned round inside the same bounds)
+        // can make an occluder of an entity, or change or end one.
+        let mut chunks = scan_handles.contiguous_iter().expect("table components");
+        chunks.any(|(mesh, material, global)| {
+            may_have_changed(mesh) || may_have_changed(material) || may_have_changed(global)
+        })
+    };
+    // A despawned occluder uncovers what was behind it.
+    let still = same_view && !changed && !handles_changed;
+    if still && !(occluding && despawned) {
+        return;
+    }
+    // Without occluders and with the view as it was, a frustum test of what changed is the
+    // whole answer, unless what changed has become an occluder.
+    let in_place = same_view && !occluding;
+    if changed || in_place {
+        let mut new_occluder = false;
+        for (e, visibility, bounds, mut seen, drawn) in &mut queries.p1() {
+            // What changed is tested one by one until it stays still for a frame.
+            state.grid.unplace(e);
+            if in_place {
                 // Either eye is enough here (the second is tested only when the first
                 // misses): without occluders the answer is whether any eye sees it.
                 let in_any = *visibility == Visibility::Visible
@@ -206,52 +278,29 @@ pub fn cull(
                         .is_some();
                 seen.set_if_neq(ViewVisibility(in_any));
             }
-            if !new_occluder {
-                return;
-            }
+        }
+        if in_place && !new_occluder {
+            return;
         }
     }
     state.last = Some(now);
-    let mut query = queries.p0();
-    state.in_frustum.clear();
-    state.candidates.clear();
-    for (visibility, bounds, _, drawn) in &query {
-        let seen = in_view(visibility, bounds, &prepared);
-        state.in_frustum.push(seen);
-        if settings.enabled
-            && let Some(c) = candidate(
-                &settings,
-                &view,
-                seen != [false; 2],
-                bounds,
-                drawn,
-                &meshes,
-                &materials,
-            )
-        {
-            state.candidates.push(c);
-        }
-    }
-    let keep = settings.max_occluders.min(state.candidates.len());
-    if keep < state.candidates.len() {
-        state
-            .candidates
-            .select_nth_unstable_by(keep, |a, b| b.size.total_cmp(&a.size));
-    }
-    for (buffer, eye) in state.buffers.iter_mut().zip(&view.eyes) {
-        buffer.reset(eye, view.near, settings.resolution);
-        for c in &state.candidates[..keep] {
-            buffer.add_occluder(&c.world_from_local, &c.local, c.shape, c.double_sided);
-        }
-        buffer.finish();
-    }
-    let mut occluded = 0;
-    for ((_, bounds, mut seen, _), in_frustum) in query.iter_mut().zip(&state.in_frustum) {
-        let in_view = in_frustum.iter().any(|&e| e);
-        let visible = (0..2).any(|e| in_frustum[e] && !state.buffers[e].hides(bounds));
-        occluded += u32::from(in_view && !visible);
-        seen.set_if_neq(ViewVisibility(visible));
-    }
+    let frame = Frame {
+        view: &view,
+        settings,
+        prepared,
+        meshes: &meshes,
+        materials: &materials,
+    };
+    let total = queries.p0().iter().len();
+    state.grid.retain_loose();
+    let by_cells = state.grid.loose.len() * 4 <= total && state.grid.placed() > 0;
+    let occluded = if by_cells {
+        classify_and_collect(&frame, &queries.p0(), state);
+        build_buffers(&frame, state);
+        decide_cells(&frame, &mut queries.p2(), state) + decide_loose(&mut queries.p0(), state)
+    } else {
+        one_by_one(&frame, &mut queries.p0(), state)
+    };
     if let Some(stats) = stats.as_mut() {
         let occluders = state.buffers[0]
             .occluders()
@@ -260,6 +309,235 @@ pub fn cull(
             occluders,
             occluded,
         });
+    }
+}
+
+/// Fills both eyes' occlusion buffers with the biggest of `state.candidates`.
+fn build_buffers(frame: &Frame, state: &mut CullState) {
+    let keep = frame.settings.max_occluders.min(state.candidates.len());
+    if keep < state.candidates.len() {
+        state
+            .candidates
+            .select_nth_unstable_by(keep, |a, b| b.size.total_cmp(&a.size));
+    }
+    for (buffer, eye) in state.buffers.iter_mut().zip(&frame.view.eyes) {
+        buffer.reset(eye, frame.view.near, frame.settings.resolution);
+        for c in &state.candidates[..keep] {
+            buffer.add_occluder(&c.world_from_local, &c.local, c.shape, c.double_sided);
+        }
+        buffer.finish();
+    }
+}
+
+/// The full test, every entity one by one; entities found unchanged this frame are placed
+/// in the grid. Returns how many entities in view are occluded.
+fn one_by_one(frame: &Frame, query: &mut Query<CullItem>, state: &mut CullState) -> u32 {
+    state.in_frustum.clear();
+    state.candidates.clear();
+    for (_, visibility, bounds, _, drawn) in &*query {
+        let seen = in_view(&visibility, &bounds, &frame.prepared);
+        state.in_frustum.push(seen);
+        if let Some(c) = frame.candidate(seen != [false; 2], &bounds, drawn) {
+            state.candidates.push(c);
+        }
+    }
+    build_buffers(frame, state);
+    let mut occluded = 0;
+    let grid = &mut state.grid;
+    for ((e, visibility, bounds, mut seen, _), in_frustum) in
+        query.iter_mut().zip(&state.in_frustum)
+    {
+        let in_view = in_frustum.iter().any(|&e| e);
+        let visible = (0..2).any(|e| in_frustum[e] && !state.buffers[e].hides(&bounds));
+        occluded += u32::from(in_view && !visible);
+        seen.set_if_neq(ViewVisibility(visible));
+        let still = !(bounds.is_changed() || visibility.is_changed());
+        if still && !grid.is_placed(e) {
+            if *visibility == Visibility::Visible {
+                grid.place(e, &bounds);
+            } else {
+                // Hidden and still: false until it changes, no need to test it.
+                grid.forget(e);
+            }
+        }
+    }
+    grid.retain_loose();
+    // Set one by one: no cell's members are known to share an answer.
+    grid.forget_uniform();
+    occluded
+}
+
+/// The first part of the full test by cells: each cell's box against both frusta, the
+/// loose entities' frustum answers, and the occluder candidates (loose entities, and the
+/// members of cells in view near enough for their largest to be one).
+fn classify_and_collect(frame: &Frame, query: &Query<CullItem>, state: &mut CullState) {
+    let CullState {
+        in_frustum,
+        candidates,
+        grid,
+        classes,
+        ..
+    } = state;
+    classes.clear();
+    classes.extend(grid.cells.iter().map(|c| {
+        let b = c.bounds();
+        frame.prepared.map(|f| f.classify(&b))
+    }));
+    in_frustum.clear();
+    candidates.clear();
+    for &e in &grid.loose {
+        let Ok((_, visibility, bounds, _, drawn)) = query.get(e) else {
+            in_frustum.push([false; 2]);
+            continue;
+        };
+        let seen = in_view(&visibility, &bounds, &frame.prepared);
+        in_frustum.push(seen);
+        if let Some(c) = frame.candidate(seen != [false; 2], &bounds, drawn) {
+            candidates.push(c);
+        }
+    }
+    if !frame.settings.enabled {
+        return;
+    }
+    let head = frame.view.head_position();
+    let min = frame.settings.min_occluder_size;
+    for (cell, class) in grid.cells.iter().zip(classes.iter()) {
+        if *class == [Class::Out; 2] || cell.members.is_empty() {
+            continue;
+        }
+        let far = cell.bounds().distance_to(head).max(frame.view.near);
+        if cell.max_radius < min * far * (1.0 - 1e-9) {
+            continue;
+        }
+        for &m in &cell.members {
+            let Ok((_, visibility, bounds, _, drawn)) = query.get(m) else {
+                continue;
+            };
+            let seen = in_view(&visibility, &bounds, &frame.prepared);
+            if let Some(c) = frame.candidate(seen != [false; 2], &bounds, drawn) {
+                candidates.push(c);
+            }
+        }
+    }
+}
+
+/// Decides each cell's members: together where the cell's box is outside, hidden, or
+/// inside and uncovered for the eyes that matter (not visited at all when they already
+/// have that answer together), else one by one. Returns how many are occluded.
+fn decide_cells(
+    frame: &Frame,
+    query: &mut Query<MemberItem, With<Visibility>>,
+    state: &mut CullState,
+) -> u32 {
+    let CullState {
+        grid,
+        classes,
+        buffers,
+        ..
+    } = state;
+    let mut occluded = 0;
+    for (cell, class) in classes.iter().enumerate() {
+        let cb = grid.cells[cell].bounds();
+        let hidden = [0, 1].map(|e| class[e] != Class::Out && buffers[e].hides(&cb));
+        let open = [0, 1].map(|e| class[e] == Class::In && buffers[e].occluders() == 0);
+        let shut = [0, 1].map(|e| class[e] == Class::Out || (hidden[e] && class[e] == Class::In));
+        let uniform = if open.contains(&true) {
+            Some(true)
+        } else if shut == [true; 2] {
+            Some(false)
+        } else {
+            None
+        };
+        let members = grid.cells[cell].members.len();
+        if uniform == Some(false) && class.contains(&Class::In) {
+            occluded += members as u32;
+        }
+        if uniform.is_some() && uniform == grid.cells[cell].uniform {
+            continue;
+        }
+        for pos in (0..members).rev() {
+            let m = grid.cells[cell].members[pos];
+            let Ok((bounds, mut seen)) = query.get_mut(m) else {
+                grid.drop_member(cell, pos);
+                continue;
+            };
+            let visible = uniform.unwrap_or_else(|| {
+                let in_frustum = [0, 1].map(|e| match class[e] {
+                    Class::Out => false,
+                    Class::In => true,
+                    Class::Partial => frame.prepared[e].intersects(bounds),
+                });
+                let visible =
+                    (0..2).any(|e| in_frustum[e] && !hidden[e] && !buffers[e].hides(bounds));
+                occluded += u32::from(in_frustum.contains(&true) && !visible);
+                visible
+            });
+            seen.set_if_neq(ViewVisibility(visible));
+        }
+        grid.cells[cell].uniform = uniform;
+    }
+    occluded
+}
+
+/// Decides the loose entities one by one, then places those that stayed still this frame.
+/// Returns how many are occluded.
+fn decide_loose(query: &mut Query<CullItem>, state: &mut CullState) -> u32 {
+    let CullState {
+        in_frustum,
+        grid,
+        buffers,
+        ..
+    } = state;
+    let mut occluded = 0;
+    for (&e, in_frustum) in grid.loose.iter().zip(in_frustum.iter()) {
+        let Ok((_, _, bounds, mut seen, _)) = query.get_mut(e) else {
+            continue;
+        };
+        let in_view = in_frustum.contains(&true);
+        let visible = (0..2).any(|e| in_frustum[e] && !buffers[e].hides(&bounds));
+        occluded += u32::from(in_view && !visible);
+        seen.set_if_neq(ViewVisibility(visible));
+    }
+    // (The walk above used `loose` as it was; placing changes it.)
+    for i in 0..grid.loose.len() {
+        let e = grid.loose[i];
+        match query.get(e) {
+            Ok((_, visibility, bounds, _, _)) => {
+                if !(bounds.is_changed() || visibility.is_changed()) {
+                    if *visibility == Visibility::Visible {
+                        grid.place(e, &bounds);
+                    } else {
+                        grid.forget(e);
+                    }
+                }
+            }
+            Err(_) => grid.drop_loose(i),
+        }
+    }
+    grid.retain_loose();
+    occluded
+}
+
+impl Frame<'_> {
+    /// [`candidate`] with this frame's settings and stores, when occlusion culling is on.
+    fn candidate(
+        &self,
+        in_view: bool,
+        bounds: &WorldBounds,
+        drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    ) -> Option<Candidate> {
+        if !self.settings.enabled {
+            return None;
+        }
+        candidate(
+            &self.settings,
+            self.view,
+            in_view,
+            bounds,
+            drawn,
+            self.meshes,
+            self.materials,
+        )
     }
 }
 

@@ -25,6 +25,7 @@ mod assets;
 mod bounds;
 mod changed;
 mod cull;
+mod cull_cells;
 mod gather;
 mod hidden_area;
 mod in_use;
