@@ -25,7 +25,6 @@ mod assets;
 mod bounds;
 mod changed;
 mod cull;
-mod cull_cells;
 mod gather;
 mod hidden_area;
 mod in_use;
