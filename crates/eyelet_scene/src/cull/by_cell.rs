@@ -33,13 +33,79 @@ impl Prepared {
             if !(d.is_finite() && r.is_finite()) {
                 return Class::Partial;
             }
-            let slack = 1e-9 * (self.n[i].abs().dot(b.center.abs()) + self.w[i].abs() + r) + 1e-12;
+            let slack = 1e-9 * (self.abs[i].dot(b.center.abs()) + self.w[i].abs() + r) + 1e-12;
             if d + r < -slack {
                 return Class::Out;
             }
             inside &= d - r > slack;
         }
         if inside { Class::In } else { Class::Partial }
+    }
+}
+
+/// How many frames back a [`Kept`] decision may be compared with.
+pub(super) const HISTORY: u64 = 64;
+
+/// How a cell's box decides its members for one eye.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Mode {
+    /// Outside the frustum: none in view.
+    Out,
+    /// Inside, no occluders: all in view, none hidden.
+    InOpen,
+    /// Inside and hidden: all in view, all hidden.
+    HiddenIn,
+    /// Across a plane and hidden: each in view or not, all hidden.
+    HiddenPartial,
+    /// Across a plane, no occluders: each in view or not, none hidden.
+    PartialOpen,
+    /// Inside or across, and partly covered: each tested against the occluders.
+    Covered,
+}
+
+/// A decision of a cell's members one by one, kept: the modes, the frame whose frusta it
+/// used, and per eye and plane the least distance of any member's test from its threshold
+/// (less a rounding margin). While the modes stay, no eye is [`Mode::Covered`], and no
+/// plane has moved across the cell by that distance since, every member's answers are the
+/// same, and so is the occluded count.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Kept {
+    modes: [Mode; 2],
+    frame: u64,
+    margins: [[f64; 5]; 2],
+    occluded: u32,
+}
+
+impl Prepared {
+    /// [`Prepared::intersects`] (the same arithmetic, so the same answer), also lowering
+    /// each of `margins` to its plane's distance from the threshold for `b`, less twice a
+    /// rounding margin (for this test's rounding and a later one's); NaN makes it -1.
+    fn intersects_with_margins(&self, b: &WorldBounds, margins: &mut [f64; 5]) -> bool {
+        let mut inside = true;
+        for (i, m) in margins.iter_mut().enumerate() {
+            let r = b.half_extents.dot(self.abs[i]);
+            let d = self.n[i].dot(b.center) + self.w[i];
+            inside &= d >= -r;
+            let slack = 1e-9 * (self.abs[i].dot(b.center.abs()) + self.w[i].abs() + r) + 1e-12;
+            let margin = (d + r).abs() - 2.0 * slack;
+            *m = if margin.is_nan() { -1.0 } else { m.min(margin) };
+        }
+        inside
+    }
+
+    /// Whether every plane of `self` is within `margins` of the same plane of `then`
+    /// across the box `b` (whose members' boxes lie inside it), so that no member's test
+    /// against it can have changed side.
+    fn held(&self, then: &Prepared, b: &WorldBounds, margins: &[f64; 5]) -> bool {
+        (0..5).all(|i| {
+            let dn = self.n[i] - then.n[i];
+            let dw = self.w[i] - then.w[i];
+            // The centre's term, then the members' centres' spread and their radii's change
+            // (each at most the box's half extents against |dn|).
+            let shift = (dn.dot(b.center) + dw).abs() + 2.0 * dn.abs().dot(b.half_extents);
+            let slack = 1e-9 * (dn.abs().dot(b.center.abs()) + dw.abs()) + 1e-12;
+            shift + slack < margins[i]
+        })
     }
 }
 
@@ -99,38 +165,79 @@ pub(super) fn classify_and_collect(frame: &Frame, query: &Query<CullItem>, state
 
 /// Decides each cell's members: together where the cell's box is outside, hidden, or
 /// inside and uncovered for the eyes that matter (not visited at all when they already
-/// have that answer together), else one by one. Returns how many are occluded.
+/// have that answer together), else one by one, unless a [`Kept`] decision still holds.
+/// Returns how many are occluded.
 pub(super) fn decide_cells(
     frame: &Frame,
     query: &mut Query<MemberItem, With<Visibility>>,
     state: &mut CullState,
 ) -> u32 {
+    let now = state.by_cell_frames;
+    state.by_cell_frames += 1;
+    let slot = (now % HISTORY) as usize;
+    if state.history.len() <= slot {
+        state.history.resize(slot + 1, frame.prepared);
+    }
+    state.history[slot] = frame.prepared;
     let CullState {
         grid,
         classes,
         buffers,
+        history,
         ..
     } = state;
     let mut occluded = 0;
     for (cell, class) in classes.iter().enumerate() {
         let cb = grid.cells[cell].bounds();
         let hidden = [0, 1].map(|e| class[e] != Class::Out && buffers[e].hides(&cb));
-        let open = [0, 1].map(|e| class[e] == Class::In && buffers[e].occluders() == 0);
-        let shut = [0, 1].map(|e| class[e] == Class::Out || (hidden[e] && class[e] == Class::In));
-        let uniform = if open.contains(&true) {
+        let modes = [0, 1].map(
+            |e| match (class[e], hidden[e], buffers[e].occluders() == 0) {
+                (Class::Out, _, _) => Mode::Out,
+                (Class::In, true, _) => Mode::HiddenIn,
+                (Class::Partial, true, _) => Mode::HiddenPartial,
+                (Class::In, false, true) => Mode::InOpen,
+                (Class::Partial, false, true) => Mode::PartialOpen,
+                _ => Mode::Covered,
+            },
+        );
+        let uniform = if modes.contains(&Mode::InOpen) {
             Some(true)
-        } else if shut == [true; 2] {
+        } else if modes
+            .iter()
+            .all(|m| matches!(m, Mode::Out | Mode::HiddenIn))
+        {
             Some(false)
         } else {
             None
         };
-        let members = grid.cells[cell].members.len();
+        let c = &mut grid.cells[cell];
+        let members = c.members.len();
         if uniform == Some(false) && class.contains(&Class::In) {
             occluded += members as u32;
         }
-        if uniform.is_some() && uniform == grid.cells[cell].uniform {
+        if uniform.is_some() {
+            c.kept = None;
+            if uniform == c.uniform {
+                continue;
+            }
+        } else if let Some(k) = c.kept
+            && k.modes == modes
+            && !modes.contains(&Mode::Covered)
+            && now - k.frame < HISTORY
+            && (0..2).all(|e| {
+                class[e] != Class::Partial
+                    || frame.prepared[e].held(
+                        &history[(k.frame % HISTORY) as usize][e],
+                        &cb,
+                        &k.margins[e],
+                    )
+            })
+        {
+            occluded += k.occluded;
             continue;
         }
+        let mut margins = [[f64::INFINITY; 5]; 2];
+        let mut cell_occluded = 0;
         for pos in (0..members).rev() {
             let m = grid.cells[cell].members[pos];
             let Ok((bounds, mut seen)) = query.get_mut(m) else {
@@ -141,16 +248,27 @@ pub(super) fn decide_cells(
                 let in_frustum = [0, 1].map(|e| match class[e] {
                     Class::Out => false,
                     Class::In => true,
-                    Class::Partial => frame.prepared[e].intersects(bounds),
+                    Class::Partial => {
+                        frame.prepared[e].intersects_with_margins(bounds, &mut margins[e])
+                    }
                 });
                 let visible =
                     (0..2).any(|e| in_frustum[e] && !hidden[e] && !buffers[e].hides(bounds));
-                occluded += u32::from(in_frustum.contains(&true) && !visible);
+                cell_occluded += u32::from(in_frustum.contains(&true) && !visible);
                 visible
             });
             seen.set_if_neq(ViewVisibility(visible));
         }
-        grid.cells[cell].uniform = uniform;
+        occluded += cell_occluded;
+        let c = &mut grid.cells[cell];
+        c.uniform = uniform;
+        // (A member found gone above changed the count: nothing is kept then.)
+        c.kept = (uniform.is_none() && c.members.len() == members).then_some(Kept {
+            modes,
+            frame: now,
+            margins,
+            occluded: cell_occluded,
+        });
     }
     occluded
 }

@@ -17,6 +17,7 @@ use std::collections::HashMap;
 use bevy_ecs::entity::Entity;
 use glam::{DVec3, I64Vec3};
 
+use super::by_cell::Kept;
 use crate::WorldBounds;
 
 /// A cell's edge, metres: about a room's furniture, so that a room-scale scene has few
@@ -42,6 +43,9 @@ pub(crate) struct Cell {
     /// `Some(v)`: every member's [`ViewVisibility`](crate::ViewVisibility) is `v`, set
     /// together; `None`: decided one by one, or not yet.
     pub uniform: Option<bool>,
+    /// What the last decision of the members one by one left, so that the next can be
+    /// skipped while it would give the same answers (see [`Kept`]).
+    pub kept: Option<Kept>,
 }
 
 impl Cell {
@@ -88,6 +92,9 @@ pub(crate) struct CellGrid {
     /// One bit per entity index: loose. A moving scene's entities stay loose, and this is
     /// all [`unplace`](Self::unplace) then reads of each (`at` is 64 times bigger, and cold).
     loose_bits: Vec<u64>,
+    /// How many indices are marked loose: `loose` is packed when it holds twice as many
+    /// (entries of forgotten entities linger there until packed).
+    loose_marked: usize,
 }
 
 /// The cell of `bounds` if they may be placed: finite, no half extent over half an edge,
@@ -129,10 +136,16 @@ impl CellGrid {
         *self.slot(e) = to;
         let i = e.index_u32() as usize;
         let bit = 1u64 << (i % 64);
+        let was = self.loose_bits[i / 64] & bit != 0;
         if to.0 == LOOSE {
             self.loose_bits[i / 64] |= bit;
         } else {
             self.loose_bits[i / 64] &= !bit;
+        }
+        match (was, to.0 == LOOSE) {
+            (false, true) => self.loose_marked += 1,
+            (true, false) => self.loose_marked -= 1,
+            _ => {}
         }
     }
 
@@ -157,6 +170,11 @@ impl CellGrid {
         self.take_out(e);
         self.mark(e, (LOOSE, 0));
         self.loose.push(e);
+        // Churn (entities spawned and despawned while the view stays) never reaches the
+        // full test that packs `loose`: pack it here before it outgrows what is loose.
+        if self.loose.len() > 2 * self.loose_marked + 64 {
+            self.retain_loose();
+        }
     }
 
     /// `e` is gone (despawned, or no longer has bounds): forgotten.
@@ -180,6 +198,12 @@ impl CellGrid {
             }
             return false;
         };
+        if !self.by_key.contains_key(&key)
+            && self.cells.len() >= 64
+            && self.cells.len().is_power_of_two()
+        {
+            self.drop_empty_cells();
+        }
         let next = self.cells.len() as u32;
         let cell = *self.by_key.entry(key).or_insert(next);
         if cell == next {
@@ -190,6 +214,7 @@ impl CellGrid {
                 lo: DVec3::INFINITY,
                 hi: DVec3::NEG_INFINITY,
                 uniform: None,
+                kept: None,
             });
         }
         let c = &mut self.cells[cell as usize];
@@ -203,10 +228,28 @@ impl CellGrid {
         c.hi = c.hi.max(bounds.center + bounds.half_extents);
         // The newcomer has its own answer, not necessarily the others'.
         c.uniform = None;
+        c.kept = None;
         c.members.push(e);
         let pos = (c.members.len() - 1) as u32;
         self.mark(e, (cell, pos));
         true
+    }
+
+    /// Drops the empty cells when they are more than half (things that came to rest in
+    /// ever new places, then moved on, would otherwise leave cells behind without end).
+    fn drop_empty_cells(&mut self) {
+        let empty = self.cells.iter().filter(|c| c.members.is_empty()).count();
+        if empty * 2 <= self.cells.len() {
+            return;
+        }
+        self.cells.retain(|c| !c.members.is_empty());
+        self.by_key.clear();
+        for (i, c) in self.cells.iter().enumerate() {
+            self.by_key.insert(c.key, i as u32);
+            for (pos, m) in c.members.iter().enumerate() {
+                self.at[m.index_u32() as usize] = (i as u32, pos as u32);
+            }
+        }
     }
 
     /// Whether `e` is loose (in `loose`, tested one by one).
@@ -252,6 +295,7 @@ impl CellGrid {
     pub fn forget_uniform(&mut self) {
         for c in &mut self.cells {
             c.uniform = None;
+            c.kept = None;
         }
     }
 
@@ -259,6 +303,8 @@ impl CellGrid {
     /// already be another entity's, whose mark stays.
     pub fn drop_member(&mut self, cell: usize, pos: usize) {
         let here = (cell as u32, pos as u32);
+        // The members' count (and so the occluded count kept) changes.
+        self.cells[cell].kept = None;
         let e = self.cells[cell].members.swap_remove(pos);
         let i = e.index_u32() as usize;
         if self.at.get(i) == Some(&here) {
@@ -384,5 +430,56 @@ mod tests {
             assert!(grid.is_loose(e));
         }
         assert_eq!(grid.loose.len(), 4);
+    }
+
+    #[test]
+    fn cells_left_empty_are_dropped_and_members_stay_findable() {
+        let mut grid = CellGrid::default();
+        // Ten still entities, and one that comes to rest in a new cell 1,000 times.
+        let still: Vec<Entity> = (0..10).map(|i| Entity::from_raw_u32(i).unwrap()).collect();
+        for (i, &e) in still.iter().enumerate() {
+            assert!(grid.place(e, &bounds(DVec3::new(i as f64 * 3.0, 0.0, 0.0), 0.1)));
+        }
+        let wanderer = Entity::from_raw_u32(99).unwrap();
+        for step in 0..1000 {
+            grid.unplace(wanderer);
+            assert!(grid.place(
+                wanderer,
+                &bounds(DVec3::new(0.0, 0.0, step as f64 * 3.0 + 100.0), 0.1)
+            ));
+        }
+        assert!(
+            grid.cells.len() < 200,
+            "{} cells for 11 entities",
+            grid.cells.len()
+        );
+        assert_eq!(grid.placed(), 11);
+        for (cell, c) in grid.cells.iter().enumerate() {
+            for (pos, e) in c.members.iter().enumerate() {
+                assert_eq!(grid.at[e.index_u32() as usize], (cell as u32, pos as u32));
+            }
+        }
+    }
+
+    #[test]
+    fn churn_without_a_full_test_keeps_the_loose_list_packed() {
+        let mut grid = CellGrid::default();
+        // Entities spawned, changed and despawned, frame after frame, reusing 100 indices
+        // with new generations: only `unplace` and `forget` run.
+        for generation in 1..200u32 {
+            for i in 0..100u32 {
+                let e = Entity::from_index_and_generation(
+                    bevy_ecs::entity::EntityIndex::from_raw_u32(i).unwrap(),
+                    bevy_ecs::entity::EntityGeneration::FIRST.after_versions(generation),
+                );
+                grid.unplace(e);
+                grid.forget(e);
+            }
+            assert!(
+                grid.loose.len() <= 2 * 100 + 64 + 1,
+                "the loose list grew to {} entries for at most 100 loose entities",
+                grid.loose.len()
+            );
+        }
     }
 }

@@ -124,6 +124,10 @@ pub struct CullState {
     buffers: [OcclusionBuffer; 2],
     grid: CellGrid,
     classes: Vec<[Class; 2]>,
+    /// The frusta of the last `by_cell::HISTORY` frames tested by cells, by frame number
+    /// modulo it (what kept decisions of a cell's members are compared with), and that number.
+    history: Vec<[Prepared; 2]>,
+    by_cell_frames: u64,
 }
 
 /// An opaque box or rectangle in view, scored by its angular size.
