@@ -180,9 +180,10 @@ struct Frame<'a> {
 /// bounds or visibility changed are tested again, except while occluders are drawn: then
 /// any change (a moved occluder uncovers what was behind it) tests every entity again.
 /// When the view moved (a worn headset's always does), still entities are tested by the
-/// cell of a loose grid (2 m cells) they lie in, and one by one only
-/// where a cell straddles a frustum plane or is partly covered; the answers are those of
-/// the test one by one.
+/// cell of a loose grid (2 m cells) they lie in, and one by one only where a cell straddles
+/// a frustum plane or is partly covered, and a cell so decided keeps its members' answers
+/// while no plane has moved across it by their least margin; the answers are those of the
+/// test one by one.
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn cull(
     view: Res<StereoView>,
