@@ -339,13 +339,7 @@ mod tests {
     #[test]
     fn a_placed_entity_lies_inside_its_cells_loose_box() {
         let mut grid = CellGrid::default();
-        let mut seed = 0x2545_F491_4F6C_DD1D_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = super::super::uniform_sequence(0x2545_F491_4F6C_DD1D);
         for i in 0..2000 {
             let far = if i % 3 == 0 { 1e7 } else { 1.0 };
             let b = bounds(

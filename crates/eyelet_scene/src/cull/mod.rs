@@ -429,6 +429,17 @@ fn surely_small(bounds: &WorldBounds, head: DVec3, near: f64, min: f64) -> bool 
     r2 < min * min * far2 * (1.0 - 1e-6)
 }
 
+/// Uniform numbers in [0, 1) from `seed` (xorshift), for the tests.
+#[cfg(test)]
+fn uniform_sequence(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -436,13 +447,7 @@ mod tests {
     #[test]
     fn surely_small_only_says_so_of_boxes_whose_exact_size_is_below_the_minimum() {
         let (head, near, min) = (DVec3::new(0.0, 1.6, 0.0), 0.05, 0.05);
-        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform_sequence(0x9E37_79B9_7F4A_7C15);
         let (mut small, mut said) = (0, 0);
         for _ in 0..20_000 {
             let bounds = WorldBounds {
