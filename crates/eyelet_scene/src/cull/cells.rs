@@ -95,6 +95,8 @@ pub(crate) struct CellGrid {
     /// How many indices are marked loose: `loose` is packed when it holds twice as many
     /// (entries of forgotten entities linger there until packed).
     loose_marked: usize,
+    /// How many entities are in cells.
+    placed: usize,
 }
 
 /// The cell of `bounds` if they may be placed: finite, no half extent over half an edge,
@@ -119,7 +121,7 @@ impl CellGrid {
     /// How many entities are in cells.
     #[must_use]
     pub fn placed(&self) -> usize {
-        self.cells.iter().map(|c| c.members.len()).sum()
+        self.placed
     }
 
     fn slot(&mut self, e: Entity) -> &mut (u32, u32) {
@@ -230,6 +232,7 @@ impl CellGrid {
         c.uniform = None;
         c.kept = None;
         c.members.push(e);
+        self.placed += 1;
         let pos = (c.members.len() - 1) as u32;
         self.mark(e, (cell, pos));
         true
@@ -306,6 +309,7 @@ impl CellGrid {
         // The members' count (and so the occluded count kept) changes.
         self.cells[cell].kept = None;
         let e = self.cells[cell].members.swap_remove(pos);
+        self.placed -= 1;
         let i = e.index_u32() as usize;
         if self.at.get(i) == Some(&here) {
             self.mark(e, (NONE, 0));

@@ -158,6 +158,14 @@ type ChangedItem<'a> = (
     Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
 );
 
+/// [`ChangedItem`] without the entity, for frames that keep no cells.
+type ChangedValues<'a> = (
+    &'a Visibility,
+    &'a WorldBounds,
+    &'a mut ViewVisibility,
+    Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
+);
+
 /// What deciding a cell's member one by one reads and writes (no more: each is fetched by
 /// entity).
 type MemberItem<'a> = (&'a WorldBounds, &'a mut ViewVisibility);
@@ -207,6 +215,15 @@ pub fn cull(
             )>,
         >,
         Query<MemberItem, With<Visibility>>,
+        Query<
+            ChangedValues,
+            Or<(
+                Changed<WorldBounds>,
+                Changed<Visibility>,
+                Changed<Mesh3d>,
+                Changed<Material3d>,
+            )>,
+        >,
     )>,
     mut state: Local<CullState>,
 ) {
@@ -240,20 +257,35 @@ pub fn cull(
     // Without occluders and with the view as it was, a frustum test of what changed is the
     // whole answer, unless what changed has become an occluder.
     let in_place = same_view && !occluding;
-    if changed || in_place {
+    // With no cells, every full test is one by one (and marks what changed loose there).
+    let cells_in_use = state.grid.placed() > 0;
+    if (changed && cells_in_use) || in_place {
         let mut new_occluder = false;
-        for (e, visibility, bounds, mut seen, drawn) in &mut queries.p1() {
-            // What changed is tested one by one until it stays still for a frame.
-            state.grid.unplace(e);
-            if in_place {
-                // Either eye is enough here (the second is tested only when the first
-                // misses): without occluders the answer is whether any eye sees it.
+        // Either eye is enough here (the second is tested only when the first misses):
+        // without occluders the answer is whether any eye sees it.
+        let mut test =
+            |visibility: &Visibility,
+             bounds: &WorldBounds,
+             drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>| {
                 let in_any = *visibility == Visibility::Visible
                     && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
                 new_occluder |= settings.enabled
                     && candidate(&settings, &view, in_any, bounds, drawn, &meshes, &materials)
                         .is_some();
-                seen.set_if_neq(ViewVisibility(in_any));
+                ViewVisibility(in_any)
+            };
+        if cells_in_use {
+            for (e, visibility, bounds, mut seen, drawn) in &mut queries.p1() {
+                // What changed is tested one by one until it stays still for a frame.
+                state.grid.unplace(e);
+                if in_place {
+                    seen.set_if_neq(test(visibility, bounds, drawn));
+                }
+            }
+        } else {
+            // (Without the entity: a moving scene's frame reads one column less.)
+            for (visibility, bounds, mut seen, drawn) in &mut queries.p3() {
+                seen.set_if_neq(test(visibility, bounds, drawn));
             }
         }
         if in_place && !new_occluder {
@@ -329,7 +361,9 @@ fn one_by_one(frame: &Frame, query: &mut Query<CullItem>, state: &mut CullState)
         occluded += u32::from(in_view && !visible);
         seen.set_if_neq(ViewVisibility(visible));
         let still = !(bounds.is_changed() || visibility.is_changed());
-        if still && !grid.is_placed(e) {
+        if !still {
+            grid.unplace(e);
+        } else if !grid.is_placed(e) {
             if *visibility == Visibility::Visible {
                 grid.place(e, &bounds);
             } else {
