@@ -13,6 +13,7 @@
 //! would without the grid.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use bevy_ecs::entity::Entity;
 use glam::{DVec3, I64Vec3};
@@ -80,11 +81,36 @@ impl Cell {
     }
 }
 
+/// A hasher for cell keys: three integers mixed by multiplication (SipHash, the default,
+/// took most of the time of placing a scene's entities the first time the head moved).
+#[derive(Default)]
+struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0 ^ (self.0 >> 29)
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(23) ^ v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+}
+
 /// The grid: its cells, where each entity is, and the loose entities.
 #[derive(Default)]
 pub(crate) struct CellGrid {
     pub cells: Vec<Cell>,
-    by_key: HashMap<I64Vec3, u32>,
+    by_key: HashMap<I64Vec3, u32, BuildHasherDefault<KeyHasher>>,
     /// By entity index: its cell and its position among the members, or a mark.
     at: Vec<(u32, u32)>,
     /// The entities tested one by one (in no cell).
