@@ -275,8 +275,12 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
             let p = parts(m);
-            let (i, ms) =
-                p.iter().enumerate().fold(
+            // The submit (the last part) is counted apart from the CPU time (on GL it holds
+            // the driver's rendering): the largest part is one of the others.
+            let (i, ms) = p[..p.len() - 1]
+                .iter()
+                .enumerate()
+                .fold(
                     (0, f64::MIN),
                     |b, (i, x)| if *x > b.1 { (i, *x) } else { b },
                 );
