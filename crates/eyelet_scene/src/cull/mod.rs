@@ -166,6 +166,15 @@ type ChangedValues<'a> = (
     Option<(&'a Mesh3d, &'a Material3d, &'a GlobalTransform)>,
 );
 
+/// The entities whose answer may have changed: their bounds or visibility, or what may make
+/// an occluder of them.
+type Changes = Or<(
+    Changed<WorldBounds>,
+    Changed<Visibility>,
+    Changed<Mesh3d>,
+    Changed<Material3d>,
+)>;
+
 /// What deciding a cell's member one by one reads and writes (no more: each is fetched by
 /// entity).
 type MemberItem<'a> = (&'a WorldBounds, &'a mut ViewVisibility);
@@ -205,25 +214,9 @@ pub fn cull(
     mut gone: RemovedComponents<WorldBounds>,
     mut queries: ParamSet<(
         Query<CullItem>,
-        Query<
-            ChangedItem,
-            Or<(
-                Changed<WorldBounds>,
-                Changed<Visibility>,
-                Changed<Mesh3d>,
-                Changed<Material3d>,
-            )>,
-        >,
+        Query<ChangedItem, Changes>,
         Query<MemberItem, With<Visibility>>,
-        Query<
-            ChangedValues,
-            Or<(
-                Changed<WorldBounds>,
-                Changed<Visibility>,
-                Changed<Mesh3d>,
-                Changed<Material3d>,
-            )>,
-        >,
+        Query<ChangedValues, Changes>,
     )>,
     mut state: Local<CullState>,
 ) {
@@ -254,6 +247,13 @@ pub fn cull(
     if still && !(occluding && despawned) {
         return;
     }
+    let frame = Frame {
+        view: &view,
+        settings,
+        prepared,
+        meshes: &meshes,
+        materials: &materials,
+    };
     // Without occluders and with the view as it was, a frustum test of what changed is the
     // whole answer, unless what changed has become an occluder.
     let in_place = same_view && !occluding;
@@ -269,9 +269,7 @@ pub fn cull(
              drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>| {
                 let in_any = *visibility == Visibility::Visible
                     && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
-                new_occluder |= settings.enabled
-                    && candidate(&settings, &view, in_any, bounds, drawn, &meshes, &materials)
-                        .is_some();
+                new_occluder |= frame.candidate(in_any, bounds, drawn).is_some();
                 ViewVisibility(in_any)
             };
         if cells_in_use {
@@ -293,13 +291,6 @@ pub fn cull(
         }
     }
     state.last = Some(now);
-    let frame = Frame {
-        view: &view,
-        settings,
-        prepared,
-        meshes: &meshes,
-        materials: &materials,
-    };
     let total = queries.p0().iter().len();
     state.grid.retain_loose();
     let by_cells = state.grid.loose.len() * 4 <= total && state.grid.placed() > 0;
