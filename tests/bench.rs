@@ -172,6 +172,31 @@ fn skip_and_scale_write_csv_markdown_and_png() {
             _ => {}
         }
     }
+    // The floor's own CPU time (recording and submitting its frame) beside the engine's.
+    for (c, mode) in column(&rows, "floor_cpu_ms").zip(&modes) {
+        if mode.starts_with("behind a wall") {
+            assert_eq!(c, "", "{mode}: no floor");
+            continue;
+        }
+        let c: f64 = c.parse().unwrap();
+        assert!(c > 0.0 && c.is_finite(), "{mode}: floor CPU {c} ms");
+    }
+    // The dynamic scene's systems after no pause, a headset's frame and a GPU frame, at the
+    // largest size (500 here).
+    let pause = parse_csv(&dir.join("scale_pause.csv"));
+    let pauses: Vec<f64> = column(&pause, "pause_ms")
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(pauses.len(), 3, "{pause:?}");
+    assert!(
+        pauses[0] == 0.0 && (pauses[1] - 11.1).abs() < 0.05 && pauses[2] > 0.0,
+        "no pause, 11.1 ms, one GPU frame: {pauses:?}"
+    );
+    assert!(column(&pause, "n").all(|n| n == "500"), "{pause:?}");
+    for ms in column(&pause, "scene_ms") {
+        let ms: f64 = ms.parse().unwrap();
+        assert!(ms > 0.0 && ms.is_finite(), "scene systems {ms} ms");
+    }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
     assert!(

@@ -481,8 +481,11 @@ impl Floor {
     }
 
     /// One stereo frame: writes both eyes' views from `frame` (a headset moves every frame),
-    /// encodes, submits and waits for the GPU.
-    pub fn render(&self, ctx: &GpuContext, frame: &GatheredFrame, targets: &EyeTargets) {
+    /// encodes, submits and waits for the GPU. Returns the CPU time up to the submit
+    /// (milliseconds), measured as the engine's `FrameStats::cpu_ms` is: what recording
+    /// this frame costs a program with no engine.
+    pub fn render(&self, ctx: &GpuContext, frame: &GatheredFrame, targets: &EyeTargets) -> f64 {
+        let start = std::time::Instant::now();
         let view = |i: usize| {
             let v = &frame.views[i];
             let mut words = v.clip_from_origin.to_cols_array().to_vec();
@@ -516,10 +519,13 @@ impl Floor {
                 );
             }
         }
-        ctx.queue.submit([encoder.finish()]);
+        let commands = encoder.finish();
+        let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        ctx.queue.submit([commands]);
         ctx.device
             .poll(wgpu::PollType::wait_indefinitely())
             .expect("the floor's frame completes");
+        cpu_ms
     }
 
     fn pass(

@@ -12,6 +12,7 @@
 //! [`Floor`] draws the same cubes: `engine ÷ floor` per N. A log-log fit over N gives each
 //! cost's growth exponent.
 
+mod idle;
 mod report;
 
 pub use report::plot;
@@ -71,16 +72,19 @@ impl Variant for FloorRun {
         self.name
     }
 
-    /// One stereo frame of the floor (it waits for the GPU); its wall time is its GPU time.
+    /// One stereo frame of the floor (it waits for the GPU); its wall time is its GPU time,
+    /// its CPU time what it took up to the submit.
     fn frame(&mut self) -> R<Sample> {
         let start = Instant::now();
-        self.floor
+        let cpu_ms = self
+            .floor
             .render(&self.gpu, self.scene.frame(), self.eyes.targets());
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(Sample {
             wall_ms,
             stats: FrameStats {
                 gpu_ms: Some(wall_ms),
+                cpu_ms,
                 ..FrameStats::default()
             },
         })
@@ -236,8 +240,20 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
     for &n in &o.counts {
         sizes.push(measure(gpu, o, n, &bar)?);
     }
+    // The dynamic mode's scene systems again, without rendering, after pauses: at 10k (or
+    // the largest size under it), after no pause, a headset's frame and one software-GPU
+    // frame of the dynamic mode.
+    let pauses = sizes
+        .iter()
+        .filter(|s| s.n <= 10_000)
+        .max_by_key(|s| s.n)
+        .map(|s| {
+            bar.set_message(format!("{} entities after pauses", s.n));
+            let pauses = [0.0, idle::HEADSET_FRAME_MS, s.m[1].wall_ms()];
+            (s.n, idle::measure(s.n, &pauses, frames_for(s.n, o)))
+        });
     bar.finish_and_clear();
-    Ok(report::report(gpu, o, &sizes))
+    Ok(report::report(gpu, o, &sizes, pauses.as_ref()))
 }
 
 /// The exponent `k` of the least-squares fit `y = c·Nᵏ` over the positive points (NaN for

@@ -8,6 +8,7 @@ use super::super::ab::{self, Measured};
 use super::super::plot::{self, Curve};
 use super::super::report::{Mark, SuiteReport, Table, num};
 use super::super::{BenchOptions, context_line, device_line};
+use super::idle::{self, AfterPause};
 use super::{FLOOR_MODES, MODES, R, Size, growth};
 
 /// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
@@ -38,7 +39,12 @@ const PART_NAMES: [&str; 8] = [
     "submit",
 ];
 
-pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> SuiteReport {
+pub(super) fn report(
+    gpu: &GpuContext,
+    o: &BenchOptions,
+    sizes: &[Size],
+    pauses: Option<&(usize, Vec<AfterPause>)>,
+) -> SuiteReport {
     let mut table = Table::new(&[
         "n",
         "mode",
@@ -62,6 +68,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
         "host_bytes_per_entity",
         "gpu_buffer_bytes_per_entity",
         "floor_ms",
+        "floor_cpu_ms",
         "engine_over_floor",
     ]);
     for s in sizes {
@@ -71,13 +78,14 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
                 format!("{:.1}", (a + b) as f64 / s.n as f64)
             });
             // The wall modes draw a wall the floor does not: no ratio to it.
-            let (floor_ms, over_floor) = if i < FLOOR_MODES {
+            let (floor_ms, floor_cpu_ms, over_floor) = if i < FLOOR_MODES {
                 (
                     format!("{:.3}", s.floor.wall_ms()),
+                    format!("{:.4}", s.floor.cpu_ms()),
                     format!("{:.4}", ab::ratio(&s.floor, m)),
                 )
             } else {
-                (String::new(), String::new())
+                (String::new(), String::new(), String::new())
             };
             table.push(vec![
                 s.n.to_string(),
@@ -102,6 +110,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
                 host,
                 format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
                 floor_ms,
+                floor_cpu_ms,
                 over_floor,
             ]);
         }
@@ -175,9 +184,11 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
             claim: "100k static entities: CPU per frame after the first".into(),
             target: "≤ 0.1 ms".into(),
             measured: format!(
-                "{} ms (first frame {} ms)",
+                "{} ms (first frame {} ms; the bare-wgpu floor records and submits the same \
+                 frame in {} ms)",
                 num(s.m[0].cpu_ms()),
-                num(s.first_cpu_ms[0])
+                num(s.first_cpu_ms[0]),
+                num(s.floor.cpu_ms())
             ),
             pass: Some(s.m[0].cpu_ms() <= 0.1),
         },
@@ -334,18 +345,35 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, sizes: &[Size]) -> Suit
          run's fixed costs, which the exponents show."
             .into(),
     );
+    let mut tables = vec![
+        ("Per N and mode (medians)".into(), md),
+        (
+            "How each cost grows with N (log-log fit)".into(),
+            fit.clone(),
+        ),
+    ];
+    let mut csv = vec![("scale".into(), table), ("scale_fit".into(), fit)];
+    if let Some((n, rows)) = pauses {
+        let t = idle::table(*n, rows);
+        tables.push((
+            "The dynamic mode's scene systems after a pause (no rendering; medians)".into(),
+            t.clone(),
+        ));
+        csv.push(("scale_pause".into(), t));
+        let in_suite = sizes.iter().find(|s| s.n == *n).map_or(f64::NAN, |s| {
+            s.m[1].median_of(|f| {
+                let p = &f.cpu_parts;
+                p.propagate_ms + p.bounds_ms + p.cull_ms + p.gather_ms
+            })
+        });
+        notes.extend(idle::note(*n, rows, in_suite));
+    }
     SuiteReport {
         suite: "scale".into(),
         device: device_line(gpu),
         context: context_line(gpu, o),
-        tables: vec![
-            ("Per N and mode (medians)".into(), md),
-            (
-                "How each cost grows with N (log-log fit)".into(),
-                fit.clone(),
-            ),
-        ],
-        csv: vec![("scale".into(), table), ("scale_fit".into(), fit)],
+        tables,
+        csv,
         marks,
         notes,
     }
@@ -384,6 +412,7 @@ fn markdown(t: &Table) -> Table {
         ("host_bytes_per_entity", "host B/entity"),
         ("gpu_buffer_bytes_per_entity", "GPU B/entity"),
         ("floor_ms", "floor ms"),
+        ("floor_cpu_ms", "floor CPU ms"),
         ("engine_over_floor", "engine ÷ floor"),
     ];
     let idx: Vec<usize> = keep
