@@ -13,6 +13,14 @@ use std::collections::BTreeSet;
 use bevy_ecs::entity::{Entity, EntityHashMap};
 use bevy_ecs::resource::Resource;
 
+/// No slot at this entity index.
+const NONE: u32 = u32::MAX;
+
+/// Entity indices from here on (a world with more than 16 million entities alive at once,
+/// or a hand-made `Entity`) are hashed: the table by index would take 8 bytes per index
+/// below them.
+const DENSE: u32 = 1 << 24;
+
 /// The slot of every entity with a mesh. A bevy resource, written by [`gather`](crate::gather).
 ///
 /// ```
@@ -28,16 +36,24 @@ use bevy_ecs::resource::Resource;
 /// ```
 #[derive(Resource, Clone, Debug, Default)]
 pub struct InstanceSlots {
-    of: EntityHashMap<u32>,
+    /// By entity index: the generation that holds the slot, and the slot (`NONE`: none).
+    /// Looked up by index, not hashed: gather asks for every changed entity's slot in table
+    /// order, where the indices of entities spawned together run in order, so these reads
+    /// stream through memory instead of landing at random in a hash table. Bevy reuses
+    /// freed indices, so this is as long as the most entities alive at once.
+    of: Vec<[u32; 2]>,
+    /// The slots of entities at indices from [`DENSE`] on.
+    far: EntityHashMap<u32>,
     /// Freed slots below `len`, handed out lowest first so buffers stay dense.
     free: BTreeSet<u32>,
     len: u32,
+    live: usize,
 }
 
 impl InstanceSlots {
     /// `entity`'s slot, allocated (the lowest freed one first) if it has none.
     pub fn slot_of(&mut self, entity: Entity) -> u32 {
-        if let Some(&s) = self.of.get(&entity) {
+        if let Some(s) = self.get(entity) {
             return s;
         }
         let s = match self.free.pop_first() {
@@ -47,21 +63,47 @@ impl InstanceSlots {
                 self.len - 1
             }
         };
-        self.of.insert(entity, s);
+        let i = entity.index_u32();
+        if i >= DENSE {
+            self.far.insert(entity, s);
+        } else {
+            let i = i as usize;
+            if self.of.len() <= i {
+                self.of.resize(i + 1, [0, NONE]);
+            }
+            // An older generation's slot at this index was freed when its mesh went (gather
+            // frees slots before it hands out new ones), so the entry is free to take.
+            self.of[i] = [entity.generation().to_bits(), s];
+        }
+        self.live += 1;
         s
     }
 
     /// `entity`'s slot, if it has one.
     #[must_use]
     pub fn get(&self, entity: Entity) -> Option<u32> {
-        self.of.get(&entity).copied()
+        if entity.index_u32() >= DENSE {
+            return self.far.get(&entity).copied();
+        }
+        match self.of.get(entity.index_u32() as usize) {
+            Some(&[generation, s]) if s != NONE && generation == entity.generation().to_bits() => {
+                Some(s)
+            }
+            _ => None,
+        }
     }
 
     /// Frees `entity`'s slot for reuse (nothing if it has none).
     pub fn free(&mut self, entity: Entity) {
-        let Some(s) = self.of.remove(&entity) else {
+        let Some(s) = self.get(entity) else {
             return;
         };
+        if entity.index_u32() >= DENSE {
+            self.far.remove(&entity);
+        } else {
+            self.of[entity.index_u32() as usize][1] = NONE;
+        }
+        self.live -= 1;
         self.free.insert(s);
         while self.len > 0 && self.free.last() == Some(&(self.len - 1)) {
             self.free.pop_last();
@@ -78,13 +120,13 @@ impl InstanceSlots {
     /// Whether no slot is in use.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.of.is_empty()
+        self.live == 0
     }
 
     /// The number of entities holding a slot.
     #[must_use]
     pub fn live(&self) -> usize {
-        self.of.len()
+        self.live
     }
 }
 
@@ -108,6 +150,43 @@ mod tests {
         assert_eq!(s.slot_of(e(10)), 2);
         assert_eq!(s.slot_of(e(4)), 3, "untouched entities keep their slots");
         assert_eq!(s.len(), 4);
+    }
+
+    #[test]
+    fn a_reused_index_of_another_generation_has_no_slot_until_asked() {
+        let mut s = InstanceSlots::default();
+        let old = e(7);
+        assert_eq!(s.slot_of(old), 0);
+        s.free(old);
+        let new =
+            Entity::from_index_and_generation(old.index(), old.generation().after_versions(1));
+        assert_eq!(s.get(old), None, "freed");
+        assert_eq!(s.get(new), None, "another generation holds no slot");
+        assert_eq!(s.slot_of(new), 0, "the freed slot again");
+        assert_eq!(s.get(old), None, "the old generation still has none");
+        s.free(old);
+        assert_eq!(
+            s.get(new),
+            Some(0),
+            "freeing the old one leaves the new one's slot"
+        );
+        assert_eq!(s.live(), 1);
+    }
+
+    #[test]
+    fn entities_at_the_highest_indices_get_slots_without_a_table_that_long() {
+        let mut s = InstanceSlots::default();
+        let far = Entity::PLACEHOLDER;
+        let near = e(2);
+        assert_eq!((s.slot_of(far), s.slot_of(near)), (0, 1));
+        assert_eq!((s.get(far), s.get(near)), (Some(0), Some(1)));
+        assert!(
+            s.of.len() <= 3,
+            "the table stops below the far index: {}",
+            s.of.len()
+        );
+        s.free(far);
+        assert_eq!((s.get(far), s.live(), s.len()), (None, 1, 2));
     }
 
     #[test]
