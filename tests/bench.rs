@@ -139,6 +139,12 @@ fn skip_and_scale_write_csv_markdown_and_png() {
             );
         }
     }
+    for (first, second) in f("first_frame_cpu_ms").iter().zip(f("second_frame_cpu_ms")) {
+        assert!(
+            *first > 0.0 && second > 0.0,
+            "the first two frames' CPU times are measured: {first} ms, {second} ms"
+        );
+    }
     let encode = f("encode_ms");
     assert!(
         encode.iter().all(|&e| e > 0.0),

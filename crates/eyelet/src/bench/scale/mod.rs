@@ -47,6 +47,10 @@ pub(super) struct Size {
     m: Vec<Measured>,
     /// CPU time of each mode's first frame (everything uploaded), milliseconds.
     first_cpu_ms: Vec<f64>,
+    /// CPU time of each mode's second frame, milliseconds: the first whose scene was at
+    /// rest before it, where cull puts the still entities into its grid (the wall modes,
+    /// whose head moves, pay for that here).
+    second_cpu_ms: Vec<f64>,
     /// Host bytes the scene (World, gather) and the renderer's first frame took.
     host_bytes: Option<(i64, i64)>,
     /// GPU buffer bytes of the static mode's renderer.
@@ -135,6 +139,7 @@ fn frames_for(n: usize, o: &BenchOptions) -> Frames {
 fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::ProgressBar) -> R<Size> {
     let mut runs = Vec::new();
     let mut first_cpu_ms = Vec::new();
+    let mut second_cpu_ms = Vec::new();
     let mut host_bytes = None;
     let mut gpu_buffers = 0;
     for (i, mode) in MODES.into_iter().enumerate() {
@@ -160,6 +165,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
             }
             gpu_buffers = run.renderer().gpu_bytes().buffers;
         }
+        second_cpu_ms.push(run.frame()?.stats.cpu_ms);
         runs.push(run);
     }
     bar.set_message(format!("{n} entities"));
@@ -186,6 +192,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         n,
         m,
         first_cpu_ms,
+        second_cpu_ms,
         host_bytes,
         gpu_buffers,
         floor,
