@@ -141,6 +141,14 @@ pub(super) fn report(
             series(i, &|_, m| m.cpu_ms()),
         ));
     }
+    // The floor's frame is the same work at every N: its growth is what this machine adds.
+    let floor_k = add_fit(
+        "CPU ms, the bare-wgpu floor (static)",
+        sizes
+            .iter()
+            .map(|s| (s.n as f64, s.floor.cpu_ms()))
+            .collect(),
+    );
     add_fit("GPU ms, static", series(0, &|_, m| m.gpu_ms()));
     add_fit("GPU ms, behind a wall", series(3, &|_, m| m.gpu_ms()));
     add_fit(
@@ -280,7 +288,10 @@ pub(super) fn report(
         marks.push(Mark {
             claim: "static CPU cost does not grow with N".into(),
             target: "exponent ≤ 0.2".into(),
-            measured: format!("{:.2}", k[0]),
+            measured: format!(
+                "{:.2} (the bare-wgpu floor's, the same work at every N: {floor_k:.2})",
+                k[0]
+            ),
             pass: Some(k[0] <= 0.2),
         });
     }
