@@ -553,3 +553,80 @@ fn moves_reorders_churn_and_despawns_draw_as_a_fresh_renderer_draws_them() {
         assert_same_as_fresh(&kept, &s, settings, &format!("{mode}, invalidated"));
     }
 }
+
+/// Moves every mesh entity by `dx` along x.
+fn move_all(s: &mut TestScene, dx: f64) {
+    let mut q = s.world.query_filtered::<&mut Transform, With<Mesh3d>>();
+    for mut t in q.iter_mut(&mut s.world) {
+        t.translation.x += dx;
+    }
+}
+
+/// A frame where every entity only moved skips the material numbers and light lists; a
+/// material swap or a light list that changed among such frames, even in a frame gathered
+/// but never rendered, still reaches the GPU.
+#[test]
+fn material_and_light_list_changes_reach_the_gpu_among_frames_that_only_move() {
+    let settings = RendererSettings::default();
+    let mut s = test_scenes::cubes(216, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
+    // A short-range lamp before the block's nearest face, at its right edge, so cubes
+    // moving right come into its reach and change their lists.
+    let (min, max) = s.frame().items.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), i| {
+            let t = i.world_from_local.translation;
+            (lo.min(t), hi.max(t))
+        },
+    );
+    let lamp_at = DVec3::new(max.x + 0.3, (min.y + max.y) / 2.0, max.z + 0.5);
+    s.point_light(lamp_at, Vec3::new(1.0, 0.8, 0.5), 4.0, Some(1.2));
+    let mut kept = Kept::with(SIZE, settings);
+    kept.render(&mut s);
+    let cubes: Vec<Entity> = s
+        .world
+        .query_filtered::<Entity, With<Mesh3d>>()
+        .iter(&s.world)
+        .collect();
+    // Lit like the others: the swap keeps the pipeline and the draw order.
+    let red = s.material(blinn(Vec3::new(0.9, 0.1, 0.1)));
+
+    move_all(&mut s, 0.01);
+    let st = kept.render(&mut s);
+    assert_eq!(
+        st.instance_bytes,
+        216 * eyelet_render::PLACEMENT_SIZE,
+        "{st:?}"
+    );
+    assert_same_as_fresh(&kept, &s, settings, "all moved");
+
+    // A swap in a frame that also moves everything.
+    s.world.get_mut::<Material3d>(cubes[10]).unwrap().0 = red;
+    move_all(&mut s, -0.01);
+    let st = kept.render(&mut s);
+    assert_eq!(
+        (st.instance_bytes, st.order_bytes),
+        (
+            216 * eyelet_render::PLACEMENT_SIZE + eyelet_render::INSTANCE_SIZE,
+            0
+        ),
+        "every placement and the swapped cube's material numbers are written: {st:?}"
+    );
+    assert_same_as_fresh(&kept, &s, settings, "a material swapped among moves");
+
+    // A swap in a frame gathered but not rendered, then a frame that only moves.
+    s.world.get_mut::<Material3d>(cubes[20]).unwrap().0 = red;
+    s.update();
+    move_all(&mut s, 0.01);
+    kept.render(&mut s);
+    assert_same_as_fresh(&kept, &s, settings, "a swap in a skipped frame");
+
+    // Cubes moved into the lamp's reach in a skipped frame, then moved a little.
+    let before: usize = s.frame().items.iter().map(|i| i.lights.len()).sum();
+    move_all(&mut s, 0.35);
+    s.update();
+    let after: usize = s.frame().items.iter().map(|i| i.lights.len()).sum();
+    assert_ne!(before, after, "the move changes some light lists");
+    move_all(&mut s, 0.01);
+    kept.render(&mut s);
+    assert_same_as_fresh(&kept, &s, settings, "lists changed in a skipped frame");
+}

@@ -189,6 +189,17 @@ impl SceneBuffers {
             }
             _ => None,
         };
+        // Where no item's material (or cutoff) and no item's light list changed since the
+        // last comparison (and none came), a stamped item only moved: its material numbers
+        // and its list stand, and only its placement is computed.
+        let kept = |stamp: fn(&eyelet_scene::FrameStamps) -> u64| {
+            since.is_some()
+                && shadow
+                    .seen
+                    .is_some_and(|(seen, _)| stamp(&seen) == stamp(&frame.stamps))
+        };
+        let materials_kept = kept(|s| s.item_materials);
+        let lists_kept = kept(|s| s.light_lists);
         if grown_instances {
             shadow.instance_known.fill(false);
         }
@@ -233,13 +244,17 @@ impl SceneBuffers {
                 shadow.placements[slot] = p;
                 shadow.moved.push(item.slot);
             }
+            if materials_kept && lists_kept {
+                continue;
+            }
             // Under the same material store (`since`), the same material and cutoff pack
             // the same numbers: a moved entity skips them.
             let material = (item.material, item.alpha_cutoff.to_bits());
-            if !(since.is_some()
-                && shadow.instance_known[slot]
-                && shadow.material_of[slot] == Some(material))
-            {
+            let numbers_stand = materials_kept
+                || (since.is_some()
+                    && shadow.instance_known[slot]
+                    && shadow.material_of[slot] == Some(material));
+            if !numbers_stand {
                 let Some(m) = assets.materials.get(item.material) else {
                     continue;
                 };
@@ -256,6 +271,9 @@ impl SceneBuffers {
                     shadow.instance_known[slot] = true;
                     shadow.dirty_instances.push(item.slot);
                 }
+            }
+            if lists_kept {
+                continue;
             }
             pack_list(frame, item, stride, &mut shadow.list);
             let at = slot * words..(slot + 1) * words;

@@ -64,13 +64,15 @@ pub(super) struct Ctx<'a> {
     pub all_reach: bool,
 }
 
-/// Whether a frame's update changed any item's contents, the draw order, and any item's
-/// light list (an item that comes or goes counts).
+/// Whether a frame's update changed any item's contents, the draw order, any item's light
+/// list (an item that comes or goes counts), and any item's material or alpha cutoff (an
+/// item that comes counts).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Changed {
     pub content: bool,
     pub order: bool,
     pub lists: bool,
+    pub materials: bool,
 }
 
 impl Changed {
@@ -78,6 +80,7 @@ impl Changed {
         self.content |= other.content;
         self.order |= other.order;
         self.lists |= other.lists;
+        self.materials |= other.materials;
     }
 }
 
@@ -226,6 +229,7 @@ impl ItemMemory {
                         content: true,
                         order: true,
                         lists: true,
+                        materials: false,
                     }
                 }
                 None => Changed::default(),
@@ -251,6 +255,7 @@ impl ItemMemory {
                 content: true,
                 order: true,
                 lists: true,
+                materials: true,
             };
         };
         let old = &frame.items[p];
@@ -270,6 +275,8 @@ impl ItemMemory {
             old.lights.clone()
         };
         let content = list_changed || item != frame.items[p];
+        let materials = item.material != frame.items[p].material
+            || item.alpha_cutoff.to_bits() != frame.items[p].alpha_cutoff.to_bits();
         if old_is_blended(&frame.items[p]) != blended {
             if blended {
                 self.blended.insert(item.entity);
@@ -287,6 +294,7 @@ impl ItemMemory {
             content,
             order,
             lists: list_changed,
+            materials,
         }
     }
 
@@ -377,6 +385,7 @@ impl ItemMemory {
             content,
             order,
             lists: list_changed,
+            materials: false,
         })
     }
 

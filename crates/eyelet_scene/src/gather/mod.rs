@@ -206,6 +206,10 @@ pub struct FrameStamps {
     /// New when some item's light list may have changed: its contents, or an item came or
     /// went (a renderer that specialises draws by their light lists checks them again).
     pub light_lists: u64,
+    /// New when some item's material or alpha cutoff may have changed, or an item came: a
+    /// renderer that keeps material numbers by slot need not compare them for an item that
+    /// only moved while this stamp stands.
+    pub item_materials: u64,
     /// The stamp of the last time every item was rebuilt: every entry of
     /// [`GatheredFrame::item_stamps`] is at least this, and a renderer that last uploaded
     /// another base (another world's frames, or before a rebuild) compares every item.
@@ -543,6 +547,7 @@ fn gather_items(
         changed.content = true;
         changed.order = true;
         changed.lists = true;
+        changed.materials = true;
     } else {
         // The entities whose item may have changed, in table order (the order a query
         // with `Changed` filters gives), each row read in place.
@@ -590,6 +595,9 @@ fn gather_items(
     }
     if changed.lists {
         frame.stamps.light_lists = stamp;
+    }
+    if changed.materials {
+        frame.stamps.item_materials = stamp;
     }
     frame.render_origin = ctx.origin;
     frame.slots = slots.len();
