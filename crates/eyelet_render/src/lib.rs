@@ -48,6 +48,7 @@ pub use pipeline::{LightSet, PipelineKey, shader_source};
 pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
+pub use submit::GpuTimer;
 pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
 pub use upload::{GpuBytes, INSTANCE_SIZE, PLACEMENT_SIZE};
 

@@ -9,8 +9,15 @@ use std::time::Instant;
 
 use crate::{GpuContext, RenderError};
 
-/// Timestamp queries around a frame's passes.
-pub(crate) struct GpuTimer {
+/// Timestamp queries around a frame's passes: the renderer's, and any program's that wants
+/// its GPU time measured the same way (the benchmarks' bare-wgpu floor). The first pass
+/// writes query 0 at its beginning, the last query 1 at its end; then [`resolve`] records
+/// their copy and, once the frame is done, [`read`] gives the span.
+///
+/// [`resolve`]: Self::resolve
+/// [`read`]: Self::read
+pub struct GpuTimer {
+    /// The two timestamp queries.
     pub query_set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     readback: wgpu::Buffer,
@@ -21,7 +28,8 @@ pub(crate) struct GpuTimer {
 pub(crate) const TIMER_BYTES: u64 = 2 * 16;
 
 impl GpuTimer {
-    /// A timer where the device has timestamp queries.
+    /// A timer where the device has timestamp queries (`None` elsewhere).
+    #[must_use]
     pub fn new(ctx: &GpuContext) -> Option<Self> {
         if !ctx.caps.timestamps {
             return None;
@@ -53,8 +61,9 @@ impl GpuTimer {
         encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, 16);
     }
 
-    /// The span between the two timestamps in milliseconds, after the frame completed.
-    fn read(&self, ctx: &GpuContext) -> Option<f64> {
+    /// The span between the two timestamps in milliseconds, after the frame completed
+    /// (`None` where the readback failed or the span is negative).
+    pub fn read(&self, ctx: &GpuContext) -> Option<f64> {
         // Waits for the map callback, which another thread's poll may run: a mapping left
         // pending here would still be mapped when the next frame copies into the buffer.
         crate::readback::map_for_reading(ctx, &self.readback).ok()?;

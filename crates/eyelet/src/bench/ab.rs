@@ -102,6 +102,21 @@ pub fn ratio(a: &Measured, b: &Measured) -> f64 {
     )
 }
 
+/// The median of pair ratios `b_i / a_i` of GPU times (NaN where either frame has none):
+/// how much longer B's GPU work took, when both measure it alike.
+#[must_use]
+pub fn gpu_ratio(a: &Measured, b: &Measured) -> f64 {
+    median(
+        a.samples
+            .iter()
+            .zip(&b.samples)
+            .map(|(a, b)| match (a.stats.gpu_ms, b.stats.gpu_ms) {
+                (Some(a), Some(b)) => b / a,
+                _ => f64::NAN,
+            }),
+    )
+}
+
 /// The 10th and 90th percentiles of the pair ratios `b_i / a_i`: their spread.
 #[must_use]
 pub fn ratio_spread(a: &Measured, b: &Measured) -> (f64, f64) {

@@ -15,7 +15,7 @@
 
 use std::num::NonZeroU32;
 
-use eyelet_render::{EyeTargets, GpuContext};
+use eyelet_render::{EyeTargets, GpuContext, GpuTimer};
 use eyelet_scene::{GatheredFrame, Handle, Material, Mesh, SceneAssets, ShadingModel};
 use eyelet_shading::LightKind;
 use glam::{DVec4, Mat4, Vec4};
@@ -239,6 +239,19 @@ pub struct Floor {
     depth_array: wgpu::TextureView,
     multiview: bool,
     fragment_depth: bool,
+    /// Timestamps around its passes, as the engine takes them (where the device has them).
+    timer: Option<GpuTimer>,
+}
+
+/// What one frame of the floor took.
+#[derive(Clone, Copy, Debug)]
+pub struct FloorFrame {
+    /// CPU time up to the submit, milliseconds, measured as the engine's
+    /// `FrameStats::cpu_ms` is: what recording this frame costs a program with no engine.
+    pub cpu_ms: f64,
+    /// The span from its first pass's start to its last pass's end, milliseconds, by
+    /// timestamp queries as the engine's `FrameStats::gpu_ms` (`None` without them).
+    pub gpu_ms: Option<f64>,
 }
 
 impl Floor {
@@ -470,6 +483,7 @@ impl Floor {
             depth_array: depth_view(wgpu::TextureViewDimension::D2Array, 0, 2),
             multiview,
             fragment_depth,
+            timer: GpuTimer::new(ctx),
         }
     }
 
@@ -481,10 +495,13 @@ impl Floor {
     }
 
     /// One stereo frame: writes both eyes' views from `frame` (a headset moves every frame),
-    /// encodes, submits and waits for the GPU. Returns the CPU time up to the submit
-    /// (milliseconds), measured as the engine's `FrameStats::cpu_ms` is: what recording
-    /// this frame costs a program with no engine.
-    pub fn render(&self, ctx: &GpuContext, frame: &GatheredFrame, targets: &EyeTargets) -> f64 {
+    /// encodes, submits and waits for the GPU; then reads its timestamps.
+    pub fn render(
+        &self,
+        ctx: &GpuContext,
+        frame: &GatheredFrame,
+        targets: &EyeTargets,
+    ) -> FloorFrame {
         let start = std::time::Instant::now();
         let view = |i: usize| {
             let v = &frame.views[i];
@@ -507,7 +524,13 @@ impl Floor {
                 label: Some("floor frame"),
             });
         if self.multiview {
-            self.pass(&mut encoder, &targets.array, &self.depth_array, 0);
+            self.pass(
+                &mut encoder,
+                &targets.array,
+                &self.depth_array,
+                0,
+                (true, true),
+            );
         } else {
             for eye in 0..2 {
                 let offset = if eye == 0 { 0 } else { RIGHT_OFFSET };
@@ -516,8 +539,12 @@ impl Floor {
                     &targets.layers[eye],
                     &self.depth_layers[eye],
                     offset,
+                    (eye == 0, eye == 1),
                 );
             }
+        }
+        if let Some(t) = &self.timer {
+            t.resolve(&mut encoder);
         }
         let commands = encoder.finish();
         let cpu_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -525,7 +552,10 @@ impl Floor {
         ctx.device
             .poll(wgpu::PollType::wait_indefinitely())
             .expect("the floor's frame completes");
-        cpu_ms
+        FloorFrame {
+            cpu_ms,
+            gpu_ms: self.timer.as_ref().and_then(|t| t.read(ctx)),
+        }
     }
 
     fn pass(
@@ -534,7 +564,15 @@ impl Floor {
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
         view_offset: u32,
+        (first, last): (bool, bool),
     ) {
+        let timestamp_writes = self.timer.as_ref().and_then(|t| {
+            (first || last).then_some(wgpu::RenderPassTimestampWrites {
+                query_set: &t.query_set,
+                beginning_of_pass_write_index: first.then_some(0),
+                end_of_pass_write_index: last.then_some(1),
+            })
+        });
         let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("floor eyes"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -559,7 +597,7 @@ impl Floor {
                 }),
                 stencil_ops: None,
             }),
-            timestamp_writes: None,
+            timestamp_writes,
             occlusion_query_set: None,
             multiview_mask: self
                 .multiview

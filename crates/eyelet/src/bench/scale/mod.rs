@@ -13,6 +13,7 @@
 //! cost's growth exponent.
 
 mod idle;
+mod marks;
 mod report;
 
 pub use report::plot;
@@ -76,19 +77,25 @@ impl Variant for FloorRun {
         self.name
     }
 
-    /// One stereo frame of the floor (it waits for the GPU); its wall time is its GPU time,
-    /// its CPU time what it took up to the submit.
+    /// One stereo frame of the floor (it waits for the GPU): its CPU time is what it took
+    /// up to the submit, its GPU time the span its timestamps give (its wall time without
+    /// them).
     fn frame(&mut self) -> R<Sample> {
         let start = Instant::now();
-        let cpu_ms = self
+        let f = self
             .floor
             .render(&self.gpu, self.scene.frame(), self.eyes.targets());
         let wall_ms = start.elapsed().as_secs_f64() * 1e3;
         Ok(Sample {
             wall_ms,
             stats: FrameStats {
-                gpu_ms: Some(wall_ms),
-                cpu_ms,
+                gpu_ms: Some(f.gpu_ms.unwrap_or(wall_ms)),
+                gpu_timer: if f.gpu_ms.is_some() {
+                    "timestamp"
+                } else {
+                    "wall"
+                },
+                cpu_ms: f.cpu_ms,
                 ..FrameStats::default()
             },
         })

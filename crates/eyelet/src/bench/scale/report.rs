@@ -6,9 +6,10 @@ use eyelet_render::GpuContext;
 
 use super::super::ab::{self, Measured};
 use super::super::plot::{self, Curve};
-use super::super::report::{Mark, SuiteReport, Table, num};
+use super::super::report::{SuiteReport, Table, num};
 use super::super::{BenchOptions, context_line, device_line};
 use super::idle::{self, AfterPause};
+use super::marks;
 use super::{FLOOR_MODES, MODES, R, Size, growth};
 
 /// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
@@ -71,6 +72,8 @@ pub(super) fn report(
         "floor_ms",
         "floor_cpu_ms",
         "engine_over_floor",
+        "floor_gpu_ms",
+        "engine_gpu_over_floor",
     ]);
     for s in sizes {
         for (i, m) in s.m.iter().enumerate() {
@@ -79,42 +82,44 @@ pub(super) fn report(
                 format!("{:.1}", (a + b) as f64 / s.n as f64)
             });
             // The wall modes draw a wall the floor does not: no ratio to it.
-            let (floor_ms, floor_cpu_ms, over_floor) = if i < FLOOR_MODES {
-                (
+            let floor = (i < FLOOR_MODES).then(|| {
+                [
                     format!("{:.3}", s.floor.wall_ms()),
                     format!("{:.4}", s.floor.cpu_ms()),
                     format!("{:.4}", ab::ratio(&s.floor, m)),
-                )
-            } else {
-                (String::new(), String::new(), String::new())
-            };
-            table.push(vec![
-                s.n.to_string(),
-                m.name.clone(),
-                format!("{:.4}", m.cpu_ms()),
-                format!("{:.4}", p[0]),
-                format!("{:.4}", p[1]),
-                format!("{:.4}", p[2]),
-                format!("{:.4}", p[3]),
-                format!("{:.4}", p[4]),
-                format!("{:.4}", p[5]),
-                format!("{:.4}", p[6]),
-                format!("{:.4}", p[7]),
-                format!("{:.4}", m.median_of(|s| s.cpu_parts.render_ms)),
-                format!("{:.3}", m.gpu_ms()),
-                format!("{:.3}", m.wall_ms()),
-                format!("{:.3}", s.first_cpu_ms[i]),
-                format!("{:.3}", s.second_cpu_ms[i]),
-                m.last().draw_calls.to_string(),
-                m.last().visible.to_string(),
-                format!("{:.0}", m.median_of(|s| s.bytes_uploaded as f64)),
-                format!("{:.0}", m.median_of(|s| s.order_bytes as f64)),
-                host,
-                format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
-                floor_ms,
-                floor_cpu_ms,
-                over_floor,
-            ]);
+                    format!("{:.3}", s.floor.gpu_ms()),
+                    format!("{:.4}", ab::gpu_ratio(&s.floor, m)),
+                ]
+            });
+            table.push(
+                vec![
+                    s.n.to_string(),
+                    m.name.clone(),
+                    format!("{:.4}", m.cpu_ms()),
+                    format!("{:.4}", p[0]),
+                    format!("{:.4}", p[1]),
+                    format!("{:.4}", p[2]),
+                    format!("{:.4}", p[3]),
+                    format!("{:.4}", p[4]),
+                    format!("{:.4}", p[5]),
+                    format!("{:.4}", p[6]),
+                    format!("{:.4}", p[7]),
+                    format!("{:.4}", m.median_of(|s| s.cpu_parts.render_ms)),
+                    format!("{:.3}", m.gpu_ms()),
+                    format!("{:.3}", m.wall_ms()),
+                    format!("{:.3}", s.first_cpu_ms[i]),
+                    format!("{:.3}", s.second_cpu_ms[i]),
+                    m.last().draw_calls.to_string(),
+                    m.last().visible.to_string(),
+                    format!("{:.0}", m.median_of(|s| s.bytes_uploaded as f64)),
+                    format!("{:.0}", m.median_of(|s| s.order_bytes as f64)),
+                    host,
+                    format!("{:.1}", s.gpu_buffers as f64 / s.n as f64),
+                ]
+                .into_iter()
+                .chain(floor.unwrap_or_default())
+                .collect(),
+            );
         }
     }
     let md = markdown(&table);
@@ -178,123 +183,7 @@ pub(super) fn report(
             .collect(),
     );
 
-    let mut marks = Vec::new();
-    let at = |n: usize| sizes.iter().find(|s| s.n == n);
-    marks.push(match at(10_000) {
-        Some(s) => Mark {
-            claim: "10k dynamic entities: CPU frame preparation".into(),
-            target: "≤ 1 ms".into(),
-            measured: format!("{} ms", num(s.m[1].cpu_ms())),
-            pass: Some(s.m[1].cpu_ms() <= 1.0),
-        },
-        None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),
-    });
-    marks.push(match at(100_000) {
-        Some(s) => Mark {
-            claim: "100k static entities: CPU per frame after the first".into(),
-            target: "≤ 0.1 ms".into(),
-            measured: format!(
-                "{} ms (first frame {} ms; the bare-wgpu floor records and submits the same \
-                 frame in {} ms)",
-                num(s.m[0].cpu_ms()),
-                num(s.first_cpu_ms[0]),
-                num(s.floor.cpu_ms())
-            ),
-            pass: Some(s.m[0].cpu_ms() <= 0.1),
-        },
-        None => not_measured(
-            "100k static entities: CPU per frame after the first",
-            "≤ 0.1 ms",
-        ),
-    });
-    // Per entity between the two largest sizes: what one more entity costs, fixed costs apart.
-    let marginal = |f: &dyn Fn(&Size) -> Option<f64>| -> Option<f64> {
-        let mut by_n: Vec<&Size> = sizes.iter().collect();
-        by_n.sort_by_key(|s| s.n);
-        let [.., a, b] = by_n[..] else { return None };
-        Some((f(b)? - f(a)?) / (b.n - a.n) as f64)
-    };
-    let host_marginal = marginal(&|s| s.host_bytes.map(|(a, b)| (a + b) as f64));
-    let gpu_marginal = marginal(&|s| Some(s.gpu_buffers as f64));
-    let also = |m: Option<f64>| {
-        m.map_or(String::new(), |m| {
-            format!("; {} B per added entity", num(m))
-        })
-    };
-    if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
-        let label = if big.n == 100_000 {
-            "100k".to_owned()
-        } else {
-            format!("{} (largest run)", big.n)
-        };
-        marks.push(match big.host_bytes {
-            Some((a, b)) => {
-                let per = (a + b) as f64 / big.n as f64;
-                Mark {
-                    claim: format!("{label} entities: engine host memory per entity"),
-                    target: "≤ 1024 B".into(),
-                    measured: format!(
-                        "{} B (World and gather {} B, renderer {} B){}",
-                        num(per),
-                        num(a as f64 / big.n as f64),
-                        num(b as f64 / big.n as f64),
-                        also(host_marginal)
-                    ),
-                    pass: Some(per <= 1024.0),
-                }
-            }
-            None => not_measured(
-                "host memory per entity (no counting allocator in this program)",
-                "≤ 1024 B",
-            ),
-        });
-        let per = big.gpu_buffers as f64 / big.n as f64;
-        marks.push(Mark {
-            claim: format!("{label} entities: GPU buffer bytes per entity"),
-            target: "≤ 256 B".into(),
-            measured: format!("{} B{}", num(per), also(gpu_marginal)),
-            pass: Some(per <= 256.0),
-        });
-    }
-    for n in [1_000, 10_000] {
-        let claim = format!("{n} cubes, static: engine frame ÷ the bare-wgpu floor's");
-        marks.push(match at(n) {
-            Some(s) => {
-                let r = ab::ratio(&s.floor, &s.m[0]);
-                Mark {
-                    claim,
-                    target: "≤ 1.1".into(),
-                    measured: format!(
-                        "{} ({} ms ÷ {} ms)",
-                        num(r),
-                        num(s.m[0].wall_ms()),
-                        num(s.floor.wall_ms())
-                    ),
-                    pass: Some(r <= 1.1),
-                }
-            }
-            None => not_measured(&claim, "≤ 1.1"),
-        });
-    }
-    if sizes.len() >= 2 {
-        for (i, mode) in MODES.iter().enumerate().skip(1) {
-            marks.push(Mark {
-                claim: format!("{mode} CPU cost grows linearly or better"),
-                target: "exponent ≤ 1.1".into(),
-                measured: format!("{:.2}", k[i]),
-                pass: Some(k[i] <= 1.1),
-            });
-        }
-        marks.push(Mark {
-            claim: "static CPU cost does not grow with N".into(),
-            target: "exponent ≤ 0.2".into(),
-            measured: format!(
-                "{:.2} (the bare-wgpu floor's, the same work at every N: {floor_k:.2})",
-                k[0]
-            ),
-            pass: Some(k[0] <= 0.2),
-        });
-    }
+    let marks = marks::marks(sizes, &k, floor_k);
     let mut notes = Vec::new();
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
@@ -389,16 +278,6 @@ pub(super) fn report(
         csv,
         marks,
         notes,
-    }
-}
-
-fn not_measured(claim: &str, target: &str) -> Mark {
-    Mark {
-        claim: claim.into(),
-        target: target.into(),
-        measured: "not measured in this run (--quick stops at 10k; a test runs smaller sizes)"
-            .into(),
-        pass: None,
     }
 }
 

@@ -1,0 +1,182 @@
+//! The scale suite's pass/short marks against the issue's targets.
+
+use super::super::ab::{self, Measured};
+use super::super::report::{Mark, num};
+use super::{MODES, Size};
+
+/// The marks: the CPU, memory and engine ÷ floor targets at the sizes measured, and the
+/// growth exponents `k` (one per mode) with the floor's `floor_k`.
+pub(super) fn marks(sizes: &[Size], k: &[f64], floor_k: f64) -> Vec<Mark> {
+    let mut marks = Vec::new();
+    let at = |n: usize| sizes.iter().find(|s| s.n == n);
+    marks.push(match at(10_000) {
+        Some(s) => Mark {
+            claim: "10k dynamic entities: CPU frame preparation".into(),
+            target: "≤ 1 ms".into(),
+            measured: format!("{} ms", num(s.m[1].cpu_ms())),
+            pass: Some(s.m[1].cpu_ms() <= 1.0),
+        },
+        None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),
+    });
+    marks.push(match at(100_000) {
+        Some(s) => Mark {
+            claim: "100k static entities: CPU per frame after the first".into(),
+            target: "≤ 0.1 ms".into(),
+            measured: format!(
+                "{} ms (first frame {} ms; the bare-wgpu floor records and submits the same \
+                 frame in {} ms)",
+                num(s.m[0].cpu_ms()),
+                num(s.first_cpu_ms[0]),
+                num(s.floor.cpu_ms())
+            ),
+            pass: Some(s.m[0].cpu_ms() <= 0.1),
+        },
+        None => not_measured(
+            "100k static entities: CPU per frame after the first",
+            "≤ 0.1 ms",
+        ),
+    });
+    // Per entity between the two largest sizes: what one more entity costs, fixed costs apart.
+    let marginal = |f: &dyn Fn(&Size) -> Option<f64>| -> Option<f64> {
+        let mut by_n: Vec<&Size> = sizes.iter().collect();
+        by_n.sort_by_key(|s| s.n);
+        let [.., a, b] = by_n[..] else { return None };
+        Some((f(b)? - f(a)?) / (b.n - a.n) as f64)
+    };
+    let host_marginal = marginal(&|s| s.host_bytes.map(|(a, b)| (a + b) as f64));
+    let gpu_marginal = marginal(&|s| Some(s.gpu_buffers as f64));
+    let also = |m: Option<f64>| {
+        m.map_or(String::new(), |m| {
+            format!("; {} B per added entity", num(m))
+        })
+    };
+    if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
+        let label = if big.n == 100_000 {
+            "100k".to_owned()
+        } else {
+            format!("{} (largest run)", big.n)
+        };
+        marks.push(match big.host_bytes {
+            Some((a, b)) => {
+                let per = (a + b) as f64 / big.n as f64;
+                Mark {
+                    claim: format!("{label} entities: engine host memory per entity"),
+                    target: "≤ 1024 B".into(),
+                    measured: format!(
+                        "{} B (World and gather {} B, renderer {} B){}",
+                        num(per),
+                        num(a as f64 / big.n as f64),
+                        num(b as f64 / big.n as f64),
+                        also(host_marginal)
+                    ),
+                    pass: Some(per <= 1024.0),
+                }
+            }
+            None => not_measured(
+                "host memory per entity (no counting allocator in this program)",
+                "≤ 1024 B",
+            ),
+        });
+        let per = big.gpu_buffers as f64 / big.n as f64;
+        marks.push(Mark {
+            claim: format!("{label} entities: GPU buffer bytes per entity"),
+            target: "≤ 256 B".into(),
+            measured: format!("{} B{}", num(per), also(gpu_marginal)),
+            pass: Some(per <= 256.0),
+        });
+    }
+    for n in [1_000, 10_000] {
+        let claim = format!("{n} cubes, static: engine frame ÷ the bare-wgpu floor's");
+        marks.push(match at(n) {
+            Some(s) => {
+                let r = ab::ratio(&s.floor, &s.m[0]);
+                Mark {
+                    claim,
+                    target: "≤ 1.1".into(),
+                    measured: format!(
+                        "{} ({} ms ÷ {} ms)",
+                        num(r),
+                        num(s.m[0].wall_ms()),
+                        num(s.floor.wall_ms())
+                    ),
+                    pass: Some(r <= 1.1),
+                }
+            }
+            None => not_measured(&claim, "≤ 1.1"),
+        });
+        // The issue's measure: GPU time alone, both by timestamps around their passes (the
+        // whole frame above adds each side's CPU work, waits and readbacks).
+        let claim =
+            format!("{n} cubes, static: engine GPU time ÷ the floor's (timestamps, passes only)");
+        let timed = |m: &Measured| m.last().gpu_timer == "timestamp";
+        // The share of each frame's wall time its timestamps span: where they leave out much
+        // of the bare floor's frame, they do not bracket both sides' work alike.
+        let spanned = |m: &Measured| m.gpu_ms() / m.wall_ms();
+        marks.push(match at(n) {
+            Some(s) if timed(&s.floor) && timed(&s.m[0]) && spanned(&s.floor) < 0.8 => Mark {
+                claim,
+                target: "≤ 1.1".into(),
+                measured: format!(
+                    "not comparable here: the timestamps span {:.0} % of the floor's frame and \
+                     {:.0} % of the engine's ({} ms ÷ {} ms)",
+                    100.0 * spanned(&s.floor),
+                    100.0 * spanned(&s.m[0]),
+                    num(s.m[0].gpu_ms()),
+                    num(s.floor.gpu_ms())
+                ),
+                pass: None,
+            },
+            Some(s) if timed(&s.floor) && timed(&s.m[0]) => {
+                let r = ab::gpu_ratio(&s.floor, &s.m[0]);
+                Mark {
+                    claim,
+                    target: "≤ 1.1".into(),
+                    measured: format!(
+                        "{} ({} ms ÷ {} ms)",
+                        num(r),
+                        num(s.m[0].gpu_ms()),
+                        num(s.floor.gpu_ms())
+                    ),
+                    pass: Some(r <= 1.1),
+                }
+            }
+            Some(_) => Mark {
+                claim,
+                target: "≤ 1.1".into(),
+                measured: "not measured: the device has no timestamp queries".into(),
+                pass: None,
+            },
+            None => not_measured(&claim, "≤ 1.1"),
+        });
+    }
+    if sizes.len() >= 2 {
+        for (i, mode) in MODES.iter().enumerate().skip(1) {
+            marks.push(Mark {
+                claim: format!("{mode} CPU cost grows linearly or better"),
+                target: "exponent ≤ 1.1".into(),
+                measured: format!("{:.2}", k[i]),
+                pass: Some(k[i] <= 1.1),
+            });
+        }
+        marks.push(Mark {
+            claim: "static CPU cost does not grow with N".into(),
+            target: "exponent ≤ 0.2".into(),
+            measured: format!(
+                "{:.2} (the bare-wgpu floor's, the same work at every N: {floor_k:.2})",
+                k[0]
+            ),
+            pass: Some(k[0] <= 0.2),
+        });
+    }
+    marks
+}
+
+fn not_measured(claim: &str, target: &str) -> Mark {
+    Mark {
+        claim: claim.into(),
+        target: target.into(),
+        measured: "not measured in this run (--quick stops at 10k; a test runs smaller sizes)"
+            .into(),
+        pass: None,
+    }
+}
