@@ -14,6 +14,28 @@ use crate::{GpuContext, RenderError};
 /// writes query 0 at its beginning, the last query 1 at its end; then [`resolve`] records
 /// their copy and, once the frame is done, [`read`] gives the span.
 ///
+/// ```no_run
+/// use eyelet_render::{GpuContext, GpuTimer};
+/// # fn pass(e: &mut wgpu::CommandEncoder, t: Option<wgpu::RenderPassTimestampWrites>) {}
+/// # fn time() -> Result<(), eyelet_render::RenderError> {
+/// let ctx = GpuContext::headless()?;
+/// let timer = GpuTimer::new(&ctx); // None where the device has no timestamp queries
+/// let mut encoder = ctx.device.create_command_encoder(&Default::default());
+/// // One pass here, so it writes both timestamps.
+/// pass(&mut encoder, timer.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
+///     query_set: &t.query_set,
+///     beginning_of_pass_write_index: Some(0),
+///     end_of_pass_write_index: Some(1),
+/// }));
+/// if let Some(t) = &timer {
+///     t.resolve(&mut encoder);
+/// }
+/// ctx.queue.submit([encoder.finish()]);
+/// ctx.wait_idle()?;
+/// let gpu_ms: Option<f64> = timer.and_then(|t| t.read(&ctx));
+/// # Ok(()) }
+/// ```
+///
 /// [`resolve`]: Self::resolve
 /// [`read`]: Self::read
 pub struct GpuTimer {
