@@ -88,20 +88,12 @@ pub(super) fn marks(sizes: &[Size], k: &[f64], floor_k: f64) -> Vec<Mark> {
     for n in [1_000, 10_000] {
         let claim = format!("{n} cubes, static: engine frame ÷ the bare-wgpu floor's");
         marks.push(match at(n) {
-            Some(s) => {
-                let r = ab::ratio(&s.floor, &s.m[0]);
-                Mark {
-                    claim,
-                    target: "≤ 1.1".into(),
-                    measured: format!(
-                        "{} ({} ms ÷ {} ms)",
-                        num(r),
-                        num(s.m[0].wall_ms()),
-                        num(s.floor.wall_ms())
-                    ),
-                    pass: Some(r <= 1.1),
-                }
-            }
+            Some(s) => ratio_mark(
+                claim,
+                ab::ratio(&s.floor, &s.m[0]),
+                s.m[0].wall_ms(),
+                s.floor.wall_ms(),
+            ),
             None => not_measured(&claim, "≤ 1.1"),
         });
         // The measure: GPU time alone, both by timestamps around their passes (the
@@ -126,20 +118,12 @@ pub(super) fn marks(sizes: &[Size], k: &[f64], floor_k: f64) -> Vec<Mark> {
                 ),
                 pass: None,
             },
-            Some(s) if timed(&s.floor) && timed(&s.m[0]) => {
-                let r = ab::gpu_ratio(&s.floor, &s.m[0]);
-                Mark {
-                    claim,
-                    target: "≤ 1.1".into(),
-                    measured: format!(
-                        "{} ({} ms ÷ {} ms)",
-                        num(r),
-                        num(s.m[0].gpu_ms()),
-                        num(s.floor.gpu_ms())
-                    ),
-                    pass: Some(r <= 1.1),
-                }
-            }
+            Some(s) if timed(&s.floor) && timed(&s.m[0]) => ratio_mark(
+                claim,
+                ab::gpu_ratio(&s.floor, &s.m[0]),
+                s.m[0].gpu_ms(),
+                s.floor.gpu_ms(),
+            ),
             Some(_) => Mark {
                 claim,
                 target: "≤ 1.1".into(),
@@ -169,6 +153,16 @@ pub(super) fn marks(sizes: &[Size], k: &[f64], floor_k: f64) -> Vec<Mark> {
         });
     }
     marks
+}
+
+/// An engine ÷ floor mark against 1.1: the pair-median ratio `r`, and the two medians.
+fn ratio_mark(claim: String, r: f64, engine_ms: f64, floor_ms: f64) -> Mark {
+    Mark {
+        claim,
+        target: "≤ 1.1".into(),
+        measured: format!("{} ({} ms ÷ {} ms)", num(r), num(engine_ms), num(floor_ms)),
+        pass: Some(r <= 1.1),
+    }
 }
 
 fn not_measured(claim: &str, target: &str) -> Mark {
