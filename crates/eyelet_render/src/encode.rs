@@ -8,6 +8,7 @@
 use crate::batch::Plan;
 use crate::hidden_area::HiddenArea;
 use crate::pipeline::PipelineCache;
+use crate::submit::GpuTimer;
 use crate::targets::{EyeTargets, OwnedAttachments, PassAttachments};
 use crate::upload::SceneBuffers;
 
@@ -27,7 +28,7 @@ pub(crate) struct EncodeInput<'a> {
     /// The hidden area, drawn first in each pass.
     pub hidden: &'a HiddenArea,
     /// Timestamps at the start of the first and the end of the last pass.
-    pub timestamps: Option<&'a wgpu::QuerySet>,
+    pub timer: Option<&'a GpuTimer>,
 }
 
 /// What was recorded.
@@ -64,13 +65,7 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
             );
             if let Some(r) = resolver {
                 // The eye's samples averaged into its layer (the pass could not resolve there).
-                let timestamps = input.timestamps.filter(|_| eye == 1).map(|q| {
-                    wgpu::RenderPassTimestampWrites {
-                        query_set: q,
-                        beginning_of_pass_write_index: None,
-                        end_of_pass_write_index: Some(1),
-                    }
-                });
+                let timestamps = input.timer.and_then(|t| t.pass_writes(false, eye == 1));
                 r.encode(encoder, eye, &input.targets.layers[eye], timestamps);
             }
         }
@@ -86,13 +81,7 @@ fn pass(
     (first, last): (bool, bool),
     out: &mut Encoded,
 ) {
-    let timestamp_writes = input.timestamps.and_then(|q| {
-        (first || last).then_some(wgpu::RenderPassTimestampWrites {
-            query_set: q,
-            beginning_of_pass_write_index: first.then_some(0),
-            end_of_pass_write_index: last.then_some(1),
-        })
-    });
+    let timestamp_writes = input.timer.and_then(|t| t.pass_writes(first, last));
     let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
         label: Some("eyelet eyes"),
         color_attachments: &[Some(wgpu::RenderPassColorAttachment {

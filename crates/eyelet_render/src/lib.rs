@@ -526,7 +526,7 @@ impl Renderer {
                 multiview,
                 samples: self.settings.sample_count,
                 hidden: &self.hidden,
-                timestamps: timer.map(|t| &t.query_set),
+                timer,
             },
         );
         if let Some(t) = timer {

@@ -11,8 +11,8 @@ use crate::{GpuContext, RenderError};
 
 /// Timestamp queries around a frame's passes: the renderer's, and any program's that wants
 /// its GPU time measured the same way (the benchmarks' bare-wgpu floor). The first pass
-/// writes query 0 at its beginning, the last query 1 at its end; then [`resolve`] records
-/// their copy and, once the frame is done, [`read`] gives the span.
+/// writes query 0 at its beginning, the last query 1 at its end ([`pass_writes`]); then
+/// [`resolve`] records their copy and, once the frame is done, [`read`] gives the span.
 ///
 /// ```no_run
 /// use eyelet_render::{GpuContext, GpuTimer};
@@ -22,11 +22,7 @@ use crate::{GpuContext, RenderError};
 /// let timer = GpuTimer::new(&ctx); // None where the device has no timestamp queries
 /// let mut encoder = ctx.device.create_command_encoder(&Default::default());
 /// // One pass here, so it writes both timestamps.
-/// pass(&mut encoder, timer.as_ref().map(|t| wgpu::RenderPassTimestampWrites {
-///     query_set: &t.query_set,
-///     beginning_of_pass_write_index: Some(0),
-///     end_of_pass_write_index: Some(1),
-/// }));
+/// pass(&mut encoder, timer.as_ref().and_then(|t| t.pass_writes(true, true)));
 /// if let Some(t) = &timer {
 ///     t.resolve(&mut encoder);
 /// }
@@ -36,11 +32,11 @@ use crate::{GpuContext, RenderError};
 /// # Ok(()) }
 /// ```
 ///
+/// [`pass_writes`]: Self::pass_writes
 /// [`resolve`]: Self::resolve
 /// [`read`]: Self::read
 pub struct GpuTimer {
-    /// The two timestamp queries.
-    pub query_set: wgpu::QuerySet,
+    query_set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     readback: wgpu::Buffer,
     period_ns: f32,
@@ -74,6 +70,21 @@ impl GpuTimer {
             resolve: buffer(wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC),
             readback: buffer(wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST),
             period_ns: ctx.queue.get_timestamp_period(),
+        })
+    }
+
+    /// The timestamp writes of one of the frame's passes: query 0 at the beginning of the
+    /// `first` pass, query 1 at the end of the `last` (`None` for a pass that is neither).
+    #[must_use]
+    pub fn pass_writes(
+        &self,
+        first: bool,
+        last: bool,
+    ) -> Option<wgpu::RenderPassTimestampWrites<'_>> {
+        (first || last).then_some(wgpu::RenderPassTimestampWrites {
+            query_set: &self.query_set,
+            beginning_of_pass_write_index: first.then_some(0),
+            end_of_pass_write_index: last.then_some(1),
         })
     }
 

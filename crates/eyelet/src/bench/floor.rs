@@ -566,13 +566,7 @@ impl Floor {
         view_offset: u32,
         (first, last): (bool, bool),
     ) {
-        let timestamp_writes = self.timer.as_ref().and_then(|t| {
-            (first || last).then_some(wgpu::RenderPassTimestampWrites {
-                query_set: &t.query_set,
-                beginning_of_pass_write_index: first.then_some(0),
-                end_of_pass_write_index: last.then_some(1),
-            })
-        });
+        let timestamp_writes = self.timer.as_ref().and_then(|t| t.pass_writes(first, last));
         let mut rp = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("floor eyes"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
