@@ -48,9 +48,10 @@ pub(super) struct Size {
     m: Vec<Measured>,
     /// CPU time of each mode's first frame (everything uploaded), milliseconds.
     first_cpu_ms: Vec<f64>,
-    /// CPU time of each mode's second frame, milliseconds: the first whose scene was at
-    /// rest before it, where cull puts the still entities into its grid (the wall modes,
-    /// whose head moves, pay for that here).
+    /// CPU time of each mode's second frame, milliseconds: the first with everything
+    /// uploaded before it. (Where the head moves, the wall modes, cull places the still
+    /// entities in its grid in the first frame, and tests its cells member by member, with
+    /// no decision kept yet, in the second: at 100k, cull 7.6 ms, then 2.5 ms, then 0.43.)
     second_cpu_ms: Vec<f64>,
     /// Host bytes the scene (World, gather) and the renderer's first frame took.
     host_bytes: Option<(i64, i64)>,
