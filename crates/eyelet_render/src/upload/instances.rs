@@ -18,7 +18,7 @@ use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{GatheredFrame, Handle, Material, SceneAssets};
 
 use super::SceneBuffers;
-use super::placements::{GpuPlacement, placement};
+use super::placements::{GpuPlacement, placement, write_if_changed};
 use crate::GpuContext;
 use crate::lights::{list_stride, pack_list};
 use crate::pipeline::Layouts;
@@ -239,9 +239,8 @@ impl SceneBuffers {
                 return Err(Outgrown);
             }
             let slot = item.slot as usize;
-            let p = placement(item, frame.render_origin, &shadow.placements[slot]);
-            if shadow.placements[slot] != p {
-                shadow.placements[slot] = p;
+            let at = &mut shadow.placements[slot];
+            if write_if_changed(at, placement(item, frame.render_origin, at)) {
                 shadow.moved.push(item.slot);
             }
             if materials_kept && lists_kept {

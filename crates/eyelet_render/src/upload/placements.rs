@@ -75,14 +75,17 @@ fn determinant_sign(linear: &DMat3) -> Option<f64> {
 /// scale again (the longest column is the same), so the square root and the division are
 /// skipped (a moved entity that only translated).
 #[must_use]
+#[inline]
 pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement) -> GpuPlacement {
-    let m = item.origin_from_local(origin);
+    let a = &item.world_from_local;
+    // Each number cast on its own, as `DrawItem::origin_from_local` casts its matrix.
+    let column = |v: DVec3| v.as_vec3().to_array();
+    let linear = &a.matrix3;
     let (x, y, z) = (
-        m.x_axis.truncate().to_array(),
-        m.y_axis.truncate().to_array(),
-        m.z_axis.truncate().to_array(),
+        column(linear.x_axis),
+        column(linear.y_axis),
+        column(linear.z_axis),
     );
-    let linear = &item.world_from_local.matrix3;
     let was = previous.x_k[3];
     let same_columns = previous.x_k[..3] == x[..] && previous.y == y && previous.z == z;
     let kept = (same_columns && was != 0.0)
@@ -98,9 +101,25 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement)
         x_k: [x[0], x[1], x[2], k],
         y,
         z,
-        t: m.w_axis.truncate().to_array(),
+        t: column(a.translation - origin),
         slot: item.slot,
     }
+}
+
+/// Writes `new` over `at` where they differ bit for bit (a NaN the GPU holds is not
+/// written again; a zero of the other sign is); returns whether they differed.
+#[inline]
+pub(crate) fn write_if_changed(at: &mut GpuPlacement, new: GpuPlacement) -> bool {
+    let (a, b): (&[u32; 14], &[u32; 14]) = (bytemuck::cast_ref(at), bytemuck::cast_ref(&new));
+    // Without short-circuits (an array comparison would call `memcmp`).
+    let mut same = true;
+    for (x, y) in a.iter().zip(b) {
+        same &= x == y;
+    }
+    if !same {
+        *at = new;
+    }
+    !same
 }
 
 /// Bytes written by [`SceneBuffers::upload_placements`], by cause.
@@ -269,7 +288,7 @@ impl SceneBuffers {
 
 #[cfg(test)]
 mod tests {
-    use super::{GpuPlacement, normal_scale, placement};
+    use super::{GpuPlacement, normal_scale, placement, write_if_changed};
     use eyelet_scene::DrawItem;
     use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 
@@ -333,6 +352,50 @@ mod tests {
                 "scale {scale}, zero"
             );
         }
+    }
+
+    #[test]
+    fn a_placement_holds_the_origin_relative_matrix_cast_number_by_number() {
+        // Far from the origin, where casting before the subtraction would lose the metres.
+        let origin = DVec3::new(1e7, -3.0e6, 42.5);
+        let rotation = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 0.7);
+        let item = item_at(DAffine3::from_scale_rotation_translation(
+            DVec3::new(2.0, 0.5, -1.0),
+            rotation,
+            origin + DVec3::new(0.123_456_789, -7.0, 3.5),
+        ));
+        let m = item.origin_from_local(origin);
+        let p = placement(&item, origin, &GpuPlacement::default());
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&p.x_k[..3]), bits(&m.x_axis.truncate().to_array()));
+        assert_eq!(bits(&p.y), bits(&m.y_axis.truncate().to_array()));
+        assert_eq!(bits(&p.z), bits(&m.z_axis.truncate().to_array()));
+        assert_eq!(bits(&p.t), bits(&m.w_axis.truncate().to_array()));
+        assert_eq!(p.slot, 3);
+    }
+
+    #[test]
+    fn a_placement_is_written_when_its_bits_differ_and_only_then() {
+        let a = GpuPlacement {
+            x_k: [1.0, 0.0, 0.0, 1.0],
+            y: [0.0, 1.0, 0.0],
+            z: [0.0, 0.0, 1.0],
+            t: [f32::NAN, 2.0, 3.0],
+            slot: 7,
+        };
+        let mut at = a;
+        // The same bits, a NaN among them: nothing to write.
+        assert!(!write_if_changed(&mut at, a));
+        // A zero of the other sign compares equal as a float, but the GPU should hold it.
+        let mut negative_zero = a;
+        negative_zero.x_k[1] = -0.0;
+        assert!(write_if_changed(&mut at, negative_zero));
+        assert_eq!(at.x_k[1].to_bits(), (-0.0f32).to_bits());
+        // Another slot at the same numbers.
+        let mut other_slot = negative_zero;
+        other_slot.slot = 8;
+        assert!(write_if_changed(&mut at, other_slot));
+        assert_eq!(at.slot, 8);
     }
 
     #[test]
