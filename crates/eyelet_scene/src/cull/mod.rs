@@ -181,6 +181,8 @@ type MemberItem<'a> = (&'a WorldBounds, &'a mut ViewVisibility);
 
 /// What a frame's full test reads besides the entities.
 struct Frame<'a> {
+    /// Halfway between the eyes, where an occluder's size is seen from.
+    head: DVec3,
     view: &'a StereoView,
     settings: OcclusionCulling,
     prepared: [Prepared; 2],
@@ -248,6 +250,7 @@ pub fn cull(
         return;
     }
     let frame = Frame {
+        head: (view.eyes[0].position + view.eyes[1].position) * 0.5,
         view: &view,
         settings,
         prepared,
@@ -269,7 +272,7 @@ pub fn cull(
              drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>| {
                 let in_any = *visibility == Visibility::Visible
                     && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
-                new_occluder |= frame.candidate(in_any, bounds, drawn).is_some();
+                new_occluder |= frame.makes_occluder(in_any, bounds, drawn);
                 ViewVisibility(in_any)
             };
         if cells_in_use {
@@ -392,6 +395,26 @@ impl Frame<'_> {
     }
 }
 
+impl Frame<'_> {
+    /// Whether [`candidate`](Self::candidate) makes an occluder of the entity: the same
+    /// answer, with the refusals most entities get (occlusion culling off, out of view,
+    /// nothing drawn, surely small) decided in line, from the head computed once a frame.
+    #[inline]
+    fn makes_occluder(
+        &self,
+        in_view: bool,
+        bounds: &WorldBounds,
+        drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    ) -> bool {
+        let (near, min) = (self.view.near, self.settings.min_occluder_size);
+        self.settings.enabled
+            && in_view
+            && drawn.is_some()
+            && !surely_small(bounds, self.head, near, min)
+            && self.candidate(in_view, bounds, drawn).is_some()
+    }
+}
+
 /// Whether each eye's frustum meets `bounds` (neither, for a hidden entity).
 fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Prepared; 2]) -> [bool; 2] {
     if *visibility == Visibility::Visible {
@@ -444,6 +467,7 @@ fn candidate(
 /// margin far above their rounding: `false` near the threshold or for odd input, where
 /// [`candidate`] computes the size exactly. Most entities of a large scene are far too small
 /// to occlude, and this is their whole test.
+#[inline]
 fn surely_small(bounds: &WorldBounds, head: DVec3, near: f64, min: f64) -> bool {
     if !(near >= 0.0 && min >= 0.0) {
         return false;
@@ -497,6 +521,55 @@ mod tests {
         assert!(
             !surely_small(&odd, head, near, min),
             "NaN is left to the exact test"
+        );
+    }
+
+    #[test]
+    fn makes_occluder_answers_as_the_full_candidate_test() {
+        let view = StereoView::default();
+        let mut meshes = Assets::<Mesh>::default();
+        let mut materials = Assets::<Material>::default();
+        let cube = Mesh3d(meshes.insert(Mesh::cube(1.0)).unwrap());
+        let opaque = Material3d(materials.insert(Material::default()).unwrap());
+        let mut next = uniform_sequence(0x2545_F491_4F6C_DD1D);
+        let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
+        let (mut occluders, mut checked) = (0, 0);
+        for enabled in [true, false] {
+            let settings = OcclusionCulling {
+                enabled,
+                ..OcclusionCulling::default()
+            };
+            let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
+            let frame = Frame {
+                head,
+                view: &view,
+                settings,
+                prepared: frusta.each_ref().map(Prepared::new),
+                meshes: &meshes,
+                materials: &materials,
+            };
+            for i in 0..4_000 {
+                let bounds = WorldBounds {
+                    center: head + DVec3::new(next() - 0.5, next() - 0.5, -next()) * 20.0,
+                    half_extents: DVec3::new(next(), next(), next()) * next() * 4.0,
+                };
+                let global = GlobalTransform(DAffine3::from_translation(bounds.center));
+                let drawn = (i % 5 != 0).then_some((&cube, &opaque, &global));
+                let in_view = i % 7 != 0;
+                let full = frame.candidate(in_view, &bounds, drawn).is_some();
+                assert_eq!(
+                    frame.makes_occluder(in_view, &bounds, drawn),
+                    full,
+                    "{bounds:?}, in view {in_view}, drawn {}, occlusion culling {enabled}",
+                    drawn.is_some()
+                );
+                occluders += usize::from(full);
+                checked += 1;
+            }
+        }
+        assert!(
+            occluders > 100 && occluders < checked / 2,
+            "the boxes should be occluders and not: {occluders} of {checked}"
         );
     }
 }
