@@ -55,6 +55,19 @@ pub fn reaches(light: &l64::Light, bounds: &WorldBounds) -> bool {
     cos_center.acos() - subtended < outer
 }
 
+/// Whether [`reaches`] says yes for every box, whatever it is: a directional light, and a
+/// point light without a range window (glTF's default, an undefined range). Where every
+/// light of a frame does and none is cut, every item's list is all of them, and a moved
+/// item's list need not be built again.
+#[must_use]
+pub fn reaches_every_box(light: &l64::Light) -> bool {
+    match light.kind {
+        LightKind::Directional => true,
+        LightKind::Point => !(light.range > 0.0 && light.range.is_finite()),
+        LightKind::Spot => false,
+    }
+}
+
 /// An upper bound of what `light` can give a surface inside `bounds`, per unit of `kD`:
 /// its brightest radiance channel times the distance attenuation at the box's nearest
 /// point (directional lights: 1). Used to rank the lights of a crowded item.
@@ -196,5 +209,47 @@ mod tests {
             ..near
         };
         assert_eq!(significance(&sun, &unit_box()), 1.0);
+    }
+
+    #[test]
+    fn a_light_said_to_reach_every_box_reaches_every_box() {
+        let boxes = [
+            unit_box(),
+            WorldBounds {
+                center: DVec3::new(1e7, -3e6, 42.0),
+                half_extents: DVec3::splat(1e-9),
+            },
+            WorldBounds {
+                center: DVec3::NAN,
+                half_extents: DVec3::ONE,
+            },
+            WorldBounds {
+                center: DVec3::ZERO,
+                half_extents: DVec3::INFINITY,
+            },
+        ];
+        let mut lights = Vec::new();
+        for range in [f64::INFINITY, 0.0, -1.0, f64::NAN, 2.0] {
+            for kind in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
+                let mut l = point(DVec3::new(0.0, 3.0, 0.0), 1.0).world;
+                l.kind = kind;
+                l.range = range;
+                lights.push(l);
+            }
+        }
+        let mut said = 0;
+        for l in &lights {
+            if reaches_every_box(l) {
+                said += 1;
+                for b in &boxes {
+                    assert!(reaches(l, b), "{l:?} said to reach every box, not {b:?}");
+                }
+            }
+        }
+        // Five directional lights and the point lights of the four ranges without a window.
+        assert_eq!(said, 9, "lights said to reach every box");
+        let mut windowed = point(DVec3::ZERO, 1.0).world;
+        windowed.range = 2.0;
+        assert!(!reaches_every_box(&windowed));
     }
 }

@@ -59,8 +59,11 @@ pub(super) struct Ctx<'a> {
     pub head: DVec3,
     pub forward: DVec3,
     pub cap: usize,
-    /// Whether every light reaches every box and none is cut (directional lights only, no
-    /// more than the cap): then every item's list is all the lights, whatever its bounds.
+    /// Whether every light reaches every box and none is cut (directional lights and point
+    /// lights without a range, no more than the cap: [`reaches_every_box`]): then every
+    /// item's list is all the lights, whatever its bounds.
+    ///
+    /// [`reaches_every_box`]: crate::light_lists::reaches_every_box
     pub all_reach: bool,
 }
 

@@ -488,7 +488,7 @@ pub fn gather(
                 && frame
                     .lights
                     .iter()
-                    .all(|l| l.world.kind == LightKind::Directional),
+                    .all(|l| crate::light_lists::reaches_every_box(&l.world)),
         },
         (&items, &with_mesh, &scan),
         &mut removed,
