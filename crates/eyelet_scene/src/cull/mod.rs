@@ -393,9 +393,7 @@ impl Frame<'_> {
             self.materials,
         )
     }
-}
 
-impl Frame<'_> {
     /// Whether [`candidate`](Self::candidate) makes an occluder of the entity: the same
     /// answer, with the refusals most entities get (occlusion culling off, out of view,
     /// nothing drawn, surely small) decided in line, from the head computed once a frame.
