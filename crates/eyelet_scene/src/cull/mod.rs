@@ -250,7 +250,7 @@ pub fn cull(
         return;
     }
     let frame = Frame {
-        head: (view.eyes[0].position + view.eyes[1].position) * 0.5,
+        head: view.head_position(),
         view: &view,
         settings,
         prepared,
@@ -272,7 +272,7 @@ pub fn cull(
              drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>| {
                 let in_any = *visibility == Visibility::Visible
                     && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
-                new_occluder |= frame.makes_occluder(in_any, bounds, drawn);
+                new_occluder |= frame.candidate(in_any, bounds, drawn).is_some();
                 ViewVisibility(in_any)
             };
         if cells_in_use {
@@ -373,43 +373,50 @@ fn one_by_one(frame: &Frame, query: &mut Query<CullItem>, state: &mut CullState)
 }
 
 impl Frame<'_> {
-    /// [`candidate`] with this frame's settings and stores, when occlusion culling is on.
+    /// The occluder an entity in view makes, when occlusion culling is on: an opaque box or
+    /// rectangle big enough on screen. The refusals most entities get (nothing drawn, out of
+    /// view, surely small, from the head computed once a frame) are decided in line; the
+    /// exact size and the assets only for the rest.
+    #[inline]
     fn candidate(
         &self,
         in_view: bool,
         bounds: &WorldBounds,
         drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
     ) -> Option<Candidate> {
-        if !self.settings.enabled {
+        let drawn = drawn?;
+        let (near, min) = (self.view.near, self.settings.min_occluder_size);
+        if !(self.settings.enabled && in_view) || surely_small(bounds, self.head, near, min) {
             return None;
         }
-        candidate(
-            &self.settings,
-            self.view,
-            in_view,
-            bounds,
-            drawn,
-            self.meshes,
-            self.materials,
-        )
+        self.sized_candidate(bounds, drawn)
     }
 
-    /// Whether [`candidate`](Self::candidate) makes an occluder of the entity: the same
-    /// answer, with the refusals most entities get (occlusion culling off, out of view,
-    /// nothing drawn, surely small) decided in line, from the head computed once a frame.
-    #[inline]
-    fn makes_occluder(
+    /// [`candidate`](Self::candidate) past its quick refusals: the exact size, then the
+    /// mesh's shape and the material's alpha mode.
+    fn sized_candidate(
         &self,
-        in_view: bool,
         bounds: &WorldBounds,
-        drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
-    ) -> bool {
-        let (near, min) = (self.view.near, self.settings.min_occluder_size);
-        self.settings.enabled
-            && in_view
-            && drawn.is_some()
-            && !surely_small(bounds, self.head, near, min)
-            && self.candidate(in_view, bounds, drawn).is_some()
+        (mesh, material, global): (&Mesh3d, &Material3d, &GlobalTransform),
+    ) -> Option<Candidate> {
+        let near = self.view.near;
+        let size = bounds.radius() / bounds.distance_to(self.head).max(near);
+        if size.is_nan() || size < self.settings.min_occluder_size {
+            return None;
+        }
+        let mesh = self.meshes.get(mesh.0)?;
+        let shape = mesh.occluder()?;
+        let material = self.materials.get(material.0)?;
+        if material.alpha_mode != AlphaMode::Opaque {
+            return None;
+        }
+        Some(Candidate {
+            size,
+            world_from_local: global.0,
+            local: mesh.aabb(),
+            shape,
+            double_sided: material.double_sided,
+        })
     }
 }
 
@@ -422,49 +429,11 @@ fn in_view(visibility: &Visibility, bounds: &WorldBounds, frusta: &[Prepared; 2]
     }
 }
 
-/// The occluder an entity in view makes: an opaque box or rectangle big enough on screen.
-fn candidate(
-    settings: &OcclusionCulling,
-    view: &StereoView,
-    in_view: bool,
-    bounds: &WorldBounds,
-    drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
-    meshes: &Assets<Mesh>,
-    materials: &Assets<Material>,
-) -> Option<Candidate> {
-    let (mesh, material, global) = drawn?;
-    if !in_view {
-        return None;
-    }
-    // The size first: most entities are too small on screen, and it needs no asset.
-    let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
-    if surely_small(bounds, head, view.near, settings.min_occluder_size) {
-        return None;
-    }
-    let size = bounds.radius() / bounds.distance_to(head).max(view.near);
-    if size.is_nan() || size < settings.min_occluder_size {
-        return None;
-    }
-    let mesh = meshes.get(mesh.0)?;
-    let shape = mesh.occluder()?;
-    let material = materials.get(material.0)?;
-    if material.alpha_mode != AlphaMode::Opaque {
-        return None;
-    }
-    Some(Candidate {
-        size,
-        world_from_local: global.0,
-        local: mesh.aabb(),
-        shape,
-        double_sided: material.double_sided,
-    })
-}
-
 /// Whether `bounds` is surely smaller on screen than `min` (its radius over its distance from
 /// `head`, at least `near`), decided on squares without a square root or a division, with a
 /// margin far above their rounding: `false` near the threshold or for odd input, where
-/// [`candidate`] computes the size exactly. Most entities of a large scene are far too small
-/// to occlude, and this is their whole test.
+/// [`Frame::candidate`] computes the size exactly. Most entities of a large scene are far
+/// too small to occlude, and this is their whole test.
 #[inline]
 fn surely_small(bounds: &WorldBounds, head: DVec3, near: f64, min: f64) -> bool {
     if !(near >= 0.0 && min >= 0.0) {
@@ -519,55 +488,6 @@ mod tests {
         assert!(
             !surely_small(&odd, head, near, min),
             "NaN is left to the exact test"
-        );
-    }
-
-    #[test]
-    fn makes_occluder_answers_as_the_full_candidate_test() {
-        let view = StereoView::default();
-        let mut meshes = Assets::<Mesh>::default();
-        let mut materials = Assets::<Material>::default();
-        let cube = Mesh3d(meshes.insert(Mesh::cube(1.0)).unwrap());
-        let opaque = Material3d(materials.insert(Material::default()).unwrap());
-        let mut next = uniform_sequence(0x2545_F491_4F6C_DD1D);
-        let head = (view.eyes[0].position + view.eyes[1].position) * 0.5;
-        let (mut occluders, mut checked) = (0, 0);
-        for enabled in [true, false] {
-            let settings = OcclusionCulling {
-                enabled,
-                ..OcclusionCulling::default()
-            };
-            let frusta = view.eyes.map(|eye| Frustum::from_eye(&eye, view.near));
-            let frame = Frame {
-                head,
-                view: &view,
-                settings,
-                prepared: frusta.each_ref().map(Prepared::new),
-                meshes: &meshes,
-                materials: &materials,
-            };
-            for i in 0..4_000 {
-                let bounds = WorldBounds {
-                    center: head + DVec3::new(next() - 0.5, next() - 0.5, -next()) * 20.0,
-                    half_extents: DVec3::new(next(), next(), next()) * next() * 4.0,
-                };
-                let global = GlobalTransform(DAffine3::from_translation(bounds.center));
-                let drawn = (i % 5 != 0).then_some((&cube, &opaque, &global));
-                let in_view = i % 7 != 0;
-                let full = frame.candidate(in_view, &bounds, drawn).is_some();
-                assert_eq!(
-                    frame.makes_occluder(in_view, &bounds, drawn),
-                    full,
-                    "{bounds:?}, in view {in_view}, drawn {}, occlusion culling {enabled}",
-                    drawn.is_some()
-                );
-                occluders += usize::from(full);
-                checked += 1;
-            }
-        }
-        assert!(
-            occluders > 100 && occluders < checked / 2,
-            "the boxes should be occluders and not: {occluders} of {checked}"
         );
     }
 }
