@@ -7,10 +7,11 @@
 //! buffer, `upload::placements`): reordering or culling rewrites the placements at the
 //! positions whose slot changed, never the slots' material numbers or light lists.
 //!
-//! A draw whose instances are all lit by every light of the frame (up to
-//! [`LightSet::MAX`]) gets a pipeline specialised for that [`LightSet`]; the others walk
-//! each instance's light list. Light lists change only with the items or the lights, so the
-//! choice is made again only when the frame's light-list or light stamp changes.
+//! A draw whose instances are all lit by the frame's first lights `0..n` and no others (up
+//! to [`LightSet::MAX`]; the frame may have more, which reach none of them) gets a pipeline
+//! specialised for that [`LightSet`]; the others walk each instance's light list. Light
+//! lists change only with the items or the lights, so the choice is made again only when
+//! the frame's light-list or light stamp changes.
 
 use eyelet_scene::{DrawMaps, DrawOrder, GatheredFrame, Handle, Mesh, Texture};
 
@@ -31,6 +32,84 @@ pub(crate) struct Batch {
     pub first: u32,
     /// The number of instances.
     pub count: u32,
+}
+
+/// Whether a by-position list holds one value throughout, kept as entries come, go and
+/// change: how many differ from one reference entry (no hashing, so a churning frame's
+/// changes cost a compare each).
+#[derive(Debug)]
+struct OneValue<T> {
+    reference: Option<T>,
+    differing: usize,
+}
+
+impl<T> Default for OneValue<T> {
+    fn default() -> Self {
+        Self {
+            reference: None,
+            differing: 0,
+        }
+    }
+}
+
+impl<T: Copy + PartialEq> OneValue<T> {
+    fn add(&mut self, v: T) {
+        if *self.reference.get_or_insert(v) != v {
+            self.differing += 1;
+        }
+    }
+
+    fn remove(&mut self, v: T) {
+        if self.reference != Some(v) {
+            self.differing -= 1;
+        }
+    }
+
+    /// Whether the `entries` (those added and not removed) all hold one value. Where none
+    /// is the reference any more, they are counted again against the first.
+    fn holds(&mut self, entries: &[T]) -> bool {
+        if !entries.is_empty() && self.differing == entries.len() {
+            *self = Self::default();
+            entries.iter().for_each(|&v| self.add(v));
+        }
+        self.differing == 0
+    }
+
+    /// Brings `at` (by position) up to `frame`'s items, reading `value` of each item
+    /// stamped after `since` (every item where `since` is `None`), and the count with it.
+    fn update(
+        &mut self,
+        at: &mut Vec<T>,
+        frame: &GatheredFrame,
+        since: Option<u64>,
+        value: impl Fn(&eyelet_scene::DrawItem) -> T,
+    ) {
+        let n = frame.items.len();
+        if since.is_none() {
+            at.clear();
+            *self = Self::default();
+        }
+        for v in at.drain(n.min(at.len())..) {
+            self.remove(v);
+        }
+        let kept = at.len();
+        for (p, item) in frame.items.iter().enumerate() {
+            // Only the stamps are read for the items that stayed as they were.
+            if let Some(since) = since
+                && p < kept
+                && frame.item_stamps[p] <= since
+            {
+                continue;
+            }
+            let v = value(item);
+            match at.get_mut(p) {
+                Some(old) if *old == v => continue,
+                Some(old) => self.remove(std::mem::replace(old, v)),
+                None => at.push(v),
+            }
+            self.add(v);
+        }
+    }
 }
 
 /// A frame's draws and draw order, reused between frames.
@@ -56,9 +135,12 @@ pub(crate) struct Plan {
     )>,
     /// The frame's light-list and light stamps the light sets were last chosen for.
     lit_for: Option<(u64, u64)>,
-    /// Whether the item at each position is lit by exactly the frame's [`LightSet`], as
-    /// last found: only the items stamped since are looked at again.
-    lit_at: Vec<bool>,
+    /// The [`LightSet`] length the item at each position is lit by (its list is `0..n`), or
+    /// `None`, as last found: only the items stamped since are looked at again.
+    lit_at: Vec<Option<u8>>,
+    /// Whether `lit_at` holds one value: then every draw has it, known without visiting
+    /// the draws' instances.
+    one_lit: OneValue<Option<u8>>,
     /// The frame's items stamp, base and lights stamp `lit_at` holds.
     lit_at_for: Option<(u64, u64, u64)>,
 }
@@ -134,37 +216,36 @@ impl Plan {
         }
     }
 
-    /// Gives each draw the pipeline specialised for the frame's lights where every one of
-    /// its instances is lit by all of them, the general one elsewhere. Whether each item is
-    /// lit by all is kept by position and found again only for the items stamped since
-    /// (every item when the lights change); the common cases (every item lit by every
-    /// light, or none) then need no visit of the draws' instances.
+    /// Gives each draw the pipeline specialised for the frame's lights `0..n` where every
+    /// one of its instances is lit by exactly those, the general one elsewhere. Which `n`
+    /// (if any) each item is lit by is kept by position and found again only for the items
+    /// stamped since (every item when the lights change); the common cases (every item lit
+    /// by the same lights, or none by a first few) then need no visit of the draws'
+    /// instances.
     fn choose_light_sets(&mut self, frame: &GatheredFrame) {
         self.lit_for = Some((frame.stamps.light_lists, frame.stamps.lights));
-        let set = LightSet::of_frame(frame);
-        let lit = set.map_or(0, |set| self.find_lit(frame, set));
+        self.find_lit(frame);
+        let one = self.one_lit.holds(&self.lit_at);
         let (order, lit_at) = (&self.draw_order.items, &self.lit_at);
         for b in &mut self.batches {
-            let all_lit = set.filter(|_| {
-                lit == frame.items.len()
-                    || (lit > 0
-                        && order[b.first as usize..(b.first + b.count) as usize]
-                            .iter()
-                            .all(|&i| lit_at[i as usize]))
+            let items = &order[b.first as usize..(b.first + b.count) as usize];
+            let n = items.first().and_then(|&first| {
+                let n = lit_at[first as usize];
+                (one || items.iter().all(|&i| lit_at[i as usize] == n)).then_some(n)?
             });
-            b.key = b.key.with_light_set(all_lit);
+            b.key = b
+                .key
+                .with_light_set(n.and_then(|n| LightSet::first_of(frame, n.into())));
         }
         self.collect_keys();
     }
 
-    /// Brings `lit_at` up to date for `set` (the frame's), reading the items stamped since
-    /// it was last; returns how many items `set` lights.
-    fn find_lit(&mut self, frame: &GatheredFrame, set: LightSet) -> usize {
+    /// Brings `lit_at` up to date, reading the items stamped since it was last.
+    fn find_lit(&mut self, frame: &GatheredFrame) {
         let s = frame.stamps;
-        let n = frame.items.len();
         // A hand-built frame (no stamps, or a zero base, which gather never hands out) is
         // looked at whole.
-        let stamped = s.base != 0 && frame.item_stamps.len() == n;
+        let stamped = s.base != 0 && frame.item_stamps.len() == frame.items.len();
         let since = match self.lit_at_for {
             Some((items, base, lights)) if stamped && base == s.base && lights == s.lights => {
                 Some(items)
@@ -172,21 +253,9 @@ impl Plan {
             _ => None,
         };
         self.lit_at_for = stamped.then_some((s.items, s.base, s.lights));
-        self.lit_at.truncate(n);
-        for (p, item) in frame.items.iter().enumerate() {
-            if let Some(since) = since
-                && p < self.lit_at.len()
-                && frame.item_stamps[p] <= since
-            {
-                continue;
-            }
-            let lit = set.lights(frame, item);
-            match self.lit_at.get_mut(p) {
-                Some(l) => *l = lit,
-                None => self.lit_at.push(lit),
-            }
-        }
-        self.lit_at.iter().filter(|&&l| l).count()
+        self.one_lit.update(&mut self.lit_at, frame, since, |item| {
+            LightSet::first_lights(frame, item)
+        });
     }
 
     /// The distinct keys of the draws.
@@ -197,5 +266,108 @@ impl Plan {
                 self.keys.push(b.key);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use eyelet_scene::{LightingRate, ShadingModel, Transform};
+    use eyelet_testkit::scenes::TestScene;
+    use glam::{DVec3, Vec3};
+
+    fn build(plan: &mut Plan, scene: &TestScene) {
+        let format = wgpu::TextureFormat::Rgba8UnormSrgb;
+        let rate = LightingRate::PerPixel;
+        plan.build(scene.frame(), false, 1, format, false, rate, true);
+    }
+
+    /// The draws' light-set lengths, after checking the plan's kept lengths and their count
+    /// against the frame's items read afresh.
+    fn light_sets(plan: &Plan, scene: &TestScene) -> Vec<Option<usize>> {
+        let frame = scene.frame();
+        let lit: Vec<_> = frame
+            .items
+            .iter()
+            .map(|item| LightSet::first_lights(frame, item))
+            .collect();
+        assert_eq!(plan.lit_at, lit, "the kept light-set lengths drifted");
+        let differing = lit.iter().filter(|&&n| Some(n) != plan.one_lit.reference);
+        assert_eq!(
+            plan.one_lit.differing,
+            differing.count(),
+            "the count of light-set lengths other than the reference drifted"
+        );
+        plan.batches
+            .iter()
+            .map(|b| b.key.light_set.map(|l| l.len()))
+            .collect()
+    }
+
+    /// Spawns, despawns and moves in and out of a point light's reach: the kept light-set
+    /// lengths and their count stay those of the frame, and a draw is specialised exactly
+    /// while its instances are lit by the same first lights of the frame.
+    #[test]
+    fn the_light_set_choice_follows_spawns_despawns_and_moves() {
+        let mut s = TestScene::new("cubes");
+        let cube = s.mesh(eyelet_scene::Mesh::cube(0.3));
+        let m = s.material(eyelet_scene::Material::new(
+            ShadingModel::Lambert,
+            Vec3::ONE,
+        ));
+        let at = |i: usize| Transform::from_xyz(i as f64 * 0.5 - 2.0, 1.6, -4.0);
+        let cubes: Vec<_> = (0..8).map(|i| s.spawn(cube, m, at(i))).collect();
+        s.directional_light(DVec3::NEG_Z, Vec3::ONE, 1.0);
+        // Light 1 of the frame, reaching 0.5 m around a point beside the row.
+        s.point_light(DVec3::new(2.4, 1.6, -4.0), Vec3::ONE, 1.0, Some(0.5));
+        s.update();
+        let mut plan = Plan::default();
+        build(&mut plan, &s);
+        assert_eq!(
+            light_sets(&plan, &s),
+            [Some(1)],
+            "the sun alone on every cube"
+        );
+
+        // One cube in the point light's reach: its list is 0, 1; the others' 0.
+        s.world
+            .entity_mut(cubes[3])
+            .insert(Transform::from_xyz(2.4, 1.6, -4.0));
+        s.update();
+        build(&mut plan, &s);
+        assert_eq!(light_sets(&plan, &s), [None], "one cube lit by both lights");
+
+        // That cube despawned (a swap-remove moves the last item into its place).
+        s.world.despawn(cubes[3]);
+        s.update();
+        build(&mut plan, &s);
+        assert_eq!(light_sets(&plan, &s), [Some(1)], "the sun alone again");
+
+        let late = s.spawn(cube, m, Transform::from_xyz(2.5, 1.6, -4.0));
+        s.update();
+        build(&mut plan, &s);
+        assert_eq!(
+            light_sets(&plan, &s),
+            [None],
+            "a cube spawned in the point light"
+        );
+
+        // Every cube in the point light's reach: every list is 0, 1.
+        for &c in cubes.iter().filter(|&&c| c != cubes[3]).chain([&late]) {
+            s.world
+                .entity_mut(c)
+                .insert(Transform::from_xyz(2.4, 1.6, -4.2));
+        }
+        s.update();
+        build(&mut plan, &s);
+        assert_eq!(
+            light_sets(&plan, &s),
+            [Some(2)],
+            "both lights on every cube"
+        );
+        assert!(
+            plan.one_lit.holds(&plan.lit_at),
+            "one length across the items"
+        );
     }
 }

@@ -142,8 +142,10 @@ pub struct RendererSettings {
     /// interpolated; `shaders/vertex_lighting.wgsl`). The reference renders either
     /// (`eyelet_reference::RenderSettings::lighting`).
     pub lighting: LightingRate,
-    /// Draws whose instances are all lit by every light of the frame (at most
-    /// [`LightSet::MAX`]) use pipelines specialised for those lights: no per-instance
+    /// Draws whose instances are all lit by the frame's first lights `0..n` and no others
+    /// (`n` at most [`LightSet::MAX`]: every light of the frame, or those of them that reach
+    /// the draw where the others reach none of it) use pipelines specialised for those
+    /// lights: no per-instance
     /// light list, each light's kind a constant. The same equations in the same order, so
     /// the image is the same; the cost is a pipeline built the first time a draw meets a
     /// new set of light kinds. `false`: every draw walks its instances' light lists, and a

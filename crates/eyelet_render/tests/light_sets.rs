@@ -1,8 +1,10 @@
 //! Pipelines specialised for a light set (`RendererSettings::specialise_lights`,
 //! `eyelet_render::LightSet`): a draw whose instances are all lit by every light of the
 //! frame adds those lights unrolled, kinds as constants, and draws what the general light
-//! loop draws; a draw whose instances have different light lists keeps the general loop and
-//! matches the reference; the choice follows the items as they move, on lavapipe and GL.
+//! loop draws; so does a draw lit by the frame's first light only, where the frame's other
+//! lights reach none of it; a draw whose instances have different light lists keeps the
+//! general loop and matches the reference; the choice follows the items as they move, on
+//! lavapipe and GL.
 
 mod common;
 
@@ -151,7 +153,7 @@ fn check_against_reference(scene: &TestScene, images: &[eyelet_render::EyeImage;
 }
 
 #[test]
-fn a_draw_whose_instances_have_different_light_lists_walks_their_lists() {
+fn a_draw_walks_different_light_lists_and_is_specialised_for_a_first_light_alone() {
     let (mut s, first) = row_with_a_near_light();
     let lists: Vec<_> = light_lists(&s).iter().map(Vec::len).collect();
     assert!(
@@ -167,8 +169,8 @@ fn a_draw_whose_instances_have_different_light_lists_walks_their_lists() {
     check_against_reference(&s, &images);
 
     // The near cube moved out of the point light's reach: every cube is lit by the sun
-    // alone, which is not all of the frame's lights (a specialised pipeline adds lights
-    // 0..N), so the draw still walks the lists.
+    // alone, the frame's first light, so the draw is specialised for it (the point light,
+    // which reaches none of the cubes, costs them nothing) and draws what the lists draw.
     s.world
         .entity_mut(first)
         .insert(Transform::from_xyz(-1.5, 1.6, -6.0));
@@ -181,10 +183,19 @@ fn a_draw_whose_instances_have_different_light_lists_walks_their_lists() {
     let (images, keys) = render_keys(&s, settings(true, LightingRate::PerPixel));
     assert_eq!(
         keys,
-        [false],
-        "lists of light 0 only are not the frame's lights 0..2"
+        [true],
+        "lists of light 0 only are the frame's first light"
     );
     check_against_reference(&s, &images);
+    let (general, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
+    for eye in 0..2 {
+        let max = max_difference(&images[eye].rgba8, &general[eye].rgba8);
+        assert!(
+            max <= 1,
+            "eye {eye}: specialised for the first light against the lists: max {max}/255 \
+             (expected <= 1)"
+        );
+    }
 }
 
 #[test]

@@ -1,16 +1,17 @@
 //! Light sets: the lights a pipeline is specialised for. Where every instance of a draw is
-//! lit by all of the frame's lights (the common case: a sun, a few lights of unlimited
-//! range), its fragment (or per-vertex) stage adds lights `0..N` of the frame's light array
-//! one after the other, each with its kind as a constant, instead of walking the instance's
-//! light list through a dynamic index with a branch per kind. The equations are the same
-//! WGSL (`shaders/lighting.wgsl`'s `add_light`), in the same order, so the result is too.
+//! lit by the frame's first lights `0..N` and no others (the common cases: a sun, a few
+//! lights of unlimited range, or a sun and lights that reach none of the draw's instances),
+//! its fragment (or per-vertex) stage adds those lights one after the other, each with its
+//! kind as a constant, instead of walking the instance's light list through a dynamic index
+//! with a branch per kind. The equations are the same WGSL (`shaders/lighting.wgsl`'s
+//! `add_light`), in the same order, so the result is too.
 
 use eyelet_scene::{DrawItem, GatheredFrame};
 use eyelet_shading::LightKind;
 
 /// The lights of a specialised pipeline: the frame's lights `0..len`, light `k` of kind
 /// `kinds[k]`. A draw uses it only where every one of its instances has exactly that light
-/// list ([`GatheredFrame::lights_of`] is `0..len`).
+/// list ([`GatheredFrame::lights_of`] is `0..len`; the frame may have more lights).
 ///
 /// ```
 /// use eyelet_render::LightSet;
@@ -48,27 +49,30 @@ impl LightSet {
         Some(set)
     }
 
-    /// All of `frame`'s lights, or `None` where there are more than [`MAX`](Self::MAX).
+    /// `frame`'s first `len` lights, or `None` where `len` is more than
+    /// [`MAX`](Self::MAX) or than the frame has.
     #[must_use]
-    pub fn of_frame(frame: &GatheredFrame) -> Option<Self> {
-        if frame.lights.len() > Self::MAX {
+    pub fn first_of(frame: &GatheredFrame, len: usize) -> Option<Self> {
+        if len > Self::MAX || len > frame.lights.len() {
             return None;
         }
         let mut set = Self {
-            len: frame.lights.len() as u8,
+            len: len as u8,
             kinds: [LightKind::Directional; Self::MAX],
         };
-        for (k, l) in set.kinds.iter_mut().zip(&frame.lights) {
+        for (k, l) in set.kinds.iter_mut().zip(&frame.lights[..len]) {
             *k = l.origin.kind;
         }
         Some(set)
     }
 
-    /// Whether `item` is lit by exactly this set: its light list is `0..len`.
+    /// The length of the set `item` is lit by: `Some(n)` where its light list is exactly
+    /// `0..n` with `n` at most [`MAX`](Self::MAX), `None` for any other list.
     #[must_use]
-    pub fn lights(&self, frame: &GatheredFrame, item: &DrawItem) -> bool {
+    pub fn first_lights(frame: &GatheredFrame, item: &DrawItem) -> Option<u8> {
         let list = frame.lights_of(item);
-        list.len() == self.len() && list.iter().enumerate().all(|(i, &l)| l == i as u32)
+        let first = list.len() <= Self::MAX && list.iter().enumerate().all(|(i, &l)| l == i as u32);
+        first.then_some(list.len() as u8)
     }
 
     /// The number of lights.
