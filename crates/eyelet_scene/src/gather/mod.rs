@@ -11,7 +11,7 @@ use std::ops::Range;
 
 use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
-use bevy_ecs::query::With;
+use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::resource::Resource;
 use bevy_ecs::system::{Local, Query, Res, ResMut};
 use bevy_ecs::world::Ref;
@@ -334,6 +334,17 @@ type LightQueries<'w, 's> = (
     Query<'w, 's, (Entity, &'static SpotLight, &'static GlobalTransform)>,
 );
 
+/// The lights of one kind whose component or placement changed since [`gather`] last ran.
+type ChangedLights<'w, 's, L> =
+    Query<'w, 's, (), (With<L>, Or<(Changed<L>, Changed<GlobalTransform>)>)>;
+
+/// [`ChangedLights`] of each kind.
+type LightChanges<'w, 's> = (
+    ChangedLights<'w, 's, DirectionalLight>,
+    ChangedLights<'w, 's, PointLight>,
+    ChangedLights<'w, 's, SpotLight>,
+);
+
 /// What [`gather`] scans, table by table, for the mesh entities whose item may have changed:
 /// a change to any of these components changes the item.
 type Scan = (
@@ -360,6 +371,9 @@ type ItemQuery = (
 #[derive(Default)]
 pub struct GatherMemory {
     seen: Option<(u64, u64, DVec3, usize)>,
+    /// How many light entities the last gathering of the lights met (refused ones too), and
+    /// how many lights it kept: with no light changed, none is gathered again.
+    lights_met: Option<(usize, usize)>,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     items: items::ItemMemory,
@@ -392,9 +406,10 @@ pub fn gather(
     scan: Query<Scan>,
     with_mesh: Query<(), With<Mesh3d>>,
     mut removed: RemovedComponents<Mesh3d>,
-    (directional, point, spot): LightQueries,
+    (light_queries, changed): (LightQueries, LightChanges),
     mut memory: Local<GatherMemory>,
 ) {
+    let (directional, point, spot) = &light_queries;
     let frame = &mut *frame;
     let memory = &mut *memory;
     let o = origin.origin;
@@ -416,57 +431,23 @@ pub fn gather(
     let head = view.head_position();
     let forward = view.head_forward();
 
-    // Lights, in entity order within each kind so the list is stable.
-    // Built beside last frame's list (no per-frame allocation) and compared with it.
-    let lights = &mut memory.lights;
-    lights.clear();
-    let none = (0.0, 0.0);
-    // A light with a value the model has no meaning for is skipped and logged once.
-    let refused = &mut memory.refused;
-    for (e, l, t) in &directional {
-        let g = gathered(
-            e,
-            light(
-                LightKind::Directional,
-                l.color,
-                l.illuminance,
-                None,
-                none,
-                t,
-            ),
-            o,
-        );
-        if refused.admit(e, "directional", l.validate().and_then(|()| g.validate())) {
-            lights.push(g);
-        }
-    }
-    for (e, l, t) in &point {
-        let g = gathered(
-            e,
-            light(LightKind::Point, l.color, l.intensity, l.range, none, t),
-            o,
-        );
-        if refused.admit(e, "point", l.validate().and_then(|()| g.validate())) {
-            lights.push(g);
-        }
-    }
-    for (e, l, t) in &spot {
-        let cones = (l.inner_cone_angle, l.outer_cone_angle);
-        let g = gathered(
-            e,
-            light(LightKind::Spot, l.color, l.intensity, l.range, cones, t),
-            o,
-        );
-        if refused.admit(e, "spot", l.validate().and_then(|()| g.validate())) {
-            lights.push(g);
-        }
-    }
-    refused.end_frame();
-    lights.sort_by_key(|l| (l.world.kind.index(), l.entity));
+    // Lights, in entity order within each kind so the list is stable. With none changed,
+    // come or gone, and the render origin where it was, last frame's stand: a still scene
+    // with many lights does not build, check and sort them every frame.
+    let met = directional.iter().len() + point.iter().len() + spot.iter().len();
+    let still = memory.lights_met == Some((met, frame.lights.len()))
+        && frame.render_origin == o
+        && changed.0.is_empty()
+        && changed.1.is_empty()
+        && changed.2.is_empty();
     let ambient = ambient.color.as_dvec3() * ambient.intensity as f64;
-    frame.changes.lights =
-        *lights != frame.lights || ambient != frame.ambient || frame.render_origin != o;
-    std::mem::swap(&mut frame.lights, lights);
+    if still {
+        frame.changes.lights = ambient != frame.ambient;
+    } else {
+        gather_lights(frame, memory, o, &light_queries);
+        frame.changes.lights = frame.changes.lights || ambient != frame.ambient;
+        memory.lights_met = Some((met, frame.lights.len()));
+    }
     frame.ambient = ambient;
     frame.exposure = exposure.0 as f64;
     if frame.changes.lights {
@@ -493,6 +474,64 @@ pub fn gather(
         (&items, &with_mesh, &scan),
         &mut removed,
     );
+}
+
+/// Gathers every light (a refused one skipped, and logged once), in entity order within
+/// each kind, beside last frame's list (no allocation), and sets `frame.changes.lights`
+/// where they differ from last frame's or the render origin `o` moved.
+fn gather_lights(
+    frame: &mut GatheredFrame,
+    memory: &mut GatherMemory,
+    o: DVec3,
+    (directional, point, spot): &LightQueries<'_, '_>,
+) {
+    let lights = &mut memory.lights;
+    lights.clear();
+    let none = (0.0, 0.0);
+    // A light with a value the model has no meaning for is skipped and logged once.
+    let refused = &mut memory.refused;
+    for (e, l, t) in directional {
+        let g = gathered(
+            e,
+            light(
+                LightKind::Directional,
+                l.color,
+                l.illuminance,
+                None,
+                none,
+                t,
+            ),
+            o,
+        );
+        if refused.admit(e, "directional", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
+    }
+    for (e, l, t) in point {
+        let g = gathered(
+            e,
+            light(LightKind::Point, l.color, l.intensity, l.range, none, t),
+            o,
+        );
+        if refused.admit(e, "point", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
+    }
+    for (e, l, t) in spot {
+        let cones = (l.inner_cone_angle, l.outer_cone_angle);
+        let g = gathered(
+            e,
+            light(LightKind::Spot, l.color, l.intensity, l.range, cones, t),
+            o,
+        );
+        if refused.admit(e, "spot", l.validate().and_then(|()| g.validate())) {
+            lights.push(g);
+        }
+    }
+    refused.end_frame();
+    lights.sort_by_key(|l| (l.world.kind.index(), l.entity));
+    frame.changes.lights = *lights != frame.lights || frame.render_origin != o;
+    std::mem::swap(&mut frame.lights, lights);
 }
 
 #[allow(clippy::type_complexity)]
