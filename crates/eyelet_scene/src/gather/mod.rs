@@ -431,8 +431,8 @@ pub fn gather(
     let head = view.head_position();
     let forward = view.head_forward();
 
-    // Lights, in entity order within each kind so the list is stable. With none changed,
-    // come or gone, and the render origin where it was, last frame's stand: a still scene
+    // Lights, in entity order within each kind so the list is stable. Where none changed,
+    // came or went, and the render origin stayed, last frame's lights stand: a still scene
     // with many lights does not build, check and sort them every frame.
     let met = directional.iter().len() + point.iter().len() + spot.iter().len();
     let still = memory.lights_met == Some((met, frame.lights.len()))
