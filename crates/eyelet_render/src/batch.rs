@@ -34,65 +34,55 @@ pub(crate) struct Batch {
     pub count: u32,
 }
 
-/// Whether a by-position list holds one value throughout, kept as entries come, go and
-/// change: how many differ from one reference entry (no hashing, so a churning frame's
-/// changes cost a compare each).
-#[derive(Debug)]
-struct OneValue<T> {
-    reference: Option<T>,
+/// The [`LightSet`] length each item is lit by (its list is `0..n`), or `None`, by item
+/// position, and how many positions differ from one reference length: so whether every item
+/// has one length is known without visiting them (no hashing: a churning frame's changes
+/// cost a compare each).
+#[derive(Debug, Default)]
+struct LitByPosition {
+    at: Vec<Option<u8>>,
+    reference: Option<Option<u8>>,
     differing: usize,
 }
 
-impl<T> Default for OneValue<T> {
-    fn default() -> Self {
-        Self {
-            reference: None,
-            differing: 0,
-        }
-    }
-}
-
-impl<T: Copy + PartialEq> OneValue<T> {
-    fn add(&mut self, v: T) {
-        if *self.reference.get_or_insert(v) != v {
+impl LitByPosition {
+    fn count(&mut self, n: Option<u8>) {
+        if *self.reference.get_or_insert(n) != n {
             self.differing += 1;
         }
     }
 
-    fn remove(&mut self, v: T) {
-        if self.reference != Some(v) {
+    fn uncount(&mut self, n: Option<u8>) {
+        if self.reference != Some(n) {
             self.differing -= 1;
         }
     }
 
-    /// Whether the `entries` (those added and not removed) all hold one value. Where none
-    /// is the reference any more, they are counted again against the first.
-    fn holds(&mut self, entries: &[T]) -> bool {
-        if !entries.is_empty() && self.differing == entries.len() {
-            *self = Self::default();
-            entries.iter().for_each(|&v| self.add(v));
+    /// Whether every position holds one length. Where none holds the reference any more,
+    /// they are counted again against the first.
+    fn one_length(&mut self) -> bool {
+        if !self.at.is_empty() && self.differing == self.at.len() {
+            self.reference = None;
+            self.differing = 0;
+            for p in 0..self.at.len() {
+                self.count(self.at[p]);
+            }
         }
         self.differing == 0
     }
 
-    /// Brings `at` (by position) up to `frame`'s items, reading `value` of each item
-    /// stamped after `since` (every item where `since` is `None`), and the count with it.
-    fn update(
-        &mut self,
-        at: &mut Vec<T>,
-        frame: &GatheredFrame,
-        since: Option<u64>,
-        value: impl Fn(&eyelet_scene::DrawItem) -> T,
-    ) {
+    /// Brings the lengths up to `frame`'s items, reading each item stamped after `since`
+    /// (every item where `since` is `None`).
+    fn update(&mut self, frame: &GatheredFrame, since: Option<u64>) {
         let n = frame.items.len();
         if since.is_none() {
-            at.clear();
             *self = Self::default();
         }
-        for v in at.drain(n.min(at.len())..) {
-            self.remove(v);
+        while self.at.len() > n {
+            let gone = self.at.pop().flatten();
+            self.uncount(gone);
         }
-        let kept = at.len();
+        let kept = self.at.len();
         for (p, item) in frame.items.iter().enumerate() {
             // Only the stamps are read for the items that stayed as they were.
             if let Some(since) = since
@@ -101,13 +91,16 @@ impl<T: Copy + PartialEq> OneValue<T> {
             {
                 continue;
             }
-            let v = value(item);
-            match at.get_mut(p) {
-                Some(old) if *old == v => continue,
-                Some(old) => self.remove(std::mem::replace(old, v)),
-                None => at.push(v),
+            let v = LightSet::first_lights(frame, item);
+            match self.at.get(p) {
+                Some(&old) if old == v => continue,
+                Some(&old) => {
+                    self.uncount(old);
+                    self.at[p] = v;
+                }
+                None => self.at.push(v),
             }
-            self.add(v);
+            self.count(v);
         }
     }
 }
@@ -135,12 +128,9 @@ pub(crate) struct Plan {
     )>,
     /// The frame's light-list and light stamps the light sets were last chosen for.
     lit_for: Option<(u64, u64)>,
-    /// The [`LightSet`] length the item at each position is lit by (its list is `0..n`), or
-    /// `None`, as last found: only the items stamped since are looked at again.
-    lit_at: Vec<Option<u8>>,
-    /// Whether `lit_at` holds one value: then every draw has it, known without visiting
-    /// the draws' instances.
-    one_lit: OneValue<Option<u8>>,
+    /// The light-set length each item is lit by, by position, as last found: only the
+    /// items stamped since are looked at again.
+    lit_at: LitByPosition,
     /// The frame's items stamp, base and lights stamp `lit_at` holds.
     lit_at_for: Option<(u64, u64, u64)>,
 }
@@ -225,8 +215,8 @@ impl Plan {
     fn choose_light_sets(&mut self, frame: &GatheredFrame) {
         self.lit_for = Some((frame.stamps.light_lists, frame.stamps.lights));
         self.find_lit(frame);
-        let one = self.one_lit.holds(&self.lit_at);
-        let (order, lit_at) = (&self.draw_order.items, &self.lit_at);
+        let one = self.lit_at.one_length();
+        let (order, lit_at) = (&self.draw_order.items, &self.lit_at.at);
         for b in &mut self.batches {
             let items = &order[b.first as usize..(b.first + b.count) as usize];
             let n = items.first().and_then(|&first| {
@@ -253,9 +243,7 @@ impl Plan {
             _ => None,
         };
         self.lit_at_for = stamped.then_some((s.items, s.base, s.lights));
-        self.one_lit.update(&mut self.lit_at, frame, since, |item| {
-            LightSet::first_lights(frame, item)
-        });
+        self.lit_at.update(frame, since);
     }
 
     /// The distinct keys of the draws.
@@ -291,10 +279,10 @@ mod tests {
             .iter()
             .map(|item| LightSet::first_lights(frame, item))
             .collect();
-        assert_eq!(plan.lit_at, lit, "the kept light-set lengths drifted");
-        let differing = lit.iter().filter(|&&n| Some(n) != plan.one_lit.reference);
+        assert_eq!(plan.lit_at.at, lit, "the kept light-set lengths drifted");
+        let differing = lit.iter().filter(|&&n| Some(n) != plan.lit_at.reference);
         assert_eq!(
-            plan.one_lit.differing,
+            plan.lit_at.differing,
             differing.count(),
             "the count of light-set lengths other than the reference drifted"
         );
@@ -365,9 +353,6 @@ mod tests {
             [Some(2)],
             "both lights on every cube"
         );
-        assert!(
-            plan.one_lit.holds(&plan.lit_at),
-            "one length across the items"
-        );
+        assert!(plan.lit_at.one_length(), "one length across the items");
     }
 }
