@@ -374,6 +374,8 @@ pub struct GatherMemory {
     /// How many light entities the last gathering of the lights met (refused ones too), and
     /// how many lights it kept: with no light changed, none is gathered again.
     lights_met: Option<(usize, usize)>,
+    /// Whether every light kept then reaches every box (`light_lists::reaches_every_box`).
+    lights_reach_all: bool,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     items: items::ItemMemory,
@@ -447,6 +449,10 @@ pub fn gather(
         gather_lights(frame, memory, o, &light_queries);
         frame.changes.lights = frame.changes.lights || ambient != frame.ambient;
         memory.lights_met = Some((met, frame.lights.len()));
+        memory.lights_reach_all = frame
+            .lights
+            .iter()
+            .all(|l| crate::light_lists::reaches_every_box(&l.world));
     }
     frame.ambient = ambient;
     frame.exposure = exposure.0 as f64;
@@ -465,11 +471,7 @@ pub fn gather(
             head,
             forward,
             cap: cap.0 as usize,
-            all_reach: frame.lights.len() <= cap.0 as usize
-                && frame
-                    .lights
-                    .iter()
-                    .all(|l| crate::light_lists::reaches_every_box(&l.world)),
+            all_reach: frame.lights.len() <= cap.0 as usize && memory.lights_reach_all,
         },
         (&items, &with_mesh, &scan),
         &mut removed,
