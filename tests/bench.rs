@@ -101,6 +101,12 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         let r: f64 = r.parse().unwrap();
         assert!(r.is_finite() && r > 0.0, "{r}");
     }
+    // The unused marks' pairs carry gather's time (the scene systems run every frame).
+    let lights = features.iter().position(|&f| f == "many lights").unwrap();
+    for c in ["base_gather_ms", "unused_gather_ms"] {
+        let g: f64 = column(&rows, c).nth(lights).unwrap().parse().unwrap();
+        assert!(g.is_finite() && g >= 0.0, "{c} of the many-lights row: {g}");
+    }
     let word = |claim: &str| {
         skip.marks
             .iter()

@@ -125,6 +125,10 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
         "ratio_p10",
         "ratio_p90",
         "unused_ratio",
+        // Gather's median time in the pair the unused mark compares (where a scene keeps
+        // something it does not use, the CPU may pay for it every frame).
+        "base_gather_ms",
+        "unused_gather_ms",
     ];
     let a_cols: Vec<String> = STAT_COLUMNS.iter().map(|c| format!("a_{c}")).collect();
     let b_cols: Vec<String> = STAT_COLUMNS.iter().map(|c| format!("b_{c}")).collect();
@@ -164,6 +168,11 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
             zero.as_ref()
                 .map_or(String::new(), |z| format!("{:.4}", z.0)),
         ];
+        let gather = |m: &Measured| format!("{:.4}", m.median_of(|s| s.cpu_parts.gather_ms));
+        match r.zero {
+            Some((i, j, _)) => row.extend([gather(&r.m[i]), gather(&r.m[j])]),
+            None => row.extend([String::new(), String::new()]),
+        }
         row.extend(stat_values(a));
         row.extend(stat_values(b));
         csv.push(row);
