@@ -8,7 +8,9 @@
 // `fragment_uv` and `fragment_color` (the varying, or 0 and 1 where the key has none),
 // `fragment_tangent`, `surface_radiance` (per pixel `shade`, per vertex
 // `vertex_lit_radiance`), `instance_lights` (lighting.wgsl: the instance's light list, or
-// the light set a specialised pipeline knows) and the `fs_main` entry point, which returns
+// the light set a specialised pipeline knows), `material` (the instance's material numbers:
+// its slot's, or the draw's uniform entry where all its instances share one material) and
+// the `fs_main` entry point, which returns
 // `fragment(in, front)`, and in a pipeline whose key has `fragment_depth` also writes
 // `fragment_depth(in)` as the fragment's depth.
 
@@ -58,7 +60,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     let normal_texel = normal_map(uv);
     let ao = occlusion_map(uv);
     let emissive_texel = emissive_map(uv);
-    let inst = instances[in.instance];
+    let inst = material(in.instance);
     let base = texel * fragment_color(in);
     // clamp(base.a · material alpha, 0, 1), NaN to 0, before the cutoff test.
     let a = inst.base_color.a * base.a;

@@ -52,6 +52,21 @@ struct Lights {
 
 // Every light of the frame, growing with the scene (`eyelet_render::lights`).
 @group(0) @binding(1) var<storage, read> lights: Lights;
+
+// How many of the frame's lights `FrameLights` holds (eyelet_render::LightSet::MAX).
+const FIRST_LIGHTS: u32 = 8u;
+
+// The ambient term and the frame's first lights again, as a uniform block: every pipeline
+// reads the ambient here and a specialised one its lights, by constant index. On a CPU
+// rasterizer a uniform read is one load for the whole draw, a storage read a bounds-checked
+// gather per lane even at a constant index.
+struct FrameLights {
+    // La (linear); w unused.
+    ambient: vec4<f32>,
+    // The frame's lights 0..FIRST_LIGHTS (zero past its count).
+    first: array<Light, FIRST_LIGHTS>,
+};
+@group(0) @binding(5) var<uniform> frame_lights: FrameLights;
 // Per instance slot, `count_stride.y` words: the number of lights that shade it, then their
 // indices into `lights.lights` (the gathered frame's light list).
 @group(0) @binding(4) var<storage, read> light_lists: array<u32>;
@@ -192,14 +207,14 @@ fn add_light(sum: vec3<f32>, model: u32, s: Surface, n: vec3<f32>, v: vec3<f32>,
 // `instance_lights` (written by `eyelet_render::pipeline` from the key) adds them one by
 // one through `add_light`: walking the slot's list in `light_lists`, or, in a pipeline
 // specialised for a light set (every instance of its draws lit by the frame's lights 0..N),
-// lights 0..N unrolled with their kinds as constants.
+// lights 0..N of `frame_lights` unrolled with their kinds as constants.
 fn shade(model: u32, s: Surface, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>, slot: u32) -> vec3<f32> {
     if model == MODEL_UNLIT {
         return s.kd + s.emissive;
     }
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
-    let sum = s.emissive + s.ka * lights.ambient.xyz;
+    let sum = s.emissive + s.ka * frame_lights.ambient.xyz;
     return instance_lights(sum, model, s, n, v, p, slot);
 }
 

@@ -42,7 +42,7 @@ fn vertex_light(model: u32, inst: Instance, n_in: vec3<f32>, v_in: vec3<f32>, p:
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
     var out: VertexLight;
-    out.diffuse = inst.ka_ns.xyz * lights.ambient.xyz;
+    out.diffuse = inst.ka_ns.xyz * frame_lights.ambient.xyz;
     out.specular = vec3<f32>(0.0);
     return instance_vertex_lights(out, model, inst, n, v, p, slot);
 }
@@ -51,7 +51,7 @@ fn vertex_light(model: u32, inst: Instance, n_in: vec3<f32>, v_in: vec3<f32>, p:
 // `vertex` returns).
 fn light_vertex(placed: VertexOutput) -> VertexOutput {
     var out = placed;
-    let inst = instances[out.instance];
+    let inst = material(out.instance);
     let v = views.eyes[out.eye].position_exposure.xyz - out.position;
     let front = vertex_light(SHADING_MODEL, inst, out.normal, v, out.position, out.instance);
     out.lit_diffuse = front.diffuse;

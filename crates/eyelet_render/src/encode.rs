@@ -2,7 +2,8 @@
 //! opaque and masked batches, then blended ones back to front (the order [`Plan`] gives).
 //!
 //! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
-//! eye layer binds the view uniforms at that eye's dynamic offset (each followed by its
+//! eye layer binds the view uniforms at that eye's dynamic offset (and each shared-material
+//! draw its material entry at its own) (each followed by its
 //! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver)).
 
 use crate::batch::Plan;
@@ -118,7 +119,11 @@ fn pass(
     out.passes += 1;
     let shape = (input.multiview, input.samples, input.targets.format);
     input.hidden.draw(&mut rp, shape, eye);
-    rp.set_bind_group(0, &input.scene.frame_group, &[view_offset]);
+    // Group 0 at the eye's view offset and, for a shared-material draw, its material entry.
+    let frame_group = &input.scene.frame_group;
+    let stride = input.scene.material_stride;
+    rp.set_bind_group(0, frame_group, &[view_offset, 0]);
+    let mut bound_entry = 0;
     let mut bound_pipeline = None;
     let mut bound_mesh = None;
     let mut bound_texture = None;
@@ -136,6 +141,12 @@ fn pass(
             bound_pipeline = Some(b.key);
             // A pipeline change may change the vertex-buffer slots.
             bound_mesh = None;
+        }
+        if let Some((_, entry)) = b.material_entry
+            && entry != bound_entry
+        {
+            rp.set_bind_group(0, frame_group, &[view_offset, entry * stride]);
+            bound_entry = entry;
         }
         if b.key.textured {
             let Some(tex) = b.texture.and_then(|t| input.scene.texture(t)) else {

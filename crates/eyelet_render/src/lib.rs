@@ -151,6 +151,11 @@ pub struct RendererSettings {
     /// new set of light kinds. `false`: every draw walks its instances' light lists, and a
     /// light that comes or goes never builds a pipeline.
     pub specialise_lights: bool,
+    /// Draws whose instances all have the same material (and alpha cutoff) read its
+    /// numbers once for the draw, from a uniform entry bound at the draw's dynamic offset,
+    /// instead of per fragment from each instance's slot in the storage buffer. The same
+    /// numbers, so the same image. `false`: every draw reads each instance's slot.
+    pub share_materials: bool,
 }
 
 impl Default for RendererSettings {
@@ -163,6 +168,7 @@ impl Default for RendererSettings {
             mipmaps: true,
             lighting: LightingRate::PerPixel,
             specialise_lights: true,
+            share_materials: true,
         }
     }
 }
@@ -299,6 +305,7 @@ impl Renderer {
             self.writes_fragment_depth(),
             self.settings.lighting,
             self.settings.specialise_lights,
+            self.settings.share_materials,
         );
         let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);
@@ -483,6 +490,12 @@ impl Renderer {
             .upload_placements(&self.ctx, self.plan.order(), self.plan.rebuilt);
         up.instances.instances += placed.moved;
         up.order = placed.order;
+        up.instances.instances += self.scene.upload_draw_materials(
+            &self.ctx,
+            layouts,
+            (&self.plan.batches, self.plan.shared_stamp),
+            assets,
+        );
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
         self.scene.upload_views(&self.ctx, frame);
         up

@@ -3,6 +3,12 @@
 //! by the fragment stage from a read-only storage buffer that grows with the scene; and per
 //! instance slot a light list (a count, then indices into the array) in a buffer of its own.
 //!
+//! Beside it, a small uniform block ([`FrameLights`]) holds the ambient term and the frame's
+//! first [`LightSet::MAX`](crate::LightSet::MAX) lights again: every pipeline reads the
+//! ambient there, and one specialised for a light set reads its lights there, by constant
+//! index. A uniform read is one load for the whole draw; on a CPU rasterizer a storage read
+//! is a bounds-checked gather per lane, even at a constant index (`docs/benchmarks.md`).
+//!
 //! The number and kinds of lights are data: changing them builds no pipeline, except where
 //! draws lit by all of the frame's lights use pipelines specialised for that light set
 //! ([`LightSet`](crate::LightSet), `RendererSettings::specialise_lights`). The lists
@@ -40,6 +46,33 @@ pub(crate) struct LightsHeader {
 /// The smallest light buffer: the header and one light, so the binding is never empty.
 pub(crate) const LIGHTS_MIN_SIZE: u64 =
     (std::mem::size_of::<LightsHeader>() + std::mem::size_of::<GpuLight>()) as u64;
+
+/// The ambient term and the frame's first lights as a uniform block (`FrameLights` in
+/// `shaders/lighting.wgsl`): lights past the frame's count are zero, and no pipeline reads
+/// them (a specialised one reads its set's `0..N`, all of them the frame's).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub(crate) struct FrameLights {
+    /// Ambient `La` (linear), `w` unused.
+    pub ambient: [f32; 4],
+    /// Lights `0..LightSet::MAX` of the frame.
+    pub first: [GpuLight; crate::LightSet::MAX],
+}
+
+/// The bytes of [`FrameLights`].
+pub(crate) const FRAME_LIGHTS_SIZE: u64 = std::mem::size_of::<FrameLights>() as u64;
+
+/// The frame's [`FrameLights`].
+pub(crate) fn frame_lights(frame: &GatheredFrame) -> FrameLights {
+    let mut out = FrameLights {
+        ambient: frame.ambient.as_vec3().extend(0.0).to_array(),
+        ..FrameLights::default()
+    };
+    for (to, l) in out.first.iter_mut().zip(&frame.lights) {
+        *to = gpu_light(&l.origin);
+    }
+    out
+}
 
 /// One light in its GPU layout. A range that is infinite or not positive has no window and
 /// is packed as 0, which the shader reads as "no window" like
@@ -122,6 +155,51 @@ mod tests {
     fn layouts_are_std430_sized() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
         assert_eq!(std::mem::size_of::<LightsHeader>(), 32);
+        assert_eq!(FRAME_LIGHTS_SIZE, 16 + 64 * crate::LightSet::MAX as u64);
+    }
+
+    #[test]
+    fn the_uniform_block_holds_the_ambient_and_the_first_lights_and_zeros_after_them() {
+        let light = |x: f32| eyelet_scene::GatheredLight {
+            entity: bevy_ecs::entity::Entity::PLACEHOLDER,
+            world: eyelet_shading::lighting::f64::Light {
+                kind: LightKind::Point,
+                radiance: glam::DVec3::ONE,
+                position: glam::DVec3::new(x as f64, 0.0, 0.0),
+                direction: glam::DVec3::NEG_Z,
+                range: f64::INFINITY,
+                cos_inner: 1.0,
+                cos_outer: 0.5,
+            },
+            origin: Light {
+                kind: LightKind::Point,
+                radiance: Vec3::ONE,
+                position: Vec3::new(x, 0.0, 0.0),
+                direction: Vec3::NEG_Z,
+                range: f32::INFINITY,
+                cos_inner: 1.0,
+                cos_outer: 0.5,
+            },
+        };
+        let mut frame = GatheredFrame {
+            ambient: glam::DVec3::new(0.1, 0.2, 0.3),
+            ..GatheredFrame::default()
+        };
+        frame.lights = (0..crate::LightSet::MAX + 2)
+            .map(|i| light(i as f32))
+            .collect();
+        let block = frame_lights(&frame);
+        assert_eq!(block.ambient, [0.1, 0.2, 0.3, 0.0]);
+        for (i, l) in block.first.iter().enumerate() {
+            assert_eq!(*l, gpu_light(&frame.lights[i].origin), "light {i}");
+        }
+        frame.lights.truncate(1);
+        let block = frame_lights(&frame);
+        assert_eq!(block.first[0], gpu_light(&frame.lights[0].origin));
+        assert!(
+            block.first[1..].iter().all(|l| *l == GpuLight::default()),
+            "zeros past the frame's lights"
+        );
     }
 
     #[test]

@@ -75,7 +75,7 @@ fn wgsl_float_constants_equal_the_rust_lighting_models() {
 }
 
 #[test]
-fn wgsl_light_kinds_and_models_equal_the_rust_numbers() {
+fn wgsl_light_kinds_models_and_first_lights_equal_the_rust_numbers() {
     let constants = wgsl_constants();
     let expected = [
         ("LIGHT_DIRECTIONAL", LightKind::Directional.index()),
@@ -85,6 +85,7 @@ fn wgsl_light_kinds_and_models_equal_the_rust_numbers() {
         ("MODEL_LAMBERT", ShadingModel::Lambert.index()),
         ("MODEL_PHONG", ShadingModel::Phong.index()),
         ("MODEL_BLINN_PHONG", ShadingModel::BlinnPhong.index()),
+        ("FIRST_LIGHTS", eyelet_render::LightSet::MAX as u32),
     ];
     let mut misses = Vec::new();
     for (name, rust) in expected {

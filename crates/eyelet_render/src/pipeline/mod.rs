@@ -17,7 +17,7 @@ use std::num::NonZeroU32;
 use eyelet_scene::{DrawFeatures, DrawPass, LightingRate, ShadingModel};
 
 use crate::GpuContext;
-use crate::lights::LIGHTS_MIN_SIZE;
+use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::targets::DEPTH_FORMAT;
 use crate::upload::{INSTANCE_SIZE, PLACEMENT_SIZE, VIEWS_SIZE};
 
@@ -60,6 +60,13 @@ pub struct PipelineKey {
     /// for them (lights `0..N` of the frame, kinds known: no light list is read); `None`:
     /// each instance's own light list. Always `None` for unlit pipelines.
     pub light_set: Option<LightSet>,
+    /// Every instance of the draw has the same material (and alpha cutoff), and the shaders
+    /// read its numbers from the draw's entry in a uniform buffer (bound at the draw's
+    /// dynamic offset) instead of each instance's slot in the storage buffer. The same
+    /// numbers, so the same image; on a CPU rasterizer a uniform read is one load for the
+    /// whole draw where a storage read indexed per instance is a bounds-checked gather per
+    /// lane.
+    pub shared_material: bool,
 }
 
 impl PipelineKey {
@@ -87,6 +94,16 @@ impl PipelineKey {
             emissive_mapped: features.emissive_mapped,
             vertex_lighting: false,
             light_set: None,
+            shared_material: false,
+        }
+    }
+
+    /// This key reading one material for the whole draw, or each instance's own.
+    #[must_use]
+    pub fn with_shared_material(self, shared_material: bool) -> Self {
+        Self {
+            shared_material,
+            ..self
         }
     }
 
@@ -133,7 +150,9 @@ impl PipelineKey {
 
 /// The bind group layouts every pipeline shares.
 pub(crate) struct Layouts {
-    /// Group 0: views (dynamic offset), lights, instances (material numbers), light lists.
+    /// Group 0: views (dynamic offset), lights, instances (material numbers), light lists,
+    /// the frame's first lights and ambient (uniform), the draw's shared material (uniform,
+    /// dynamic offset).
     pub frame: wgpu::BindGroupLayout,
     /// Group 1: the base-colour texture and its sampler (textured pipelines only).
     pub texture: wgpu::BindGroupLayout,
@@ -185,6 +204,27 @@ impl Layouts {
                 entry(2, vf, storage(INSTANCE_SIZE)),
                 // (Binding 3, the draw-order list, is gone: placements are vertex attributes.)
                 entry(4, vf, storage(4)),
+                // The frame's first lights and the ambient term, where every pipeline reads
+                // the ambient and a specialised one its lights (one load each, not a gather).
+                entry(
+                    5,
+                    vf,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: wgpu::BufferSize::new(FRAME_LIGHTS_SIZE),
+                    },
+                ),
+                // A shared-material draw's material numbers, at the draw's offset.
+                entry(
+                    6,
+                    vf,
+                    wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: true,
+                        min_binding_size: wgpu::BufferSize::new(INSTANCE_SIZE),
+                    },
+                ),
             ],
         });
         let texture = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

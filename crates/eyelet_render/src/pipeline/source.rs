@@ -67,7 +67,7 @@ fn map_function(
 /// Writes `fn {name}(acc: {ty}, {params}, slot: u32) -> {ty}`: `acc` with each light that
 /// shades instance `slot` added by `{add}(acc, {args}, light, kind)`, in list order. The
 /// general pipeline walks the slot's list in `light_lists`; one specialised for `set`
-/// adds the frame's lights `0..N` unrolled, each with its kind as a constant (so the
+/// adds the frame's lights `0..N` (from the `frame_lights` uniform block) unrolled, each with its kind as a constant (so the
 /// driver drops the other kinds' branches), in the same order, hence the same sum.
 fn light_sum(
     s: &mut String,
@@ -102,7 +102,7 @@ fn light_sum(
                 };
                 let _ = writeln!(
                     s,
-                    "    sum = {add}(sum, {args}, lights.lights[{k}], {kind});"
+                    "    sum = {add}(sum, {args}, frame_lights.first[{k}], {kind});"
                 );
             }
         }
@@ -218,6 +218,16 @@ pub fn shader_source(key: &PipelineKey) -> String {
              v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {\n    \
              return shade(SHADING_MODEL, s, n, v, in.position, in.instance);\n}\n",
         );
+    }
+    // The material numbers: the draw's uniform entry where its instances share one
+    // material, else the instance's slot.
+    if key.shared_material {
+        s.push_str(
+            "@group(0) @binding(6) var<uniform> draw_material: Instance;\n\
+             fn material(slot: u32) -> Instance { return draw_material; }\n",
+        );
+    } else {
+        s.push_str("fn material(slot: u32) -> Instance { return instances[slot]; }\n");
     }
     let set = key.light_set.as_ref();
     light_sum(
@@ -391,8 +401,16 @@ mod tests {
                         LightingRate::PerVertex
                     } else {
                         LightingRate::PerPixel
-                    });
+                    })
+                    // Half the variants, with and without each other bit: one material per
+                    // draw (a bit of its own would double the variants to validate).
+                    .with_shared_material(bits.count_ones() % 2 == 1);
                     let src = validated_source(&key);
+                    assert_eq!(
+                        src.contains("var<uniform> draw_material"),
+                        key.shared_material
+                    );
+                    assert_eq!(src.contains("return instances[slot]"), !key.shared_material);
                     assert_eq!(src.contains("base_color_texture: texture_2d"), key.textured);
                     assert_eq!(
                         src.contains("normal_map_texture: texture_2d"),
@@ -495,7 +513,7 @@ mod tests {
                                 );
                                 let added: Vec<_> = body
                                     .lines()
-                                    .filter(|l| l.contains("lights.lights["))
+                                    .filter(|l| l.contains("frame_lights.first["))
                                     .collect();
                                 assert_eq!(added.len(), set.len(), "{body}");
                                 for (k, (line, kind)) in added.iter().zip(set.kinds()).enumerate() {
@@ -503,7 +521,9 @@ mod tests {
                                         ["LIGHT_DIRECTIONAL", "LIGHT_POINT", "LIGHT_SPOT"]
                                             [kind.index() as usize];
                                     assert!(
-                                        line.contains(&format!("lights.lights[{k}], {constant})")),
+                                        line.contains(&format!(
+                                            "frame_lights.first[{k}], {constant})"
+                                        )),
                                         "light {k} should be added as a {kind:?}: {line}"
                                     );
                                 }

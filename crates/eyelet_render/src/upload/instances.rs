@@ -39,6 +39,18 @@ pub(crate) struct GpuInstance {
     pub maps: [f32; 4],
 }
 
+/// The material numbers a slot (or a shared-material draw's entry) holds for `m` drawn with
+/// alpha cutoff `cutoff`.
+pub(crate) fn gpu_instance(m: &Material, cutoff: f32) -> GpuInstance {
+    GpuInstance {
+        base_color: m.base_color.to_array(),
+        ka_ns: m.ka.extend(m.ns).to_array(),
+        ks_cutoff: m.ks.extend(cutoff).to_array(),
+        emissive: m.emissive.extend(0.0).to_array(),
+        maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
+    }
+}
+
 /// The bytes one instance slot takes in the instance buffer (material numbers): what a
 /// material edit uploads per slot that uses it.
 pub const INSTANCE_SIZE: u64 = std::mem::size_of::<GpuInstance>() as u64;
@@ -257,13 +269,7 @@ impl SceneBuffers {
                 let Some(m) = assets.materials.get(item.material) else {
                     continue;
                 };
-                let instance = GpuInstance {
-                    base_color: m.base_color.to_array(),
-                    ka_ns: m.ka.extend(m.ns).to_array(),
-                    ks_cutoff: m.ks.extend(item.alpha_cutoff).to_array(),
-                    emissive: m.emissive.extend(0.0).to_array(),
-                    maps: [m.normal_scale, m.occlusion_strength, 0.0, 0.0],
-                };
+                let instance = gpu_instance(m, item.alpha_cutoff);
                 shadow.material_of[slot] = Some(material);
                 if !shadow.instance_known[slot] || shadow.instances[slot] != instance {
                     shadow.instances[slot] = instance;

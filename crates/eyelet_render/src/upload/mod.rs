@@ -6,7 +6,10 @@
 //! - per draw position, the placement (an instance-rate vertex buffer in draw order) where
 //!   its entity moved or, when the order changed, where the slot drawn there changed
 //!   (counted apart, in `order_bytes`);
-//! - the light array only when the lights changed;
+//! - the light array (and the uniform block of the first lights) only when the lights
+//!   changed;
+//! - per shared-material draw, its material numbers in a uniform entry, only when the
+//!   draws or the materials changed ([`draw_materials`]);
 //! - the per-eye view uniforms every frame (in no byte count).
 //!
 //! Every buffer and texture created here is tallied in [`GpuBytes`], so tests can check that
@@ -14,10 +17,12 @@
 
 //!
 //! [`assets`] holds the meshes and textures, [`instances`] the per-slot material numbers and
-//! light lists, [`placements`] the placements in draw order; this module the buffers they
-//! share (views, lights, the frame bind group).
+//! light lists, [`placements`] the placements in draw order, [`draw_materials`] the
+//! shared-material draws' numbers; this module the buffers they share (views, lights, the
+//! frame bind group).
 
 mod assets;
+mod draw_materials;
 mod instances;
 mod placements;
 
@@ -28,7 +33,7 @@ use eyelet_scene::{Assets, GatheredFrame, Handle, Mesh, SceneAssets, Texture};
 use serde::Serialize;
 
 use crate::GpuContext;
-use crate::lights::LIGHTS_MIN_SIZE;
+use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::pipeline::Layouts;
 
 pub(crate) use assets::{GpuMesh, GpuTexture};
@@ -144,6 +149,8 @@ pub(crate) struct SceneBuffers {
     /// The dynamic offset of the second eye's slot in the views buffer.
     pub view_slot: u32,
     lights: GrowBuffer,
+    /// The ambient term and the frame's first lights (a uniform block).
+    frame_lights: wgpu::Buffer,
     /// The gathered lights stamp and the list stride at the last light upload.
     lights_seen: Option<(u64, u32)>,
     instances: GrowBuffer,
@@ -153,19 +160,35 @@ pub(crate) struct SceneBuffers {
     pub placements: GrowBuffer,
     positions: placements::PositionShadow,
     light_bytes: Vec<u8>,
+    /// One material entry per shared-material draw (uniform, bound at a dynamic offset).
+    draw_materials: GrowBuffer,
+    /// The bytes between two entries of `draw_materials` (the device's uniform offset
+    /// alignment, at least 256).
+    pub material_stride: u32,
+    materials: draw_materials::Written,
     /// Group 0, rebuilt when a storage buffer is replaced.
     pub frame_group: wgpu::BindGroup,
     /// Live bytes allocated here.
     pub tally: GpuBytes,
 }
 
+/// The buffers group 0 binds: views, lights, instances, light lists, the first lights, the
+/// draw materials.
+struct FrameBuffers<'a>([&'a wgpu::Buffer; 6]);
+
 fn frame_group(
     device: &wgpu::Device,
     layouts: &Layouts,
-    views: &wgpu::Buffer,
-    lights: &wgpu::Buffer,
-    instances: &wgpu::Buffer,
-    light_lists: &wgpu::Buffer,
+    FrameBuffers(
+        [
+            views,
+            lights,
+            instances,
+            light_lists,
+            frame_lights,
+            draw_materials,
+        ],
+    ): FrameBuffers,
 ) -> wgpu::BindGroup {
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("eyelet frame"),
@@ -191,6 +214,18 @@ fn frame_group(
                 binding: 4,
                 resource: light_lists.as_entire_binding(),
             },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: frame_lights.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: draw_materials,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(INSTANCE_SIZE),
+                }),
+            },
         ],
     })
 }
@@ -211,7 +246,15 @@ impl SceneBuffers {
             mapped_at_creation: false,
         });
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         let lights = GrowBuffer::new(device, "eyelet lights", storage);
+        let frame_lights = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("eyelet first lights"),
+            size: FRAME_LIGHTS_SIZE,
+            usage: uniform,
+            mapped_at_creation: false,
+        });
+        let draw_materials = GrowBuffer::new(device, "eyelet draw materials", uniform);
         let instances = GrowBuffer::new(device, "eyelet instances", storage);
         let light_lists = GrowBuffer::new(device, "eyelet light lists", storage);
         let placements = GrowBuffer::new(
@@ -224,16 +267,22 @@ impl SceneBuffers {
                 + lights.buffer.size()
                 + instances.buffer.size()
                 + light_lists.buffer.size()
-                + placements.buffer.size(),
+                + placements.buffer.size()
+                + frame_lights.size()
+                + draw_materials.buffer.size(),
             textures: 0,
         };
         let group = frame_group(
             device,
             layouts,
-            &views,
-            &lights.buffer,
-            &instances.buffer,
-            &light_lists.buffer,
+            FrameBuffers([
+                &views,
+                &lights.buffer,
+                &instances.buffer,
+                &light_lists.buffer,
+                &frame_lights,
+                &draw_materials.buffer,
+            ]),
         );
         Self {
             meshes: HashMap::new(),
@@ -247,6 +296,7 @@ impl SceneBuffers {
             views_written: None,
             view_slot,
             lights,
+            frame_lights,
             lights_seen: None,
             instances,
             light_lists,
@@ -254,6 +304,9 @@ impl SceneBuffers {
             placements,
             positions: placements::PositionShadow::default(),
             light_bytes: Vec::new(),
+            draw_materials,
+            material_stride: align,
+            materials: draw_materials::Written::default(),
             frame_group: group,
             tally,
         }
@@ -264,6 +317,7 @@ impl SceneBuffers {
         self.shadow.forget();
         self.lights_seen = None;
         self.views_written = None;
+        self.materials = draw_materials::Written::default();
         self.positions.forget();
         for m in self.meshes.values_mut() {
             m.stamp = u64::MAX;
@@ -341,7 +395,10 @@ impl SceneBuffers {
             self.rebind(ctx, layouts);
         }
         ctx.queue.write_buffer(&self.lights.buffer, 0, &bytes);
-        let n = bytes.len() as u64;
+        let first = crate::lights::frame_lights(frame);
+        ctx.queue
+            .write_buffer(&self.frame_lights, 0, bytemuck::bytes_of(&first));
+        let n = bytes.len() as u64 + FRAME_LIGHTS_SIZE;
         self.light_bytes = bytes;
         n
     }
@@ -375,10 +432,14 @@ impl SceneBuffers {
         self.frame_group = frame_group(
             &ctx.device,
             layouts,
-            &self.views,
-            &self.lights.buffer,
-            &self.instances.buffer,
-            &self.light_lists.buffer,
+            FrameBuffers([
+                &self.views,
+                &self.lights.buffer,
+                &self.instances.buffer,
+                &self.light_lists.buffer,
+                &self.frame_lights,
+                &self.draw_materials.buffer,
+            ]),
         );
     }
 }

@@ -267,6 +267,33 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         zero: None,
         note: None,
     });
+    let block = |share_materials| {
+        let settings = RendererSettings {
+            share_materials,
+            ..RendererSettings::default()
+        };
+        SceneRun::new(
+            gpu,
+            "block",
+            scenes::block_scene(n, |_| false),
+            settings,
+            o.size,
+        )
+    };
+    rows.push(Row {
+        feature: "one material read per draw",
+        labels: [
+            "1000 cubes, each slot's material".into(),
+            "1000 cubes, the draw's one material".into(),
+        ],
+        runs: vec![block(false)?, block(true)?],
+        zero: None,
+        note: Some(
+            "the cubes share one material: read once per draw from a uniform entry instead \
+             of per fragment from each instance's slot"
+                .into(),
+        ),
+    });
     Ok(rows)
 }
 

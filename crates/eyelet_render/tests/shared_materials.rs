@@ -1,0 +1,238 @@
+//! Draws whose instances share one material (`RendererSettings::share_materials`,
+//! `PipelineKey::shared_material`): the shaders read the material numbers once for the
+//! whole draw, from its entry in a uniform buffer bound at the draw's dynamic offset, and
+//! draw exactly what the per-instance read draws; a draw of two materials keeps the
+//! per-instance read; many shared draws each read their own entry; the choice follows
+//! material edits on a kept renderer, on lavapipe and GL.
+
+mod common;
+
+use bevy_ecs::entity::Entity;
+use common::*;
+use eyelet_render::{EyeImage, EyeTextures, LightingRate, Renderer, RendererSettings};
+use eyelet_scene::{Assets, Handle, Material, Material3d, Mesh, ShadingModel, Transform};
+use eyelet_testkit::compare::max_difference;
+use eyelet_testkit::scenes::{self as test_scenes, TestScene};
+use glam::{DVec3, Vec3};
+
+/// The GPU's accuracy minimum against the reference (dB).
+const MIN_PSNR_DB: f64 = 57.7;
+
+fn settings(share_materials: bool, lighting: LightingRate) -> RendererSettings {
+    RendererSettings {
+        share_materials,
+        lighting,
+        ..RendererSettings::default()
+    }
+}
+
+/// Which of the renderer's last draws read one shared material, draw by draw.
+fn shared_draws(r: &Renderer) -> Vec<bool> {
+    r.pipeline_keys()
+        .iter()
+        .map(|k| k.shared_material)
+        .collect()
+}
+
+/// Renders `scene` with a fresh renderer: its images and [`shared_draws`].
+fn render_keys(scene: &TestScene, settings: RendererSettings) -> ([EyeImage; 2], Vec<bool>) {
+    let (r, eyes) = render_with(scene, settings, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let images = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+    (images, shared_draws(&r))
+}
+
+/// Fails with both eyes' largest difference unless `a` and `b` are the same, pixel for pixel.
+fn assert_same(what: &str, a: &[EyeImage; 2], b: &[EyeImage; 2]) {
+    for eye in 0..2 {
+        let max = max_difference(&a[eye].rgba8, &b[eye].rgba8);
+        assert_eq!(
+            max, 0,
+            "{what}, eye {eye}: expected the same image, max difference {max}/255"
+        );
+    }
+}
+
+fn check_against_reference(scene: &TestScene, images: &[EyeImage; 2]) {
+    let reference = reference(scene, SIZE);
+    for eye in 0..2 {
+        let c = compare_eye(&images[eye], &reference[eye]);
+        assert!(
+            c.psnr_db >= MIN_PSNR_DB,
+            "{} eye {eye}: expected >= {MIN_PSNR_DB} dB against the reference, got {c:?}",
+            scene.name
+        );
+    }
+}
+
+#[test]
+fn shared_material_draws_match_the_per_instance_read_exactly() {
+    let mut scenes = test_scenes::accuracy_scenes();
+    scenes.push(test_scenes::cubes(64, &[blinn(Vec3::new(0.3, 0.6, 0.4))]));
+    let mut failures = Vec::new();
+    for scene in &scenes {
+        for rate in [LightingRate::PerPixel, LightingRate::PerVertex] {
+            let (on, on_keys) = render_keys(scene, settings(true, rate));
+            let (off, off_keys) = render_keys(scene, settings(false, rate));
+            assert!(
+                off_keys.iter().all(|s| !s),
+                "{} ({rate:?}): a draw read a shared material with the setting off",
+                scene.name
+            );
+            // Each of these scenes has draws of one material (most of one instance); the
+            // non-uniform scale scene also one of several.
+            if !on_keys.contains(&true) {
+                failures.push(format!(
+                    "{} ({rate:?}): expected a draw of one material to read it once, got \
+                     {on_keys:?}",
+                    scene.name
+                ));
+            }
+            for eye in 0..2 {
+                let max = max_difference(&on[eye].rgba8, &off[eye].rgba8);
+                if max != 0 {
+                    failures.push(format!(
+                        "{} ({rate:?}) eye {eye}: shared against per-instance read differs \
+                         by up to {max}/255 (expected the same image)",
+                        scene.name
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A 3 × 3 × 3 block of cubes of one mesh and Blinn-Phong model, each of `material(i)`, and
+/// the handles of the two materials it may choose from.
+fn block(material: impl Fn(usize) -> usize) -> (TestScene, Vec<Entity>, [Handle<Material>; 2]) {
+    let mut s = TestScene::new("block of cubes");
+    let mesh = s.mesh(Mesh::cube(0.3));
+    let m = [
+        s.material(blinn(Vec3::new(0.7, 0.3, 0.2))),
+        s.material(blinn(Vec3::new(0.2, 0.5, 0.8))),
+    ];
+    let cubes = (0..27)
+        .map(|i| {
+            let (x, y, z) = ((i % 3) as f64, ((i / 3) % 3) as f64, (i / 9) as f64);
+            let t = Transform::from_xyz(x * 0.5 - 0.5, 1.1 + y * 0.5, -3.0 - z * 0.5);
+            s.spawn(mesh, m[material(i)], t)
+        })
+        .collect();
+    s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
+    s.update();
+    (s, cubes, m)
+}
+
+#[test]
+fn a_draw_of_two_materials_reads_each_instance_slot() {
+    let (s, _, _) = block(|i| i % 2);
+    let (on, keys) = render_keys(&s, settings(true, LightingRate::PerPixel));
+    assert_eq!(
+        keys,
+        [false],
+        "one draw of two materials reads each instance's slot"
+    );
+    check_against_reference(&s, &on);
+    let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
+    assert_same("two materials, setting on and off", &on, &off);
+}
+
+#[test]
+fn the_shared_material_choice_follows_material_edits() {
+    let (mut s, cubes, m) = block(|_| 0);
+    let ctx = ctx();
+    let mut r = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
+    let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+        .expect("eye textures");
+    // The kept renderer's frame, checked against a fresh renderer's and the reference.
+    let mut frame = |s: &TestScene, what: &str| {
+        r.render(s.frame(), &s.assets(), eyes.targets())
+            .expect("render");
+        let images = eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback");
+        let (fresh, _) = render_keys(s, settings(true, LightingRate::PerPixel));
+        assert_same(
+            &format!("{what}: kept against fresh renderer"),
+            &images,
+            &fresh,
+        );
+        check_against_reference(s, &images);
+        shared_draws(&r)
+    };
+    assert_eq!(
+        frame(&s, "one material"),
+        [true],
+        "27 cubes of one material"
+    );
+
+    // One cube takes the other material: the draw reads each instance's slot.
+    s.world.entity_mut(cubes[13]).insert(Material3d(m[1]));
+    s.update();
+    assert_eq!(
+        frame(&s, "one cube changed"),
+        [false],
+        "one cube of another material"
+    );
+
+    // It takes the first back: one material again.
+    s.world.entity_mut(cubes[13]).insert(Material3d(m[0]));
+    s.update();
+    assert_eq!(frame(&s, "changed back"), [true], "one material again");
+
+    // The shared material's numbers change: the draw reads the new ones.
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(m[0], |mat| {
+            mat.base_color = glam::Vec4::new(0.1, 0.8, 0.3, 1.0);
+            mat.model = ShadingModel::BlinnPhong;
+        })
+        .expect("material edit");
+    s.update();
+    assert_eq!(frame(&s, "material edited"), [true], "one material, edited");
+
+    // Every cube moves: the choice stands without being made again.
+    for &c in &cubes {
+        let mut e = s.world.entity_mut(c);
+        let mut t = *e.get::<Transform>().expect("transform");
+        t.translation.x += 0.05;
+        e.insert(t);
+    }
+    s.update();
+    assert_eq!(frame(&s, "moved"), [true], "one material, moved");
+}
+
+/// Twenty draws (a mesh each), each of its own material: more entries than the buffer
+/// first holds, so it grows and is bound again, and every draw reads its own entry.
+#[test]
+fn many_shared_draws_each_read_their_own_entry() {
+    let mut s = TestScene::new("twenty draws of their own materials");
+    for i in 0..20 {
+        let size = 0.12 + 0.01 * i as f32;
+        let mesh = s.mesh(Mesh::cube(size));
+        let t = i as f32 / 19.0;
+        let material = s.material(blinn(Vec3::new(0.9 - 0.8 * t, 0.2 + 0.6 * t, 0.5)));
+        let (x, y) = ((i % 5) as f64, (i / 5) as f64);
+        s.spawn(
+            mesh,
+            material,
+            Transform::from_xyz(x * 0.35 - 0.7, 1.1 + y * 0.35, -2.5),
+        );
+    }
+    s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
+    s.update();
+    let (r, eyes) = render_with(
+        &s,
+        settings(true, LightingRate::PerPixel),
+        SIZE,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+    );
+    let on = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+    assert_eq!(r.stats().batches, 20, "a draw per mesh");
+    assert_eq!(
+        shared_draws(&r),
+        [true],
+        "every draw reads its one material"
+    );
+    check_against_reference(&s, &on);
+    let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
+    assert_same("twenty shared draws, setting on and off", &on, &off);
+}
