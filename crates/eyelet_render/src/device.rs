@@ -177,6 +177,20 @@ impl GpuContext {
         let features = device.features();
         let limits = device.limits();
         let info = adapter.get_info();
+        if suggests_malloc_tunable(
+            info.device_type,
+            std::env::var("GLIBC_TUNABLES").ok().as_deref(),
+        ) {
+            static SAID: std::sync::Once = std::sync::Once::new();
+            SAID.call_once(|| {
+                tracing::info!(
+                    adapter = %info.name,
+                    "a software rasterizer: run with GLIBC_TUNABLES={SOFTWARE_MALLOC_TUNABLE} \
+                     for about twice the frame rate at 10,000 cubes (its per-draw buffers are \
+                     otherwise handed back to the system and faulted in again every draw)"
+                );
+            });
+        }
         let f16 = adapter.get_texture_format_features(wgpu::TextureFormat::Rgba16Float);
         let multiview_feature =
             features.contains(wgpu::Features::MULTIVIEW) && limits.max_multiview_view_count >= 2;
@@ -245,4 +259,30 @@ impl GpuContext {
             .map(drop)
             .map_err(|e| RenderError::Gpu(e.to_string()))
     }
+}
+
+/// The glibc tunable that keeps a software rasterizer's freed memory in the process: Mesa's
+/// lavapipe and llvmpipe allocate each draw's vertex outputs afresh, and glibc's default
+/// trim threshold hands them back to the system (`madvise`) when freed, so every draw
+/// faults them in again: about half of a 10,000-cube frame (`docs/benchmarks.md`).
+pub const SOFTWARE_MALLOC_TUNABLE: &str = "glibc.malloc.trim_threshold=268435456";
+
+/// Whether to suggest [`SOFTWARE_MALLOC_TUNABLE`]: on a CPU adapter, in a glibc process
+/// whose `GLIBC_TUNABLES` (`tunables`) sets no trim threshold. It must be set before the
+/// process starts, so the renderer can only say so (once, through `tracing`).
+///
+/// ```
+/// use eyelet_render::suggests_malloc_tunable;
+/// use wgpu::DeviceType;
+/// let glibc = cfg!(all(target_os = "linux", target_env = "gnu"));
+/// assert_eq!(suggests_malloc_tunable(DeviceType::Cpu, None), glibc);
+/// assert!(!suggests_malloc_tunable(DeviceType::DiscreteGpu, None));
+/// let set = "glibc.malloc.trim_threshold=268435456";
+/// assert!(!suggests_malloc_tunable(DeviceType::Cpu, Some(set)));
+/// ```
+#[must_use]
+pub fn suggests_malloc_tunable(device_type: wgpu::DeviceType, tunables: Option<&str>) -> bool {
+    cfg!(all(target_os = "linux", target_env = "gnu"))
+        && device_type == wgpu::DeviceType::Cpu
+        && !tunables.is_some_and(|t| t.contains("glibc.malloc.trim_threshold"))
 }

@@ -43,7 +43,7 @@ pub use eyelet_scene::LightingRate;
 use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::DVec4;
 
-pub use device::{Capabilities, GpuContext};
+pub use device::{Capabilities, GpuContext, SOFTWARE_MALLOC_TUNABLE, suggests_malloc_tunable};
 pub use pipeline::{LightSet, PipelineKey, shader_source};
 pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};

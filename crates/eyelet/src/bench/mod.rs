@@ -30,6 +30,7 @@ mod scenes;
 mod skip;
 pub mod tradeoff;
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use eyelet_render::GpuContext;
@@ -192,9 +193,10 @@ fn device_line(gpu: &GpuContext) -> String {
     format!("{} on {}", gpu.caps.adapter_name, gpu.backend_name())
 }
 
-/// A line saying which device and backend ran a suite, and at what size.
+/// A line saying which device and backend ran a suite, and at what size (and, on a software
+/// rasterizer, glibc's malloc tunables, which decide how much of its frame is page faults).
 fn context_line(gpu: &GpuContext, options: &BenchOptions) -> String {
-    format!(
+    let mut line = format!(
         "{}, {} × {} per eye, {} warm-up + {} measured frames per variant, A and B \
          interleaved; the renderer waits for the GPU before each clock is read. Ratios are \
          medians of per-pair ratios (B_i / A_i).",
@@ -203,5 +205,16 @@ fn context_line(gpu: &GpuContext, options: &BenchOptions) -> String {
         options.size,
         options.frames.warm_up,
         options.frames.measured
-    )
+    );
+    if gpu.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+        let tunables = std::env::var("GLIBC_TUNABLES").ok();
+        let _ = write!(
+            line,
+            " GLIBC_TUNABLES: {} (`{}` roughly halves a software rasterizer's 10k-cube \
+             frame, for the floor as for the engine: docs/benchmarks.md).",
+            tunables.as_deref().unwrap_or("unset"),
+            eyelet_render::SOFTWARE_MALLOC_TUNABLE,
+        );
+    }
+    line
 }
