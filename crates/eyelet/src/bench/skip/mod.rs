@@ -32,8 +32,12 @@ struct Row {
 pub(super) struct Outcome {
     feature: &'static str,
     labels: [String; 2],
+    /// The row's runs without its unused variant (0 = without, 1 = with).
     m: Vec<Measured>,
-    zero: Option<(usize, usize, &'static str)>,
+    /// What the unused variant holds, where the row has one.
+    zero: Option<&'static str>,
+    /// The base and the unused variant, measured as a pair of their own.
+    zero_m: Option<[Measured; 2]>,
     note: Option<String>,
 }
 
@@ -301,19 +305,48 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
 pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
     let mut rows = rows(gpu, o)?;
     let per_run = (o.frames.warm_up + o.frames.measured) as u64;
-    let total: u64 = rows.iter().map(|r| r.runs.len() as u64 * per_run).sum();
+    // A row with an unused variant measures its runs but that one, then the base and the
+    // unused variant again as a pair of their own.
+    let total: u64 = rows
+        .iter()
+        .map(|r| (r.runs.len() as u64 + u64::from(r.zero.is_some())) * per_run)
+        .sum();
     let bar = o.bar(total, "bench skip");
     let mut results = Vec::new();
     for row in &mut rows {
         bar.set_message(row.feature);
-        let mut vs: Vec<&mut dyn Variant> =
-            row.runs.iter_mut().map(|r| r as &mut dyn Variant).collect();
+        let unused = row.zero.map(|(_, j, _)| j);
+        let mut vs: Vec<&mut dyn Variant> = row
+            .runs
+            .iter_mut()
+            .enumerate()
+            .filter(|&(i, _)| Some(i) != unused)
+            .map(|(_, r)| r as &mut dyn Variant)
+            .collect();
         let m = ab::interleave(&mut vs, o.frames, &bar)?;
+        // Base and unused alternate alone: each frame of either follows one of the other,
+        // never the feature's own (a heavy frame, such as 64 lights' 70 ms, leaves the
+        // frame after it colder, and that one alone would pay for it).
+        let zero_m = match row.zero {
+            Some((i, j, _)) => {
+                let (lo, hi) = row.runs.split_at_mut(i.max(j));
+                let (base, unused) = if i < j {
+                    (&mut lo[i], &mut hi[0])
+                } else {
+                    (&mut hi[0], &mut lo[j])
+                };
+                let mut pair: [&mut dyn Variant; 2] = [base, unused];
+                let mut m = ab::interleave(&mut pair, o.frames, &bar)?.into_iter();
+                Some([m.next().expect("base"), m.next().expect("unused")])
+            }
+            None => None,
+        };
         results.push(Outcome {
             feature: row.feature,
             labels: row.labels.clone(),
             m,
-            zero: row.zero,
+            zero: row.zero.map(|(_, _, what)| what),
+            zero_m,
             note: row.note.take(),
         });
     }

@@ -150,8 +150,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
     for r in results {
         let (a, b) = (&r.m[0], &r.m[1]);
         let (lo, hi) = ab::ratio_spread(a, b);
-        let zero = r.zero.map(|(i, j, what)| {
-            let (base, unused) = (&r.m[i], &r.m[j]);
+        let zero = r.zero.zip(r.zero_m.as_ref()).map(|(what, [base, unused])| {
             let ratio = ab::ratio(base, unused);
             let same = same_work(base.last(), unused.last());
             (ratio, same, what, explain(base.last(), unused.last()))
@@ -169,8 +168,8 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                 .map_or(String::new(), |z| format!("{:.4}", z.0)),
         ];
         let gather = |m: &Measured| format!("{:.4}", m.median_of(|s| s.cpu_parts.gather_ms));
-        match r.zero {
-            Some((i, j, _)) => row.extend([gather(&r.m[i]), gather(&r.m[j])]),
+        match &r.zero_m {
+            Some([base, unused]) => row.extend([gather(base), gather(unused)]),
             None => row.extend([String::new(), String::new()]),
         }
         row.extend(stat_values(a));
