@@ -6,6 +6,7 @@
 // then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
 // sample of that map, or a constant where the key has none, which then declares none),
 // `fragment_uv` and `fragment_color` (the varying, or 0 and 1 where the key has none),
+// `fragment_slot` and `fragment_eye` (the flat varying, or 0 where the key needs none),
 // `fragment_tangent`, `surface_radiance` (per pixel `shade`, per vertex
 // `vertex_lit_radiance`), `instance_lights` (lighting.wgsl: the instance's light list, or
 // the light set a specialised pipeline knows), `material` (the instance's material numbers:
@@ -26,7 +27,7 @@ const ALPHA_BLEND: u32 = 2u;
 // float's relative precision, as the rasterized depth does elsewhere. Clamped to the depth
 // range (a pixel centre just past the near plane would give slightly above 1).
 fn fragment_depth(in: VertexOutput) -> f32 {
-    let m = views.eyes[in.eye].clip_from_origin;
+    let m = views.eyes[fragment_eye(in)].clip_from_origin;
     let z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0));
     return saturate(z * in.clip.w);
 }
@@ -60,7 +61,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     let normal_texel = normal_map(uv);
     let ao = occlusion_map(uv);
     let emissive_texel = emissive_map(uv);
-    let inst = material(in.instance);
+    let inst = material(fragment_slot(in));
     let base = texel * fragment_color(in);
     // clamp(base.a · material alpha, 0, 1), NaN to 0, before the cutoff test.
     let a = inst.base_color.a * base.a;
@@ -87,7 +88,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     s.ks = inst.ks_cutoff.xyz;
     s.ns = inst.ka_ns.w;
     s.emissive = inst.emissive.xyz * emissive_texel;
-    let view = views.eyes[in.eye];
+    let view = views.eyes[fragment_eye(in)];
     let v = view.position_exposure.xyz - in.position;
     // `shade` per pixel; per vertex the interpolated light (vertex_lighting.wgsl).
     let radiance = surface_radiance(in, front, s, n, v, base.rgb);

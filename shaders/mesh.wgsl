@@ -63,10 +63,11 @@ struct VertexOutput {
     // UV_COLOR_VARYINGS: only where the key has them (eyelet_render::pipeline), `uv` at
     // location 2 and the linear RGBA vertex colour `color` at location 3: a constant passed
     // as a varying still costs every vertex and triangle on a software rasterizer.
-    // Which instance slot (index into `instances` and, by stride, `light_lists`).
-    @location(4) @interpolate(flat) instance: u32,
-    // Which entry of the bound `views` (0 in a one-eye pass).
-    @location(5) @interpolate(flat) eye: u32,
+    // FLAT_VARYINGS: only where the fragment stage reads them (eyelet_render::pipeline):
+    // `instance` at location 4, the instance slot (index into `instances` and, by stride,
+    // `light_lists`), unless the draw shares one material and reads no light list; `eye` at
+    // location 5, the entry of the bound `views`, in a multiview pass only (0 in a one-eye
+    // pass). Each costs every triangle's set-up on a software rasterizer.
     // TANGENT_VARYING
     // VERTEX_LIGHTING_VARYINGS: per-vertex pipelines get their `lit_*` varyings here
     // (eyelet_render::pipeline, vertex_lighting.wgsl).
@@ -102,7 +103,5 @@ fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
     out.clip = views.eyes[eye].clip_from_origin * p;
     out.position = p.xyz;
     out.normal = normal_from_local(linear, place.x_k.w) * in.normal;
-    out.instance = place.slot;
-    out.eye = eye;
-    return with_tangent(with_uv_color(out, in), in, linear);
+    return with_flat(with_tangent(with_uv_color(out, in), in, linear), place.slot, eye);
 }

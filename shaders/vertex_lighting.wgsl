@@ -49,17 +49,17 @@ fn vertex_light(model: u32, inst: Instance, n_in: vec3<f32>, v_in: vec3<f32>, p:
 
 // The vertex stage's output with the vertex's light filled in (`vs_main` calls it on what
 // `vertex` returns).
-fn light_vertex(placed: VertexOutput) -> VertexOutput {
+fn light_vertex(placed: VertexOutput, slot: u32, eye: u32) -> VertexOutput {
     var out = placed;
-    let inst = material(out.instance);
-    let v = views.eyes[out.eye].position_exposure.xyz - out.position;
-    let front = vertex_light(SHADING_MODEL, inst, out.normal, v, out.position, out.instance);
+    let inst = material(slot);
+    let v = views.eyes[eye].position_exposure.xyz - out.position;
+    let front = vertex_light(SHADING_MODEL, inst, out.normal, v, out.position, slot);
     out.lit_diffuse = front.diffuse;
     out.lit_specular = front.specular;
     out.lit_back_diffuse = vec3<f32>(0.0);
     out.lit_back_specular = vec3<f32>(0.0);
     if DOUBLE_SIDED {
-        let back = vertex_light(SHADING_MODEL, inst, -out.normal, v, out.position, out.instance);
+        let back = vertex_light(SHADING_MODEL, inst, -out.normal, v, out.position, slot);
         out.lit_back_diffuse = back.diffuse;
         out.lit_back_specular = back.specular;
     }

@@ -2,9 +2,10 @@
 //! opaque and masked batches, then blended ones back to front (the order [`Plan`] gives).
 //!
 //! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
-//! eye layer binds the view uniforms at that eye's dynamic offset (and each shared-material
-//! draw its material entry at its own) (each followed by its
-//! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver)).
+//! eye layer binds the view uniforms at that eye's dynamic offset, each followed by its
+//! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver). A
+//! draw whose instances share one material binds group 0 again at its material entry's
+//! offset, where that differs from the bound one.
 
 use crate::batch::Plan;
 use crate::hidden_area::HiddenArea;

@@ -9,7 +9,7 @@
 
 use std::fmt::Write as _;
 
-use eyelet_scene::DrawPass;
+use eyelet_scene::{DrawPass, ShadingModel};
 
 use eyelet_shading::LightKind;
 
@@ -32,6 +32,21 @@ const VERTEX_LIGHTING_VARYINGS: &str = "    @location(12) lit_diffuse: vec3<f32>
 /// The line of `shaders/mesh.wgsl`'s `VertexOutput` before which a pipeline with uvs or vertex
 /// colours declares those varyings.
 const UV_COLOR_MARKER: &str = "    // UV_COLOR_VARYINGS";
+
+/// The line of `shaders/mesh.wgsl`'s `VertexOutput` before which a pipeline declares the
+/// flat varyings its fragment stage reads ([`flat_varyings`]).
+const FLAT_MARKER: &str = "    // FLAT_VARYINGS";
+
+/// Whether the fragment stage of `key` reads the instance slot and the eye: the slot where
+/// it reads its instance's material numbers or walks its light list (not in a draw that
+/// shares one material and is lit per vertex, unlit, or specialised for its lights); the
+/// eye in a multiview pass only (a one-eye pass binds its view as `eyes[0]`). Each flat
+/// varying costs every triangle's set-up on a software rasterizer.
+fn flat_varyings(key: &PipelineKey) -> (bool, bool) {
+    let walks_list =
+        !key.vertex_lighting && key.model != ShadingModel::Unlit && key.light_set.is_none();
+    (!key.shared_material || walks_list, key.multiview)
+}
 
 /// The line of `shaders/mesh.wgsl`'s `VertexOutput` that a normal-mapped pipeline replaces
 /// with its tangent varying.
@@ -188,7 +203,14 @@ pub fn shader_source(key: &PipelineKey) -> String {
     let _ = writeln!(s, "const NORMAL_MAPPED: bool = {};", key.normal_mapped);
     // Per-vertex pipelines light what `vertex` placed (vertex_lighting.wgsl).
     let (lit, lit_end) = if key.vertex_lighting {
-        ("light_vertex(", ")")
+        (
+            "light_vertex(",
+            if key.multiview {
+                ", place.slot, view)"
+            } else {
+                ", place.slot, 0u)"
+            },
+        )
     } else {
         ("", "")
     };
@@ -206,6 +228,24 @@ pub fn shader_source(key: &PipelineKey) -> String {
              -> VertexOutput {{\n    return {lit}vertex(in, place, 0u){lit_end};\n}}"
         );
     }
+    // The flat varyings the fragment stage reads, and 0 for those it does not need.
+    let (slot, eye) = flat_varyings(key);
+    let mut with = String::new();
+    if slot {
+        with.push_str("o.instance = slot; ");
+    }
+    if eye {
+        with.push_str("o.eye = eye; ");
+    }
+    let _ = writeln!(
+        s,
+        "fn with_flat(out: VertexOutput, slot: u32, eye: u32) -> VertexOutput \
+         {{ var o = out; {with}return o; }}\n\
+         fn fragment_slot(in: VertexOutput) -> u32 {{ return {}; }}\n\
+         fn fragment_eye(in: VertexOutput) -> u32 {{ return {}; }}",
+        if slot { "in.instance" } else { "0u" },
+        if eye { "in.eye" } else { "0u" },
+    );
     if key.vertex_lighting {
         s.push_str(
             "fn surface_radiance(in: VertexOutput, front: bool, s: Surface, n: vec3<f32>, \
@@ -216,7 +256,7 @@ pub fn shader_source(key: &PipelineKey) -> String {
         s.push_str(
             "fn surface_radiance(in: VertexOutput, front: bool, s: Surface, n: vec3<f32>, \
              v: vec3<f32>, base: vec3<f32>) -> vec3<f32> {\n    \
-             return shade(SHADING_MODEL, s, n, v, in.position, in.instance);\n}\n",
+             return shade(SHADING_MODEL, s, n, v, in.position, fragment_slot(in));\n}\n",
         );
     }
     // The material numbers: the draw's uniform entry where its instances share one
@@ -322,6 +362,17 @@ pub fn shader_source(key: &PipelineKey) -> String {
             .replace(TANGENT_MARKER, "    @location(6) tangent: vec4<f32>,\n")
             .into();
     }
+    let mut flat = String::new();
+    if slot {
+        flat.push_str("    @location(4) @interpolate(flat) instance: u32,\n");
+    }
+    if eye {
+        flat.push_str("    @location(5) @interpolate(flat) eye: u32,\n");
+    }
+    if !flat.is_empty() {
+        flat.push_str(FLAT_MARKER);
+        mesh = mesh.replacen(FLAT_MARKER, &flat, 1).into();
+    }
     if key.vertex_lighting {
         mesh = mesh
             .replacen(VARYINGS_MARKER, VERTEX_LIGHTING_VARYINGS, 1)
@@ -411,6 +462,14 @@ mod tests {
                         key.shared_material
                     );
                     assert_eq!(src.contains("return instances[slot]"), !key.shared_material);
+                    // The flat varyings only where the fragment stage reads them.
+                    assert_eq!(src.contains("@interpolate(flat) eye"), key.multiview);
+                    assert_eq!(
+                        src.contains("@interpolate(flat) instance"),
+                        !key.shared_material
+                            || (!key.vertex_lighting && model != ShadingModel::Unlit),
+                        "{key:?}"
+                    );
                     assert_eq!(src.contains("base_color_texture: texture_2d"), key.textured);
                     assert_eq!(
                         src.contains("normal_map_texture: texture_2d"),
@@ -495,6 +554,13 @@ mod tests {
                     let key = general.with_light_set(kinds);
                     assert_eq!(key.light_set, kinds, "a lit model keeps its light set");
                     let src = validated_source(&key);
+                    // Sharing one material, a specialised pipeline reads no slot at all.
+                    let shared = validated_source(&key.with_shared_material(true));
+                    assert_eq!(
+                        shared.contains("@interpolate(flat) instance"),
+                        kinds.is_none() && rate == LightingRate::PerPixel,
+                        "{key:?}, shared"
+                    );
                     let mut names = vec!["instance_lights"];
                     if rate == LightingRate::PerVertex {
                         names.push("instance_vertex_lights");

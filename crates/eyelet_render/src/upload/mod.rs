@@ -172,24 +172,25 @@ pub(crate) struct SceneBuffers {
     pub tally: GpuBytes,
 }
 
-/// The buffers group 0 binds: views, lights, instances, light lists, the first lights, the
-/// draw materials.
-struct FrameBuffers<'a>([&'a wgpu::Buffer; 6]);
+/// The buffers group 0 binds.
+struct FrameBuffers<'a> {
+    views: &'a wgpu::Buffer,
+    lights: &'a wgpu::Buffer,
+    instances: &'a wgpu::Buffer,
+    light_lists: &'a wgpu::Buffer,
+    frame_lights: &'a wgpu::Buffer,
+    draw_materials: &'a wgpu::Buffer,
+}
 
-fn frame_group(
-    device: &wgpu::Device,
-    layouts: &Layouts,
-    FrameBuffers(
-        [
-            views,
-            lights,
-            instances,
-            light_lists,
-            frame_lights,
-            draw_materials,
-        ],
-    ): FrameBuffers,
-) -> wgpu::BindGroup {
+fn frame_group(device: &wgpu::Device, layouts: &Layouts, b: FrameBuffers) -> wgpu::BindGroup {
+    let FrameBuffers {
+        views,
+        lights,
+        instances,
+        light_lists,
+        frame_lights,
+        draw_materials,
+    } = b;
     device.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("eyelet frame"),
         layout: &layouts.frame,
@@ -275,14 +276,14 @@ impl SceneBuffers {
         let group = frame_group(
             device,
             layouts,
-            FrameBuffers([
-                &views,
-                &lights.buffer,
-                &instances.buffer,
-                &light_lists.buffer,
-                &frame_lights,
-                &draw_materials.buffer,
-            ]),
+            FrameBuffers {
+                views: &views,
+                lights: &lights.buffer,
+                instances: &instances.buffer,
+                light_lists: &light_lists.buffer,
+                frame_lights: &frame_lights,
+                draw_materials: &draw_materials.buffer,
+            },
         );
         Self {
             meshes: HashMap::new(),
@@ -432,14 +433,14 @@ impl SceneBuffers {
         self.frame_group = frame_group(
             &ctx.device,
             layouts,
-            FrameBuffers([
-                &self.views,
-                &self.lights.buffer,
-                &self.instances.buffer,
-                &self.light_lists.buffer,
-                &self.frame_lights,
-                &self.draw_materials.buffer,
-            ]),
+            FrameBuffers {
+                views: &self.views,
+                lights: &self.lights.buffer,
+                instances: &self.instances.buffer,
+                light_lists: &self.light_lists.buffer,
+                frame_lights: &self.frame_lights,
+                draw_materials: &self.draw_materials.buffer,
+            },
         );
     }
 }
