@@ -140,18 +140,6 @@ fn light_lists(scene: &TestScene) -> Vec<Vec<u32>> {
         .collect()
 }
 
-fn check_against_reference(scene: &TestScene, images: &[eyelet_render::EyeImage; 2]) {
-    let reference = reference(scene, SIZE);
-    for eye in 0..2 {
-        let c = compare_eye(&images[eye], &reference[eye]);
-        assert!(
-            c.psnr_db >= MIN_PSNR_DB,
-            "{} eye {eye}: expected >= {MIN_PSNR_DB} dB against the reference, got {c:?}",
-            scene.name
-        );
-    }
-}
-
 #[test]
 fn a_draw_walks_different_light_lists_and_is_specialised_for_a_first_light_alone() {
     let (mut s, first) = row_with_a_near_light();
@@ -166,7 +154,7 @@ fn a_draw_walks_different_light_lists_and_is_specialised_for_a_first_light_alone
         [false],
         "the one draw should walk its instances' lists"
     );
-    check_against_reference(&s, &images);
+    check_against_reference(&s, &images, MIN_PSNR_DB);
 
     // The near cube moved out of the point light's reach: every cube is lit by the sun
     // alone, the frame's first light, so the draw is specialised for it (the point light,
@@ -186,7 +174,7 @@ fn a_draw_walks_different_light_lists_and_is_specialised_for_a_first_light_alone
         [true],
         "lists of light 0 only are the frame's first light"
     );
-    check_against_reference(&s, &images);
+    check_against_reference(&s, &images, MIN_PSNR_DB);
     let (general, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
     for eye in 0..2 {
         let max = max_difference(&images[eye].rgba8, &general[eye].rgba8);
@@ -232,7 +220,7 @@ fn the_light_set_choice_follows_items_that_move_in_and_out_of_reach() {
     };
     let (images, keys) = frame(&s, &mut r);
     assert_eq!(keys, [Some(2)], "every cube is lit by both lights");
-    check_against_reference(&s, &images);
+    check_against_reference(&s, &images, MIN_PSNR_DB);
     // The first cube leaves the point light's 30 m: the same renderer, a frame later.
     s.world
         .entity_mut(first)
@@ -240,7 +228,7 @@ fn the_light_set_choice_follows_items_that_move_in_and_out_of_reach() {
     s.update();
     let (images, keys) = frame(&s, &mut r);
     assert_eq!(keys, [None], "one cube has lost the point light");
-    check_against_reference(&s, &images);
+    check_against_reference(&s, &images, MIN_PSNR_DB);
     // ... and comes back.
     s.world
         .entity_mut(first)
@@ -248,5 +236,5 @@ fn the_light_set_choice_follows_items_that_move_in_and_out_of_reach() {
     s.update();
     let (images, keys) = frame(&s, &mut r);
     assert_eq!(keys, [Some(2)], "every cube is lit by both lights again");
-    check_against_reference(&s, &images);
+    check_against_reference(&s, &images, MIN_PSNR_DB);
 }

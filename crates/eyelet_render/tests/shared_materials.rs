@@ -52,18 +52,6 @@ fn assert_same(what: &str, a: &[EyeImage; 2], b: &[EyeImage; 2]) {
     }
 }
 
-fn check_against_reference(scene: &TestScene, images: &[EyeImage; 2]) {
-    let reference = reference(scene, SIZE);
-    for eye in 0..2 {
-        let c = compare_eye(&images[eye], &reference[eye]);
-        assert!(
-            c.psnr_db >= MIN_PSNR_DB,
-            "{} eye {eye}: expected >= {MIN_PSNR_DB} dB against the reference, got {c:?}",
-            scene.name
-        );
-    }
-}
-
 #[test]
 fn shared_material_draws_match_the_per_instance_read_exactly() {
     let mut scenes = test_scenes::accuracy_scenes();
@@ -132,7 +120,7 @@ fn a_draw_of_two_materials_reads_each_instance_slot() {
         [false],
         "one draw of two materials reads each instance's slot"
     );
-    check_against_reference(&s, &on);
+    check_against_reference(&s, &on, MIN_PSNR_DB);
     let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
     assert_same("two materials, setting on and off", &on, &off);
 }
@@ -155,7 +143,7 @@ fn the_shared_material_choice_follows_material_edits() {
             &images,
             &fresh,
         );
-        check_against_reference(s, &images);
+        check_against_reference(s, &images, MIN_PSNR_DB);
         shared_draws(&r)
     };
     assert_eq!(
@@ -232,7 +220,7 @@ fn many_shared_draws_each_read_their_own_entry() {
         [true],
         "every draw reads its one material"
     );
-    check_against_reference(&s, &on);
+    check_against_reference(&s, &on, MIN_PSNR_DB);
     let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
     assert_same("twenty shared draws, setting on and off", &on, &off);
 }

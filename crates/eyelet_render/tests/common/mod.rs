@@ -107,3 +107,17 @@ pub fn is_gl() -> bool {
 pub fn blinn(kd: Vec3) -> Material {
     Material::new(ShadingModel::BlinnPhong, kd)
 }
+
+/// Fails unless both eyes of `images` match the reference render of `scene` at `min_db` or
+/// better, naming the scene, the eye and the comparison.
+pub fn check_against_reference(scene: &TestScene, images: &[EyeImage; 2], min_db: f64) {
+    let reference = reference(scene, SIZE);
+    for eye in 0..2 {
+        let c = compare_eye(&images[eye], &reference[eye]);
+        assert!(
+            c.psnr_db >= min_db,
+            "{} eye {eye}: expected >= {min_db} dB against the reference, got {c:?}",
+            scene.name
+        );
+    }
+}
