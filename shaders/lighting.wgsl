@@ -43,8 +43,6 @@ struct Light {
 };
 
 struct Lights {
-    // La (linear); w unused.
-    ambient: vec4<f32>,
     // x: the number of lights; y: the words per instance slot in `light_lists`.
     count_stride: vec4<u32>,
     lights: array<Light>,

@@ -1,5 +1,5 @@
-//! Where lights are packed: one per-frame light array (a header with the ambient term, the
-//! count and the light-list stride, then every gathered light, its kind as a number), read
+//! Where lights are packed: one per-frame light array (a header with the count and the
+//! light-list stride, then every gathered light, its kind as a number), read
 //! by the fragment stage from a read-only storage buffer that grows with the scene; and per
 //! instance slot a light list (a count, then indices into the array) in a buffer of its own.
 //!
@@ -33,12 +33,11 @@ pub(crate) struct GpuLight {
     pub kind: [u32; 4],
 }
 
-/// The header before the lights: `La`, the count and the stride of the light lists.
+/// The header before the lights: the count and the stride of the light lists (the ambient
+/// term is in [`FrameLights`], which every pipeline reads).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub(crate) struct LightsHeader {
-    /// Ambient `La` (linear), `w` unused.
-    pub ambient: [f32; 4],
     /// `x`: the number of lights; `y`: the words per instance slot in the light-list buffer.
     pub count_stride: [u32; 4],
 }
@@ -95,7 +94,6 @@ pub(crate) fn gpu_light(l: &Light) -> GpuLight {
 /// `stride` in words) and every light.
 pub(crate) fn pack(frame: &GatheredFrame, stride: u32, bytes: &mut Vec<u8>) {
     let header = LightsHeader {
-        ambient: frame.ambient.as_vec3().extend(0.0).to_array(),
         count_stride: [frame.lights.len() as u32, stride, 0, 0],
     };
     bytes.clear();
@@ -154,7 +152,7 @@ mod tests {
     #[test]
     fn layouts_are_std430_sized() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 64);
-        assert_eq!(std::mem::size_of::<LightsHeader>(), 32);
+        assert_eq!(std::mem::size_of::<LightsHeader>(), 16);
         assert_eq!(FRAME_LIGHTS_SIZE, 16 + 64 * crate::LightSet::MAX as u64);
     }
 
