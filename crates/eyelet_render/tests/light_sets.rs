@@ -32,8 +32,7 @@ fn render_keys(
     scene: &TestScene,
     settings: RendererSettings,
 ) -> ([eyelet_render::EyeImage; 2], Vec<bool>) {
-    let (r, eyes) = render_with(scene, settings, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
-    let images = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+    let (r, images) = render_images(scene, settings);
     let specialised = r
         .pipeline_keys()
         .iter()

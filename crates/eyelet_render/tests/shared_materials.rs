@@ -36,20 +36,8 @@ fn shared_draws(r: &Renderer) -> Vec<bool> {
 
 /// Renders `scene` with a fresh renderer: its images and [`shared_draws`].
 fn render_keys(scene: &TestScene, settings: RendererSettings) -> ([EyeImage; 2], Vec<bool>) {
-    let (r, eyes) = render_with(scene, settings, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
-    let images = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+    let (r, images) = render_images(scene, settings);
     (images, shared_draws(&r))
-}
-
-/// Fails with both eyes' largest difference unless `a` and `b` are the same, pixel for pixel.
-fn assert_same(what: &str, a: &[EyeImage; 2], b: &[EyeImage; 2]) {
-    for eye in 0..2 {
-        let max = max_difference(&a[eye].rgba8, &b[eye].rgba8);
-        assert_eq!(
-            max, 0,
-            "{what}, eye {eye}: expected the same image, max difference {max}/255"
-        );
-    }
 }
 
 #[test]
@@ -122,7 +110,7 @@ fn a_draw_of_two_materials_reads_each_instance_slot() {
     );
     check_against_reference(&s, &on, MIN_PSNR_DB);
     let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
-    assert_same("two materials, setting on and off", &on, &off);
+    assert_same_images("two materials, setting on and off", &on, &off);
 }
 
 #[test]
@@ -138,7 +126,7 @@ fn the_shared_material_choice_follows_material_edits() {
             .expect("render");
         let images = eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback");
         let (fresh, _) = render_keys(s, settings(true, LightingRate::PerPixel));
-        assert_same(
+        assert_same_images(
             &format!("{what}: kept against fresh renderer"),
             &images,
             &fresh,
@@ -177,6 +165,21 @@ fn the_shared_material_choice_follows_material_edits() {
     s.update();
     assert_eq!(frame(&s, "material edited"), [true], "one material, edited");
 
+    // Only its numbers change, and the same gathered frame is drawn again (its stamps and
+    // draw order stand): the material store's stamp alone tells the renderer to rewrite the
+    // draw's entry.
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(m[0], |mat| {
+            mat.base_color = glam::Vec4::new(0.9, 0.2, 0.6, 1.0)
+        })
+        .expect("material edit");
+    assert_eq!(
+        frame(&s, "numbers edited, same frame"),
+        [true],
+        "one material, its numbers edited"
+    );
+
     // Every cube moves: the choice stands without being made again.
     for &c in &cubes {
         let mut e = s.world.entity_mut(c);
@@ -207,13 +210,7 @@ fn many_shared_draws_each_read_their_own_entry() {
     }
     s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
     s.update();
-    let (r, eyes) = render_with(
-        &s,
-        settings(true, LightingRate::PerPixel),
-        SIZE,
-        wgpu::TextureFormat::Rgba8UnormSrgb,
-    );
-    let on = eyelet_render::read_eyes(ctx(), &eyes.texture).expect("readback");
+    let (r, on) = render_images(&s, settings(true, LightingRate::PerPixel));
     assert_eq!(r.stats().batches, 20, "a draw per mesh");
     assert_eq!(
         shared_draws(&r),
@@ -222,5 +219,5 @@ fn many_shared_draws_each_read_their_own_entry() {
     );
     check_against_reference(&s, &on, MIN_PSNR_DB);
     let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
-    assert_same("twenty shared draws, setting on and off", &on, &off);
+    assert_same_images("twenty shared draws, setting on and off", &on, &off);
 }

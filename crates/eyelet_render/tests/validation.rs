@@ -7,7 +7,6 @@ mod common;
 use common::*;
 use eyelet_render::{EyeTargets, EyeTextures, RenderError, Renderer, RendererSettings};
 use eyelet_scene::ShadingModel;
-use eyelet_testkit::compare::max_difference;
 use eyelet_testkit::scenes as test_scenes;
 use glam::{DVec3, Vec3};
 
@@ -25,13 +24,7 @@ fn a_nan_intensity_light_renders_as_the_scene_without_it_not_black() {
         stats.lights, 2,
         "expected the NaN light left out of the array"
     );
-    for eye in 0..2 {
-        let d = max_difference(&with[eye].rgba8, &without[eye].rgba8);
-        assert_eq!(
-            d, 0,
-            "eye {eye}: expected the image without the NaN light, got one {d}/255 away"
-        );
-    }
+    assert_same_images("with a NaN light against without it", &with, &without);
 }
 
 #[test]

@@ -46,11 +46,29 @@ pub fn render_with(
     (renderer, eyes)
 }
 
-/// Both eyes of `scene` as sRGB8, with the frame's stats.
-pub fn render_srgb(scene: &TestScene, settings: RendererSettings) -> ([EyeImage; 2], FrameStats) {
+/// Both eyes of `scene` as sRGB8, and the renderer that drew them (its stats and keys).
+pub fn render_images(scene: &TestScene, settings: RendererSettings) -> (Renderer, [EyeImage; 2]) {
     let (r, eyes) = render_with(scene, settings, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
     let images = read_eyes(ctx(), &eyes.texture).expect("readback");
+    (r, images)
+}
+
+/// Both eyes of `scene` as sRGB8, with the frame's stats.
+pub fn render_srgb(scene: &TestScene, settings: RendererSettings) -> ([EyeImage; 2], FrameStats) {
+    let (r, images) = render_images(scene, settings);
     (images, r.stats().clone())
+}
+
+/// Fails with both eyes' largest difference unless `a` and `b` are the same, pixel for
+/// pixel; `what` names the comparison.
+pub fn assert_same_images(what: &str, a: &[EyeImage; 2], b: &[EyeImage; 2]) {
+    for eye in 0..2 {
+        let max = eyelet_testkit::compare::max_difference(&a[eye].rgba8, &b[eye].rgba8);
+        assert_eq!(
+            max, 0,
+            "{what}, eye {eye}: expected the same image, max difference {max}/255"
+        );
+    }
 }
 
 /// Both eyes of `scene` rendered into an `Rgba16Float` target.
