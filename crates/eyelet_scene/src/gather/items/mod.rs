@@ -21,16 +21,18 @@
 //! metres or turned [`TURN_SLACK`] since: a moving scene does not re-sort every frame.
 //! Blended items are exact every frame (back to front decides what is seen).
 
+mod build;
+mod moved;
+
 use std::ops::Range;
 
 use bevy_ecs::entity::{Entity, EntityHashSet};
-use glam::{DMat3, DVec3};
+use glam::DVec3;
 
-use super::{DrawFeatures, DrawItem, DrawMaps, DrawPass, GatheredFrame, GatheredLight};
-use crate::light_lists::build_list;
+use super::{DrawItem, DrawPass, GatheredFrame};
 use crate::{
-    AlphaMode, Assets, GlobalTransform, InstanceSlots, Material, Material3d, Mesh, Mesh3d,
-    ViewVisibility, WorldBounds, same_draw,
+    Assets, GlobalTransform, InstanceSlots, Material, Material3d, Mesh, Mesh3d, ViewVisibility,
+    WorldBounds, same_draw,
 };
 
 /// How far (metres, along the head's view direction) an opaque or masked item may move
@@ -301,97 +303,6 @@ impl ItemMemory {
         }
     }
 
-    /// The fast path of [`visit`](Self::visit) for an entity whose item exists and that
-    /// still draws the same mesh with the same material, visible: only what its placement
-    /// decides is brought up to date in place (the matrices, the mirroring, the sort depth
-    /// and the light list). Everything else an item holds comes from the mesh and material
-    /// assets, and the stores have not changed since the item was built (a change to either
-    /// rebuilds every item), so it would be built again exactly as it is. `None` when the
-    /// entity does not qualify (the full path then decides).
-    fn moved(
-        &mut self,
-        frame: &mut GatheredFrame,
-        ctx: &Ctx,
-        (_, mesh3d, material3d, global, bounds, visible): &ItemData,
-        p: usize,
-        stamp: u64,
-    ) -> Option<Changed> {
-        let old = &frame.items[p];
-        if !visible.0 || old.mesh != mesh3d.0 || old.material != material3d.0 {
-            return None;
-        }
-        // A list as long as the lights is all of them, in index order: the list every item
-        // gets when all reach, so it stands (the lights are as when it was built: a change
-        // to them rebuilds every item).
-        let keep_list = ctx.all_reach && old.lights.len() == frame.lights.len();
-        let cut = if keep_list {
-            0
-        } else {
-            self.list.clear();
-            match build_list(
-                &frame.lights,
-                bounds,
-                ctx.cap,
-                &mut self.list,
-                &mut self.ranked,
-            ) {
-                // A cut list may name a light not yet reported: the full path reports it.
-                Some((i, _)) if !self.reported_cut.contains(&frame.lights[i as usize].entity) => {
-                    return None;
-                }
-                Some((_, n)) => n,
-                None => 0,
-            }
-        };
-        let world_from_local = global.affine();
-        // A move that kept the linear part (a translation: the common case) keeps the
-        // mirroring, a function of it alone.
-        let linear_kept = same_bits(&old.world_from_local.matrix3, &world_from_local.matrix3);
-        let mirrored = if linear_kept {
-            old.features.mirrored
-        } else {
-            global.is_mirrored()
-        };
-        let blended = old.features.pass == DrawPass::Blend;
-        let same_run = old.features.mirrored == mirrored;
-        let view_depth = sort_depth(
-            old,
-            (bounds.center - ctx.head).dot(ctx.forward),
-            same_run && !blended,
-        );
-        let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
-        let list_changed = !keep_list && !same_list(frame.lights_of(old), &self.list);
-        let content = list_changed
-            || old.world_from_local != world_from_local
-            || !same_run
-            || old.view_depth != view_depth;
-        if list_changed {
-            let old_range = old.lights.clone();
-            let lights = place(
-                &mut frame.light_indices,
-                Some(old_range),
-                &self.list,
-                &mut self.garbage,
-            );
-            frame.items[p].lights = lights;
-        }
-        let item = &mut frame.items[p];
-        item.world_from_local = world_from_local;
-        item.features.mirrored = mirrored;
-        item.view_depth = view_depth;
-        frame.lights_cut = frame.lights_cut - self.cuts[p] + cut;
-        self.cuts[p] = cut;
-        if content {
-            frame.item_stamps[p] = stamp;
-        }
-        Some(Changed {
-            content,
-            order,
-            lists: list_changed,
-            materials: false,
-        })
-    }
-
     /// Recomputes the blended items' depths (exact every frame the head moves): `bounds`
     /// looks up an entity's bounds.
     pub fn refresh_blended(
@@ -434,124 +345,6 @@ impl ItemMemory {
         std::mem::swap(out, &mut frame.light_indices);
         self.garbage = 0;
     }
-
-    /// The item of one entity (its light list in `self.list`) and how many light-list
-    /// entries were cut from it; `None` when it is not drawn (hidden, out of view, or an
-    /// asset it names is gone, which is reported once).
-    fn build(
-        &mut self,
-        ctx: &Ctx,
-        lights: &[GatheredLight],
-        (entity, mesh3d, material3d, global, bounds, visible): ItemData,
-        slot: u32,
-    ) -> Option<(DrawItem, u32)> {
-        let (Some(mesh), Some(material)) =
-            (ctx.meshes.get(mesh3d.0), ctx.materials.get(material3d.0))
-        else {
-            // Not drawn, but never silently: said once while it lasts.
-            if self.reported_missing.insert(entity) {
-                tracing::warn!(
-                    ?entity,
-                    "not drawn: its {} was removed from the asset store",
-                    if ctx.meshes.contains(mesh3d.0) {
-                        "material"
-                    } else {
-                        "mesh"
-                    }
-                );
-            }
-            return None;
-        };
-        if !self.reported_missing.is_empty() {
-            self.reported_missing.remove(&entity);
-        }
-        if !visible.0 {
-            return None;
-        }
-        self.list.clear();
-        let mut cut_count = 0;
-        if let Some((i, n)) = build_list(lights, bounds, ctx.cap, &mut self.list, &mut self.ranked)
-        {
-            cut_count = n;
-            let light = lights[i as usize].entity;
-            if self.reported_cut.insert(light) {
-                tracing::warn!(
-                    ?light,
-                    item = ?entity,
-                    cap = ctx.cap,
-                    "a light was left out of an item's light list: more than \
-                     MaxLightsPerItem lights reach it and this one is among the least significant"
-                );
-            }
-        }
-        let world_from_local = global.affine();
-        let mirrored = global.is_mirrored();
-        let has_uvs = mesh.uvs().is_some();
-        let texture = material.base_color_texture.filter(|_| has_uvs);
-        let normal_usable = has_uvs && mesh.tangents().is_some();
-        if material.normal_texture.is_some()
-            && !normal_usable
-            && self.reported_unmapped.insert(entity)
-        {
-            tracing::warn!(
-                ?entity,
-                "its material's normal map is not drawn: the mesh has no UVs or no tangents \
-                 (Mesh::with_tangents or Mesh::with_generated_tangents)"
-            );
-        }
-        let maps = DrawMaps {
-            normal: material.normal_texture.filter(|_| normal_usable),
-            occlusion: material.occlusion_texture.filter(|_| has_uvs),
-            emissive: material.emissive_texture.filter(|_| has_uvs),
-        };
-        let (pass, alpha_cutoff) = match material.alpha_mode {
-            AlphaMode::Opaque => (DrawPass::Opaque, 0.0),
-            AlphaMode::Mask(c) => (DrawPass::Mask, c),
-            AlphaMode::Blend => (DrawPass::Blend, 0.0),
-        };
-        let item = DrawItem {
-            entity,
-            slot,
-            mesh: mesh3d.0,
-            material: material3d.0,
-            texture,
-            maps,
-            features: DrawFeatures {
-                pass,
-                model: material.model,
-                textured: texture.is_some(),
-                vertex_colors: mesh.colors().is_some(),
-                double_sided: material.double_sided,
-                mirrored,
-                normal_mapped: maps.normal.is_some(),
-                occlusion_mapped: maps.occlusion.is_some(),
-                emissive_mapped: maps.emissive.is_some(),
-            },
-            alpha_cutoff,
-            world_from_local,
-            view_depth: (bounds.center - ctx.head).dot(ctx.forward),
-            lights: 0..0,
-        };
-        Some((item, cut_count))
-    }
-}
-
-/// Whether two matrices hold the same bits (so anything computed from one holds for the
-/// other: unlike `==`, `-0.0` and `0.0` differ and a NaN equals itself).
-fn same_bits(a: &DMat3, b: &DMat3) -> bool {
-    let (a, b) = (a.to_cols_array(), b.to_cols_array());
-    // Without short-circuits (an array comparison would call `memcmp`).
-    let mut same = true;
-    for (x, y) in a.iter().zip(&b) {
-        same &= x.to_bits() == y.to_bits();
-    }
-    same
-}
-
-/// `a == b` for the short light lists, element by element (a slice comparison calls
-/// `memcmp`, which costs more than the few entries it compares).
-fn same_list(a: &[u32], b: &[u32]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y)
 }
 
 fn old_is_blended(item: &DrawItem) -> bool {
