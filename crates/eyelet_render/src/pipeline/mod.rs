@@ -1,7 +1,7 @@
 //! Pipelines, cached by a [`PipelineKey`] of structural features; light kinds and counts
 //! are data, except in pipelines specialised for a draw lit by all of the frame's lights
 //! ([`LightSet`]). The WGSL is `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl`
-//! behind a short prelude written from the key (`source.rs`).
+//! behind a short prelude written from the key (`source/`).
 
 mod light_set;
 mod source;
