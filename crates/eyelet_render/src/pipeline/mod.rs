@@ -3,9 +3,11 @@
 //! ([`LightSet`]). The WGSL is `shaders/mesh.wgsl`, `lighting.wgsl` and `fragment.wgsl`
 //! behind a short prelude written from the key (`source/`).
 
+mod layouts;
 mod light_set;
 mod source;
 
+pub(crate) use layouts::Layouts;
 pub use light_set::LightSet;
 pub use source::shader_source;
 #[cfg(test)]
@@ -17,9 +19,8 @@ use std::num::NonZeroU32;
 use eyelet_scene::{DrawFeatures, DrawPass, LightingRate, ShadingModel};
 
 use crate::GpuContext;
-use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::targets::DEPTH_FORMAT;
-use crate::upload::{INSTANCE_SIZE, PLACEMENT_SIZE, VIEWS_SIZE};
+use crate::upload::PLACEMENT_SIZE;
 
 /// What a pipeline depends on: the structural features of a draw and of the pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -148,156 +149,6 @@ impl PipelineKey {
     }
 }
 
-/// The bind group layouts every pipeline shares.
-pub(crate) struct Layouts {
-    /// Group 0: views (dynamic offset), lights, instances (material numbers), light lists,
-    /// the frame's first lights and ambient (uniform), the draw's shared material (uniform,
-    /// dynamic offset).
-    pub frame: wgpu::BindGroupLayout,
-    /// Group 1: the base-colour texture and its sampler (textured pipelines only).
-    pub texture: wgpu::BindGroupLayout,
-    /// Group 2: the normal, occlusion and emissive maps, each texture then sampler (bindings
-    /// 0–5), in pipelines whose key has any; a shader declares only the maps its key has.
-    pub maps: wgpu::BindGroupLayout,
-    untextured: wgpu::PipelineLayout,
-    textured: wgpu::PipelineLayout,
-    /// With group 2, without and with group 1.
-    mapped: wgpu::PipelineLayout,
-    textured_mapped: wgpu::PipelineLayout,
-}
-
-fn entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    ty: wgpu::BindingType,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty,
-        count: None,
-    }
-}
-
-impl Layouts {
-    pub fn new(device: &wgpu::Device) -> Self {
-        let vf = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
-        let storage = |size: u64| wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(size),
-        };
-        let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("eyelet frame"),
-            entries: &[
-                entry(
-                    0,
-                    vf,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: true,
-                        min_binding_size: wgpu::BufferSize::new(VIEWS_SIZE),
-                    },
-                ),
-                // Lights and light lists: the vertex stage reads them in per-vertex pipelines.
-                entry(1, vf, storage(LIGHTS_MIN_SIZE)),
-                entry(2, vf, storage(INSTANCE_SIZE)),
-                // (Binding 3, the draw-order list, is gone: placements are vertex attributes.)
-                entry(4, vf, storage(4)),
-                // The frame's first lights and the ambient term, where every pipeline reads
-                // the ambient and a specialised one its lights (one load each, not a gather).
-                entry(
-                    5,
-                    vf,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: wgpu::BufferSize::new(FRAME_LIGHTS_SIZE),
-                    },
-                ),
-                // A shared-material draw's material numbers, at the draw's offset.
-                entry(
-                    6,
-                    vf,
-                    wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: true,
-                        min_binding_size: wgpu::BufferSize::new(INSTANCE_SIZE),
-                    },
-                ),
-            ],
-        });
-        let texture = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("eyelet base colour texture"),
-            entries: &[
-                entry(
-                    0,
-                    wgpu::ShaderStages::FRAGMENT,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                ),
-                entry(
-                    1,
-                    wgpu::ShaderStages::FRAGMENT,
-                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                ),
-            ],
-        });
-        let texture_entry = |binding: u32| {
-            entry(
-                binding,
-                wgpu::ShaderStages::FRAGMENT,
-                wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-            )
-        };
-        let sampler_entry = |binding: u32| {
-            entry(
-                binding,
-                wgpu::ShaderStages::FRAGMENT,
-                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            )
-        };
-        let maps = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("eyelet material maps"),
-            entries: &[
-                texture_entry(0),
-                sampler_entry(1),
-                texture_entry(2),
-                sampler_entry(3),
-                texture_entry(4),
-                sampler_entry(5),
-            ],
-        });
-        let layout = |groups: &[Option<&wgpu::BindGroupLayout>]| {
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("eyelet mesh"),
-                bind_group_layouts: groups,
-                immediate_size: 0,
-            })
-        };
-        let untextured = layout(&[Some(&frame)]);
-        let textured = layout(&[Some(&frame), Some(&texture)]);
-        let mapped = layout(&[Some(&frame), None, Some(&maps)]);
-        let textured_mapped = layout(&[Some(&frame), Some(&texture), Some(&maps)]);
-        Self {
-            frame,
-            texture,
-            maps,
-            untextured,
-            textured,
-            mapped,
-            textured_mapped,
-        }
-    }
-}
-
 const fn attribute(location: u32, format: wgpu::VertexFormat) -> [wgpu::VertexAttribute; 1] {
     [wgpu::VertexAttribute {
         format,
@@ -352,12 +203,7 @@ fn create(device: &wgpu::Device, layouts: &Layouts, key: &PipelineKey) -> wgpu::
     let blend = key.pass == DrawPass::Blend;
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("eyelet mesh"),
-        layout: Some(match (key.textured, key.has_maps()) {
-            (false, false) => &layouts.untextured,
-            (true, false) => &layouts.textured,
-            (false, true) => &layouts.mapped,
-            (true, true) => &layouts.textured_mapped,
-        }),
+        layout: Some(layouts.pipeline(key.textured, key.has_maps())),
         vertex: wgpu::VertexState {
             module: &module,
             entry_point: Some("vs_main"),
