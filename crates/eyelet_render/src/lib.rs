@@ -24,6 +24,7 @@
 mod batch;
 mod device;
 mod encode;
+mod error;
 mod hidden_area;
 mod lights;
 mod pipeline;
@@ -31,6 +32,7 @@ mod preset;
 mod probe;
 mod readback;
 mod resolve;
+mod settings;
 mod stats;
 mod submit;
 mod targets;
@@ -41,51 +43,17 @@ use std::time::Instant;
 
 pub use eyelet_scene::LightingRate;
 use eyelet_scene::{GatheredFrame, SceneAssets};
-use glam::DVec4;
 
 pub use device::{Capabilities, GpuContext, SOFTWARE_MALLOC_TUNABLE, suggests_malloc_tunable};
+pub use error::RenderError;
 pub use pipeline::{LightSet, PipelineKey, shader_source};
 pub use preset::{Preset, UnknownPreset};
 pub use readback::{EyeImage, EyeImageF32, read_eyes, read_eyes_f32};
+pub use settings::{RendererSettings, StereoMode};
 pub use stats::{CpuParts, FrameStats, STATS_KEYS};
 pub use submit::GpuTimer;
 pub use targets::{DEPTH_FORMAT, DepthTargets, EyeTargets, EyeTextures, check_target_format};
 pub use upload::{GpuBytes, INSTANCE_SIZE, PLACEMENT_SIZE};
-
-/// Why the renderer could not set up or draw a frame.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RenderError {
-    /// No GPU adapter on the requested backends.
-    #[error(
-        "no GPU adapter found (backends {backends}): install a Vulkan driver \
-         (`apt-get install mesa-vulkan-drivers` gives the lavapipe software adapter) \
-         or run with WGPU_BACKEND=gl for llvmpipe through EGL"
-    )]
-    NoAdapter {
-        /// The backends that were searched.
-        backends: String,
-    },
-    /// The adapter refused the device request.
-    #[error("the adapter refused the device: {0}")]
-    RequestDevice(String),
-    /// The eye targets cannot be drawn into.
-    #[error("invalid eye targets: {0}")]
-    InvalidTargets(String),
-    /// The gathered frame cannot be drawn (its shape: the number of views).
-    #[error("invalid frame: {0}")]
-    InvalidFrame(String),
-    /// A value of the gathered frame has no meaning: a NaN or infinite ambient or exposure,
-    /// an eye pose that is not finite, an invalid field of view or near plane
-    /// ([`GatheredFrame::validate`]). Nothing is drawn.
-    #[error("invalid frame: {0}")]
-    Frame(#[from] eyelet_scene::FrameError),
-    /// The device reported a validation, out-of-memory or lost-device error.
-    #[error("GPU error: {0}")]
-    Gpu(String),
-    /// Reading an image back failed.
-    #[error("readback failed: {0}")]
-    Readback(String),
-}
 
 /// Scene bytes one frame uploaded, by kind.
 #[derive(Clone, Copy, Debug, Default)]
@@ -106,70 +74,6 @@ impl Uploaded {
             + self.instances.light_lists
             + self.lights
             + self.hidden
-    }
-}
-
-/// How the two eyes are drawn.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum StereoMode {
-    /// One multiview pass where the device has it, else one pass per eye.
-    #[default]
-    Auto,
-    /// One pass per eye layer even where multiview is available (for comparisons).
-    TwoPass,
-    /// One multiview pass wherever the device has the feature, even where the driver failed
-    /// the multiview probe ([`Capabilities::multiview_broken`]); for tests.
-    ForceMultiview,
-}
-
-/// How the renderer draws.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RendererSettings {
-    /// The colour the eye targets are cleared to, linear RGBA.
-    pub clear_color: DVec4,
-    /// Samples per pixel: 1, or 4 for 4× MSAA resolved into the targets.
-    pub sample_count: u32,
-    /// Multiview or one pass per eye.
-    pub stereo: StereoMode,
-    /// Block after submit until the GPU has finished (headless runs, exact GPU times).
-    pub wait_for_gpu: bool,
-    /// Sample textures through their mipmap chain as their sampler's `mipmap_filter` says
-    /// (trilinear by default). `false` uploads and samples level 0 only, so minified
-    /// textures alias but use a quarter less texture memory. A change re-uploads the
-    /// textures on the next frame.
-    pub mipmaps: bool,
-    /// Per-pixel lighting (exact) or per-vertex (Gouraud: lit in the vertex stage,
-    /// interpolated; `shaders/vertex_lighting.wgsl`). The reference renders either
-    /// (`eyelet_reference::RenderSettings::lighting`).
-    pub lighting: LightingRate,
-    /// Draws whose instances are all lit by the frame's first lights `0..n` and no others
-    /// (`n` at most [`LightSet::MAX`]: every light of the frame, or those of them that reach
-    /// the draw where the others reach none of it) use pipelines specialised for those
-    /// lights: no per-instance
-    /// light list, each light's kind a constant. The same equations in the same order, so
-    /// the image is the same; the cost is a pipeline built the first time a draw meets a
-    /// new set of light kinds. `false`: every draw walks its instances' light lists, and a
-    /// light that comes or goes never builds a pipeline.
-    pub specialise_lights: bool,
-    /// Draws whose instances all have the same material (and alpha cutoff) read its
-    /// numbers once for the draw, from a uniform entry bound at the draw's dynamic offset,
-    /// instead of per fragment from each instance's slot in the storage buffer. The same
-    /// numbers, so the same image. `false`: every draw reads each instance's slot.
-    pub share_materials: bool,
-}
-
-impl Default for RendererSettings {
-    fn default() -> Self {
-        Self {
-            clear_color: DVec4::new(0.0, 0.0, 0.0, 1.0),
-            sample_count: 1,
-            stereo: StereoMode::Auto,
-            wait_for_gpu: true,
-            mipmaps: true,
-            lighting: LightingRate::PerPixel,
-            specialise_lights: true,
-            share_materials: true,
-        }
     }
 }
 
