@@ -93,6 +93,7 @@ const NONE: u32 = u32::MAX;
 
 /// The sort depth an item keeps: its old one while it moved less than [`DEPTH_SLACK`] and
 /// `may_keep` (the same run, not blended), else `depth`.
+#[inline]
 fn sort_depth(old: &DrawItem, depth: f64, may_keep: bool) -> f64 {
     if may_keep && (depth - old.view_depth).abs() <= DEPTH_SLACK {
         old.view_depth
@@ -352,6 +353,7 @@ fn old_is_blended(item: &DrawItem) -> bool {
 }
 
 /// Puts `list` into `indices`: over the item's old range where it fits, else at the end.
+#[inline]
 fn place(
     indices: &mut Vec<u32>,
     old: Option<Range<u32>>,

@@ -103,6 +103,7 @@ impl ItemMemory {
 
 /// Whether two matrices hold the same bits (so anything computed from one holds for the
 /// other: unlike `==`, `-0.0` and `0.0` differ and a NaN equals itself).
+#[inline]
 fn same_bits(a: &DMat3, b: &DMat3) -> bool {
     let (a, b) = (a.to_cols_array(), b.to_cols_array());
     // Without short-circuits (an array comparison would call `memcmp`).
@@ -115,6 +116,7 @@ fn same_bits(a: &DMat3, b: &DMat3) -> bool {
 
 /// `a == b` for the short light lists, element by element (a slice comparison calls
 /// `memcmp`, which costs more than the few entries it compares).
+#[inline]
 fn same_list(a: &[u32], b: &[u32]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x == y)
 }
