@@ -226,6 +226,22 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
+    // The memory's speed at the start and the end, beside the absolute CPU marks.
+    let memory = parse_csv(&dir.join("scale_memory.csv"));
+    assert_eq!(
+        column(&memory, "when").collect::<Vec<_>>(),
+        ["start", "end"],
+        "{memory:?}"
+    );
+    for x in column(&memory, "latency_ns").chain(column(&memory, "copy_gb_s")) {
+        let x: f64 = x.parse().unwrap();
+        assert!(x > 0.0 && x.is_finite(), "memory speed {x} in {memory:?}");
+    }
+    assert!(
+        scale.context.contains("ns per random read"),
+        "the run's context quotes the memory's speed: {}",
+        scale.context
+    );
     assert!(
         scale
             .marks

@@ -23,6 +23,7 @@ pub mod ab;
 mod alloc;
 mod cli;
 pub mod floor;
+mod memory;
 mod plot;
 pub mod report;
 mod scale;
@@ -39,6 +40,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 pub use ab::Frames;
 pub use alloc::{CountingAlloc, live_bytes};
 pub use cli::{BenchArgs, SuiteArg, command};
+pub use memory::MemorySpeed;
 pub use report::{Mark, SuiteReport, Table};
 
 /// Why a suite could not run or write its files.

@@ -1,19 +1,31 @@
 //! The scale suite's pass/short marks against the targets.
 
+use super::super::MemorySpeed;
 use super::super::ab::{self, Measured};
 use super::super::report::{Mark, num};
 use super::{MODES, Size};
 
 /// The marks: the CPU, memory and engine ÷ floor targets at the sizes measured, and the
 /// growth exponents `k` (one per mode) with the floor's `floor_k`.
-pub(super) fn marks(sizes: &[Size], k: &[f64], floor_k: f64) -> Vec<Mark> {
+/// `memory` (the start and the end of the run) is quoted beside the absolute CPU targets.
+pub(super) fn marks(
+    sizes: &[Size],
+    k: &[f64],
+    floor_k: f64,
+    memory: &[MemorySpeed; 2],
+) -> Vec<Mark> {
     let mut marks = Vec::new();
     let at = |n: usize| sizes.iter().find(|s| s.n == n);
     marks.push(match at(10_000) {
         Some(s) => Mark {
             claim: "10k dynamic entities: CPU frame preparation".into(),
             target: "≤ 1 ms".into(),
-            measured: format!("{} ms", num(s.m[1].cpu_ms())),
+            measured: format!(
+                "{} ms (memory: {} ns per random read at the start, {} ns at the end)",
+                num(s.m[1].cpu_ms()),
+                num(memory[0].latency_ns),
+                num(memory[1].latency_ns)
+            ),
             pass: Some(s.m[1].cpu_ms() <= 1.0),
         },
         None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),

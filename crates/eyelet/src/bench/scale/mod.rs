@@ -27,7 +27,7 @@ use eyelet_scene::{Material3d, Mesh3d, Transform};
 use super::ab::{self, Frames, Measured, Sample, SceneRun, Variant};
 use super::floor::{Floor, Order};
 use super::report::SuiteReport;
-use super::{BenchError, BenchOptions, live_bytes, scenes};
+use super::{BenchError, BenchOptions, MemorySpeed, live_bytes, scenes};
 
 pub(super) type R<T> = std::result::Result<T, BenchError>;
 
@@ -250,6 +250,8 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
             ((MODES.len() + floors) * (f.warm_up + f.measured)) as u64
         })
         .sum();
+    // Before the progress bar: the memory's speed decides the absolute CPU times.
+    let memory_before = MemorySpeed::measure();
     let bar = o.bar(total, "bench scale");
     let mut sizes = Vec::new();
     for &n in &o.counts {
@@ -268,7 +270,8 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
             (s.n, idle::measure(s.n, &pauses, frames_for(s.n, o)))
         });
     bar.finish_and_clear();
-    Ok(report::report(gpu, o, &sizes, pauses.as_ref()))
+    let memory = [memory_before, MemorySpeed::measure()];
+    Ok(report::report(gpu, o, &sizes, pauses.as_ref(), memory))
 }
 
 /// The exponent `k` of the least-squares fit `y = c·Nᵏ` over the positive points (NaN for

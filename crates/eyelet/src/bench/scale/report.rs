@@ -7,7 +7,7 @@ use eyelet_render::GpuContext;
 use super::super::ab::{self, Measured};
 use super::super::plot::{self, Curve};
 use super::super::report::{SuiteReport, Table, num};
-use super::super::{BenchOptions, context_line, device_line};
+use super::super::{BenchOptions, MemorySpeed, context_line, device_line};
 use super::idle::{self, AfterPause};
 use super::marks;
 use super::{FLOOR_MODES, MODES, R, Size, growth};
@@ -45,6 +45,7 @@ pub(super) fn report(
     o: &BenchOptions,
     sizes: &[Size],
     pauses: Option<&(usize, Vec<AfterPause>)>,
+    memory: [MemorySpeed; 2],
 ) -> SuiteReport {
     let mut table = Table::new(&[
         "n",
@@ -183,7 +184,7 @@ pub(super) fn report(
             .collect(),
     );
 
-    let marks = marks::marks(sizes, &k, floor_k);
+    let marks = marks::marks(sizes, &k, floor_k, &memory);
     let mut notes = Vec::new();
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
@@ -247,6 +248,14 @@ pub(super) fn report(
          run's fixed costs, which the exponents show."
             .into(),
     );
+    let mut speed = Table::new(&["when", "latency_ns", "copy_gb_s"]);
+    for (when, m) in ["start", "end"].iter().zip(&memory) {
+        speed.push(vec![
+            (*when).to_owned(),
+            num(m.latency_ns),
+            num(m.copy_gb_s),
+        ]);
+    }
     let mut tables = vec![
         ("Per N and mode (medians)".into(), md),
         (
@@ -254,7 +263,15 @@ pub(super) fn report(
             fit.clone(),
         ),
     ];
-    let mut csv = vec![("scale".into(), table), ("scale_fit".into(), fit)];
+    tables.push((
+        "Memory speed at the start and the end of the run (absolute CPU times follow it)".into(),
+        speed.clone(),
+    ));
+    let mut csv = vec![
+        ("scale".into(), table),
+        ("scale_fit".into(), fit),
+        ("scale_memory".into(), speed),
+    ];
     if let Some((n, rows)) = pauses {
         let t = idle::table(*n, rows);
         tables.push((
@@ -273,7 +290,13 @@ pub(super) fn report(
     SuiteReport {
         suite: "scale".into(),
         device: device_line(gpu),
-        context: context_line(gpu, o),
+        context: format!(
+            "{} Memory: {} at the start, {} at the end (CPU times in ms scale with it on a \
+             shared machine; ratios within the run do not).",
+            context_line(gpu, o),
+            memory[0].describe(),
+            memory[1].describe()
+        ),
         tables,
         csv,
         marks,
