@@ -9,7 +9,7 @@ use eyelet_render::{
     RendererSettings, StereoMode, read_eyes, read_eyes_f32,
 };
 use eyelet_scene::{Material, ShadingModel};
-use eyelet_testkit::compare::{Comparison, compare_with_reference};
+use eyelet_testkit::compare::{Comparison, Thresholds, compare_with_reference};
 use eyelet_testkit::scenes::TestScene;
 use glam::Vec3;
 
@@ -137,5 +137,51 @@ pub fn check_against_reference(scene: &TestScene, images: &[EyeImage; 2], min_db
             "{} eye {eye}: expected >= {min_db} dB against the reference, got {c:?}",
             scene.name
         );
+    }
+}
+
+/// A renderer and targets kept across frames.
+pub struct Kept {
+    pub renderer: Renderer,
+    pub eyes: EyeTextures,
+}
+
+impl Kept {
+    pub fn new(size: u32) -> Self {
+        Self::with(size, RendererSettings::default())
+    }
+
+    pub fn with(size: u32, settings: RendererSettings) -> Self {
+        let ctx = ctx();
+        Self {
+            renderer: Renderer::new(ctx, settings),
+            eyes: EyeTextures::new(ctx, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)
+                .expect("eye textures"),
+        }
+    }
+
+    pub fn render(&mut self, s: &mut TestScene) -> FrameStats {
+        s.update();
+        self.renderer
+            .render(s.frame(), &s.assets(), self.eyes.targets())
+            .unwrap_or_else(|e| panic!("{}: {e}", s.name))
+            .clone()
+    }
+
+    pub fn images(&self) -> [EyeImage; 2] {
+        eyelet_render::read_eyes(ctx(), &self.eyes.texture).expect("readback")
+    }
+}
+
+/// Asserts both of the kept renderer's eyes match the reference of `s`'s current frame.
+pub fn assert_matches_reference(kept: &Kept, s: &TestScene, step: &str, t: &Thresholds) {
+    let gpu = kept.images();
+    let reference = reference(s, SIZE);
+    for eye in 0..2 {
+        let c = compare_eye(&gpu[eye], &reference[eye]);
+        eprintln!("{step}, eye {eye}: {c}");
+        if let Err(e) = c.check(t) {
+            panic!("{step}, eye {eye}: GPU differs from the reference: {e}");
+        }
     }
 }
