@@ -1,5 +1,11 @@
-//! Asset stores: validation, handles, change stamps.
+//! Asset stores: validation, handles, change stamps; an asset in use is not removed, and
+//! one removed behind the scene's back is reported once, never dropped silently.
 
+mod common;
+
+use bevy_ecs::prelude::*;
+use common::warnings::warnings_during;
+use common::*;
 use eyelet_scene::*;
 use glam::{Vec3, Vec4};
 
@@ -115,4 +121,151 @@ fn primitive_meshes_are_valid_and_wind_outwards() {
             );
         }
     }
+}
+
+#[test]
+fn a_used_asset_is_not_removed_and_a_removed_one_is_reported_once_not_silently_dropped() {
+    let mut s = Scene::new();
+    let (mesh, material) = {
+        let mut q = s.world.query::<(&Mesh3d, &Material3d)>();
+        let (m, mat) = q.single(&s.world).unwrap();
+        (m.0, mat.0)
+    };
+    assert_eq!(
+        remove_mesh(&mut s.world, mesh),
+        Err(AssetError::InUse {
+            kind: "mesh",
+            users: 1,
+            by: "entities"
+        })
+    );
+    assert!(matches!(
+        remove_material(&mut s.world, material),
+        Err(AssetError::InUse { users: 1, .. })
+    ));
+    assert_eq!(
+        s.frame().items.len(),
+        1,
+        "refused removals leave the cube drawn"
+    );
+
+    // Removed behind the scene's back, straight from the store: not drawn, said once.
+    s.world.resource_mut::<Assets<Mesh>>().remove(mesh);
+    let warnings = warnings_during(|| {
+        assert!(s.frame().items.is_empty());
+        assert!(s.frame().items.is_empty());
+    });
+    let about: Vec<_> = warnings
+        .iter()
+        .filter(|w| w.contains("was removed"))
+        .collect();
+    assert_eq!(
+        about.len(),
+        1,
+        "expected one warning naming the mesh, got {warnings:?}"
+    );
+    assert!(about[0].contains("mesh"), "{}", about[0]);
+}
+
+#[test]
+fn a_texture_a_material_samples_is_not_removed() {
+    let mut world = World::new();
+    init_scene(&mut world);
+    let texture = world
+        .resource_mut::<Assets<Texture>>()
+        .insert(Texture::new(1, 1, vec![255; 4], Sampler::default()).unwrap())
+        .unwrap();
+    let material = world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material {
+            base_color_texture: Some(texture),
+            ..Material::default()
+        })
+        .unwrap();
+    assert!(matches!(
+        remove_texture(&mut world, texture),
+        Err(AssetError::InUse {
+            by: "materials",
+            ..
+        })
+    ));
+    remove_material(&mut world, material).expect("no entity uses the material");
+    remove_texture(&mut world, texture).expect("no material samples the texture now");
+    assert!(matches!(
+        remove_texture(&mut world, texture),
+        Err(AssetError::UnknownHandle { kind: "texture" })
+    ));
+}
+
+#[test]
+fn a_normal_map_on_a_mesh_without_tangents_is_skipped_with_one_warning() {
+    let mut s = Scene::new();
+    let map = s
+        .world
+        .resource_mut::<Assets<Texture>>()
+        .insert(
+            Texture::new(1, 1, vec![128, 128, 255, 255], Sampler::default())
+                .unwrap()
+                .with_encoding(TextureEncoding::Linear),
+        )
+        .unwrap();
+    let material = s
+        .world
+        .resource_mut::<Assets<Material>>()
+        .insert(Material {
+            normal_texture: Some(map),
+            ..Material::default()
+        })
+        .unwrap();
+    let plain = s
+        .world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.5))
+        .unwrap();
+    let tangent = s
+        .world
+        .resource_mut::<Assets<Mesh>>()
+        .insert(Mesh::cube(0.5).with_generated_tangents().unwrap())
+        .unwrap();
+    let bad = s
+        .world
+        .spawn((
+            Mesh3d(plain),
+            Material3d(material),
+            Transform::from_xyz(-0.6, 1.6, -2.0),
+        ))
+        .id();
+    s.world.spawn((
+        Mesh3d(tangent),
+        Material3d(material),
+        Transform::from_xyz(0.6, 1.6, -2.0),
+    ));
+    let mut frame = GatheredFrame::default();
+    let logged = warnings_during(|| {
+        for _ in 0..3 {
+            frame = s.frame();
+        }
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one warning over 3 frames, got {logged:?}"
+    );
+    assert!(
+        logged[0].contains(&bad.to_string()) && logged[0].contains("tangents"),
+        "expected the warning to name entity {bad} and tangents, got {:?}",
+        logged[0]
+    );
+    let mapped: Vec<bool> = frame
+        .items
+        .iter()
+        .filter(|i| i.material == material)
+        .map(|i| i.features.normal_mapped && i.maps.normal == Some(map))
+        .collect();
+    assert_eq!(mapped.len(), 2, "both cubes are drawn");
+    assert_eq!(
+        mapped.iter().filter(|&&m| m).count(),
+        1,
+        "only the cube with tangents is normal-mapped: {mapped:?}"
+    );
 }

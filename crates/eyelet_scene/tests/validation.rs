@@ -2,9 +2,11 @@
 //! are skipped (the frame is the frame without them) and logged once; an invalid ambient,
 //! exposure or eye view makes `GatheredFrame::validate` fail naming the field.
 
-use std::fmt::Write as _;
+mod common;
 
 use bevy_ecs::prelude::*;
+use common::warnings::warnings_during;
+use common::*;
 use eyelet_scene::*;
 use glam::{DQuat, DVec3, Vec3};
 
@@ -13,49 +15,6 @@ type Spawn = Box<dyn Fn(&mut World) -> Entity>;
 
 /// Puts one invalid value into a `T`.
 type Break<T> = fn(&mut T);
-
-struct Scene {
-    world: World,
-    schedule: Schedule,
-}
-
-impl Scene {
-    /// A cube in front of the default head, lit by a white point light.
-    fn new() -> Self {
-        let mut world = World::new();
-        init_scene(&mut world);
-        let mut schedule = Schedule::default();
-        add_scene_systems(&mut schedule);
-        let mesh = world
-            .resource_mut::<Assets<Mesh>>()
-            .insert(Mesh::cube(0.5))
-            .unwrap();
-        let material = world
-            .resource_mut::<Assets<Material>>()
-            .insert(Material::default())
-            .unwrap();
-        world.spawn((
-            Mesh3d(mesh),
-            Material3d(material),
-            Transform::from_xyz(0.0, 1.6, -2.0),
-        ));
-        world.spawn((white_point(), Transform::from_xyz(1.0, 2.0, -1.0)));
-        Self { world, schedule }
-    }
-
-    fn frame(&mut self) -> GatheredFrame {
-        self.schedule.run(&mut self.world);
-        self.world.resource::<GatheredFrame>().clone()
-    }
-}
-
-fn white_point() -> PointLight {
-    PointLight {
-        color: Vec3::ONE,
-        intensity: 5.0,
-        range: None,
-    }
-}
 
 fn spot(inner: f32, outer: f32) -> SpotLight {
     SpotLight {
@@ -73,57 +32,6 @@ fn light_data(f: &GatheredFrame) -> (Vec<eyelet_shading::lighting::f64::Light>, 
         f.lights.iter().map(|l| l.world).collect(),
         f.light_indices.clone(),
     )
-}
-
-/// The warnings logged while `f` runs on this thread (the schedule runs its systems here).
-///
-/// One global subscriber keeps each thread's warnings apart. A scoped subscriber
-/// (`with_default`) is not enough: tests on other threads hit the same callsites with no
-/// subscriber, and tracing may cache such a callsite as never enabled, so a warning would
-/// go unseen now and then.
-fn warnings_during(f: impl FnOnce()) -> Vec<String> {
-    static INSTALL: std::sync::Once = std::sync::Once::new();
-    INSTALL.call_once(|| {
-        tracing::subscriber::set_global_default(Warnings)
-            .expect("no other global subscriber in this test binary");
-    });
-    LOG.with(|log| log.borrow_mut().clear());
-    f();
-    LOG.with(|log| log.borrow_mut().drain(..).collect())
-}
-
-thread_local! {
-    /// This thread's captured warnings.
-    static LOG: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-/// A `tracing` subscriber that keeps each warning's fields as one line, per thread.
-struct Warnings;
-
-struct Line(String);
-
-impl tracing::field::Visit for Line {
-    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
-        let _ = write!(self.0, "{}={value:?} ", field.name());
-    }
-}
-
-impl tracing::Subscriber for Warnings {
-    fn enabled(&self, metadata: &tracing::Metadata<'_>) -> bool {
-        *metadata.level() <= tracing::Level::WARN
-    }
-    fn new_span(&self, _: &tracing::span::Attributes<'_>) -> tracing::span::Id {
-        tracing::span::Id::from_u64(1)
-    }
-    fn record(&self, _: &tracing::span::Id, _: &tracing::span::Record<'_>) {}
-    fn record_follows_from(&self, _: &tracing::span::Id, _: &tracing::span::Id) {}
-    fn event(&self, event: &tracing::Event<'_>) {
-        let mut line = Line(String::new());
-        event.record(&mut line);
-        LOG.with(|log| log.borrow_mut().push(line.0));
-    }
-    fn enter(&self, _: &tracing::span::Id) {}
-    fn exit(&self, _: &tracing::span::Id) {}
 }
 
 #[test]
@@ -426,80 +334,6 @@ fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
 }
 
 #[test]
-fn a_used_asset_is_not_removed_and_a_removed_one_is_reported_once_not_silently_dropped() {
-    let mut s = Scene::new();
-    let (mesh, material) = {
-        let mut q = s.world.query::<(&Mesh3d, &Material3d)>();
-        let (m, mat) = q.single(&s.world).unwrap();
-        (m.0, mat.0)
-    };
-    assert_eq!(
-        remove_mesh(&mut s.world, mesh),
-        Err(AssetError::InUse {
-            kind: "mesh",
-            users: 1,
-            by: "entities"
-        })
-    );
-    assert!(matches!(
-        remove_material(&mut s.world, material),
-        Err(AssetError::InUse { users: 1, .. })
-    ));
-    assert_eq!(
-        s.frame().items.len(),
-        1,
-        "refused removals leave the cube drawn"
-    );
-
-    // Removed behind the scene's back, straight from the store: not drawn, said once.
-    s.world.resource_mut::<Assets<Mesh>>().remove(mesh);
-    let warnings = warnings_during(|| {
-        assert!(s.frame().items.is_empty());
-        assert!(s.frame().items.is_empty());
-    });
-    let about: Vec<_> = warnings
-        .iter()
-        .filter(|w| w.contains("was removed"))
-        .collect();
-    assert_eq!(
-        about.len(),
-        1,
-        "expected one warning naming the mesh, got {warnings:?}"
-    );
-    assert!(about[0].contains("mesh"), "{}", about[0]);
-}
-
-#[test]
-fn a_texture_a_material_samples_is_not_removed() {
-    let mut world = World::new();
-    init_scene(&mut world);
-    let texture = world
-        .resource_mut::<Assets<Texture>>()
-        .insert(Texture::new(1, 1, vec![255; 4], Sampler::default()).unwrap())
-        .unwrap();
-    let material = world
-        .resource_mut::<Assets<Material>>()
-        .insert(Material {
-            base_color_texture: Some(texture),
-            ..Material::default()
-        })
-        .unwrap();
-    assert!(matches!(
-        remove_texture(&mut world, texture),
-        Err(AssetError::InUse {
-            by: "materials",
-            ..
-        })
-    ));
-    remove_material(&mut world, material).expect("no entity uses the material");
-    remove_texture(&mut world, texture).expect("no material samples the texture now");
-    assert!(matches!(
-        remove_texture(&mut world, texture),
-        Err(AssetError::UnknownHandle { kind: "texture" })
-    ));
-}
-
-#[test]
 fn light_components_have_defaults_so_struct_update_syntax_works() {
     let p = PointLight {
         intensity: 3.0,
@@ -509,77 +343,4 @@ fn light_components_have_defaults_so_struct_update_syntax_works() {
     let s = SpotLight::default();
     assert!(s.validate().is_ok() && s.inner_cone_angle < s.outer_cone_angle);
     assert!(DirectionalLight::default().validate().is_ok());
-}
-
-#[test]
-fn a_normal_map_on_a_mesh_without_tangents_is_skipped_with_one_warning() {
-    let mut s = Scene::new();
-    let map = s
-        .world
-        .resource_mut::<Assets<Texture>>()
-        .insert(
-            Texture::new(1, 1, vec![128, 128, 255, 255], Sampler::default())
-                .unwrap()
-                .with_encoding(TextureEncoding::Linear),
-        )
-        .unwrap();
-    let material = s
-        .world
-        .resource_mut::<Assets<Material>>()
-        .insert(Material {
-            normal_texture: Some(map),
-            ..Material::default()
-        })
-        .unwrap();
-    let plain = s
-        .world
-        .resource_mut::<Assets<Mesh>>()
-        .insert(Mesh::cube(0.5))
-        .unwrap();
-    let tangent = s
-        .world
-        .resource_mut::<Assets<Mesh>>()
-        .insert(Mesh::cube(0.5).with_generated_tangents().unwrap())
-        .unwrap();
-    let bad = s
-        .world
-        .spawn((
-            Mesh3d(plain),
-            Material3d(material),
-            Transform::from_xyz(-0.6, 1.6, -2.0),
-        ))
-        .id();
-    s.world.spawn((
-        Mesh3d(tangent),
-        Material3d(material),
-        Transform::from_xyz(0.6, 1.6, -2.0),
-    ));
-    let mut frame = GatheredFrame::default();
-    let logged = warnings_during(|| {
-        for _ in 0..3 {
-            frame = s.frame();
-        }
-    });
-    assert_eq!(
-        logged.len(),
-        1,
-        "expected one warning over 3 frames, got {logged:?}"
-    );
-    assert!(
-        logged[0].contains(&bad.to_string()) && logged[0].contains("tangents"),
-        "expected the warning to name entity {bad} and tangents, got {:?}",
-        logged[0]
-    );
-    let mapped: Vec<bool> = frame
-        .items
-        .iter()
-        .filter(|i| i.material == material)
-        .map(|i| i.features.normal_mapped && i.maps.normal == Some(map))
-        .collect();
-    assert_eq!(mapped.len(), 2, "both cubes are drawn");
-    assert_eq!(
-        mapped.iter().filter(|&&m| m).count(),
-        1,
-        "only the cube with tangents is normal-mapped: {mapped:?}"
-    );
 }
