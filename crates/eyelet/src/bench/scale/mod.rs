@@ -10,7 +10,8 @@
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
 //! [`Floor`] draws the same cubes: `engine ÷ floor` per N. A log-log fit over N gives each
-//! cost's growth exponent.
+//! cost's growth exponent. Before the first frame and after the last, the memory's speed
+//! ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
 
 mod idle;
 mod marks;
