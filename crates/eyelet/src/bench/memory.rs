@@ -7,7 +7,8 @@
 //! Ratios taken in one run do not care; an absolute target (10k moving entities in 1 ms)
 //! does, so the suites say how fast the memory was while they ran.
 //!
-//! Two numbers, each the best of three tries: the latency of a chain of dependent reads
+//! Two numbers, each the best of three tries, from buffers too large to change glibc's
+//! allocation thresholds (see [`chain_latency_ns`]): the latency of a chain of dependent reads
 //! through random cache lines of a 64 MiB buffer (beyond the last-level cache), TLB misses
 //! included as any random read pays them, and the rate of one 64 MiB copy.
 
@@ -55,15 +56,18 @@ impl MemorySpeed {
 
 /// The chain: line `i` holds the index of the next line of one random cycle through all of
 /// them (Sattolo's shuffle), so each read's address waits on the read before it.
+///
+/// The cycle is shuffled in place in the chain's own buffer: the probe allocates nothing
+/// between 128 KiB and 32 MiB. glibc serves such sizes from `mmap` and, when one is freed,
+/// raises its mmap and trim thresholds to that size for the rest of the process. That would
+/// change how the software rasterizer's per-draw buffers are allocated, and so the very
+/// frames the suite measures (a 4 MiB scratch list did: GL's engine ÷ floor read 1.21–1.24
+/// instead of 1.03 at 1k).
 fn chain_latency_ns() -> f64 {
     let lines = PROBE_BYTES / LINE_BYTES;
-    let cycle = random_cycle(lines, 0x9E37_79B9_7F4A_7C15);
     let stride = LINE_BYTES / std::mem::size_of::<u32>();
     let mut chain = vec![0u32; lines * stride];
-    for (i, &next) in cycle.iter().enumerate() {
-        chain[i * stride] = next;
-    }
-    drop(cycle);
+    into_cycle(&mut chain, stride, 0x9E37_79B9_7F4A_7C15);
     let mut at = 0u32;
     let mut best = f64::INFINITY;
     for _ in 0..3 {
@@ -91,16 +95,19 @@ fn copy_gb_s() -> f64 {
     best
 }
 
-/// A permutation of `0..n` that is one cycle through all of them (Sattolo's shuffle):
-/// following `i → cycle[i]` from any start visits every index before it returns.
-fn random_cycle(n: usize, seed: u64) -> Vec<u32> {
-    let mut cycle: Vec<u32> = (0..n as u32).collect();
+/// Makes every `stride`-th entry of `entries` (`n` of them) a permutation of `0..n` that
+/// is one cycle through all of them (Sattolo's shuffle): following `i → entries[i·stride]`
+/// from any start visits every index before it returns.
+fn into_cycle(entries: &mut [u32], stride: usize, seed: u64) {
+    let n = entries.len() / stride;
+    for i in 0..n {
+        entries[i * stride] = i as u32;
+    }
     let mut next_random = xorshift(seed);
     for i in (1..n).rev() {
         let j = (next_random() % i as u64) as usize;
-        cycle.swap(i, j);
+        entries.swap(i * stride, j * stride);
     }
-    cycle
 }
 
 /// Pseudo-random numbers from `seed` (xorshift64).
@@ -119,11 +126,12 @@ mod tests {
 
     #[test]
     fn the_read_chain_is_one_cycle_through_every_line() {
-        let n = 1000;
-        let cycle = random_cycle(n, 7);
+        let (n, stride) = (1000, 3);
+        let mut entries = vec![0u32; n * stride];
+        into_cycle(&mut entries, stride, 7);
         let (mut at, mut steps) = (0u32, 0);
         loop {
-            at = cycle[at as usize];
+            at = entries[at as usize * stride];
             steps += 1;
             if at == 0 {
                 break;
