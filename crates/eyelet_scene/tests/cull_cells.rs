@@ -35,10 +35,7 @@ struct Scene {
 
 impl Scene {
     fn new(descs: &[Desc], view: StereoView, occlusion: bool) -> Self {
-        let mut world = World::new();
-        init_scene(&mut world);
-        let mut schedule = Schedule::default();
-        add_scene_systems(&mut schedule);
+        let (mut world, schedule) = common::world_and_schedule();
         world.insert_resource(view);
         world.insert_resource(OcclusionCulling {
             enabled: occlusion,

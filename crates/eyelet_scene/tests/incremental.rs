@@ -7,6 +7,8 @@
 //! compared with those of a rebuild forced by touching the material store, which makes
 //! gather rebuild every item from the components.
 
+mod common;
+
 use std::collections::BTreeMap;
 
 use bevy_ecs::prelude::*;
@@ -28,10 +30,7 @@ struct Scene {
 /// `N` 4 cm cubes in a 100 × 100 × 10 block ahead of the head, all in view, a sun and one short point
 /// light near the block's front corner.
 fn scene() -> Scene {
-    let mut world = World::new();
-    init_scene(&mut world);
-    let mut schedule = Schedule::default();
-    add_scene_systems(&mut schedule);
+    let (mut world, schedule) = common::world_and_schedule();
     let (cube, big) = {
         let mut meshes = world.resource_mut::<Assets<Mesh>>();
         (

@@ -41,10 +41,7 @@ struct World2 {
 /// A world with the lights, then the meshes (so handles and light order match across
 /// worlds), then `descs` spawned in order.
 fn build(descs: &[Desc], lights: Lights) -> World2 {
-    let mut world = World::new();
-    init_scene(&mut world);
-    let mut schedule = Schedule::default();
-    add_scene_systems(&mut schedule);
+    let (mut world, schedule) = common::world_and_schedule();
     world.spawn((
         DirectionalLight {
             color: Vec3::ONE,

@@ -1,5 +1,7 @@
 //! Occlusion culling: what a wall or a box hides, and everything it must not hide.
 
+mod common;
+
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
 use glam::{DAffine3, DQuat, DVec3, Vec3};
@@ -151,10 +153,7 @@ struct Scene {
 
 impl Scene {
     fn new() -> Self {
-        let mut world = World::new();
-        init_scene(&mut world);
-        let mut schedule = Schedule::default();
-        add_scene_systems(&mut schedule);
+        let (mut world, schedule) = common::world_and_schedule();
         world.insert_resource(StereoView::from_head(
             DVec3::new(0.0, 1.6, 0.0),
             DQuat::IDENTITY,

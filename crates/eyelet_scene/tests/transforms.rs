@@ -1,17 +1,12 @@
 //! Placement: hierarchy propagation, precision far from the origin, rotation drift, normals.
 
+mod common;
+
 use bevy_ecs::prelude::*;
+use common::world_and_schedule;
 use eyelet_scene::*;
 use glam::{DAffine3, DMat3, DMat4, DQuat, DVec3, Mat3, Vec3};
 use proptest::prelude::*;
-
-fn world_and_schedule() -> (World, Schedule) {
-    let mut world = World::new();
-    init_scene(&mut world);
-    let mut schedule = Schedule::default();
-    add_scene_systems(&mut schedule);
-    (world, schedule)
-}
 
 /// One level's local-to-parent matrix, written out as translate · rotate · scale in `DMat4`
 /// (independent of `Transform::to_affine` and `DAffine3`).
