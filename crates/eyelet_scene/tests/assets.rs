@@ -151,7 +151,7 @@ fn a_used_asset_is_not_removed_and_a_removed_one_is_reported_once_not_silently_d
 
     // Removed behind the scene's back, straight from the store: not drawn, said once.
     s.world.resource_mut::<Assets<Mesh>>().remove(mesh);
-    let warnings = warnings_during(|| {
+    let ((), warnings) = warnings_during(|| {
         assert!(s.frame().items.is_empty());
         assert!(s.frame().items.is_empty());
     });
@@ -241,7 +241,7 @@ fn a_normal_map_on_a_mesh_without_tangents_is_skipped_with_one_warning() {
         Transform::from_xyz(0.6, 1.6, -2.0),
     ));
     let mut frame = GatheredFrame::default();
-    let logged = warnings_during(|| {
+    let ((), logged) = warnings_during(|| {
         for _ in 0..3 {
             frame = s.frame();
         }

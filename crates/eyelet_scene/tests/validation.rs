@@ -71,7 +71,7 @@ fn an_invalid_light_is_logged_once_and_again_only_after_it_was_valid() {
             Transform::from_xyz(0.0, 2.0, -1.0),
         ))
         .id();
-    let logged = warnings_during(|| {
+    let ((), logged) = warnings_during(|| {
         for _ in 0..5 {
             s.frame();
         }
@@ -87,7 +87,7 @@ fn an_invalid_light_is_logged_once_and_again_only_after_it_was_valid() {
         logged[0]
     );
 
-    let logged = warnings_during(|| {
+    let ((), logged) = warnings_during(|| {
         s.world.get_mut::<PointLight>(bad).unwrap().intensity = 2.0;
         assert_eq!(s.frame().lights.len(), 2, "the repaired light is gathered");
         s.world.get_mut::<PointLight>(bad).unwrap().intensity = f32::INFINITY;
@@ -311,7 +311,7 @@ fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
             Transform::from_xyz(-3.0, 2.0, -1.0),
         ))
         .id();
-    let logged = warnings_during(|| {
+    let ((), logged) = warnings_during(|| {
         for _ in 0..5 {
             let f = s.frame();
             assert_eq!(f.lights_cut, 1, "one light-list entry cut each frame");

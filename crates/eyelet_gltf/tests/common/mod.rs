@@ -3,12 +3,16 @@
 #![allow(dead_code)]
 
 pub mod sample;
+#[path = "../../../eyelet_scene/tests/common/warnings.rs"]
+mod warnings;
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use glam::{DMat4, DQuat, DVec3};
 use serde_json::Value;
+// Not every test binary captures warnings.
+#[allow(unused_imports)]
+pub use warnings::warnings_during;
 
 /// `$EYELET_ASSETS/gltf`, or `None` (with the message CI never prints) when it is unset.
 pub fn assets() -> Option<PathBuf> {
@@ -163,51 +167,4 @@ pub fn expected(path: &Path) -> Expected {
     }
     e.meshes = meshes.len();
     e
-}
-
-/// The warnings logged while `f` runs on this thread.
-///
-/// One global subscriber keeps each thread's warnings apart (a scoped one misses warnings
-/// when tracing cached a callsite hit on another thread without one).
-pub fn warnings_during<R>(f: impl FnOnce() -> R) -> (R, Vec<String>) {
-    static INSTALL: std::sync::Once = std::sync::Once::new();
-    INSTALL.call_once(|| {
-        tracing::subscriber::set_global_default(Warnings)
-            .expect("no other global subscriber in this test binary");
-    });
-    LOG.with(|log| log.borrow_mut().clear());
-    let r = f();
-    (r, LOG.with(|log| log.borrow_mut().drain(..).collect()))
-}
-
-thread_local! {
-    static LOG: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
-}
-
-struct Warnings;
-
-struct Line(String);
-
-impl tracing::field::Visit for Line {
-    fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
-        let _ = write!(self.0, "{}={value:?} ", field.name());
-    }
-}
-
-impl tracing::Subscriber for Warnings {
-    fn enabled(&self, metadata: &tracing::Metadata<'_>) -> bool {
-        *metadata.level() <= tracing::Level::WARN
-    }
-    fn new_span(&self, _: &tracing::span::Attributes<'_>) -> tracing::span::Id {
-        tracing::span::Id::from_u64(1)
-    }
-    fn record(&self, _: &tracing::span::Id, _: &tracing::span::Record<'_>) {}
-    fn record_follows_from(&self, _: &tracing::span::Id, _: &tracing::span::Id) {}
-    fn event(&self, event: &tracing::Event<'_>) {
-        let mut line = Line(String::new());
-        event.record(&mut line);
-        LOG.with(|log| log.borrow_mut().push(line.0));
-    }
-    fn enter(&self, _: &tracing::span::Id) {}
-    fn exit(&self, _: &tracing::span::Id) {}
 }

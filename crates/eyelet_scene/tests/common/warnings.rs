@@ -1,22 +1,27 @@
 //! Warnings captured from `tracing` while a test's code runs, thread by thread.
+//!
+//! The scene's and the glTF loader's tests share this file (`eyelet_gltf`'s tests include
+//! it by path: a crate both could depend on would need the scene crate to dev-depend on
+//! one that depends on it).
 
 use std::fmt::Write as _;
 
-/// The warnings logged while `f` runs on this thread (the schedule runs its systems here).
+/// What `f` returns, and the warnings logged while it runs on this thread (a schedule runs
+/// its systems here).
 ///
 /// One global subscriber keeps each thread's warnings apart. A scoped subscriber
 /// (`with_default`) is not enough: tests on other threads hit the same callsites with no
 /// subscriber, and tracing may cache such a callsite as never enabled, so a warning would
 /// go unseen now and then.
-pub fn warnings_during(f: impl FnOnce()) -> Vec<String> {
+pub fn warnings_during<R>(f: impl FnOnce() -> R) -> (R, Vec<String>) {
     static INSTALL: std::sync::Once = std::sync::Once::new();
     INSTALL.call_once(|| {
         tracing::subscriber::set_global_default(Warnings)
             .expect("no other global subscriber in this test binary");
     });
     LOG.with(|log| log.borrow_mut().clear());
-    f();
-    LOG.with(|log| log.borrow_mut().drain(..).collect())
+    let r = f();
+    (r, LOG.with(|log| log.borrow_mut().drain(..).collect()))
 }
 
 thread_local! {
