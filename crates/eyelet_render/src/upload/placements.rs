@@ -87,7 +87,8 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement)
         column(linear.z_axis),
     );
     let was = previous.x_k[3];
-    let same_columns = previous.x_k[..3] == x[..] && previous.y == y && previous.z == z;
+    let previous_x = [previous.x_k[0], previous.x_k[1], previous.x_k[2]];
+    let same_columns = same_bits(&[previous_x, previous.y, previous.z], &[x, y, z]);
     let kept = (same_columns && was != 0.0)
         .then(|| determinant_sign(linear))
         .flatten()
@@ -104,6 +105,19 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement)
         t: column(a.translation - origin),
         slot: item.slot,
     }
+}
+
+/// Whether two sets of columns hold the same bits (so the normal scale computed from one
+/// holds for the other). Without short-circuits: the float `==` on arrays that was here
+/// compared element by element through branches, and was 33 of the 211 instructions
+/// `upload_instances` spent per moved entity (callgrind, 10k moving cubes).
+#[inline]
+fn same_bits(a: &[[f32; 3]; 3], b: &[[f32; 3]; 3]) -> bool {
+    let mut same = true;
+    for (x, y) in a.as_flattened().iter().zip(b.as_flattened()) {
+        same &= x.to_bits() == y.to_bits();
+    }
+    same
 }
 
 /// Writes `new` over `at` where they differ bit for bit (a NaN the GPU holds is not
@@ -352,6 +366,27 @@ mod tests {
                 "scale {scale}, zero"
             );
         }
+    }
+
+    #[test]
+    fn the_previous_normal_scale_is_reused_only_where_the_columns_match_bit_for_bit() {
+        let item = item_at(DAffine3::from_translation(DVec3::new(1.0, 2.0, 3.0)));
+        let fresh = placement(&item, DVec3::ZERO, &GpuPlacement::default());
+        // A previous scale of the right sign but the wrong size shows whether it was reused.
+        let mut marked = fresh;
+        marked.x_k[3] = 2.0 * fresh.x_k[3];
+        assert_eq!(
+            placement(&item, DVec3::ZERO, &marked).x_k[3],
+            marked.x_k[3],
+            "the same columns, bit for bit: the previous scale stands"
+        );
+        // -0.0 == 0.0, but not bit for bit: the scale is computed again.
+        marked.x_k[1] = -0.0;
+        assert_eq!(
+            placement(&item, DVec3::ZERO, &marked),
+            fresh,
+            "a column that differs only in a zero's sign"
+        );
     }
 
     #[test]
