@@ -52,10 +52,18 @@ pub struct InstanceSlots {
 
 impl InstanceSlots {
     /// `entity`'s slot, allocated (the lowest freed one first) if it has none.
+    #[inline]
     pub fn slot_of(&mut self, entity: Entity) -> u32 {
-        if let Some(s) = self.get(entity) {
-            return s;
+        // In line, the lookup every changed entity makes; out of line, the allocation.
+        match self.get(entity) {
+            Some(s) => s,
+            None => self.allocate(entity),
         }
+    }
+
+    /// A new slot for `entity`, which has none.
+    #[inline(never)]
+    fn allocate(&mut self, entity: Entity) -> u32 {
         let s = match self.free.pop_first() {
             Some(s) => s,
             None => {
@@ -81,6 +89,7 @@ impl InstanceSlots {
 
     /// `entity`'s slot, if it has one.
     #[must_use]
+    #[inline]
     pub fn get(&self, entity: Entity) -> Option<u32> {
         if entity.index_u32() >= DENSE {
             return self.far.get(&entity).copied();

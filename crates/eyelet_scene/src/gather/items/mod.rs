@@ -157,6 +157,7 @@ impl ItemMemory {
         self.cuts.reserve_exact(more);
     }
 
+    #[inline]
     fn pos(&self, slot: u32) -> Option<usize> {
         match self.pos_of_slot.get(slot as usize) {
             Some(&p) if p != NONE => Some(p as usize),
@@ -208,6 +209,11 @@ impl ItemMemory {
 
     /// Brings the item of one mesh entity up to date, stamping it with `stamp` if its
     /// contents changed.
+    ///
+    /// In line where it is called, the lookups and the moved entity's fast path; out of
+    /// line, the full path (a call into one large function, with its register saves, and a
+    /// call to `slot_of` cost every moved entity about 40 instructions: callgrind).
+    #[inline(always)]
     pub fn visit(
         &mut self,
         frame: &mut GatheredFrame,
@@ -226,6 +232,21 @@ impl ItemMemory {
         {
             return changed;
         }
+        self.visit_full(frame, ctx, data, stamp, slot, pos)
+    }
+
+    /// [`visit`](Self::visit) past the fast path: the item built afresh and compared with
+    /// the one at `pos`, if any.
+    #[inline(never)]
+    fn visit_full(
+        &mut self,
+        frame: &mut GatheredFrame,
+        ctx: &Ctx,
+        data: ItemData,
+        stamp: u64,
+        slot: u32,
+        pos: Option<usize>,
+    ) -> Changed {
         let built = self.build(ctx, &frame.lights, data, slot);
         let Some((mut item, cut)) = built else {
             return match pos {
