@@ -264,29 +264,22 @@ pub fn cull(
     let cells_in_use = state.grid.placed() > 0;
     if (changed && cells_in_use) || in_place {
         let mut new_occluder = false;
-        // Either eye is enough here (the second is tested only when the first misses):
-        // without occluders the answer is whether any eye sees it.
-        let mut test =
-            |visibility: &Visibility,
-             bounds: &WorldBounds,
-             drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>| {
-                let in_any = *visibility == Visibility::Visible
-                    && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
-                new_occluder |= frame.candidate(in_any, bounds, drawn).is_some();
-                ViewVisibility(in_any)
-            };
         if cells_in_use {
             for (e, visibility, bounds, mut seen, drawn) in &mut queries.p1() {
                 // What changed is tested one by one until it stays still for a frame.
                 state.grid.unplace(e);
                 if in_place {
-                    seen.set_if_neq(test(visibility, bounds, drawn));
+                    let (in_any, occluder) = frame.test_changed(visibility, bounds, drawn);
+                    new_occluder |= occluder;
+                    seen.set_if_neq(in_any);
                 }
             }
         } else {
             // (Without the entity: a moving scene's frame reads one column less.)
             for (visibility, bounds, mut seen, drawn) in &mut queries.p3() {
-                seen.set_if_neq(test(visibility, bounds, drawn));
+                let (in_any, occluder) = frame.test_changed(visibility, bounds, drawn);
+                new_occluder |= occluder;
+                seen.set_if_neq(in_any);
             }
         }
         if in_place && !new_occluder {
@@ -373,6 +366,24 @@ fn one_by_one(frame: &Frame, query: &mut Query<CullItem>, state: &mut CullState)
 }
 
 impl Frame<'_> {
+    /// Whether a changed entity is in view of either eye (the second is tested only when
+    /// the first misses: without occluders the answer is whether any eye sees it), and
+    /// whether it has become an occluder. In line in the loops over changed entities (as a
+    /// closure it was a call per entity).
+    #[inline(always)]
+    fn test_changed(
+        &self,
+        visibility: &Visibility,
+        bounds: &WorldBounds,
+        drawn: Option<(&Mesh3d, &Material3d, &GlobalTransform)>,
+    ) -> (ViewVisibility, bool) {
+        let prepared = &self.prepared;
+        let in_any = *visibility == Visibility::Visible
+            && (prepared[0].intersects(bounds) || prepared[1].intersects(bounds));
+        let occluder = self.candidate(in_any, bounds, drawn).is_some();
+        (ViewVisibility(in_any), occluder)
+    }
+
     /// The occluder an entity in view makes, when occlusion culling is on: an opaque box or
     /// rectangle big enough on screen. The refusals most entities get (nothing drawn, out of
     /// view, surely small, from the head computed once a frame) are decided in line; the
