@@ -15,7 +15,7 @@ impl ItemMemory {
     /// assets, and the stores have not changed since the item was built (a change to either
     /// rebuilds every item), so it would be built again exactly as it is. `None` when the
     /// entity does not qualify (the full path then decides).
-    #[inline]
+    #[inline(always)]
     pub(super) fn moved(
         &mut self,
         frame: &mut GatheredFrame,
