@@ -11,6 +11,7 @@ use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
 use crate::changed::{Rows, may_have_changed, update_rows};
+use crate::transform::placement_differs;
 use crate::{GlobalTransform, Transform};
 
 /// Writes each entity's [`GlobalTransform`] as its parent's times its own [`Transform`].
@@ -66,7 +67,7 @@ pub fn propagate_transforms(
                     return false;
                 }
                 let new = GlobalTransform(transforms.values[i].to_affine());
-                let wrote = *global != new;
+                let wrote = placement_differs(&global.0, &new.0);
                 if wrote {
                     *global = new;
                 }
@@ -121,7 +122,7 @@ pub fn propagate_transforms(
 
 fn write(global: &mut Mut<GlobalTransform>, affine: DAffine3) {
     let new = GlobalTransform(affine);
-    if **global != new {
+    if placement_differs(&global.0, &new.0) {
         **global = new;
     }
 }

@@ -109,6 +109,14 @@ impl Transform {
 #[component(summary_tick)]
 pub struct GlobalTransform(pub DAffine3);
 
+/// `a != b`, the translations compared first: a moved entity's usually differ, so the
+/// answer comes after three numbers, not after the linear part's nine (the derived
+/// comparison's order). The same answer, NaN and signed zeros included.
+#[inline]
+pub(crate) fn placement_differs(a: &DAffine3, b: &DAffine3) -> bool {
+    a.translation != b.translation || a.matrix3 != b.matrix3
+}
+
 impl Default for GlobalTransform {
     fn default() -> Self {
         Self(DAffine3::IDENTITY)

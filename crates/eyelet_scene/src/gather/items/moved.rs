@@ -6,6 +6,7 @@ use glam::DMat3;
 use super::{Changed, Ctx, ItemData, ItemMemory, place, sort_depth};
 use crate::gather::{DrawPass, GatheredFrame};
 use crate::light_lists::build_list;
+use crate::transform::placement_differs;
 
 impl ItemMemory {
     /// The fast path of [`visit`](Self::visit) for an entity whose item exists and that
@@ -70,7 +71,7 @@ impl ItemMemory {
         let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
         let list_changed = !keep_list && !same_list(frame.lights_of(old), &self.list);
         let content = list_changed
-            || old.world_from_local != world_from_local
+            || placement_differs(&old.world_from_local, &world_from_local)
             || !same_run
             || old.view_depth != view_depth;
         if list_changed {
