@@ -161,3 +161,38 @@ impl GlobalTransform {
         self.0.matrix3.determinant() < 0.0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::placement_differs;
+    use glam::{DAffine3, DMat3, DVec3};
+
+    #[test]
+    fn placement_differs_answers_as_the_derived_comparison_does() {
+        let base = DAffine3::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 3.0, 4.0, 5.0, 6.0,
+        ]);
+        let mut moved = base;
+        moved.translation.x += 0.01;
+        let mut turned = base;
+        turned.matrix3 = DMat3::from_rotation_y(0.5) * base.matrix3;
+        let mut negative_zero = base;
+        negative_zero.matrix3.x_axis.y = -0.0;
+        let mut nan = base;
+        nan.translation.z = f64::NAN;
+        let mut nan_linear = base;
+        nan_linear.matrix3.z_axis.x = f64::NAN;
+        for (a, b) in [
+            (base, base),
+            (base, moved),
+            (base, turned),
+            (base, negative_zero),
+            (nan, nan),
+            (base, nan),
+            (nan_linear, nan_linear),
+            (DAffine3::from_translation(DVec3::ZERO), DAffine3::IDENTITY),
+        ] {
+            assert_eq!(placement_differs(&a, &b), a != b, "{a:?} against {b:?}");
+        }
+    }
+}
