@@ -27,7 +27,7 @@ mod memory;
 mod plot;
 pub mod report;
 mod scale;
-mod scenes;
+pub mod scenes;
 mod skip;
 pub mod tradeoff;
 
