@@ -108,14 +108,21 @@ pub(crate) fn placement(item: &DrawItem, origin: DVec3, previous: &GpuPlacement)
 }
 
 /// Whether two sets of columns hold the same bits (so the normal scale computed from one
-/// holds for the other). Without short-circuits: the float `==` on arrays that was here
-/// compared element by element through branches, and was 33 of the 211 instructions
-/// `upload_instances` spent per moved entity (callgrind, 10k moving cubes).
+/// holds for the other). The float `==` on arrays that was here compared element by element
+/// through branches, and was 33 of the 211 instructions `upload_instances` spent per moved
+/// entity (callgrind, 10k moving cubes).
 #[inline]
 fn same_bits(a: &[[f32; 3]; 3], b: &[[f32; 3]; 3]) -> bool {
-    let mut same = true;
-    for (x, y) in a.as_flattened().iter().zip(b.as_flattened()) {
-        same &= x.to_bits() == y.to_bits();
+    same_words(bytemuck::cast_slice(a), bytemuck::cast_slice(b))
+}
+
+/// Whether two word slices of one length are equal, compared without short-circuits (a
+/// slice comparison would call `memcmp`, and `&&` would branch per word).
+#[inline]
+fn same_words(a: &[u32], b: &[u32]) -> bool {
+    let mut same = a.len() == b.len();
+    for (x, y) in a.iter().zip(b) {
+        same &= x == y;
     }
     same
 }
@@ -124,12 +131,10 @@ fn same_bits(a: &[[f32; 3]; 3], b: &[[f32; 3]; 3]) -> bool {
 /// written again; a zero of the other sign is); returns whether they differed.
 #[inline]
 pub(crate) fn write_if_changed(at: &mut GpuPlacement, new: GpuPlacement) -> bool {
-    let (a, b): (&[u32; 14], &[u32; 14]) = (bytemuck::cast_ref(at), bytemuck::cast_ref(&new));
-    // Without short-circuits (an array comparison would call `memcmp`).
-    let mut same = true;
-    for (x, y) in a.iter().zip(b) {
-        same &= x == y;
-    }
+    let same = same_words(
+        bytemuck::cast_slice(std::slice::from_ref(at)),
+        bytemuck::cast_slice(std::slice::from_ref(&new)),
+    );
     if !same {
         *at = new;
     }
