@@ -1,6 +1,7 @@
-//! `bench scale`'s 10k dynamic mode (cubes in a block, every transform moved every frame),
-//! for a profiler. Wall times on a shared machine move by 2× within minutes; instruction
-//! counts do not, so count them (`docs/benchmarks.md`, "Instructions per moved entity"):
+//! `bench scale`'s block of cubes for a profiler: its dynamic mode (every transform moved
+//! every frame), its static mode, and the bare-wgpu floor drawing the same cubes. Wall
+//! times on a shared machine move by 2× within minutes; instruction counts do not, so count
+//! them (`docs/benchmarks.md`, "Instructions per moved entity"):
 //!
 //! ```sh
 //! cargo build --release --example moving_cubes
@@ -8,21 +9,33 @@
 //! # divided by 28 × N, are a moved entity's
 //! valgrind --tool=callgrind target/release/examples/moving_cubes 10000 30
 //! valgrind --tool=callgrind target/release/examples/moving_cubes 10000 2
-//! # the whole frame on the GPU adapter, with each stage's median CPU time
+//! # whole frames on the GPU adapter, with each stage's median CPU time
 //! target/release/examples/moving_cubes 10000 200 --render
+//! # a still frame (nothing moves), and the floor's frame of the same cubes
+//! target/release/examples/moving_cubes 100000 200 --render --still
+//! target/release/examples/moving_cubes 100000 200 --floor
 //! ```
+//!
+//! `--size S` sets the eye targets' size (64 px by default).
 
 use eyelet::bench::ab::{SceneRun, Variant};
+use eyelet::bench::floor::{Floor, Order};
 use eyelet::bench::scenes::{block_scene, move_all};
-use eyelet::render::{GpuContext, RendererSettings};
+use eyelet::render::{EyeTextures, GpuContext, RendererSettings};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let number =
         |i: usize, default: usize| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(default);
     let (n, frames) = (number(0, 10_000), number(1, 30));
+    let flag = |name: &str| args.iter().any(|a| a == name);
+    let size = args
+        .iter()
+        .position(|a| a == "--size")
+        .and_then(|i| args.get(i + 1)?.parse().ok())
+        .unwrap_or(64);
     let scene = block_scene(n, |_| false);
-    if !args.iter().any(|a| a == "--render") {
+    if !flag("--render") && !flag("--floor") {
         let mut scene = scene;
         let start = std::time::Instant::now();
         for frame in 0..frames as u64 {
@@ -34,15 +47,51 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Ok(());
     }
     let gpu = GpuContext::headless()?;
-    let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), 64)?;
-    let mut run = run.with_step(move_all);
-    let mut parts: Vec<[f64; 8]> = Vec::new();
-    for frame in 0..frames {
-        let s = run.frame()?.stats;
-        let p = &s.cpu_parts;
-        // The first frames upload everything: left out, as bench scale leaves them.
-        if frame >= 5 {
-            parts.push([
+    // The first frames upload everything: left out, as bench scale leaves them.
+    let warm_up = 5;
+    if flag("--floor") {
+        let eyes = EyeTextures::new(&gpu, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)?;
+        let (frame, assets) = (scene.frame(), scene.assets());
+        // One multiview pass or two passes, as the engine's renderer draws them.
+        let multiview = gpu.caps.multiview;
+        let floor = Floor::new(
+            &gpu,
+            frame,
+            &assets,
+            eyes.targets(),
+            multiview,
+            Order::NearToFar,
+        );
+        let mut rows = Vec::new();
+        for i in 0..frames {
+            let start = std::time::Instant::now();
+            let f = floor.render(&gpu, frame, eyes.targets());
+            let wall = start.elapsed().as_secs_f64() * 1e3;
+            if i >= warm_up {
+                rows.push([wall, f.cpu_ms, f.gpu_ms.unwrap_or(f64::NAN)]);
+            }
+        }
+        print_medians(
+            &format!("{n} cubes, the floor"),
+            &["wall", "cpu", "gpu"],
+            &rows,
+        );
+        return Ok(());
+    }
+    let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
+    let (mut run, what) = if flag("--still") {
+        (run, "still")
+    } else {
+        (run.with_step(move_all), "moving")
+    };
+    let mut rows = Vec::new();
+    for i in 0..frames {
+        let sample = run.frame()?;
+        let (s, p) = (&sample.stats, &sample.stats.cpu_parts);
+        if i >= warm_up {
+            rows.push([
+                sample.wall_ms,
+                s.gpu_ms.unwrap_or(f64::NAN),
                 s.cpu_ms,
                 p.propagate_ms,
                 p.bounds_ms,
@@ -55,6 +104,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let names = [
+        "wall",
+        "gpu",
         "cpu",
         "propagate",
         "bounds",
@@ -64,15 +115,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "upload",
         "encode",
     ];
-    print!("{n} moving cubes, median ms over {} frames:", parts.len());
+    print_medians(&format!("{n} {what} cubes"), &names, &rows);
+    Ok(())
+}
+
+/// Prints each column's median, milliseconds.
+fn print_medians<const N: usize>(what: &str, names: &[&str; N], rows: &[[f64; N]]) {
+    print!("{what}, median ms over {} frames:", rows.len());
     for (i, name) in names.iter().enumerate() {
-        let mut v: Vec<f64> = parts.iter().map(|r| r[i]).collect();
+        let mut v: Vec<f64> = rows.iter().map(|r| r[i]).collect();
         v.sort_by(f64::total_cmp);
-        print!(
-            " {name} {:.4}",
-            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-        );
+        let median = v.get(v.len() / 2).copied().unwrap_or(f64::NAN);
+        print!(" {name} {median:.4}");
     }
     println!();
-    Ok(())
 }
