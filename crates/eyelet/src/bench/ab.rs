@@ -102,19 +102,38 @@ pub fn ratio(a: &Measured, b: &Measured) -> f64 {
     )
 }
 
-/// The median of pair ratios `b_i / a_i` of GPU times (NaN where either frame has none):
-/// how much longer B's GPU work took, when both measure it alike.
+/// The least share of a frame's wall time its timestamps must span for [`gpu_ratio`] to
+/// count the frame. On llvmpipe (GL) the timestamps around the passes span over 90 % of
+/// about half the frames and 35–45 % of the others, whose GPU work they do not bracket
+/// (`docs/benchmarks.md`, "GL's timestamps"); on lavapipe they span over 80 % of every frame.
+pub const MIN_GPU_SPAN: f64 = 0.8;
+
+/// The median of pair ratios `b_i / a_i` of GPU times, over the pairs where both frames'
+/// timestamps span at least [`MIN_GPU_SPAN`] of their wall time (NaN where none does): how
+/// much longer B's GPU work took, when both measure it alike. Pairing the other frames too
+/// gave 1.16 where the medians of the two sides' GPU times were 3.41 ms and 4.10 ms.
 #[must_use]
 pub fn gpu_ratio(a: &Measured, b: &Measured) -> f64 {
-    median(
-        a.samples
-            .iter()
-            .zip(&b.samples)
-            .map(|(a, b)| match (a.stats.gpu_ms, b.stats.gpu_ms) {
-                (Some(a), Some(b)) => b / a,
-                _ => f64::NAN,
-            }),
-    )
+    median(spanned_pairs(a, b).map(|(a, b)| b / a))
+}
+
+/// How many pairs [`gpu_ratio`] counts.
+#[must_use]
+pub fn gpu_pairs(a: &Measured, b: &Measured) -> usize {
+    spanned_pairs(a, b).count()
+}
+
+/// The GPU times of the pairs whose timestamps span enough of both frames.
+fn spanned_pairs<'a>(a: &'a Measured, b: &'a Measured) -> impl Iterator<Item = (f64, f64)> + 'a {
+    let spanned = |s: &Sample| {
+        s.stats
+            .gpu_ms
+            .filter(|&g| g > 0.0 && g >= MIN_GPU_SPAN * s.wall_ms)
+    };
+    a.samples
+        .iter()
+        .zip(&b.samples)
+        .filter_map(move |(a, b)| Some((spanned(a)?, spanned(b)?)))
 }
 
 /// The 10th and 90th percentiles of the pair ratios `b_i / a_i`: their spread.
@@ -302,6 +321,42 @@ mod tests {
         assert_eq!((m[0].samples.len(), m[1].samples.len()), (5, 5));
         assert_eq!((m[0].name.as_str(), m[1].name.as_str()), ("a", "b"));
         assert!((ratio(&m[0], &m[1]) - 1.5).abs() < 1e-12);
+    }
+
+    fn timed(samples: &[(f64, f64)]) -> Measured {
+        Measured {
+            name: "timed".into(),
+            samples: samples
+                .iter()
+                .map(|&(wall_ms, gpu_ms)| Sample {
+                    wall_ms,
+                    stats: FrameStats {
+                        gpu_ms: Some(gpu_ms),
+                        ..FrameStats::default()
+                    },
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn gpu_ratio_counts_only_pairs_whose_timestamps_span_both_frames() {
+        // As GL gave them: some frames' timestamps span 40 % of the frame.
+        let floor = timed(&[(2.6, 2.5), (2.6, 1.0), (2.7, 2.5), (2.6, 2.4)]);
+        let engine = timed(&[(3.0, 2.75), (3.0, 2.8), (1.4, 1.35), (3.0, 2.64)]);
+        assert_eq!(
+            gpu_pairs(&floor, &engine),
+            3,
+            "pairs 0, 2 and 3 are spanned"
+        );
+        let r = gpu_ratio(&floor, &engine);
+        assert!(
+            (r - 1.1).abs() < 1e-12,
+            "the median of 1.1, 0.54 and 1.1, got {r}"
+        );
+        let none = timed(&[(2.6, 1.0)]);
+        assert!(gpu_ratio(&none, &none).is_nan(), "no pair counts");
+        assert_eq!(gpu_pairs(&none, &none), 0);
     }
 
     #[test]

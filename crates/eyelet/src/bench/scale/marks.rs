@@ -113,29 +113,39 @@ pub(super) fn marks(
         let claim =
             format!("{n} cubes, static: engine GPU time ÷ the floor's (timestamps, passes only)");
         let timed = |m: &Measured| m.last().gpu_timer == "timestamp";
-        // The share of each frame's wall time its timestamps span: where they leave out much
-        // of the bare floor's frame, they do not bracket both sides' work alike.
-        let spanned = |m: &Measured| m.gpu_ms() / m.wall_ms();
+        // Only the pairs whose timestamps bracket both frames' work (`ab::MIN_GPU_SPAN`);
+        // with fewer than a quarter of the pairs left, the measure says nothing.
+        let pairs = |s: &Size| (ab::gpu_pairs(&s.floor, &s.m[0]), s.floor.samples.len());
+        let span = format!("{:.0} %", 100.0 * ab::MIN_GPU_SPAN);
         marks.push(match at(n) {
-            Some(s) if timed(&s.floor) && timed(&s.m[0]) && spanned(&s.floor) < 0.8 => Mark {
+            Some(s) if timed(&s.floor) && timed(&s.m[0]) && 4 * pairs(s).0 < pairs(s).1 => Mark {
                 claim,
                 target: "≤ 1.1".into(),
                 measured: format!(
-                    "not comparable here: the timestamps span {:.0} % of the floor's frame and \
-                     {:.0} % of the engine's ({} ms ÷ {} ms)",
-                    100.0 * spanned(&s.floor),
-                    100.0 * spanned(&s.m[0]),
+                    "not comparable here: the timestamps span {span} of both frames in {} of \
+                     {} pairs ({} ms ÷ {} ms)",
+                    pairs(s).0,
+                    pairs(s).1,
                     num(s.m[0].gpu_ms()),
                     num(s.floor.gpu_ms())
                 ),
                 pass: None,
             },
-            Some(s) if timed(&s.floor) && timed(&s.m[0]) => ratio_mark(
-                claim,
-                ab::gpu_ratio(&s.floor, &s.m[0]),
-                s.m[0].gpu_ms(),
-                s.floor.gpu_ms(),
-            ),
+            Some(s) if timed(&s.floor) && timed(&s.m[0]) => {
+                let mut mark = ratio_mark(
+                    claim,
+                    ab::gpu_ratio(&s.floor, &s.m[0]),
+                    s.m[0].gpu_ms(),
+                    s.floor.gpu_ms(),
+                );
+                let (kept, all) = pairs(s);
+                if kept < all {
+                    mark.measured += &format!(
+                        "; {kept} of {all} pairs, where the timestamps span {span} of both frames"
+                    );
+                }
+                mark
+            }
             Some(_) => Mark {
                 claim,
                 target: "≤ 1.1".into(),
