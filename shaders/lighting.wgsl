@@ -212,7 +212,9 @@ fn shade(model: u32, s: Surface, n_in: vec3<f32>, v_in: vec3<f32>, p: vec3<f32>,
     }
     let n = normalize_or_zero(n_in);
     let v = normalize_or_zero(v_in);
-    let sum = s.emissive + s.ka * frame_lights.ambient.xyz;
+    // emissive + kA·La (`ambient_emissive`, written by `eyelet_render::pipeline`: the
+    // draw's entry where a shared material's kA and emissive colour are not scaled per pixel).
+    let sum = ambient_emissive(s);
     return instance_lights(sum, model, s, n, v, p, slot);
 }
 

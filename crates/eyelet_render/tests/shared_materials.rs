@@ -3,14 +3,17 @@
 //! whole draw, from its entry in a uniform buffer bound at the draw's dynamic offset, and
 //! draw exactly what the per-instance read draws; a draw of two materials keeps the
 //! per-instance read; many shared draws each read their own entry; the choice follows
-//! material edits on a kept renderer, on lavapipe and GL.
+//! material edits on a kept renderer, and the entry's `emissive + kA·La` follows the
+//! ambient light, on lavapipe and GL.
 
 mod common;
 
 use bevy_ecs::entity::Entity;
 use common::*;
 use eyelet_render::{EyeImage, EyeTextures, LightingRate, Renderer, RendererSettings};
-use eyelet_scene::{Assets, Handle, Material, Material3d, Mesh, ShadingModel, Transform};
+use eyelet_scene::{
+    AmbientLight, Assets, Handle, Material, Material3d, Mesh, ShadingModel, Transform,
+};
 use eyelet_testkit::compare::max_difference;
 use eyelet_testkit::scenes::{self as test_scenes, TestScene};
 use glam::{DVec3, Vec3};
@@ -189,6 +192,54 @@ fn the_shared_material_choice_follows_material_edits() {
     }
     s.update();
     assert_eq!(frame(&s, "moved"), [true], "one material, moved");
+}
+
+/// The shared draw's entry holds `emissive + kA·La` (the fragment stage reads it instead of
+/// computing it per pixel): a kept renderer writes it again when only the ambient light
+/// changes, and draws what a fresh renderer and the reference draw.
+#[test]
+fn the_shared_draws_ambient_term_follows_the_ambient_light() {
+    let (mut s, _, m) = block(|_| 0);
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(m[0], |mat| {
+            mat.ka = Vec3::new(0.6, 0.5, 0.4);
+            mat.emissive = Vec3::new(0.05, 0.0, 0.1);
+        })
+        .expect("material edit");
+    s.world.resource_mut::<AmbientLight>().intensity = 0.3;
+    s.update();
+    let ctx = ctx();
+    let mut r = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
+    let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+        .expect("eye textures");
+    let mut frame = |s: &TestScene, what: &str| {
+        r.render(s.frame(), &s.assets(), eyes.targets())
+            .expect("render");
+        let images = eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback");
+        let (fresh, keys) = render_keys(s, settings(true, LightingRate::PerPixel));
+        assert_eq!(
+            keys,
+            [true],
+            "{what}: the block's one draw shares its material"
+        );
+        assert_same_images(
+            &format!("{what}: kept against fresh renderer"),
+            &images,
+            &fresh,
+        );
+        check_against_reference(s, &images, MIN_PSNR_DB);
+        images
+    };
+    let dim = frame(&s, "ambient 0.3");
+    s.world.resource_mut::<AmbientLight>().intensity = 0.9;
+    s.update();
+    let bright = frame(&s, "ambient 0.9");
+    let max = max_difference(&dim[0].rgba8, &bright[0].rgba8);
+    assert!(
+        max > 20,
+        "the brighter ambient light should show (max difference {max}/255, expected > 20)"
+    );
 }
 
 /// Twenty draws (a mesh each), each of its own material: more entries than the buffer

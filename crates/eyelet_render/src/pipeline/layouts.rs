@@ -2,7 +2,7 @@
 //! (the base-colour texture), group 2 (the surface maps).
 
 use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
-use crate::upload::{INSTANCE_SIZE, VIEWS_SIZE};
+use crate::upload::{DRAW_MATERIAL_SIZE, INSTANCE_SIZE, VIEWS_SIZE};
 
 /// The bind group layouts every pipeline shares.
 pub(crate) struct Layouts {
@@ -78,7 +78,7 @@ impl Layouts {
                     wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: true,
-                        min_binding_size: wgpu::BufferSize::new(INSTANCE_SIZE),
+                        min_binding_size: wgpu::BufferSize::new(DRAW_MATERIAL_SIZE),
                     },
                 ),
             ],

@@ -37,6 +37,7 @@ use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::pipeline::Layouts;
 
 pub(crate) use assets::{GpuMesh, GpuTexture};
+pub use draw_materials::DRAW_MATERIAL_SIZE;
 pub use instances::INSTANCE_SIZE;
 pub(crate) use instances::InstanceBytes;
 pub use placements::PLACEMENT_SIZE;
@@ -224,7 +225,7 @@ fn frame_group(device: &wgpu::Device, layouts: &Layouts, b: FrameBuffers) -> wgp
                 resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                     buffer: draw_materials,
                     offset: 0,
-                    size: wgpu::BufferSize::new(INSTANCE_SIZE),
+                    size: wgpu::BufferSize::new(DRAW_MATERIAL_SIZE),
                 }),
             },
         ],

@@ -263,11 +263,28 @@ pub fn shader_source(key: &PipelineKey) -> String {
     // material, else the instance's slot.
     if key.shared_material {
         s.push_str(
-            "@group(0) @binding(6) var<uniform> draw_material: Instance;\n\
-             fn material(slot: u32) -> Instance { return draw_material; }\n",
+            "struct DrawMaterial {\n    material: Instance,\n    ambient_emissive: vec4<f32>,\n};\n\
+             @group(0) @binding(6) var<uniform> draw_material: DrawMaterial;\n\
+             fn material(slot: u32) -> Instance { return draw_material.material; }\n",
         );
     } else {
         s.push_str("fn material(slot: u32) -> Instance { return instances[slot]; }\n");
+    }
+    // emissive + kA·La: made once for the draw on the CPU (the same f32 products) where
+    // nothing per pixel scales kA or the emissive colour; else per pixel. A CPU rasterizer
+    // repeats every operation on a uniform number for each group of pixels.
+    let constant_base =
+        !(key.textured || key.vertex_colors || key.occlusion_mapped || key.emissive_mapped);
+    if key.shared_material && constant_base {
+        s.push_str(
+            "fn ambient_emissive(s: Surface) -> vec3<f32> { \
+             return draw_material.ambient_emissive.xyz; }\n",
+        );
+    } else {
+        s.push_str(
+            "fn ambient_emissive(s: Surface) -> vec3<f32> { \
+             return s.emissive + s.ka * frame_lights.ambient.xyz; }\n",
+        );
     }
     let set = key.light_set.as_ref();
     light_sum(
