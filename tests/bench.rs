@@ -193,19 +193,23 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         let c: f64 = c.parse().unwrap();
         assert!(c > 0.0 && c.is_finite(), "{mode}: floor CPU {c} ms");
     }
-    // And its GPU time, measured as the engine's, with the ratio of the two.
-    for ((g, r), mode) in column(&rows, "floor_gpu_ms")
+    // And its GPU time, measured as the engine's, with the ratio of the two over the pairs
+    // whose timestamps span both frames as usual (none, on GL, among a few frames: NaN).
+    for (((g, r), pairs), mode) in column(&rows, "floor_gpu_ms")
         .zip(column(&rows, "engine_gpu_over_floor"))
+        .zip(column(&rows, "gpu_pairs"))
         .zip(&modes)
     {
         if mode.starts_with("behind a wall") {
-            assert_eq!((g, r), ("", ""), "{mode}: no floor");
+            assert_eq!((g, r, pairs), ("", "", ""), "{mode}: no floor");
             continue;
         }
         let (g, r): (f64, f64) = (g.parse().unwrap(), r.parse().unwrap());
+        let pairs: usize = pairs.parse().unwrap();
         assert!(
-            g > 0.0 && r > 0.0,
-            "{mode}: floor GPU {g} ms, engine ÷ floor {r}"
+            g > 0.0 && (r > 0.0 || (r.is_nan() && pairs == 0)),
+            "{mode}: floor GPU {g} ms, engine ÷ floor {r} over {pairs} pairs (a ratio, or \
+             NaN over none)"
         );
     }
     // The dynamic scene's systems after no pause, a headset's frame and a GPU frame, at the

@@ -102,16 +102,20 @@ pub fn ratio(a: &Measured, b: &Measured) -> f64 {
     )
 }
 
-/// The least share of a frame's wall time its timestamps must span for [`gpu_ratio`] to
-/// count the frame. On llvmpipe (GL) the timestamps around the passes span over 90 % of
-/// about half the frames and 35–45 % of the others, whose GPU work they do not bracket
-/// (`docs/benchmarks.md`, "GL's timestamps"); on lavapipe they span over 80 % of every frame.
+/// The least part of its variant's usual span (the 90th percentile, over the variant's
+/// frames, of the share of each frame's wall time its timestamps span) a frame's timestamps
+/// must span for [`gpu_ratio`] to count it. On llvmpipe (GL) the timestamps around the
+/// passes span over 90 % of about half the frames and 35–45 % of the others, whose GPU work
+/// they do not bracket (`docs/benchmarks.md`, "GL's timestamps"); on lavapipe every frame's
+/// span is within a few per cent of the others. (A fixed share would drop every frame of a
+/// small scene, where CPU work and waits fill most of the wall time.)
 pub const MIN_GPU_SPAN: f64 = 0.8;
 
 /// The median of pair ratios `b_i / a_i` of GPU times, over the pairs where both frames'
-/// timestamps span at least [`MIN_GPU_SPAN`] of their wall time (NaN where none does): how
-/// much longer B's GPU work took, when both measure it alike. Pairing the other frames too
-/// gave 1.16 where the medians of the two sides' GPU times were 3.41 ms and 4.10 ms.
+/// timestamps span at least [`MIN_GPU_SPAN`] of what their variant's usually span (NaN
+/// where no pair does): how much longer B's GPU work took, when both measure it alike.
+/// Pairing the other frames too gave 1.16 where the medians of the two sides' GPU times were
+/// 3.41 ms and 4.10 ms.
 #[must_use]
 pub fn gpu_ratio(a: &Measured, b: &Measured) -> f64 {
     median(spanned_pairs(a, b).map(|(a, b)| b / a))
@@ -123,17 +127,27 @@ pub fn gpu_pairs(a: &Measured, b: &Measured) -> usize {
     spanned_pairs(a, b).count()
 }
 
+/// The share of `s`'s wall time its timestamps span, where it has them.
+fn span(s: &Sample) -> Option<f64> {
+    s.stats
+        .gpu_ms
+        .filter(|&g| g > 0.0 && g.is_finite() && s.wall_ms > 0.0)
+        .map(|g| g / s.wall_ms)
+}
+
 /// The GPU times of the pairs whose timestamps span enough of both frames.
 fn spanned_pairs<'a>(a: &'a Measured, b: &'a Measured) -> impl Iterator<Item = (f64, f64)> + 'a {
-    let spanned = |s: &Sample| {
-        s.stats
-            .gpu_ms
-            .filter(|&g| g > 0.0 && g >= MIN_GPU_SPAN * s.wall_ms)
+    let least = |m: &Measured| {
+        let mut spans: Vec<f64> = m.samples.iter().filter_map(span).collect();
+        spans.sort_by(f64::total_cmp);
+        MIN_GPU_SPAN * percentile(&spans, 0.9)
     };
+    let (least_a, least_b) = (least(a), least(b));
+    let kept = |s: &Sample, least: f64| span(s).filter(|&x| x >= least).and(s.stats.gpu_ms);
     a.samples
         .iter()
         .zip(&b.samples)
-        .filter_map(move |(a, b)| Some((spanned(a)?, spanned(b)?)))
+        .filter_map(move |(a, b)| Some((kept(a, least_a)?, kept(b, least_b)?)))
 }
 
 /// The 10th and 90th percentiles of the pair ratios `b_i / a_i`: their spread.
@@ -341,20 +355,24 @@ mod tests {
 
     #[test]
     fn gpu_ratio_counts_only_pairs_whose_timestamps_span_both_frames() {
-        // As GL gave them: some frames' timestamps span 40 % of the frame.
+        // As GL gave them: some frames' timestamps span 40 % of the frame, most over 90 %.
         let floor = timed(&[(2.6, 2.5), (2.6, 1.0), (2.7, 2.5), (2.6, 2.4)]);
-        let engine = timed(&[(3.0, 2.75), (3.0, 2.8), (1.4, 1.35), (3.0, 2.64)]);
-        assert_eq!(
-            gpu_pairs(&floor, &engine),
-            3,
-            "pairs 0, 2 and 3 are spanned"
-        );
+        let engine = timed(&[(3.0, 2.75), (3.0, 2.8), (3.0, 1.2), (3.0, 2.64)]);
+        assert_eq!(gpu_pairs(&floor, &engine), 2, "pairs 0 and 3 are spanned");
         let r = gpu_ratio(&floor, &engine);
         assert!(
             (r - 1.1).abs() < 1e-12,
-            "the median of 1.1, 0.54 and 1.1, got {r}"
+            "the median of 1.1 and 1.1, got {r}"
         );
-        let none = timed(&[(2.6, 1.0)]);
+        // A small scene's frames, whose timestamps span a third of each: all count.
+        let small = timed(&[(0.9, 0.3), (1.0, 0.31), (0.95, 0.3)]);
+        let other = timed(&[(1.0, 0.33), (1.1, 0.36), (1.0, 0.33)]);
+        assert_eq!(
+            gpu_pairs(&small, &other),
+            3,
+            "a steady share counts, however small"
+        );
+        let none = timed(&[(2.6, 0.0)]);
         assert!(gpu_ratio(&none, &none).is_nan(), "no pair counts");
         assert_eq!(gpu_pairs(&none, &none), 0);
     }

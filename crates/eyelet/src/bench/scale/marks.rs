@@ -113,8 +113,9 @@ pub(super) fn marks(
         let claim =
             format!("{n} cubes, static: engine GPU time ÷ the floor's (timestamps, passes only)");
         let timed = |m: &Measured| m.last().gpu_timer == "timestamp";
-        // Only the pairs whose timestamps bracket both frames' work (`ab::MIN_GPU_SPAN`);
-        // with fewer than a quarter of the pairs left, the measure says nothing.
+        // Only the pairs whose timestamps bracket both frames' work as their variants' usually
+        // do (`ab::MIN_GPU_SPAN`); with fewer than a quarter of the pairs left, the measure
+        // says nothing.
         let pairs = |s: &Size| (ab::gpu_pairs(&s.floor, &s.m[0]), s.floor.samples.len());
         let span = format!("{:.0} %", 100.0 * ab::MIN_GPU_SPAN);
         marks.push(match at(n) {
@@ -122,8 +123,8 @@ pub(super) fn marks(
                 claim,
                 target: "≤ 1.1".into(),
                 measured: format!(
-                    "not comparable here: the timestamps span {span} of both frames in {} of \
-                     {} pairs ({} ms ÷ {} ms)",
+                    "not comparable here: the timestamps span {span} of their usual share of \
+                     both frames in {} of {} pairs ({} ms ÷ {} ms)",
                     pairs(s).0,
                     pairs(s).1,
                     num(s.m[0].gpu_ms()),
@@ -141,7 +142,8 @@ pub(super) fn marks(
                 let (kept, all) = pairs(s);
                 if kept < all {
                     mark.measured += &format!(
-                        "; {kept} of {all} pairs, where the timestamps span {span} of both frames"
+                        "; {kept} of {all} pairs, where the timestamps span {span} of their \
+                         usual share of both frames"
                     );
                 }
                 mark

@@ -75,6 +75,7 @@ pub(super) fn report(
         "engine_over_floor",
         "floor_gpu_ms",
         "engine_gpu_over_floor",
+        "gpu_pairs",
     ]);
     for s in sizes {
         for (i, m) in s.m.iter().enumerate() {
@@ -90,6 +91,8 @@ pub(super) fn report(
                     format!("{:.4}", ab::ratio(&s.floor, m)),
                     format!("{:.3}", s.floor.gpu_ms()),
                     format!("{:.4}", ab::gpu_ratio(&s.floor, m)),
+                    // The pairs that ratio counts (`ab::MIN_GPU_SPAN`).
+                    ab::gpu_pairs(&s.floor, m).to_string(),
                 ]
             });
             table.push(
