@@ -116,18 +116,27 @@ fn a_draw_of_two_materials_reads_each_instance_slot() {
     assert_same_images("two materials, setting on and off", &on, &off);
 }
 
-#[test]
-fn the_shared_material_choice_follows_material_edits() {
-    let (mut s, cubes, m) = block(|_| 0);
-    let ctx = ctx();
-    let mut r = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
-    let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
-        .expect("eye textures");
-    // The kept renderer's frame, checked against a fresh renderer's and the reference.
-    let mut frame = |s: &TestScene, what: &str| {
-        r.render(s.frame(), &s.assets(), eyes.targets())
+/// A renderer kept across frames (shared materials on, per-pixel lighting).
+struct KeptRenderer {
+    r: Renderer,
+    eyes: EyeTextures,
+}
+
+impl KeptRenderer {
+    fn new() -> Self {
+        let eyes = EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+            .expect("eye textures");
+        let r = Renderer::new(ctx(), settings(true, LightingRate::PerPixel));
+        Self { r, eyes }
+    }
+
+    /// Renders `s`, checks the images against a fresh renderer's (the same) and the
+    /// reference, and returns them with [`shared_draws`] of the kept renderer.
+    fn frame(&mut self, s: &TestScene, what: &str) -> ([EyeImage; 2], Vec<bool>) {
+        self.r
+            .render(s.frame(), &s.assets(), self.eyes.targets())
             .expect("render");
-        let images = eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback");
+        let images = eyelet_render::read_eyes(ctx(), &self.eyes.texture).expect("readback");
         let (fresh, _) = render_keys(s, settings(true, LightingRate::PerPixel));
         assert_same_images(
             &format!("{what}: kept against fresh renderer"),
@@ -135,8 +144,15 @@ fn the_shared_material_choice_follows_material_edits() {
             &fresh,
         );
         check_against_reference(s, &images, MIN_PSNR_DB);
-        shared_draws(&r)
-    };
+        (images, shared_draws(&self.r))
+    }
+}
+
+#[test]
+fn the_shared_material_choice_follows_material_edits() {
+    let (mut s, cubes, m) = block(|_| 0);
+    let mut kept = KeptRenderer::new();
+    let mut frame = |s: &TestScene, what: &str| kept.frame(s, what).1;
     assert_eq!(
         frame(&s, "one material"),
         [true],
@@ -209,26 +225,14 @@ fn the_shared_draws_ambient_term_follows_the_ambient_light() {
         .expect("material edit");
     s.world.resource_mut::<AmbientLight>().intensity = 0.3;
     s.update();
-    let ctx = ctx();
-    let mut r = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
-    let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
-        .expect("eye textures");
+    let mut kept = KeptRenderer::new();
     let mut frame = |s: &TestScene, what: &str| {
-        r.render(s.frame(), &s.assets(), eyes.targets())
-            .expect("render");
-        let images = eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback");
-        let (fresh, keys) = render_keys(s, settings(true, LightingRate::PerPixel));
+        let (images, shared) = kept.frame(s, what);
         assert_eq!(
-            keys,
+            shared,
             [true],
             "{what}: the block's one draw shares its material"
         );
-        assert_same_images(
-            &format!("{what}: kept against fresh renderer"),
-            &images,
-            &fresh,
-        );
-        check_against_reference(s, &images, MIN_PSNR_DB);
         images
     };
     let dim = frame(&s, "ambient 0.3");
