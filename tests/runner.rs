@@ -234,10 +234,21 @@ struct Xvfb {
 
 impl Xvfb {
     /// Starts Xvfb on the first free display from :150; fails naming the package if missing.
+    /// A display whose lock names no live process (its server was killed) is free: its
+    /// stale lock and socket are removed first, so the socket seen below is the new one's.
     fn start() -> Self {
         for n in 150..200 {
-            if Path::new(&format!("/tmp/.X{n}-lock")).exists() {
-                continue;
+            let lock = format!("/tmp/.X{n}-lock");
+            let socket = format!("/tmp/.X11-unix/X{n}");
+            match std::fs::read_to_string(&lock) {
+                Err(_) => {}
+                Ok(pid) if Path::new(&format!("/proc/{}", pid.trim())).exists() => continue,
+                Ok(_) => {
+                    if std::fs::remove_file(&lock).is_err() {
+                        continue;
+                    }
+                    let _ = std::fs::remove_file(&socket);
+                }
             }
             let mut child = Command::new("Xvfb")
                 .args([
@@ -252,7 +263,6 @@ impl Xvfb {
                 .stderr(std::process::Stdio::null())
                 .spawn()
                 .expect("the window tests need Xvfb (apt-get install xvfb)");
-            let socket = format!("/tmp/.X11-unix/X{n}");
             for _ in 0..100 {
                 if Path::new(&socket).exists() {
                     return Self {
@@ -271,7 +281,18 @@ impl Xvfb {
 }
 
 impl Drop for Xvfb {
+    /// Asks the server to stop (SIGTERM, so it removes its lock and socket; a killed one
+    /// leaves them behind), and kills it if it has not stopped within two seconds.
     fn drop(&mut self) {
+        let _ = Command::new("kill")
+            .arg(self.child.id().to_string())
+            .status();
+        for _ in 0..40 {
+            if matches!(self.child.try_wait(), Ok(Some(_))) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
