@@ -399,7 +399,7 @@ impl Renderer {
             layouts,
             (&self.plan.batches, self.plan.shared_stamp),
             assets,
-            frame.ambient.as_vec3(),
+            frame,
         );
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
         self.scene.upload_views(&self.ctx, frame);

@@ -246,6 +246,48 @@ fn the_shared_draws_ambient_term_follows_the_ambient_light() {
     );
 }
 
+/// The same gathered frame drawn again with only its ambient term changed and its lights
+/// stamp new (what the frame's stamps say of an ambient change; its items, order and
+/// materials stand): the kept renderer writes the shared draw's entry again, and draws what
+/// a fresh renderer draws.
+#[test]
+fn a_new_lights_stamp_alone_rewrites_the_shared_draws_ambient_term() {
+    let (mut s, _, m) = block(|_| 0);
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(m[0], |mat| mat.ka = Vec3::new(0.6, 0.5, 0.4))
+        .expect("material edit");
+    s.update();
+    let ctx = ctx();
+    let draw = |r: &mut Renderer, frame: &eyelet_scene::GatheredFrame| {
+        let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+            .expect("eye textures");
+        r.render(frame, &s.assets(), eyes.targets())
+            .expect("render");
+        eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback")
+    };
+    let mut kept = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
+    let before = draw(&mut kept, s.frame());
+    assert_eq!(
+        shared_draws(&kept),
+        [true],
+        "the block's one draw shares its material"
+    );
+    let mut brighter = s.frame().clone();
+    brighter.ambient *= 4.0;
+    // Any stamp the kept renderer has not seen.
+    brighter.stamps.lights = brighter.stamps.lights.wrapping_add(1_000_000_007);
+    let after = draw(&mut kept, &brighter);
+    let mut fresh = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
+    let expected = draw(&mut fresh, &brighter);
+    assert_same_images("ambient ×4, kept against fresh renderer", &after, &expected);
+    let max = max_difference(&before[0].rgba8, &after[0].rgba8);
+    assert!(
+        max > 20,
+        "the brighter ambient term should show (max difference {max}/255)"
+    );
+}
+
 /// Twenty draws (a mesh each), each of its own material: more entries than the buffer
 /// first holds, so it grows and is bound again, and every draw reads its own entry.
 #[test]

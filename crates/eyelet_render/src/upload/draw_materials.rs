@@ -3,10 +3,11 @@
 //! offset, so the shaders read them once for the draw instead of from each instance's slot
 //! (`PipelineKey::shared_material`), with the material's `emissive + kA·La` under the
 //! frame's ambient term. Written only when the plan's choice of shared draws, the material
-//! store or the ambient term changed, and then only the entries whose numbers differ.
+//! store or the frame's lights stamp (the ambient term) changed, and then only the entries
+//! whose numbers differ.
 
 use bytemuck::{Pod, Zeroable};
-use eyelet_scene::SceneAssets;
+use eyelet_scene::{GatheredFrame, SceneAssets};
 use glam::Vec3;
 
 use super::SceneBuffers;
@@ -45,9 +46,10 @@ pub(crate) fn gpu_draw_material(material: GpuInstance, ambient: Vec3) -> GpuDraw
 /// What the draw-material buffer holds.
 #[derive(Default)]
 pub(crate) struct Written {
-    /// The plan's shared stamp, the material store's stamp and the ambient term's bits the
-    /// entries were written for.
-    seen: Option<(u64, u64, [u32; 3])>,
+    /// The plan's shared stamp, the material store's stamp and the frame's lights stamp
+    /// (new when the ambient term changed, as the lights' upload reads it) the entries were
+    /// written for.
+    seen: Option<(u64, u64, u64)>,
     /// The buffer's contents as last written, `stride` bytes per entry; `known[e]`: entry
     /// `e` holds what `bytes` says.
     bytes: Vec<u8>,
@@ -56,18 +58,19 @@ pub(crate) struct Written {
 
 impl SceneBuffers {
     /// Writes the entries of `batches`' shared-material draws whose numbers changed since
-    /// the plan's `shared_stamp`, the material store and the ambient term `ambient` were last
-    /// seen; returns the bytes written.
+    /// the plan's `shared_stamp`, the material store and `frame`'s lights stamp (its ambient
+    /// term) were last seen; returns the bytes written.
     pub fn upload_draw_materials(
         &mut self,
         ctx: &GpuContext,
         layouts: &Layouts,
         (batches, shared_stamp): (&[Batch], u64),
         assets: &SceneAssets,
-        ambient: Vec3,
+        frame: &GatheredFrame,
     ) -> u64 {
-        let bits = ambient.to_array().map(f32::to_bits);
-        let seen = Some((shared_stamp, assets.materials.stamp(), bits));
+        let seen = Some((shared_stamp, assets.materials.stamp(), frame.stamps.lights));
+        // As the lights' uniform block holds it.
+        let ambient = frame.ambient.as_vec3();
         if self.materials.seen == seen {
             return 0;
         }
