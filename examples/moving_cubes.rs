@@ -18,10 +18,11 @@
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
-use eyelet::bench::ab::{SceneRun, Variant};
+use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
 use eyelet::bench::floor::{Floor, Order};
 use eyelet::bench::scenes::{block_scene, move_all};
-use eyelet::render::{EyeTextures, GpuContext, RendererSettings};
+use eyelet::render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
+use indicatif::ProgressBar;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -48,7 +49,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let gpu = GpuContext::headless()?;
     // The first frames upload everything: left out, as bench scale leaves them.
-    let warm_up = 5;
+    let counts = Frames {
+        warm_up: 5.min(frames),
+        measured: frames.saturating_sub(5),
+    };
     if flag("--floor") {
         let eyes = EyeTextures::new(&gpu, size, size, wgpu::TextureFormat::Rgba8UnormSrgb)?;
         let (frame, assets) = (scene.frame(), scene.assets());
@@ -62,20 +66,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             multiview,
             Order::NearToFar,
         );
-        let mut rows = Vec::new();
-        for i in 0..frames {
-            let start = std::time::Instant::now();
-            let f = floor.render(&gpu, frame, eyes.targets());
-            let wall = start.elapsed().as_secs_f64() * 1e3;
-            if i >= warm_up {
-                rows.push([wall, f.cpu_ms, f.gpu_ms.unwrap_or(f64::NAN)]);
-            }
-        }
-        print_medians(
-            &format!("{n} cubes, the floor"),
-            &["wall", "cpu", "gpu"],
-            &rows,
-        );
+        let samples = (0..frames)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                let f = floor.render(&gpu, frame, eyes.targets());
+                let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+                let stats = FrameStats {
+                    cpu_ms: f.cpu_ms,
+                    gpu_ms: f.gpu_ms,
+                    ..FrameStats::default()
+                };
+                Sample { wall_ms, stats }
+            })
+            .skip(counts.warm_up)
+            .collect();
+        let m = Measured {
+            name: format!("{n} cubes, the floor"),
+            samples,
+        };
+        println!("{}, median ms: {}", m.name, times(&m));
         return Ok(());
     }
     let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
@@ -84,49 +93,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         (run.with_step(move_all), "moving")
     };
-    let mut rows = Vec::new();
-    for i in 0..frames {
-        let sample = run.frame()?;
-        let (s, p) = (&sample.stats, &sample.stats.cpu_parts);
-        if i >= warm_up {
-            rows.push([
-                sample.wall_ms,
-                s.gpu_ms.unwrap_or(f64::NAN),
-                s.cpu_ms,
-                p.propagate_ms,
-                p.bounds_ms,
-                p.cull_ms,
-                p.gather_ms,
-                p.batch_ms,
-                p.upload_ms,
-                p.encode_ms,
-            ]);
-        }
+    let m = interleave(&mut [&mut run], counts, &ProgressBar::hidden())?.remove(0);
+    let mut line = times(&m);
+    for (name, ms) in CPU_PARTS.iter().zip(m.cpu_parts()) {
+        line += &format!(" {name} {ms:.4}");
     }
-    let names = [
-        "wall",
-        "gpu",
-        "cpu",
-        "propagate",
-        "bounds",
-        "cull",
-        "gather",
-        "batch",
-        "upload",
-        "encode",
-    ];
-    print_medians(&format!("{n} {what} cubes"), &names, &rows);
+    println!(
+        "{n} {what} cubes, median ms over {} frames: {line}",
+        m.samples.len()
+    );
     Ok(())
 }
 
-/// Prints each column's median, milliseconds.
-fn print_medians<const N: usize>(what: &str, names: &[&str; N], rows: &[[f64; N]]) {
-    print!("{what}, median ms over {} frames:", rows.len());
-    for (i, name) in names.iter().enumerate() {
-        let mut v: Vec<f64> = rows.iter().map(|r| r[i]).collect();
-        v.sort_by(f64::total_cmp);
-        let median = v.get(v.len() / 2).copied().unwrap_or(f64::NAN);
-        print!(" {name} {median:.4}");
-    }
-    println!();
+/// The medians every run prints: wall, GPU and CPU time.
+fn times(m: &Measured) -> String {
+    format!(
+        "wall {:.4} gpu {:.4} cpu {:.4}",
+        m.wall_ms(),
+        m.gpu_ms(),
+        m.cpu_ms()
+    )
 }

@@ -79,6 +79,25 @@ impl Measured {
         median(self.samples.iter().map(|s| f(&s.stats)))
     }
 
+    /// Medians of the frame's CPU parts, named as [`CPU_PARTS`] names them: the scene
+    /// systems, then the renderer's batch, upload and encode (`CommandEncoder::finish`
+    /// included; `render_ms` holds them with the rest of `Renderer::render` up to the
+    /// submit), and the submit after them (outside `cpu_ms`: on GL it holds the driver's
+    /// rendering).
+    #[must_use]
+    pub fn cpu_parts(&self) -> [f64; 8] {
+        [
+            self.median_of(|s| s.cpu_parts.propagate_ms),
+            self.median_of(|s| s.cpu_parts.bounds_ms),
+            self.median_of(|s| s.cpu_parts.cull_ms),
+            self.median_of(|s| s.cpu_parts.gather_ms),
+            self.median_of(|s| s.cpu_parts.batch_ms),
+            self.median_of(|s| s.cpu_parts.upload_ms),
+            self.median_of(|s| s.cpu_parts.encode_ms),
+            self.median_of(|s| s.cpu_parts.submit_ms),
+        ]
+    }
+
     /// The last measured frame's statistics (counts are the same every frame of a variant,
     /// or change only as its scene does).
     #[must_use]
@@ -102,6 +121,18 @@ pub fn ratio(a: &Measured, b: &Measured) -> f64 {
     )
 }
 
+/// The names of [`Measured::cpu_parts`], in its order.
+pub const CPU_PARTS: [&str; 8] = [
+    "propagate",
+    "bounds",
+    "cull",
+    "gather",
+    "batch",
+    "upload",
+    "encode",
+    "submit",
+];
+
 /// The least part of its variant's usual span (the 90th percentile, over the variant's
 /// frames, of the share of each frame's wall time its timestamps span) a frame's timestamps
 /// must span for [`gpu_ratio`] to count it. On llvmpipe (GL) the timestamps around the
@@ -119,6 +150,16 @@ pub const MIN_GPU_SPAN: f64 = 0.8;
 #[must_use]
 pub fn gpu_ratio(a: &Measured, b: &Measured) -> f64 {
     median(spanned_pairs(a, b).map(|(a, b)| b / a))
+}
+
+/// The medians of A's and of B's GPU times over the pairs [`gpu_ratio`] counts (NaN for
+/// none), milliseconds: the times that ratio is made of.
+#[must_use]
+pub fn gpu_pair_medians(a: &Measured, b: &Measured) -> (f64, f64) {
+    (
+        median(spanned_pairs(a, b).map(|(a, _)| a)),
+        median(spanned_pairs(a, b).map(|(_, b)| b)),
+    )
 }
 
 /// How many pairs [`gpu_ratio`] counts.
@@ -359,6 +400,11 @@ mod tests {
         let floor = timed(&[(2.6, 2.5), (2.6, 1.0), (2.7, 2.5), (2.6, 2.4)]);
         let engine = timed(&[(3.0, 2.75), (3.0, 2.8), (3.0, 1.2), (3.0, 2.64)]);
         assert_eq!(gpu_pairs(&floor, &engine), 2, "pairs 0 and 3 are spanned");
+        let (f, e) = gpu_pair_medians(&floor, &engine);
+        assert!(
+            (f - 2.45).abs() < 1e-12 && (e - 2.695).abs() < 1e-12,
+            "pairs 0 and 3's medians: expected 2.45 and 2.695, got {f} and {e}"
+        );
         let r = gpu_ratio(&floor, &engine);
         assert!(
             (r - 1.1).abs() < 1e-12,

@@ -116,37 +116,36 @@ pub(super) fn marks(
         // Only the pairs whose timestamps bracket both frames' work as their variants' usually
         // do (`ab::MIN_GPU_SPAN`); with fewer than a quarter of the pairs left, the measure
         // says nothing.
-        let pairs = |s: &Size| (ab::gpu_pairs(&s.floor, &s.m[0]), s.floor.samples.len());
         let span = format!("{:.0} %", 100.0 * ab::MIN_GPU_SPAN);
         marks.push(match at(n) {
-            Some(s) if timed(&s.floor) && timed(&s.m[0]) && 4 * pairs(s).0 < pairs(s).1 => Mark {
-                claim,
-                target: "≤ 1.1".into(),
-                measured: format!(
-                    "not comparable here: the timestamps span {span} of their usual share of \
-                     both frames in {} of {} pairs ({} ms ÷ {} ms)",
-                    pairs(s).0,
-                    pairs(s).1,
-                    num(s.m[0].gpu_ms()),
-                    num(s.floor.gpu_ms())
-                ),
-                pass: None,
-            },
             Some(s) if timed(&s.floor) && timed(&s.m[0]) => {
-                let mut mark = ratio_mark(
-                    claim,
-                    ab::gpu_ratio(&s.floor, &s.m[0]),
-                    s.m[0].gpu_ms(),
-                    s.floor.gpu_ms(),
-                );
-                let (kept, all) = pairs(s);
-                if kept < all {
-                    mark.measured += &format!(
-                        "; {kept} of {all} pairs, where the timestamps span {span} of their \
-                         usual share of both frames"
-                    );
+                let (kept, all) = (ab::gpu_pairs(&s.floor, &s.m[0]), s.floor.samples.len());
+                let (engine_ms, floor_ms) = (s.m[0].gpu_ms(), s.floor.gpu_ms());
+                if 4 * kept < all {
+                    Mark {
+                        claim,
+                        target: "≤ 1.1".into(),
+                        measured: format!(
+                            "not comparable here: the timestamps span {span} of their usual \
+                             share of both frames in {kept} of {all} pairs ({} ms ÷ {} ms)",
+                            num(engine_ms),
+                            num(floor_ms)
+                        ),
+                        pass: None,
+                    }
+                } else {
+                    let r = ab::gpu_ratio(&s.floor, &s.m[0]);
+                    // The medians of the pairs the ratio counts.
+                    let (floor_ms, engine_ms) = ab::gpu_pair_medians(&s.floor, &s.m[0]);
+                    let mut mark = ratio_mark(claim, r, engine_ms, floor_ms);
+                    if kept < all {
+                        mark.measured += &format!(
+                            "; {kept} of {all} pairs, where the timestamps span {span} of \
+                             their usual share of both frames"
+                        );
+                    }
+                    mark
                 }
-                mark
             }
             Some(_) => Mark {
                 claim,

@@ -12,34 +12,6 @@ use super::idle::{self, AfterPause};
 use super::marks;
 use super::{FLOOR_MODES, MODES, R, Size, growth};
 
-/// Medians of the frame's CPU parts: the scene systems, then the renderer's batch, upload
-/// and encode (`CommandEncoder::finish` included; `render_ms` holds them with the rest of
-/// `Renderer::render` up to the submit), and the submit after them (outside `cpu_ms`: on GL
-/// it holds the driver's rendering).
-fn parts(m: &Measured) -> [f64; 8] {
-    [
-        m.median_of(|s| s.cpu_parts.propagate_ms),
-        m.median_of(|s| s.cpu_parts.bounds_ms),
-        m.median_of(|s| s.cpu_parts.cull_ms),
-        m.median_of(|s| s.cpu_parts.gather_ms),
-        m.median_of(|s| s.cpu_parts.batch_ms),
-        m.median_of(|s| s.cpu_parts.upload_ms),
-        m.median_of(|s| s.cpu_parts.encode_ms),
-        m.median_of(|s| s.cpu_parts.submit_ms),
-    ]
-}
-
-const PART_NAMES: [&str; 8] = [
-    "propagate",
-    "bounds",
-    "cull",
-    "gather",
-    "batch",
-    "upload",
-    "encode",
-    "submit",
-];
-
 pub(super) fn report(
     gpu: &GpuContext,
     o: &BenchOptions,
@@ -79,7 +51,7 @@ pub(super) fn report(
     ]);
     for s in sizes {
         for (i, m) in s.m.iter().enumerate() {
-            let p = parts(m);
+            let p = m.cpu_parts();
             let host = s.host_bytes.map_or(String::new(), |(a, b)| {
                 format!("{:.1}", (a + b) as f64 / s.n as f64)
             });
@@ -191,7 +163,7 @@ pub(super) fn report(
     let mut notes = Vec::new();
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
-            let p = parts(m);
+            let p = m.cpu_parts();
             // The submit (the last part) is counted apart from the CPU time (on GL it holds
             // the driver's rendering): the largest part is one of the others.
             let (i, ms) = p[..p.len() - 1]
@@ -206,7 +178,7 @@ pub(super) fn report(
                 big.n,
                 m.name,
                 num(m.cpu_ms()),
-                PART_NAMES[i],
+                ab::CPU_PARTS[i],
                 num(ms)
             ));
         }
