@@ -210,19 +210,27 @@ fn the_shared_material_choice_follows_material_edits() {
     assert_eq!(frame(&s, "moved"), [true], "one material, moved");
 }
 
+/// [`block`] of one material whose kA and emissive colour are `ka` and `emissive` (so its
+/// `emissive + kA·La` shows), its systems run.
+fn ambient_block(ka: Vec3, emissive: Vec3) -> TestScene {
+    let (mut s, _, m) = block(|_| 0);
+    s.world
+        .resource_mut::<Assets<Material>>()
+        .modify(m[0], |mat| {
+            mat.ka = ka;
+            mat.emissive = emissive;
+        })
+        .expect("material edit");
+    s.update();
+    s
+}
+
 /// The shared draw's entry holds `emissive + kA·La` (the fragment stage reads it instead of
 /// computing it per pixel): a kept renderer writes it again when only the ambient light
 /// changes, and draws what a fresh renderer and the reference draw.
 #[test]
 fn the_shared_draws_ambient_term_follows_the_ambient_light() {
-    let (mut s, _, m) = block(|_| 0);
-    s.world
-        .resource_mut::<Assets<Material>>()
-        .modify(m[0], |mat| {
-            mat.ka = Vec3::new(0.6, 0.5, 0.4);
-            mat.emissive = Vec3::new(0.05, 0.0, 0.1);
-        })
-        .expect("material edit");
+    let mut s = ambient_block(Vec3::new(0.6, 0.5, 0.4), Vec3::new(0.05, 0.0, 0.1));
     s.world.resource_mut::<AmbientLight>().intensity = 0.3;
     s.update();
     let mut kept = KeptRenderer::new();
@@ -239,11 +247,7 @@ fn the_shared_draws_ambient_term_follows_the_ambient_light() {
     s.world.resource_mut::<AmbientLight>().intensity = 0.9;
     s.update();
     let bright = frame(&s, "ambient 0.9");
-    let max = max_difference(&dim[0].rgba8, &bright[0].rgba8);
-    assert!(
-        max > 20,
-        "the brighter ambient light should show (max difference {max}/255, expected > 20)"
-    );
+    assert_brighter_shows("the brighter ambient light", &dim, &bright);
 }
 
 /// The same gathered frame drawn again with only its ambient term changed and its lights
@@ -252,12 +256,7 @@ fn the_shared_draws_ambient_term_follows_the_ambient_light() {
 /// a fresh renderer draws.
 #[test]
 fn a_new_lights_stamp_alone_rewrites_the_shared_draws_ambient_term() {
-    let (mut s, _, m) = block(|_| 0);
-    s.world
-        .resource_mut::<Assets<Material>>()
-        .modify(m[0], |mat| mat.ka = Vec3::new(0.6, 0.5, 0.4))
-        .expect("material edit");
-    s.update();
+    let s = ambient_block(Vec3::new(0.6, 0.5, 0.4), Vec3::ZERO);
     let ctx = ctx();
     let draw = |r: &mut Renderer, frame: &eyelet_scene::GatheredFrame| {
         let eyes = EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
@@ -281,10 +280,15 @@ fn a_new_lights_stamp_alone_rewrites_the_shared_draws_ambient_term() {
     let mut fresh = Renderer::new(ctx, settings(true, LightingRate::PerPixel));
     let expected = draw(&mut fresh, &brighter);
     assert_same_images("ambient ×4, kept against fresh renderer", &after, &expected);
+    assert_brighter_shows("the brighter ambient term", &before, &after);
+}
+
+/// Asserts that `after`'s left eye differs visibly from `before`'s (more than 20/255).
+fn assert_brighter_shows(what: &str, before: &[EyeImage; 2], after: &[EyeImage; 2]) {
     let max = max_difference(&before[0].rgba8, &after[0].rgba8);
     assert!(
         max > 20,
-        "the brighter ambient term should show (max difference {max}/255)"
+        "{what} should show (max difference {max}/255, expected > 20)"
     );
 }
 

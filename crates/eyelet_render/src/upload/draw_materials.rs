@@ -69,12 +69,12 @@ impl SceneBuffers {
         frame: &GatheredFrame,
     ) -> u64 {
         let seen = Some((shared_stamp, assets.materials.stamp(), frame.stamps.lights));
-        // As the lights' uniform block holds it.
-        let ambient = frame.ambient.as_vec3();
         if self.materials.seen == seen {
             return 0;
         }
         self.materials.seen = seen;
+        // As the lights' uniform block holds it.
+        let ambient = frame.ambient.as_vec3();
         let stride = self.material_stride as usize;
         let entries = batches
             .iter()
