@@ -399,3 +399,77 @@ fn the_quick_tradeoff_suite_writes_its_csv_markdown_and_png() {
     assert!(md.contains("balanced preset, 200 lights"), "{md}");
     assert!(stdout.contains("# eyelet bench tradeoff"), "{stdout}");
 }
+
+/// `eyelet bench all --quick` (here at 32 × 32, on this test's backend alone): each suite
+/// runs in its own process, its files land under per-backend names (each page linking its
+/// own plot), and `marks.csv` and `summary.md` hold every suite's marks.
+#[test]
+fn bench_all_runs_every_suite_and_gathers_their_files_and_marks() {
+    let dir = std::env::temp_dir().join(format!("eyelet_bench_all_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let backend = std::env::var("WGPU_BACKEND")
+        .ok()
+        .filter(|b| !b.is_empty())
+        .unwrap_or_else(|| "vulkan".to_owned());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args([
+            "bench",
+            "all",
+            "--quick",
+            "--size",
+            "32",
+            "--backends",
+            &backend,
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .expect("the eyelet command runs");
+    assert!(
+        out.status.success(),
+        "bench all failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for suite in ["skip", "tradeoff", "scale"] {
+        let page = format!("{suite}-{backend}");
+        let md = std::fs::read_to_string(dir.join(format!("{page}.md")))
+            .unwrap_or_else(|e| panic!("{page}.md: {e}"));
+        assert!(
+            md.contains(&format!("]({page}.png)")),
+            "{page}.md should link {page}.png:\n{md}"
+        );
+        let png = image::open(dir.join(format!("{page}.png"))).unwrap();
+        assert!(png.width() > 100 && png.height() > 50, "{page}.png");
+        parse_csv(&dir.join(format!("{page}.csv")));
+        assert!(
+            !dir.join(format!(".{page}")).exists(),
+            "the staging folder of {page} is left behind"
+        );
+    }
+    let marks = parse_csv(&dir.join("marks.csv"));
+    assert_eq!(
+        marks[0],
+        ["backend", "suite", "mark", "claim", "target", "measured"]
+    );
+    for suite in ["skip", "tradeoff", "scale"] {
+        assert!(
+            column(&marks, "suite").any(|s| s == suite),
+            "marks.csv has no mark of {suite}"
+        );
+    }
+    assert!(column(&marks, "backend").all(|b| b == backend));
+    assert!(column(&marks, "mark").all(|m| ["PASS", "SHORT", "n/a"].contains(&m)));
+    let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    for needle in [
+        "## skip",
+        "## tradeoff",
+        "## scale",
+        "10k dynamic entities: CPU frame preparation",
+        "balanced preset, 200 lights",
+    ] {
+        assert!(
+            summary.contains(needle),
+            "summary.md lacks {needle:?}:\n{summary}"
+        );
+    }
+}

@@ -1,6 +1,6 @@
 //! The `eyelet` command: `eyelet accuracy --out DIR` checks this machine's GPU driver
 //! against the reference renderer; `eyelet demo` runs a small scene on a headset, in a
-//! window or headless; `eyelet view PATH` shows a glTF file; `eyelet bench skip|scale
+//! window or headless; `eyelet view PATH` shows a glTF file; `eyelet bench skip|scale|tradeoff|all
 //! --out DIR` measures the engine.
 
 use std::path::PathBuf;
@@ -31,8 +31,10 @@ enum Command {
         #[arg(long)]
         min_psnr: Option<f64>,
     },
-    /// Measure the engine on this machine: `skip` (each feature with and without it) or
-    /// `scale` (1k to 100k entities); writes DIR/<suite>.csv, .md and .png.
+    /// Measure the engine on this machine: `skip` (each feature with and without it),
+    /// `scale` (1k to 100k entities) or `tradeoff` (GPU time against error) writes
+    /// DIR/<suite>.csv, .md and .png; `all` runs each of them on each backend into DIR with
+    /// summary.md and marks.csv.
     Bench {
         #[command(flatten)]
         args: eyelet::bench::BenchArgs,

@@ -1,4 +1,5 @@
-//! `eyelet bench <suite> --out DIR [--quick]`: the command line of the suites.
+//! `eyelet bench <suite> --out DIR [--quick]`: the command line of the suites, and
+//! `eyelet bench all`, which runs each of them on each backend.
 
 use std::path::PathBuf;
 
@@ -15,6 +16,9 @@ pub enum SuiteArg {
     Scale,
     /// GPU time against error over a grid of settings; the presets fast/balanced/exact.
     Tradeoff,
+    /// Every suite on each of `--backends`, each in its own process, into one folder with
+    /// `summary.md` and `marks.csv`: what regenerates the README's figures.
+    All,
 }
 
 /// `eyelet bench`'s arguments.
@@ -37,11 +41,20 @@ pub struct BenchArgs {
     /// at most 10 at 100k entities).
     #[arg(long)]
     pub frames: Option<usize>,
+    /// With `all`: the `WGPU_BACKEND`s to run every suite on, in order.
+    #[arg(long, value_delimiter = ',', default_value = "vulkan,gl")]
+    pub backends: Vec<String>,
 }
 
 /// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
-/// where the files went.
+/// where the files went (`all`: every suite on each backend, see [`all`](super::all)).
 pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
+    let suite = match args.suite {
+        SuiteArg::Skip => Suite::Skip,
+        SuiteArg::Scale => Suite::Scale,
+        SuiteArg::Tradeoff => Suite::Tradeoff,
+        SuiteArg::All => return super::all::run(args),
+    };
     let gpu = GpuContext::headless()?;
     let mut options = if args.quick {
         BenchOptions::quick()
@@ -54,11 +67,6 @@ pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
     if let Some(frames) = args.frames {
         options.frames.measured = frames.max(1);
     }
-    let suite = match args.suite {
-        SuiteArg::Skip => Suite::Skip,
-        SuiteArg::Scale => Suite::Scale,
-        SuiteArg::Tradeoff => Suite::Tradeoff,
-    };
     let report = super::run(&gpu, suite, &options, &args.out)?;
     println!("{}", report.markdown());
     println!(

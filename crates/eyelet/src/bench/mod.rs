@@ -17,9 +17,11 @@
 //!
 //! Each suite shows a progress bar, writes `<suite>.csv`, `<suite>.md` and `<suite>.png`
 //! into the output folder, and prints its tables; [`BenchOptions::quick`] is a smoke run
-//! under a minute.
+//! under a minute. `eyelet bench all` runs every suite on each backend, each in its own
+//! process, into one folder with a summary of the marks ([`all`]).
 
 pub mod ab;
+mod all;
 mod alloc;
 mod cli;
 pub mod floor;
@@ -64,6 +66,16 @@ pub enum BenchError {
         scene: String,
         /// Why.
         message: String,
+    },
+    /// A suite's run under `eyelet bench all` failed.
+    #[error("eyelet bench {suite} on {backend} failed ({status}); its output is above")]
+    Run {
+        /// The suite.
+        suite: String,
+        /// The `WGPU_BACKEND` it ran on.
+        backend: String,
+        /// How its process ended.
+        status: String,
     },
     /// A plot could not be drawn.
     #[error("cannot draw {path}: {message}")]

@@ -144,8 +144,9 @@ impl SuiteReport {
         out
     }
 
-    /// Writes the CSV files and `<suite>.md` into `dir`, creating it; returns the paths
-    /// written. The plot is the suite's to draw.
+    /// Writes the CSV files, the marks (`<suite>_marks.csv`, where the suite has any) and
+    /// `<suite>.md` into `dir`, creating it; returns the paths written. The plot is the
+    /// suite's to draw.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, BenchError> {
         std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
             path: dir.to_owned(),
@@ -154,6 +155,16 @@ impl SuiteReport {
         let mut written = Vec::new();
         for (stem, table) in &self.csv {
             written.push(write(&dir.join(format!("{stem}.csv")), &table.csv())?);
+        }
+        if !self.marks.is_empty() {
+            let mut marks = self.marks_table();
+            marks.columns[0] = "mark".to_owned();
+            for row in &mut marks.rows {
+                // One line per mark, so a reader can split the file by lines.
+                row.iter_mut().for_each(|f| *f = f.replace('\n', " "));
+            }
+            let path = dir.join(format!("{}_marks.csv", self.suite));
+            written.push(write(&path, &marks.csv())?);
         }
         written.push(write(
             &dir.join(format!("{}.md", self.suite)),
@@ -169,6 +180,27 @@ fn write(path: &Path, text: &str) -> Result<PathBuf, BenchError> {
         source,
     })?;
     Ok(path.to_owned())
+}
+
+/// The fields of one line of [`Table::csv`] (RFC 4180 quoting; a field spanning lines is
+/// not read back).
+#[must_use]
+pub(crate) fn parse_csv_line(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
 }
 
 /// A number in a short form for tables: 3 significant digits, no exponent below 1e6.
@@ -198,6 +230,8 @@ mod tests {
         let mut t = Table::new(&["a", "b"]);
         t.push(vec!["1,5".into(), "say \"x\"".into()]);
         assert_eq!(t.csv(), "a,b\n\"1,5\",\"say \"\"x\"\"\"\n");
+        let line = t.csv().lines().nth(1).unwrap().to_owned();
+        assert_eq!(parse_csv_line(&line), ["1,5", "say \"x\""], "read back");
         assert_eq!(
             t.markdown(),
             "| a | b |\n| --- | --- |\n| 1,5 | say \"x\" |\n"
