@@ -25,29 +25,10 @@ fn tiny() -> BenchOptions {
     }
 }
 
-/// One CSV line's fields (RFC 4180 quoting; no field of these files spans lines).
-fn fields(line: &str) -> Vec<String> {
-    let (mut out, mut field, mut quoted, mut chars) =
-        (Vec::new(), String::new(), false, line.chars().peekable());
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut field)),
-            _ => field.push(c),
-        }
-    }
-    out.push(field);
-    out
-}
-
 /// The CSV's rows, all as wide as the header.
 fn parse_csv(path: &std::path::Path) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let rows: Vec<Vec<String>> = text.lines().map(fields).collect();
+    let rows: Vec<Vec<String>> = text.lines().map(bench::report::parse_csv_line).collect();
     assert!(rows.len() > 1, "{}: no data rows", path.display());
     for r in &rows {
         assert_eq!(r.len(), rows[0].len(), "{}: {r:?}", path.display());

@@ -185,7 +185,7 @@ fn write(path: &Path, text: &str) -> Result<PathBuf, BenchError> {
 /// The fields of one line of [`Table::csv`] (RFC 4180 quoting; a field spanning lines is
 /// not read back).
 #[must_use]
-pub(crate) fn parse_csv_line(line: &str) -> Vec<String> {
+pub fn parse_csv_line(line: &str) -> Vec<String> {
     let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
     let mut chars = line.chars().peekable();
     while let Some(c) = chars.next() {
