@@ -22,6 +22,7 @@ const SUITES: [Suite; 3] = [Suite::Skip, Suite::Tradeoff, Suite::Scale];
 /// module doc). Each run's progress bar shows as it runs; a run that fails stops the rest
 /// with its suite, its backend and how it ended.
 pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
+    check_backends(&args.backends)?;
     let exe = std::env::current_exe().map_err(|source| BenchError::Io {
         path: PathBuf::from("the eyelet executable"),
         source,
@@ -76,6 +77,22 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         "wrote {0}/summary.md, {0}/marks.csv and each suite's files",
         out.display()
     );
+    Ok(())
+}
+
+/// Refuses an empty list and any name `WGPU_BACKEND` would not read as one backend (wgpu
+/// would ignore it and pick its default, so the files would be named for a backend that
+/// did not run).
+fn check_backends(backends: &[String]) -> Result<(), BenchError> {
+    if backends.is_empty() {
+        return Err(BenchError::Backend(String::new()));
+    }
+    for name in backends {
+        let parsed = wgpu::Backends::from_comma_list(name);
+        if name.contains(',') || parsed.iter().count() != 1 {
+            return Err(BenchError::Backend(name.clone()));
+        }
+    }
     Ok(())
 }
 
@@ -305,6 +322,20 @@ mod tests {
                 vec!["gl only", "≤ 2", "–", "PASS 1"],
             ]
         );
+    }
+
+    #[test]
+    fn check_backends_refuses_names_wgpu_would_ignore() {
+        let names = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
+        assert!(check_backends(&names(&["vulkan", "gl"])).is_ok());
+        assert!(
+            check_backends(&names(&["VK", "gles"])).is_ok(),
+            "wgpu's aliases"
+        );
+        for bad in [&[][..], &["vulkan", "foo"], &[""], &["vulkan,gl"]] {
+            let err = check_backends(&names(bad)).expect_err("refused");
+            assert!(err.to_string().contains("backend"), "{bad:?} gave {err}");
+        }
     }
 
     #[test]

@@ -67,6 +67,13 @@ pub enum BenchError {
         /// Why.
         message: String,
     },
+    /// `eyelet bench all --backends` named no backend, or one `WGPU_BACKEND` does not read
+    /// as one backend.
+    #[error(
+        "unknown backend {0:?} for --backends: give a comma-separated list of vulkan, gl, \
+         metal or dx12"
+    )]
+    Backend(String),
     /// A suite's run under `eyelet bench all` failed.
     #[error("eyelet bench {suite} on {backend} failed ({status}); its output is above")]
     Run {
