@@ -334,6 +334,39 @@ fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
 }
 
 #[test]
+fn a_crowd_of_cut_lights_gives_one_warning_not_one_per_light() {
+    let mut s = Scene::new();
+    s.world.insert_resource(MaxLightsPerItem(1));
+    // Four fainter lights reach the cube too: the cap of 1 cuts all four.
+    for i in 0..4 {
+        s.world.spawn((
+            PointLight {
+                intensity: 0.1 + 0.1 * i as f32,
+                ..white_point()
+            },
+            Transform::from_xyz(-3.0 + i as f64, 2.0, -1.0),
+        ));
+    }
+    let ((), logged) = warnings_during(|| {
+        for _ in 0..3 {
+            let f = s.frame();
+            assert_eq!(f.lights_cut, 4, "four light-list entries cut each frame");
+        }
+    });
+    assert_eq!(
+        logged.len(),
+        1,
+        "expected one warning for the four cut lights (the others at debug level), got \
+         {logged:?}"
+    );
+    assert!(
+        logged[0].contains("lights_cut"),
+        "the warning points to FrameStats::lights_cut: {}",
+        logged[0]
+    );
+}
+
+#[test]
 fn light_components_have_defaults_so_struct_update_syntax_works() {
     let p = PointLight {
         intensity: 3.0,

@@ -49,13 +49,26 @@ impl ItemMemory {
             cut_count = n;
             let light = lights[i as usize].entity;
             if self.reported_cut.insert(light) {
-                tracing::warn!(
-                    ?light,
-                    item = ?entity,
-                    cap = ctx.cap,
-                    "a light was left out of an item's light list: more than \
-                     MaxLightsPerItem lights reach it and this one is among the least significant"
-                );
+                // Each light once; after the first at debug level, so a scene of hundreds
+                // of lights over the cap says so in one line, not one per light.
+                if self.reported_cut.len() == 1 {
+                    tracing::warn!(
+                        ?light,
+                        item = ?entity,
+                        cap = ctx.cap,
+                        "a light was left out of an item's light list: more than \
+                         MaxLightsPerItem lights reach it and this one is among the least \
+                         significant (the next lights cut are logged at debug level; \
+                         FrameStats::lights_cut counts the entries cut each frame)"
+                    );
+                } else {
+                    tracing::debug!(
+                        ?light,
+                        item = ?entity,
+                        cap = ctx.cap,
+                        "another light was left out of an item's light list"
+                    );
+                }
             }
         }
         let world_from_local = global.affine();
