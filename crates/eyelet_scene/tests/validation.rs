@@ -334,6 +334,43 @@ fn a_light_cut_from_a_crowded_item_is_logged_once_naming_it() {
 }
 
 #[test]
+fn a_cut_light_despawned_is_forgotten_so_the_next_cut_light_warns_again() {
+    let mut s = Scene::new();
+    s.world.insert_resource(MaxLightsPerItem(1));
+    let faint = |s: &mut Scene| {
+        s.world
+            .spawn((
+                PointLight {
+                    intensity: 0.5,
+                    ..white_point()
+                },
+                Transform::from_xyz(-3.0, 2.0, -1.0),
+            ))
+            .id()
+    };
+    let first = faint(&mut s);
+    let ((), logged) = warnings_during(|| {
+        s.frame();
+    });
+    assert_eq!(logged.len(), 1, "the first cut light warns: {logged:?}");
+    s.world.despawn(first);
+    let ((), logged) = warnings_during(|| {
+        assert_eq!(s.frame().lights_cut, 0, "nothing is cut without it");
+    });
+    assert!(logged.is_empty(), "{logged:?}");
+    // Were the despawned light still remembered, this one would be the second cut light
+    // ever reported, logged at debug level only.
+    let second = faint(&mut s);
+    let ((), logged) = warnings_during(|| {
+        s.frame();
+    });
+    assert!(
+        logged.len() == 1 && logged[0].contains(&format!("{second:?}")),
+        "the next cut light, {second:?}, warns as the first: {logged:?}"
+    );
+}
+
+#[test]
 fn a_crowd_of_cut_lights_gives_one_warning_not_one_per_light() {
     let mut s = Scene::new();
     s.world.insert_resource(MaxLightsPerItem(1));

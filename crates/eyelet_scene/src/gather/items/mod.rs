@@ -136,7 +136,9 @@ impl ItemMemory {
             .is_none_or(|(p, f)| p.distance(head) > HEAD_SLACK || f.dot(forward) < TURN_SLACK.cos())
     }
 
-    /// Forgets every item (before a rebuild).
+    /// Forgets every item (before a rebuild), and the cut lights reported that are no
+    /// longer among the frame's (a scene that keeps spawning lights over the cap would
+    /// otherwise grow the set for ever).
     pub fn clear(&mut self, frame: &mut GatheredFrame) {
         frame.items.clear();
         frame.item_stamps.clear();
@@ -146,6 +148,10 @@ impl ItemMemory {
         self.cuts.clear();
         self.garbage = 0;
         self.blended.clear();
+        if !self.reported_cut.is_empty() {
+            let present: EntityHashSet = frame.lights.iter().map(|l| l.entity).collect();
+            self.reported_cut.retain(|e| present.contains(e));
+        }
     }
 
     /// Reserves room for `n` items, exactly, so a large scene's item list takes what it
