@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use super::report::{Table, parse_csv_line};
+use super::report::{Table, parse_csv_line, write};
 use super::{BenchArgs, BenchError, Suite};
 
 /// The suites `all` runs, in order: the quickest first, so a broken set-up fails early.
@@ -28,7 +28,10 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         source,
     })?;
     let out = &args.out;
-    create_dir(out)?;
+    std::fs::create_dir_all(out).map_err(|source| BenchError::Io {
+        path: out.clone(),
+        source,
+    })?;
     let total = args.backends.len() * SUITES.len();
     let mut runs = Vec::new();
     for backend in &args.backends {
@@ -256,22 +259,8 @@ fn brief(context: &str) -> String {
     text
 }
 
-fn create_dir(dir: &Path) -> Result<(), BenchError> {
-    std::fs::create_dir_all(dir).map_err(|source| BenchError::Io {
-        path: dir.to_owned(),
-        source,
-    })
-}
-
 fn read(path: &Path) -> Result<String, BenchError> {
     std::fs::read_to_string(path).map_err(|source| BenchError::Io {
-        path: path.to_owned(),
-        source,
-    })
-}
-
-fn write(path: &Path, text: &str) -> Result<(), BenchError> {
-    std::fs::write(path, text).map_err(|source| BenchError::Io {
         path: path.to_owned(),
         source,
     })

@@ -174,7 +174,8 @@ impl SuiteReport {
     }
 }
 
-fn write(path: &Path, text: &str) -> Result<PathBuf, BenchError> {
+/// Writes `text` to `path`; returns the path (an error names it).
+pub(super) fn write(path: &Path, text: &str) -> Result<PathBuf, BenchError> {
     std::fs::write(path, text).map_err(|source| BenchError::Io {
         path: path.to_owned(),
         source,

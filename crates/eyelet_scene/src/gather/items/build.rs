@@ -48,10 +48,11 @@ impl ItemMemory {
         {
             cut_count = n;
             let light = lights[i as usize].entity;
+            // Each light once; while others are reported, at debug level, so a scene of
+            // hundreds of lights over the cap says so in one line, not one per light.
+            let first = self.reported_cut.is_empty();
             if self.reported_cut.insert(light) {
-                // Each light once; after the first at debug level, so a scene of hundreds
-                // of lights over the cap says so in one line, not one per light.
-                if self.reported_cut.len() == 1 {
+                if first {
                     tracing::warn!(
                         ?light,
                         item = ?entity,
