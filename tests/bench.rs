@@ -264,6 +264,61 @@ fn the_bench_command_runs_the_quick_skip_suite() {
     parse_csv(&dir.join("skip.csv"));
 }
 
+/// `--backends` picks a single suite's backend over `WGPU_BACKEND` (here the other software
+/// backend than this test's), and several backends are refused with a pointer to `all`,
+/// before anything runs.
+#[test]
+fn a_single_suite_runs_on_the_one_backend_given_and_refuses_several() {
+    let dir = std::env::temp_dir().join(format!("eyelet_bench_one_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let this = std::env::var("WGPU_BACKEND").unwrap_or_default();
+    let other = if this.eq_ignore_ascii_case("gl") {
+        "vulkan"
+    } else {
+        "gl"
+    };
+    let run = |backends: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+            .args([
+                "bench",
+                "skip",
+                "--quick",
+                "--size",
+                "32",
+                "--backends",
+                backends,
+            ])
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .expect("the eyelet command runs")
+    };
+    let out = run(other);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "bench skip --backends {other} failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains(&format!(" on {other},")),
+        "the page should name {other} as the backend it ran on:\n{stdout}"
+    );
+
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = run("vulkan,gl");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "two backends for one suite should be refused"
+    );
+    assert!(
+        stderr.contains("runs on one backend") && stderr.contains("bench all --backends vulkan,gl"),
+        "the refusal should say a suite runs on one backend and point to bench all:\n{stderr}"
+    );
+    assert!(!dir.join("skip.csv").exists(), "a refused run wrote files");
+}
+
 /// The floor is a fair baseline: for the scenes `engine ÷ floor` is measured on (the scale
 /// suite's Lambert block, the criterion bench's three Blinn-Phong materials) it draws the
 /// same pixels as the engine, with the depth resolved the same way (written by the fragment

@@ -24,17 +24,18 @@ use crate::RendererSettings;
 /// A named choice of the settings that trade GPU time for accuracy.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Preset {
-    /// Lit per vertex, one sample, at most 8 lights per item: the fastest point measured
-    /// (0.30× balanced's GPU time on lavapipe), at a visible cost: highlights between
-    /// vertices are lost and crowded items lose their faintest lights (17–25 dB against the
-    /// best reference).
+    /// Lit per vertex, one sample, at most 8 lights per item: the fastest of the settings a
+    /// preset sets (about half of balanced's GPU time over the tradeoff scenes, a sixth on
+    /// the one whose items 200 lights reach; README "Presets"), at a visible cost:
+    /// highlights between vertices are lost and crowded items lose their faintest lights
+    /// (17–25 dB against the best reference).
     Fast,
     /// Lit per pixel, one sample, at most 64 lights per item: what the renderer does by
     /// default, at least 50 dB against the best reference on every tradeoff scene.
     #[default]
     Balanced,
     /// Lit per pixel, 4× MSAA, every light that reaches an item (up to 1,024): smooth edges
-    /// and no light ever cut, for 1.8× balanced's GPU time.
+    /// and no light ever cut, for about twice balanced's GPU time.
     Exact,
 }
 

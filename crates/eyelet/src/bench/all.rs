@@ -18,11 +18,18 @@ use super::{BenchArgs, BenchError, Suite};
 /// The suites `all` runs, in order: the quickest first, so a broken set-up fails early.
 const SUITES: [Suite; 3] = [Suite::Skip, Suite::Tradeoff, Suite::Scale];
 
+/// What `all` runs on without `--backends`: both software backends CI tests.
+const DEFAULT_BACKENDS: [&str; 2] = ["vulkan", "gl"];
+
 /// Runs every suite on each backend of `args.backends` and writes `args.out` (see the
 /// module doc). Each run's progress bar shows as it runs; a run that fails stops the rest
 /// with its suite, its backend and how it ended.
 pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
-    check_backends(&args.backends)?;
+    let names = args
+        .backends
+        .clone()
+        .unwrap_or_else(|| DEFAULT_BACKENDS.map(String::from).to_vec());
+    backends(&names)?;
     let exe = std::env::current_exe().map_err(|source| BenchError::Io {
         path: PathBuf::from("the eyelet executable"),
         source,
@@ -32,9 +39,9 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         path: out.clone(),
         source,
     })?;
-    let total = args.backends.len() * SUITES.len();
+    let total = names.len() * SUITES.len();
     let mut runs = Vec::new();
-    for backend in &args.backends {
+    for backend in &names {
         for suite in SUITES {
             eprintln!(
                 "[{}/{total}] eyelet bench {} on {backend}",
@@ -75,7 +82,7 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         }
     }
     write(&out.join("marks.csv"), &marks_table(&runs).csv())?;
-    write(&out.join("summary.md"), &summary(&runs, &args.backends))?;
+    write(&out.join("summary.md"), &summary(&runs, &names))?;
     eprintln!(
         "wrote {0}/summary.md, {0}/marks.csv and each suite's files",
         out.display()
@@ -83,20 +90,23 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
     Ok(())
 }
 
-/// Refuses an empty list and any name `WGPU_BACKEND` would not read as one backend (wgpu
-/// would ignore it and pick its default, so the files would be named for a backend that
-/// did not run).
-fn check_backends(backends: &[String]) -> Result<(), BenchError> {
-    if backends.is_empty() {
+/// The backends of `--backends`, each as `WGPU_BACKEND` reads its name. Refuses an empty
+/// list and any name `WGPU_BACKEND` would not read as one backend (wgpu would ignore it and
+/// pick its default, so the files would be named for a backend that did not run).
+pub(super) fn backends(names: &[String]) -> Result<Vec<wgpu::Backends>, BenchError> {
+    if names.is_empty() {
         return Err(BenchError::Backend(String::new()));
     }
-    for name in backends {
-        let parsed = wgpu::Backends::from_comma_list(name);
-        if name.contains(',') || parsed.iter().count() != 1 {
-            return Err(BenchError::Backend(name.clone()));
-        }
-    }
-    Ok(())
+    names
+        .iter()
+        .map(|name| {
+            let parsed = wgpu::Backends::from_comma_list(name);
+            if name.contains(',') || parsed.iter().count() != 1 {
+                return Err(BenchError::Backend(name.clone()));
+            }
+            Ok(parsed)
+        })
+        .collect()
 }
 
 /// What one run left: its suite, backend, context line and marks.
@@ -314,15 +324,18 @@ mod tests {
     }
 
     #[test]
-    fn check_backends_refuses_names_wgpu_would_ignore() {
+    fn backends_reads_each_name_as_one_backend_and_refuses_names_wgpu_would_ignore() {
         let names = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
-        assert!(check_backends(&names(&["vulkan", "gl"])).is_ok());
-        assert!(
-            check_backends(&names(&["VK", "gles"])).is_ok(),
-            "wgpu's aliases"
+        assert_eq!(
+            backends(&names(&["vulkan", "gl"])).expect("both read"),
+            [wgpu::Backends::VULKAN, wgpu::Backends::GL]
+        );
+        assert_eq!(
+            backends(&names(&["VK", "gles"])).expect("wgpu's aliases read"),
+            [wgpu::Backends::VULKAN, wgpu::Backends::GL]
         );
         for bad in [&[][..], &["vulkan", "foo"], &[""], &["vulkan,gl"]] {
-            let err = check_backends(&names(bad)).expect_err("refused");
+            let err = backends(&names(bad)).expect_err("refused");
             assert!(err.to_string().contains("backend"), "{bad:?} gave {err}");
         }
     }

@@ -41,9 +41,11 @@ pub struct BenchArgs {
     /// at most 10 at 100k entities).
     #[arg(long)]
     pub frames: Option<usize>,
-    /// With `all`: the `WGPU_BACKEND`s to run every suite on, in order.
-    #[arg(long, value_delimiter = ',', default_value = "vulkan,gl")]
-    pub backends: Vec<String>,
+    /// The backends to run on, as `WGPU_BACKEND` names them. With `all`: every suite on
+    /// each, in order (default vulkan,gl); with one suite: the one backend it runs on
+    /// (default `WGPU_BACKEND`'s, else Vulkan, else GL).
+    #[arg(long, value_delimiter = ',')]
+    pub backends: Option<Vec<String>>,
 }
 
 /// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
@@ -55,7 +57,18 @@ pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
         SuiteArg::Tradeoff => Suite::Tradeoff,
         SuiteArg::All => return super::all::run(args),
     };
-    let gpu = GpuContext::headless()?;
+    let gpu = match &args.backends {
+        None => GpuContext::headless()?,
+        Some(names) => match super::all::backends(names)?.as_slice() {
+            [one] => GpuContext::headless_on(*one)?,
+            _ => {
+                return Err(BenchError::OneBackend {
+                    suite: suite.name(),
+                    backends: names.join(","),
+                });
+            }
+        },
+    };
     let mut options = if args.quick {
         BenchOptions::quick()
     } else {

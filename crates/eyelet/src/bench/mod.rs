@@ -67,13 +67,24 @@ pub enum BenchError {
         /// Why.
         message: String,
     },
-    /// `eyelet bench all --backends` named no backend, or one `WGPU_BACKEND` does not read
-    /// as one backend.
+    /// `eyelet bench --backends` named no backend, or one `WGPU_BACKEND` does not read as
+    /// one backend.
     #[error(
         "unknown backend {0:?} for --backends: give a comma-separated list of vulkan, gl, \
          metal or dx12"
     )]
     Backend(String),
+    /// A single suite was given several backends (`eyelet bench all` runs on several).
+    #[error(
+        "eyelet bench {suite} runs on one backend, not {backends}: give one, or run \
+         `eyelet bench all --backends {backends}`"
+    )]
+    OneBackend {
+        /// The suite.
+        suite: &'static str,
+        /// The backends given, comma-separated.
+        backends: String,
+    },
     /// A suite's run under `eyelet bench all` failed.
     #[error("eyelet bench {suite} on {backend} failed ({status}); its output is above")]
     Run {
