@@ -1,6 +1,6 @@
 //! eyelet, a small, fast and exact engine for VR-style scenes: the umbrella crate. It
 //! re-exports the engine's crates, holds the [`App`] an example is written against, and the
-//! [`accuracy`] check behind `eyelet accuracy` and the [`bench`] suites behind
+//! [`accuracy`] check behind `eyelet accuracy` and the [`bench`](mod@bench) suites behind
 //! `eyelet bench`.
 //!
 //! - [`scene`]: components, assets, lights, culling and gather (no GPU);

@@ -1,12 +1,12 @@
 //! eyelet's GPU renderer (wgpu): renders the [`GatheredFrame`] that `eyelet_scene` gathers,
 //! the same frame the f64 reference rasterizer renders, into a headset's 2-layer eye targets.
 //!
-//! A frame reads as its stages, one module each: [`batch`] (items sorted into instanced
-//! draws), [`upload`] (only what changed), [`encode`] (render passes), [`submit`] (the queue
-//! and the GPU time); beside them [`device`] (set-up), [`targets`] (eye targets, depth, MSAA),
-//! [`pipeline`] (shaders and the pipeline cache), [`lights`] (the light array), [`resolve`]
-//! (MSAA resolved by a draw where the driver's resolve misses a layer), [`probe`] (driver
-//! checks), [`readback`] and [`stats`]; [`Preset`] names the measured speed/accuracy points.
+//! A frame reads as its stages, one module each: `batch` (items sorted into instanced
+//! draws), `upload` (only what changed), `encode` (render passes), `submit` (the queue
+//! and the GPU time); beside them `device` (set-up), `targets` (eye targets, depth, MSAA),
+//! `pipeline` (shaders and the pipeline cache), `lights` (the light array), `resolve`
+//! (MSAA resolved by a draw where the driver's resolve misses a layer), `probe` (driver
+//! checks), `readback` and `stats`; [`Preset`] names the measured speed/accuracy points.
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};

@@ -27,7 +27,7 @@ pub struct BenchArgs {
     /// Which suite.
     #[arg(value_enum)]
     pub suite: SuiteArg,
-    /// Where to write <suite>.csv, <suite>.md and <suite>.png.
+    /// Where to write `<suite>.csv`, `<suite>.md` and `<suite>.png`.
     #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// A smoke run under a minute (64 × 64 per eye, few frames, up to 10k entities): what
@@ -49,7 +49,7 @@ pub struct BenchArgs {
 }
 
 /// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
-/// where the files went (`all`: every suite on each backend, see [`all`](super::all)).
+/// where the files went (`all`: every suite on each backend, each in a process of its own).
 pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
     let suite = match args.suite {
         SuiteArg::Skip => Suite::Skip,

@@ -18,7 +18,7 @@
 //! Each suite shows a progress bar, writes `<suite>.csv`, `<suite>.md` and `<suite>.png`
 //! into the output folder, and prints its tables; [`BenchOptions::quick`] is a smoke run
 //! under a minute. `eyelet bench all` runs every suite on each backend, each in its own
-//! process, into one folder with a summary of the marks ([`all`]).
+//! process, into one folder with a summary of the marks (`all`).
 
 pub mod ab;
 mod all;

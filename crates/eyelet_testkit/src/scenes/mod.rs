@@ -4,7 +4,7 @@
 //! double-sided faces, lights grazing shiny quads, a textured floor to the horizon, normal /
 //! occlusion / emissive maps, and the edge cases of the lighting model.
 //!
-//! Every scene is seen from the default [`StereoView`] (head at 1.6 m, looking along −Z,
+//! Every scene is seen from the default [`StereoView`](eyelet_scene::StereoView) (head at 1.6 m, looking along −Z,
 //! 90° × 90° field of view) and has already run its systems once.
 //!
 //! This module is the harness ([`TestScene`] and its helpers); the scenes are built in

@@ -2,7 +2,7 @@
 //! (`eyelet_testkit::scenes::tradeoff`: lit spheres, a textured room with a floor to the
 //! horizon, 200 lights) is rendered at every point of the [`grid`] (one setting at a time
 //! around the `balanced` base, then the presets), the points of one scene interleaved frame
-//! by frame as [`ab`](super::ab) does, each with its own renderer, scene and eye targets.
+//! by frame as [`ab`] does, each with its own renderer, scene and eye targets.
 //! For each point: the median GPU time, the median of its per-pair frame-time ratios to the
 //! base, and its error ([`measure`]) against the f64 reference at the same settings (the
 //! renderer's error) and at the best settings ([`Point::BEST`]: the setting's error).
