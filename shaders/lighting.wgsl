@@ -141,7 +141,9 @@ fn spot_factor(cos_angle: f32, cos_inner: f32, cos_outer: f32) -> f32 {
 fn incident(light: Light, kind: u32, p: vec3<f32>) -> Incident {
     var inc: Incident;
     if kind == LIGHT_DIRECTIONAL {
-        inc.l = normalize_or_zero(-light.direction_cos_inner.xyz);
+        // Already the model's `normalize_or_zero(-direction)` up to its sign: the renderer
+        // packs a directional light's direction normalized, once per light, not per pixel.
+        inc.l = -light.direction_cos_inner.xyz;
         inc.scale = 1.0;
         return inc;
     }

@@ -17,6 +17,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use eyelet_scene::{DrawItem, GatheredFrame};
+use eyelet_shading::LightKind;
 use eyelet_shading::lighting::f32::Light;
 
 /// One light as `shaders/lighting.wgsl` reads it (four `vec4`s).
@@ -25,7 +26,8 @@ use eyelet_shading::lighting::f32::Light;
 pub(crate) struct GpuLight {
     /// Position relative to the render origin, and the range (0: no range window).
     pub position_range: [f32; 4],
-    /// Unit direction the light shines along, and `cos(inner cone)`.
+    /// The direction the light shines along (a directional light's normalized, or zero), and
+    /// `cos(inner cone)`.
     pub direction_cos_inner: [f32; 4],
     /// Colour times intensity, and `cos(outer cone)`.
     pub radiance_cos_outer: [f32; 4],
@@ -75,16 +77,24 @@ pub(crate) fn frame_lights(frame: &GatheredFrame) -> FrameLights {
 
 /// One light in its GPU layout. A range that is infinite or not positive has no window and
 /// is packed as 0, which the shader reads as "no window" like
-/// [`range_attenuation`](eyelet_shading::lighting::f32::range_attenuation).
+/// [`range_attenuation`](eyelet_shading::lighting::f32::range_attenuation). A directional
+/// light's direction is packed normalized (or zero), so the shader's `l` is its negation:
+/// the model's `(-direction).normalize_or_zero()` exactly (negation is exact), worked
+/// out once here instead of for every pixel. A spot light's direction is packed as given,
+/// as the model's cone reads it.
 pub(crate) fn gpu_light(l: &Light) -> GpuLight {
     let range = if l.range > 0.0 && l.range.is_finite() {
         l.range
     } else {
         0.0
     };
+    let direction = match l.kind {
+        LightKind::Directional => l.direction.normalize_or_zero(),
+        LightKind::Point | LightKind::Spot => l.direction,
+    };
     GpuLight {
         position_range: l.position.extend(range).to_array(),
-        direction_cos_inner: l.direction.extend(l.cos_inner).to_array(),
+        direction_cos_inner: direction.extend(l.cos_inner).to_array(),
         radiance_cos_outer: l.radiance.extend(l.cos_outer).to_array(),
         kind: [l.kind.index(), 0, 0, 0],
     }
@@ -130,7 +140,6 @@ pub(crate) fn pack_list(frame: &GatheredFrame, item: &DrawItem, stride: u32, out
 #[cfg(test)]
 mod tests {
     use super::*;
-    use eyelet_shading::LightKind;
     use glam::Vec3;
 
     #[test]
@@ -147,6 +156,37 @@ mod tests {
         assert_eq!(gpu_light(&l).position_range[3], 0.0);
         assert_eq!(gpu_light(&Light { range: 4.0, ..l }).position_range[3], 4.0);
         assert_eq!(gpu_light(&l).kind[0], 1);
+    }
+
+    #[test]
+    fn a_directional_lights_direction_packs_as_the_models_unit_vector_and_a_spots_as_given() {
+        let sun = |direction: Vec3| Light {
+            kind: LightKind::Directional,
+            radiance: Vec3::ONE,
+            position: Vec3::ZERO,
+            direction,
+            range: f32::INFINITY,
+            cos_inner: 1.0,
+            cos_outer: 0.5,
+        };
+        for d in [
+            Vec3::new(0.0, 0.0, -2.0),
+            Vec3::new(0.3, -0.6, -1.0),
+            Vec3::new(1e-30, 0.0, 0.0),
+            Vec3::ZERO,
+            Vec3::new(f32::MAX, f32::MAX, 0.0),
+        ] {
+            let packed = Vec3::from_slice(&gpu_light(&sun(d)).direction_cos_inner);
+            let model = eyelet_shading::lighting::f32::incident(&sun(d), Vec3::ZERO).l;
+            // The shader's `l` is the packed direction negated: the model's numbers (a zero
+            // comes out as −0, which shades as 0).
+            assert_eq!(-packed, model, "direction {d}: packed {packed}");
+        }
+        let spot = Light {
+            kind: LightKind::Spot,
+            ..sun(Vec3::new(0.0, 0.0, -2.0))
+        };
+        assert_eq!(gpu_light(&spot).direction_cos_inner, [0.0, 0.0, -2.0, 1.0]);
     }
 
     #[test]
