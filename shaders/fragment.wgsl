@@ -2,6 +2,7 @@
 // double-sided normal flip, the lighting model summed over the instance's lights, exposure.
 //
 // `eyelet_render::pipeline` prepends SHADING_MODEL, ALPHA_MODE, DOUBLE_SIDED, NORMAL_MAPPED,
+// UNIT_EXPOSURE,
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
 // then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
 // sample of that map, or a constant where the key has none, which then declares none),
@@ -92,5 +93,7 @@ fn fragment(in: VertexOutput, front: bool) -> vec4<f32> {
     let v = view.position_exposure.xyz - in.position;
     // `shade` per pixel; per vertex the interpolated light (vertex_lighting.wgsl).
     let radiance = surface_radiance(in, front, s, n, v, base.rgb);
-    return vec4<f32>(expose(radiance, view.position_exposure.w), alpha);
+    // An exposure of exactly 1 changes nothing: a pipeline that knows it reads none.
+    let exposure = select(view.position_exposure.w, 1.0, UNIT_EXPOSURE);
+    return vec4<f32>(expose(radiance, exposure), alpha);
 }

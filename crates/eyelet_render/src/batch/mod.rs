@@ -29,10 +29,11 @@ use crate::pipeline::{LightSet, PipelineKey};
 /// What an item's material numbers are packed from: its material and alpha cutoff (bits).
 pub(crate) type MaterialOf = (Handle<Material>, u32);
 
-/// What a plan is built for: the frame's order stamp, multiview, samples, target format,
-/// fragment depth, lighting rate, light sets, shared materials.
+/// What a plan is built for: the frame's order stamp, a unit exposure, multiview, samples,
+/// target format, fragment depth, lighting rate, light sets, shared materials.
 type BuiltFor = (
     u64,
+    bool,
     bool,
     u32,
     wgpu::TextureFormat,
@@ -108,7 +109,9 @@ impl Plan {
     /// `light_sets` allows and reading one material per draw where `share_materials` does;
     /// nothing to do when the frame's order stamp, the shape and the rate are those of the
     /// last build, and only the light sets (shared materials) are chosen again when the
-    /// frame's light-list or light stamp (item-materials stamp) changed.
+    /// frame's light-list or light stamp (item-materials stamp) changed. Every key says
+    /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]); a frame
+    /// whose exposure crosses that line builds again.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
@@ -122,8 +125,10 @@ impl Plan {
         share_materials: bool,
     ) {
         // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
+        let unit_exposure = frame.exposure == 1.0;
         let shape = (
             frame.stamps.order,
+            unit_exposure,
             multiview,
             samples,
             format,
@@ -158,7 +163,8 @@ impl Plan {
             self.batches.push(Batch {
                 key: PipelineKey::new(&item.features, multiview, samples, format)
                     .with_fragment_depth(fragment_depth)
-                    .with_lighting(lighting),
+                    .with_lighting(lighting)
+                    .with_unit_exposure(unit_exposure),
                 mesh: item.mesh,
                 texture: item.texture,
                 maps: item.maps,

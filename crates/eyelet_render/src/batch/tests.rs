@@ -236,3 +236,28 @@ fn the_shared_material_choice_follows_spawns_despawns_and_swaps() {
         "share_materials off"
     );
 }
+
+/// Every key says whether the frame's exposure is exactly 1, and a frame whose exposure
+/// crosses that line rebuilds the plan (a change that stays on one side does not).
+#[test]
+fn the_keys_follow_whether_the_exposure_is_exactly_one() {
+    let mut s = eyelet_testkit::scenes::shading(ShadingModel::BlinnPhong);
+    let mut plan = Plan::default();
+    for (exposure, unit, rebuilt) in [
+        (1.0, true, true),
+        (1.0, true, false),
+        (0.5, false, true),
+        (0.7, false, false),
+        (1.0, true, true),
+    ] {
+        s.world.insert_resource(eyelet_scene::Exposure(exposure));
+        s.update();
+        build(&mut plan, &s);
+        assert!(!plan.batches.is_empty(), "the scene draws something");
+        assert!(
+            plan.batches.iter().all(|b| b.key.unit_exposure == unit),
+            "exposure {exposure}: expected every key's unit_exposure {unit}"
+        );
+        assert_eq!(plan.rebuilt, rebuilt, "exposure {exposure}: rebuilt");
+    }
+}

@@ -68,6 +68,10 @@ pub struct PipelineKey {
     /// whole draw where a storage read indexed per instance is a bounds-checked gather per
     /// lane.
     pub shared_material: bool,
+    /// The frame's exposure is exactly 1: the fragment stage neither reads nor applies it
+    /// (x · 1 = x, so the same image), which on a CPU rasterizer saves a uniform read for
+    /// every block of pixels. A frame with another exposure draws with other pipelines.
+    pub unit_exposure: bool,
 }
 
 impl PipelineKey {
@@ -96,6 +100,16 @@ impl PipelineKey {
             vertex_lighting: false,
             light_set: None,
             shared_material: false,
+            unit_exposure: false,
+        }
+    }
+
+    /// This key for a frame whose exposure is exactly 1 (`unit`), or any other.
+    #[must_use]
+    pub fn with_unit_exposure(self, unit: bool) -> Self {
+        Self {
+            unit_exposure: unit,
+            ..self
         }
     }
 

@@ -201,6 +201,7 @@ pub fn shader_source(key: &PipelineKey) -> String {
     let _ = writeln!(s, "const ALPHA_MODE: u32 = {alpha}u;");
     let _ = writeln!(s, "const DOUBLE_SIDED: bool = {};", key.double_sided);
     let _ = writeln!(s, "const NORMAL_MAPPED: bool = {};", key.normal_mapped);
+    let _ = writeln!(s, "const UNIT_EXPOSURE: bool = {};", key.unit_exposure);
     // Per-vertex pipelines light what `vertex` placed (vertex_lighting.wgsl).
     let (lit, lit_end) = if key.vertex_lighting {
         (
