@@ -2,7 +2,7 @@
 // double-sided normal flip, the lighting model summed over the instance's lights, exposure.
 //
 // `eyelet_render::pipeline` prepends SHADING_MODEL, ALPHA_MODE, DOUBLE_SIDED, NORMAL_MAPPED,
-// UNIT_EXPOSURE,
+// UNIT_EXPOSURE, CONSTANT_CLIP_Z,
 // `base_texture` (a sample of the base-colour texture, or 1 in an untextured pipeline, which
 // then declares no texture at all), `normal_map`, `occlusion_map` and `emissive_map` (a
 // sample of that map, or a constant where the key has none, which then declares none),
@@ -26,10 +26,16 @@ const ALPHA_BLEND: u32 = 2u;
 // in w. Written where the driver remaps clip z (wgpu's GL backend writes 2z - w, and GL's
 // window transform (ndc + 1) / 2 then rounds the depth to ~6e-8 absolute), so it keeps the
 // float's relative precision, as the rasterized depth does elsewhere. Clamped to the depth
-// range (a pixel centre just past the near plane would give slightly above 1).
+// range (a pixel centre just past the near plane would give slightly above 1). Where the
+// row is (0, 0, 0, near) for every view (CONSTANT_CLIP_Z), the dot product is `near` for any
+// finite point, and only that number is read (each uniform number a CPU rasterizer reads
+// costs it per block of pixels).
 fn fragment_depth(in: VertexOutput) -> f32 {
     let m = views.eyes[fragment_eye(in)].clip_from_origin;
-    let z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0));
+    var z = m[3].z;
+    if !CONSTANT_CLIP_Z {
+        z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0));
+    }
     return saturate(z * in.clip.w);
 }
 

@@ -134,3 +134,66 @@ fn a_depth_target_of_another_size_or_format_is_refused() {
         other => panic!("expected a refusal, got {:?}", other.map(|_| ())),
     }
 }
+
+/// `ctx` with the depth written by the fragment stage forced on (as GL has it).
+fn fragment_depth_ctx() -> eyelet_render::GpuContext {
+    let mut c = ctx().clone();
+    c.caps.depth_precision_lost = Some("forced by the test".into());
+    c
+}
+
+/// The fragment stage's depth follows each view's own clip z: `near / distance` through the
+/// engine's infinite projection (whose clip z is the constant `near`, one number read), and
+/// through a hand-built finite-far projection (a clip z that varies) that projection's
+/// depth, from its whole row.
+#[test]
+fn the_fragment_depth_follows_the_views_clip_z_constant_or_not() {
+    if is_gl() {
+        eprintln!("GL: the depth target cannot be read back here; checked on Vulkan");
+        return;
+    }
+    let c = fragment_depth_ctx();
+    let mut s = TestScene::new("fragment depth");
+    s.add(
+        Mesh::quad(2.0, 2.0),
+        blinn(Vec3::splat(0.5)),
+        Transform::from_xyz(0.0, 1.6, -2.0),
+    );
+    s.update();
+    let near = s.frame().views[0].near;
+    let far = 10.0;
+    // Reversed Z with a far plane: depth = near·(far − d) / (d·(far − near)), 1 at the near
+    // plane and 0 at the far one; its clip z = (near·far + near·z_view) / (far − near).
+    let mut finite = s.frame().clone();
+    for v in &mut finite.views {
+        let mut clip_from_view = v.clip_from_view;
+        let (a, b) = (near / (far - near), near * far / (far - near));
+        clip_from_view.x_axis.z = 0.0;
+        clip_from_view.y_axis.z = 0.0;
+        clip_from_view.z_axis.z = a;
+        clip_from_view.w_axis.z = b;
+        v.clip_from_view = clip_from_view;
+        v.clip_from_world = clip_from_view * v.view_from_world;
+        v.clip_from_origin =
+            (v.clip_from_world * glam::DMat4::from_translation(finite.render_origin)).as_mat4();
+    }
+    let at_wall = |d: f64| near * (far - d) / (d * (far - near));
+    for (frame, expected, what) in [
+        (s.frame().clone(), near / 2.0, "the infinite projection"),
+        (finite, at_wall(2.0), "a finite-far projection"),
+    ] {
+        let eyes = EyeTextures::new(&c, N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+        let depth = depth_texture(N);
+        let targets = eyes.targets().clone().with_depth(&depth).unwrap();
+        let mut r = Renderer::new(&c, RendererSettings::default());
+        r.render(&frame, &s.assets(), &targets).unwrap();
+        let expected = expected as f32;
+        for (eye, layer) in read_depth(&depth).iter().enumerate() {
+            let centre = layer[(N / 2 * N + N / 2) as usize];
+            assert!(
+                (centre - expected).abs() < 1e-4 * expected,
+                "{what}, eye {eye}: expected depth {expected} at the centre, got {centre}"
+            );
+        }
+    }
+}

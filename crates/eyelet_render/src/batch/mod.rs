@@ -29,10 +29,12 @@ use crate::pipeline::{LightSet, PipelineKey};
 /// What an item's material numbers are packed from: its material and alpha cutoff (bits).
 pub(crate) type MaterialOf = (Handle<Material>, u32);
 
-/// What a plan is built for: the frame's order stamp, a unit exposure, multiview, samples,
-/// target format, fragment depth, lighting rate, light sets, shared materials.
+/// What a plan is built for: the frame's order stamp, a unit exposure, a constant clip z,
+/// multiview, samples, target format, fragment depth, lighting rate, light sets, shared
+/// materials.
 type BuiltFor = (
     u64,
+    bool,
     bool,
     bool,
     u32,
@@ -110,8 +112,9 @@ impl Plan {
     /// nothing to do when the frame's order stamp, the shape and the rate are those of the
     /// last build, and only the light sets (shared materials) are chosen again when the
     /// frame's light-list or light stamp (item-materials stamp) changed. Every key says
-    /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]); a frame
-    /// whose exposure crosses that line builds again.
+    /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]) and, where
+    /// the fragment stage writes the depth, whether the views' clip z is a constant
+    /// ([`PipelineKey::constant_clip_z`]); a frame that crosses either line builds again.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
@@ -126,9 +129,14 @@ impl Plan {
     ) {
         // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
         let unit_exposure = frame.exposure == 1.0;
+        let constant_clip_z = frame.views.iter().all(|v| {
+            let row = v.clip_from_origin.row(2);
+            row.x == 0.0 && row.y == 0.0 && row.z == 0.0
+        });
         let shape = (
             frame.stamps.order,
             unit_exposure,
+            constant_clip_z,
             multiview,
             samples,
             format,
@@ -164,7 +172,8 @@ impl Plan {
                 key: PipelineKey::new(&item.features, multiview, samples, format)
                     .with_fragment_depth(fragment_depth)
                     .with_lighting(lighting)
-                    .with_unit_exposure(unit_exposure),
+                    .with_unit_exposure(unit_exposure)
+                    .with_constant_clip_z(constant_clip_z),
                 mesh: item.mesh,
                 texture: item.texture,
                 maps: item.maps,

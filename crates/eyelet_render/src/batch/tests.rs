@@ -261,3 +261,34 @@ fn the_keys_follow_whether_the_exposure_is_exactly_one() {
         assert_eq!(plan.rebuilt, rebuilt, "exposure {exposure}: rebuilt");
     }
 }
+
+/// The keys say the views' clip z is a constant only where the fragment stage writes the
+/// depth and every view's third row is `(0, 0, 0, c)`: a view with a clip z that varies
+/// builds the general pipelines.
+#[test]
+fn the_keys_say_the_clip_z_is_constant_only_for_the_fragment_depth_and_such_views() {
+    let s = eyelet_testkit::scenes::shading(ShadingModel::Lambert);
+    let format = wgpu::TextureFormat::Rgba8UnormSrgb;
+    let rate = LightingRate::PerPixel;
+    let constant = |plan: &Plan| {
+        assert!(!plan.batches.is_empty(), "the scene draws something");
+        let keys: Vec<bool> = plan.batches.iter().map(|b| b.key.constant_clip_z).collect();
+        assert!(
+            keys.iter().all(|&k| k == keys[0]),
+            "one answer per frame: {keys:?}"
+        );
+        keys[0]
+    };
+    let mut plan = Plan::default();
+    plan.build(s.frame(), false, 1, format, true, rate, true, true);
+    assert!(
+        constant(&plan),
+        "the engine's projection, the fragment depth written"
+    );
+    plan.build(s.frame(), false, 1, format, false, rate, true, true);
+    assert!(!constant(&plan), "the depth rasterized: no key asks");
+    let mut varying = s.frame().clone();
+    varying.views[1].clip_from_origin.z_axis.z = 1e-3;
+    plan.build(&varying, false, 1, format, true, rate, true, true);
+    assert!(plan.rebuilt && !constant(&plan), "one view's clip z varies");
+}

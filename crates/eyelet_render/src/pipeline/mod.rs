@@ -72,6 +72,12 @@ pub struct PipelineKey {
     /// (x · 1 = x, so the same image), which on a CPU rasterizer saves a uniform read for
     /// every block of pixels. A frame with another exposure draws with other pipelines.
     pub unit_exposure: bool,
+    /// With [`fragment_depth`](Self::fragment_depth): every view's clip z is one constant
+    /// (the third row of its `clip_from_origin` is `(0, 0, 0, c)`, as the engine's infinite
+    /// reversed-Z projection has it), so the fragment depth is `c · 1/w` from one uniform
+    /// number instead of the row's four: the same depth for every finite point. A frame
+    /// whose views project otherwise draws with the general pipelines.
+    pub constant_clip_z: bool,
 }
 
 impl PipelineKey {
@@ -101,6 +107,18 @@ impl PipelineKey {
             light_set: None,
             shared_material: false,
             unit_exposure: false,
+            constant_clip_z: false,
+        }
+    }
+
+    /// This key for views whose clip z is `constant` (see
+    /// [`constant_clip_z`](Self::constant_clip_z)); only a key that writes the fragment
+    /// depth keeps it.
+    #[must_use]
+    pub fn with_constant_clip_z(self, constant: bool) -> Self {
+        Self {
+            constant_clip_z: constant && self.fragment_depth,
+            ..self
         }
     }
 

@@ -16,10 +16,10 @@ pub(super) fn source(
         "{}{}{}",
         lighting_wgsl(frame, material),
         if multiview { VS_MULTIVIEW } else { VS_ONE_EYE },
-        if fragment_depth {
-            FS_FRAGMENT_DEPTH
-        } else {
-            FS_RASTERIZED_DEPTH
+        match (fragment_depth, constant_clip_z(frame)) {
+            (false, _) => FS_RASTERIZED_DEPTH,
+            (true, false) => FS_FRAGMENT_DEPTH,
+            (true, true) => FS_FRAGMENT_DEPTH_CONSTANT_Z,
         }
     )
 }
@@ -171,6 +171,29 @@ fn lighting_wgsl(frame: &GatheredFrame, material: &Material) -> String {
 const FS_RASTERIZED_DEPTH: &str = "
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> { return fragment(in); }
+";
+
+/// Whether every view's clip z is one constant (the third row of `clip_from_origin` is
+/// `(0, 0, 0, c)`), as the engine's pipelines ask (`PipelineKey::constant_clip_z`).
+fn constant_clip_z(frame: &GatheredFrame) -> bool {
+    frame.views.iter().all(|v| {
+        let row = v.clip_from_origin.row(2);
+        row.x == 0.0 && row.y == 0.0 && row.z == 0.0
+    })
+}
+
+/// The engine's `fragment_depth` with a constant clip z: that constant times the
+/// interpolated `1 / w` (the same depth for every finite point as the whole row gives).
+const FS_FRAGMENT_DEPTH_CONSTANT_Z: &str = "
+struct FragmentOutput {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+};
+@fragment
+fn fs_main(in: VertexOutput) -> FragmentOutput {
+    let z = views.eyes[in.eye].clip_from_origin[3].z;
+    return FragmentOutput(fragment(in), saturate(z * in.clip.w));
+}
 ";
 
 /// The engine's `fragment_depth` (shaders/fragment.wgsl): the view's clip z of the point

@@ -202,6 +202,7 @@ pub fn shader_source(key: &PipelineKey) -> String {
     let _ = writeln!(s, "const DOUBLE_SIDED: bool = {};", key.double_sided);
     let _ = writeln!(s, "const NORMAL_MAPPED: bool = {};", key.normal_mapped);
     let _ = writeln!(s, "const UNIT_EXPOSURE: bool = {};", key.unit_exposure);
+    let _ = writeln!(s, "const CONSTANT_CLIP_Z: bool = {};", key.constant_clip_z);
     // Per-vertex pipelines light what `vertex` placed (vertex_lighting.wgsl).
     let (lit, lit_end) = if key.vertex_lighting {
         (
