@@ -78,6 +78,44 @@ fn read_depth(texture: &wgpu::Texture) -> Vec<Vec<f32>> {
         .collect()
 }
 
+/// A wall 2 m in front of the eyes, facing them, filling the centre of the view.
+fn wall_scene() -> TestScene {
+    let mut s = TestScene::new("depth target");
+    s.add(
+        Mesh::quad(2.0, 2.0),
+        blinn(Vec3::splat(0.5)),
+        Transform::from_xyz(0.0, 1.6, -2.0),
+    );
+    s.update();
+    s
+}
+
+/// Both layers of the depth target `frame` leaves, drawn on `c` with `settings`.
+fn render_depth(
+    c: &eyelet_render::GpuContext,
+    settings: RendererSettings,
+    frame: &GatheredFrame,
+    s: &TestScene,
+) -> Vec<Vec<f32>> {
+    let eyes = EyeTextures::new(c, N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
+    let depth = depth_texture(N);
+    let targets = eyes.targets().clone().with_depth(&depth).unwrap();
+    let mut r = Renderer::new(c, settings);
+    r.render(frame, &s.assets(), &targets).unwrap();
+    read_depth(&depth)
+}
+
+/// Fails unless each layer holds `expected` at its centre (the wall), to 1e-4 of it.
+fn assert_centre_depth(layers: &[Vec<f32>], expected: f32, what: &str) {
+    for (eye, layer) in layers.iter().enumerate() {
+        let centre = layer[(N / 2 * N + N / 2) as usize];
+        assert!(
+            (centre - expected).abs() < 1e-4 * expected,
+            "{what}, eye {eye}: expected depth {expected} at the centre, got {centre}"
+        );
+    }
+}
+
 fn check(settings: RendererSettings, what: &str) {
     if is_gl() {
         // OpenGL ES cannot read a depth texture back (its glReadPixels has no depth), and
@@ -85,27 +123,11 @@ fn check(settings: RendererSettings, what: &str) {
         eprintln!("GL: the depth target cannot be read back here; checked on Vulkan");
         return;
     }
-    let mut s = TestScene::new("depth target");
-    // A wall 2 m in front of the eyes, facing them, filling the centre of the view.
-    s.add(
-        Mesh::quad(2.0, 2.0),
-        blinn(Vec3::splat(0.5)),
-        Transform::from_xyz(0.0, 1.6, -2.0),
-    );
-    s.update();
-    let eyes = EyeTextures::new(ctx(), N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
-    let depth = depth_texture(N);
-    let targets = eyes.targets().clone().with_depth(&depth).unwrap();
-    let mut r = Renderer::new(ctx(), settings);
-    r.render(s.frame(), &s.assets(), &targets).unwrap();
+    let s = wall_scene();
+    let layers = render_depth(ctx(), settings, s.frame(), &s);
     let near = s.frame().views[0].near as f32;
-    for (eye, layer) in read_depth(&depth).iter().enumerate() {
-        let centre = layer[(N / 2 * N + N / 2) as usize];
-        let expected = near / 2.0;
-        assert!(
-            (centre - expected).abs() < 1e-4 * expected,
-            "{what}, eye {eye}: expected depth {expected} at the centre, got {centre}"
-        );
+    assert_centre_depth(&layers, near / 2.0, what);
+    for (eye, layer) in layers.iter().enumerate() {
         // The corners see past the wall: infinity, 0.
         assert_eq!(layer[0], 0.0, "{what}, eye {eye}: corner depth");
     }
@@ -153,13 +175,7 @@ fn the_fragment_depth_follows_the_views_clip_z_constant_or_not() {
         return;
     }
     let c = fragment_depth_ctx();
-    let mut s = TestScene::new("fragment depth");
-    s.add(
-        Mesh::quad(2.0, 2.0),
-        blinn(Vec3::splat(0.5)),
-        Transform::from_xyz(0.0, 1.6, -2.0),
-    );
-    s.update();
+    let s = wall_scene();
     let near = s.frame().views[0].near;
     let far = 10.0;
     // Reversed Z with a far plane: depth = near·(far − d) / (d·(far − near)), 1 at the near
@@ -167,33 +183,18 @@ fn the_fragment_depth_follows_the_views_clip_z_constant_or_not() {
     let mut finite = s.frame().clone();
     for v in &mut finite.views {
         let mut clip_from_view = v.clip_from_view;
-        let (a, b) = (near / (far - near), near * far / (far - near));
         clip_from_view.x_axis.z = 0.0;
         clip_from_view.y_axis.z = 0.0;
-        clip_from_view.z_axis.z = a;
-        clip_from_view.w_axis.z = b;
+        clip_from_view.z_axis.z = near / (far - near);
+        clip_from_view.w_axis.z = near * far / (far - near);
         v.clip_from_view = clip_from_view;
         v.clip_from_world = clip_from_view * v.view_from_world;
         v.clip_from_origin =
             (v.clip_from_world * glam::DMat4::from_translation(finite.render_origin)).as_mat4();
     }
-    let at_wall = |d: f64| near * (far - d) / (d * (far - near));
-    for (frame, expected, what) in [
-        (s.frame().clone(), near / 2.0, "the infinite projection"),
-        (finite, at_wall(2.0), "a finite-far projection"),
-    ] {
-        let eyes = EyeTextures::new(&c, N, N, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
-        let depth = depth_texture(N);
-        let targets = eyes.targets().clone().with_depth(&depth).unwrap();
-        let mut r = Renderer::new(&c, RendererSettings::default());
-        r.render(&frame, &s.assets(), &targets).unwrap();
-        let expected = expected as f32;
-        for (eye, layer) in read_depth(&depth).iter().enumerate() {
-            let centre = layer[(N / 2 * N + N / 2) as usize];
-            assert!(
-                (centre - expected).abs() < 1e-4 * expected,
-                "{what}, eye {eye}: expected depth {expected} at the centre, got {centre}"
-            );
-        }
-    }
+    let at_wall = near * (far - 2.0) / (2.0 * (far - near));
+    let infinite = render_depth(&c, RendererSettings::default(), s.frame(), &s);
+    assert_centre_depth(&infinite, (near / 2.0) as f32, "the infinite projection");
+    let finite_far = render_depth(&c, RendererSettings::default(), &finite, &s);
+    assert_centre_depth(&finite_far, at_wall as f32, "a finite-far projection");
 }

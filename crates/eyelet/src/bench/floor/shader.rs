@@ -16,10 +16,13 @@ pub(super) fn source(
         "{}{}{}",
         lighting_wgsl(frame, material),
         if multiview { VS_MULTIVIEW } else { VS_ONE_EYE },
-        match (fragment_depth, constant_clip_z(frame)) {
-            (false, _) => FS_RASTERIZED_DEPTH,
-            (true, false) => FS_FRAGMENT_DEPTH,
-            (true, true) => FS_FRAGMENT_DEPTH_CONSTANT_Z,
+        if !fragment_depth {
+            FS_RASTERIZED_DEPTH.to_string()
+        } else if constant_clip_z(frame) {
+            // The same depth for every finite point as the whole row gives.
+            FS_FRAGMENT_DEPTH.replace("CLIP_Z", "m[3].z")
+        } else {
+            FS_FRAGMENT_DEPTH.replace("CLIP_Z", CLIP_Z_ROW)
         }
     )
 }
@@ -182,22 +185,9 @@ fn constant_clip_z(frame: &GatheredFrame) -> bool {
     })
 }
 
-/// The engine's `fragment_depth` with a constant clip z: that constant times the
-/// interpolated `1 / w` (the same depth for every finite point as the whole row gives).
-const FS_FRAGMENT_DEPTH_CONSTANT_Z: &str = "
-struct FragmentOutput {
-    @location(0) color: vec4<f32>,
-    @builtin(frag_depth) depth: f32,
-};
-@fragment
-fn fs_main(in: VertexOutput) -> FragmentOutput {
-    let z = views.eyes[in.eye].clip_from_origin[3].z;
-    return FragmentOutput(fragment(in), saturate(z * in.clip.w));
-}
-";
-
 /// The engine's `fragment_depth` (shaders/fragment.wgsl): the view's clip z of the point
-/// times the interpolated `1 / w`.
+/// (`CLIP_Z`: the row's constant where it has one, else the whole row) times the
+/// interpolated `1 / w`.
 const FS_FRAGMENT_DEPTH: &str = "
 struct FragmentOutput {
     @location(0) color: vec4<f32>,
@@ -206,10 +196,14 @@ struct FragmentOutput {
 @fragment
 fn fs_main(in: VertexOutput) -> FragmentOutput {
     let m = views.eyes[in.eye].clip_from_origin;
-    let z = dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0));
+    let z = CLIP_Z;
     return FragmentOutput(fragment(in), saturate(z * in.clip.w));
 }
 ";
+
+/// The clip z of the point from the view's whole third row.
+const CLIP_Z_ROW: &str =
+    "dot(vec4<f32>(m[0].z, m[1].z, m[2].z, m[3].z), vec4<f32>(in.position, 1.0))";
 
 const VS_ONE_EYE: &str = "
 @vertex
