@@ -89,6 +89,23 @@ fn normal_from_local(m: mat3x3<f32>, k: f32) -> mat3x3<f32> {
     return mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b)) * sign(k);
 }
 
+// The eye's `clip_from_origin`. Where every view's third row is (0, 0, 0, c)
+// (CONSTANT_CLIP_Z: the engine's infinite reversed-Z), that row is built from c alone: the
+// same product for any finite point, and three uniform numbers fewer read per vertex (each
+// costs a CPU rasterizer per batch of vertices).
+fn clip_from_origin(eye: u32) -> mat4x4<f32> {
+    let m = views.eyes[eye].clip_from_origin;
+    if !CONSTANT_CLIP_Z {
+        return m;
+    }
+    return mat4x4<f32>(
+        vec4<f32>(m[0].xy, 0.0, m[0].w),
+        vec4<f32>(m[1].xy, 0.0, m[1].w),
+        vec4<f32>(m[2].xy, 0.0, m[2].w),
+        m[3],
+    );
+}
+
 fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
     // `mat4 × p`, as the engine always computed it (see `GpuInstance` in upload).
     let model = mat4x4<f32>(
@@ -100,7 +117,7 @@ fn vertex(in: VertexInput, place: Placement, eye: u32) -> VertexOutput {
     let linear = mat3x3<f32>(place.x_k.xyz, place.y, place.z);
     let p = model * vec4<f32>(in.position, 1.0);
     var out: VertexOutput;
-    out.clip = views.eyes[eye].clip_from_origin * p;
+    out.clip = clip_from_origin(eye) * p;
     out.position = p.xyz;
     out.normal = normal_from_local(linear, place.x_k.w) * in.normal;
     return with_flat(with_tangent(with_uv_color(out, in), in, linear), place.slot, eye);

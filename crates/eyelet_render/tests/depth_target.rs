@@ -164,12 +164,12 @@ fn fragment_depth_ctx() -> eyelet_render::GpuContext {
     c
 }
 
-/// The fragment stage's depth follows each view's own clip z: `near / distance` through the
-/// engine's infinite projection (whose clip z is the constant `near`, one number read), and
-/// through a hand-built finite-far projection (a clip z that varies) that projection's
-/// depth, from its whole row.
+/// The depth follows each view's own clip z, written by the fragment stage (as on GL) or
+/// rasterized: `near / distance` through the engine's infinite projection (whose clip z is
+/// the constant `near`, the fewer numbers read), and through a hand-built finite-far
+/// projection (a clip z that varies) that projection's depth, from its whole row.
 #[test]
-fn the_fragment_depth_follows_the_views_clip_z_constant_or_not() {
+fn the_depth_follows_the_views_clip_z_constant_or_not() {
     if is_gl() {
         eprintln!("GL: the depth target cannot be read back here; checked on Vulkan");
         return;
@@ -193,8 +193,12 @@ fn the_fragment_depth_follows_the_views_clip_z_constant_or_not() {
             (v.clip_from_world * glam::DMat4::from_translation(finite.render_origin)).as_mat4();
     }
     let at_wall = near * (far - 2.0) / (2.0 * (far - near));
-    let infinite = render_depth(&c, RendererSettings::default(), s.frame(), &s);
-    assert_centre_depth(&infinite, (near / 2.0) as f32, "the infinite projection");
-    let finite_far = render_depth(&c, RendererSettings::default(), &finite, &s);
-    assert_centre_depth(&finite_far, at_wall as f32, "a finite-far projection");
+    for (c, how) in [(&c, "written by the fragment stage"), (ctx(), "rasterized")] {
+        let infinite = render_depth(c, RendererSettings::default(), s.frame(), &s);
+        let what = format!("the infinite projection, the depth {how}");
+        assert_centre_depth(&infinite, (near / 2.0) as f32, &what);
+        let finite_far = render_depth(c, RendererSettings::default(), &finite, &s);
+        let what = format!("a finite-far projection, the depth {how}");
+        assert_centre_depth(&finite_far, at_wall as f32, &what);
+    }
 }

@@ -112,9 +112,9 @@ impl Plan {
     /// nothing to do when the frame's order stamp, the shape and the rate are those of the
     /// last build, and only the light sets (shared materials) are chosen again when the
     /// frame's light-list or light stamp (item-materials stamp) changed. Every key says
-    /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]) and, where
-    /// the fragment stage writes the depth, whether the views' clip z is a constant
-    /// ([`PipelineKey::constant_clip_z`]); a frame that crosses either line builds again.
+    /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]) and whether
+    /// the views' clip z is a constant ([`PipelineKey::constant_clip_z`]); a frame that
+    /// crosses either line builds again.
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,

@@ -262,11 +262,11 @@ fn the_keys_follow_whether_the_exposure_is_exactly_one() {
     }
 }
 
-/// The keys say the views' clip z is a constant only where the fragment stage writes the
-/// depth and every view's third row is `(0, 0, 0, c)`: a view with a clip z that varies
-/// builds the general pipelines.
+/// The keys say the views' clip z is a constant exactly where every view's third row is
+/// `(0, 0, 0, c)`, the depth written by the fragment stage or not: a view with a clip z that
+/// varies builds the general pipelines.
 #[test]
-fn the_keys_say_the_clip_z_is_constant_only_for_the_fragment_depth_and_such_views() {
+fn the_keys_say_the_clip_z_is_constant_only_for_views_whose_third_row_is_constant() {
     let s = eyelet_testkit::scenes::shading(ShadingModel::Lambert);
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let rate = LightingRate::PerPixel;
@@ -286,7 +286,10 @@ fn the_keys_say_the_clip_z_is_constant_only_for_the_fragment_depth_and_such_view
         "the engine's projection, the fragment depth written"
     );
     plan.build(s.frame(), false, 1, format, false, rate, true, true);
-    assert!(!constant(&plan), "the depth rasterized: no key asks");
+    assert!(
+        constant(&plan),
+        "the engine's projection, the depth rasterized"
+    );
     let mut varying = s.frame().clone();
     varying.views[1].clip_from_origin.z_axis.z = 1e-3;
     plan.build(&varying, false, 1, format, true, rate, true, true);

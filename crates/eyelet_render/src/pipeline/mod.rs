@@ -72,11 +72,13 @@ pub struct PipelineKey {
     /// (x · 1 = x, so the same image), which on a CPU rasterizer saves a uniform read for
     /// every block of pixels. A frame with another exposure draws with other pipelines.
     pub unit_exposure: bool,
-    /// With [`fragment_depth`](Self::fragment_depth): every view's clip z is one constant
-    /// (the third row of its `clip_from_origin` is `(0, 0, 0, c)`, as the engine's infinite
-    /// reversed-Z projection has it), so the fragment depth is `c · 1/w` from one uniform
-    /// number instead of the row's four: the same depth for every finite point. A frame
-    /// whose views project otherwise draws with the general pipelines.
+    /// Every view's clip z is one constant (the third row of its `clip_from_origin` is
+    /// `(0, 0, 0, c)`, as the engine's infinite reversed-Z projection has it): the vertex
+    /// stage reads 13 of the matrix's numbers instead of 16, and where the fragment stage
+    /// writes the depth ([`fragment_depth`](Self::fragment_depth)) it is `c · 1/w`, one
+    /// number instead of the row's four. The same clip positions and depths for every finite
+    /// point, with fewer uniform reads (each costs a CPU rasterizer per block). A frame whose
+    /// views project otherwise draws with the general pipelines.
     pub constant_clip_z: bool,
 }
 
@@ -112,12 +114,11 @@ impl PipelineKey {
     }
 
     /// This key for views whose clip z is `constant` (see
-    /// [`constant_clip_z`](Self::constant_clip_z)); only a key that writes the fragment
-    /// depth keeps it.
+    /// [`constant_clip_z`](Self::constant_clip_z)).
     #[must_use]
     pub fn with_constant_clip_z(self, constant: bool) -> Self {
         Self {
-            constant_clip_z: constant && self.fragment_depth,
+            constant_clip_z: constant,
             ..self
         }
     }

@@ -61,7 +61,7 @@ fn vertex(in: VertexInput, eye: u32) -> VertexOutput {
     let model = mat4x4<f32>(in.m0, in.m1, in.m2, in.m3);
     let p = model * vec4<f32>(in.position, 1.0);
     var out: VertexOutput;
-    out.clip = views.eyes[eye].clip_from_origin * p;
+    out.clip = clip_from_origin(eye) * p;
     out.position = p.xyz;
     // Translation and uniform scale only: the model matrix's linear part is a normal matrix.
     out.normal = (model * vec4<f32>(in.normal, 0.0)).xyz;
@@ -77,6 +77,25 @@ fn fragment(in: VertexOutput) -> vec4<f32> {
     LIGHTS
     return vec4<f32>(clamp(c * EXPOSURE, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
 }
+";
+
+/// The eye's `clip_from_origin` with its third row `(0, 0, 0, c)` built from `c` alone, as
+/// the engine's vertex stage reads it where the clip z is a constant.
+const CLIP_CONSTANT_Z: &str = "
+fn clip_from_origin(eye: u32) -> mat4x4<f32> {
+    let m = views.eyes[eye].clip_from_origin;
+    return mat4x4<f32>(
+        vec4<f32>(m[0].xy, 0.0, m[0].w),
+        vec4<f32>(m[1].xy, 0.0, m[1].w),
+        vec4<f32>(m[2].xy, 0.0, m[2].w),
+        m[3],
+    );
+}
+";
+
+/// The eye's `clip_from_origin` as it is.
+const CLIP_GENERAL: &str = "
+fn clip_from_origin(eye: u32) -> mat4x4<f32> { return views.eyes[eye].clip_from_origin; }
 ";
 
 /// A WGSL `vec3<f32>` constant.
@@ -168,7 +187,13 @@ fn lighting_wgsl(frame: &GatheredFrame, material: &Material) -> String {
     } else {
         lights
     };
-    format!("{consts}{}", FLOOR_WGSL.replace("LIGHTS", &body))
+    // The view's matrix as the engine's vertex stage reads it (`shaders/mesh.wgsl`).
+    let clip = if constant_clip_z(frame) {
+        CLIP_CONSTANT_Z
+    } else {
+        CLIP_GENERAL
+    };
+    format!("{consts}{clip}{}", FLOOR_WGSL.replace("LIGHTS", &body))
 }
 
 const FS_RASTERIZED_DEPTH: &str = "
