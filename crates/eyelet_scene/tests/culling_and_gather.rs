@@ -293,3 +293,23 @@ fn stamps_count_changed_frames_so_a_skipped_render_cannot_lose_a_change() {
     let theirs = other.world.resource::<GatheredFrame>().stamps;
     assert!(theirs.items != first.items && theirs.items != frame.stamps.items);
 }
+
+#[test]
+fn a_gathered_frames_clip_z_is_constant_and_a_hand_built_projections_is_not() {
+    let mut s = CubeScene::new();
+    s.cube(DVec3::new(0.0, 1.6, -2.0));
+    s.gathered();
+    let mut frame = s.world.resource::<GatheredFrame>().clone();
+    assert_eq!(frame.views.len(), 2);
+    assert!(
+        frame.constant_clip_z(),
+        "gather's infinite reversed-Z projection: third rows {:?}, {:?}",
+        frame.views[0].clip_from_origin.row(2),
+        frame.views[1].clip_from_origin.row(2)
+    );
+    frame.views[1].clip_from_origin.z_axis.z = 1e-3;
+    assert!(
+        !frame.constant_clip_z(),
+        "one view's clip z varies with the point's z"
+    );
+}

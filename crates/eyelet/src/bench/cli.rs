@@ -48,8 +48,8 @@ pub struct BenchArgs {
     pub backends: Option<Vec<String>>,
 }
 
-/// Runs the suite `args` names on the default headless GPU, prints its Markdown and says
-/// where the files went (`all`: every suite on each backend, each in a process of its own).
+/// Runs the suite `args` names on the headless GPU of `--backends` (or the default one),
+/// prints its Markdown and says where the files went (`all`: every suite on each backend, each in a process of its own).
 pub fn command(args: &BenchArgs) -> Result<(), BenchError> {
     let suite = match args.suite {
         SuiteArg::Skip => Suite::Skip,

@@ -129,10 +129,7 @@ impl Plan {
     ) {
         // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
         let unit_exposure = frame.exposure == 1.0;
-        let constant_clip_z = frame.views.iter().all(|v| {
-            let row = v.clip_from_origin.row(2);
-            row.x == 0.0 && row.y == 0.0 && row.z == 0.0
-        });
+        let constant_clip_z = frame.constant_clip_z();
         let shape = (
             frame.stamps.order,
             unit_exposure,

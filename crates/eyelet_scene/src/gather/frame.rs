@@ -250,4 +250,16 @@ impl GatheredFrame {
             .get(item.lights.start as usize..item.lights.end as usize)
             .unwrap_or(&[])
     }
+
+    /// Whether every view's clip z is one constant: the third row of its `clip_from_origin`
+    /// is `(0, 0, 0, c)`, as gather's infinite reversed-Z projection makes it (its depth
+    /// is then `c / w`). A renderer may then read `c` alone; a hand-built view with another
+    /// projection says no.
+    #[must_use]
+    pub fn constant_clip_z(&self) -> bool {
+        self.views.iter().all(|v| {
+            let row = v.clip_from_origin.row(2);
+            row.x == 0.0 && row.y == 0.0 && row.z == 0.0
+        })
+    }
 }

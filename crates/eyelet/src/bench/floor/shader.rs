@@ -18,7 +18,7 @@ pub(super) fn source(
         if multiview { VS_MULTIVIEW } else { VS_ONE_EYE },
         if !fragment_depth {
             FS_RASTERIZED_DEPTH.to_string()
-        } else if constant_clip_z(frame) {
+        } else if frame.constant_clip_z() {
             // The same depth for every finite point as the whole row gives.
             FS_FRAGMENT_DEPTH.replace("CLIP_Z", "m[3].z")
         } else {
@@ -188,7 +188,7 @@ fn lighting_wgsl(frame: &GatheredFrame, material: &Material) -> String {
         lights
     };
     // The view's matrix as the engine's vertex stage reads it (`shaders/mesh.wgsl`).
-    let clip = if constant_clip_z(frame) {
+    let clip = if frame.constant_clip_z() {
         CLIP_CONSTANT_Z
     } else {
         CLIP_GENERAL
@@ -200,15 +200,6 @@ const FS_RASTERIZED_DEPTH: &str = "
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> { return fragment(in); }
 ";
-
-/// Whether every view's clip z is one constant (the third row of `clip_from_origin` is
-/// `(0, 0, 0, c)`), as the engine's pipelines ask (`PipelineKey::constant_clip_z`).
-fn constant_clip_z(frame: &GatheredFrame) -> bool {
-    frame.views.iter().all(|v| {
-        let row = v.clip_from_origin.row(2);
-        row.x == 0.0 && row.y == 0.0 && row.z == 0.0
-    })
-}
 
 /// The engine's `fragment_depth` (shaders/fragment.wgsl): the view's clip z of the point
 /// (`CLIP_Z`: the row's constant where it has one, else the whole row) times the
