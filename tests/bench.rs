@@ -319,6 +319,61 @@ fn a_single_suite_runs_on_the_one_backend_given_and_refuses_several() {
     assert!(!dir.join("skip.csv").exists(), "a refused run wrote files");
 }
 
+#[test]
+fn the_scale_suite_runs_on_the_noop_backend_and_the_suites_that_compare_images_refuse_it() {
+    let dir = std::env::temp_dir().join(format!("eyelet_bench_noop_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |suite: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+            .args([
+                "bench",
+                suite,
+                "--quick",
+                "--size",
+                "32",
+                "--backends",
+                "noop",
+            ])
+            .arg("--out")
+            .arg(&dir)
+            .output()
+            .expect("the eyelet command runs")
+    };
+    let out = run("scale");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "bench scale --backends noop failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains(" on noop,") && stdout.contains("The noop backend draws nothing"),
+        "the page should name the noop backend and say what its figures are:\n{stdout}"
+    );
+    let rows = parse_csv(&dir.join("scale.csv"));
+    let cpu: Vec<f64> = column(&rows, "cpu_ms")
+        .map(|v| v.parse().expect("a number"))
+        .collect();
+    assert!(
+        !cpu.is_empty() && cpu.iter().all(|&ms| ms > 0.0 && ms.is_finite()),
+        "every mode should have a CPU time on noop, got {cpu:?}"
+    );
+    for suite in ["skip", "tradeoff", "all"] {
+        let out = run(suite);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && stderr.contains("cannot run on the noop backend"),
+            "bench {suite} on noop should be refused, saying why; got {}:\n{stderr}",
+            out.status
+        );
+        assert!(
+            !dir.join(format!("{suite}.csv")).exists(),
+            "the refused {suite} run wrote files"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The floor is a fair baseline: for the scenes `engine ÷ floor` is measured on (the scale
 /// suite's Lambert block, the criterion bench's three Blinn-Phong materials) it draws the
 /// same pixels as the engine, with the depth resolved the same way (written by the fragment

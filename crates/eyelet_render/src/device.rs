@@ -119,6 +119,15 @@ impl GpuContext {
         }
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
+        if backends.contains(wgpu::Backends::NOOP) {
+            // Named, so wanted (wgpu offers it only when enabled). With the default limits:
+            // the noop adapter's own are unbounded, more bind groups than wgpu-core's derived
+            // pipeline layouts hold.
+            desc.backend_options.noop = wgpu::NoopBackendOptions {
+                limits: Some(wgpu::Limits::default()),
+                ..wgpu::NoopBackendOptions::enabled()
+            };
+        }
         Self::from_instance(wgpu::Instance::new(desc), None).map_err(|e| match e {
             RenderError::NoAdapter { .. } => RenderError::NoAdapter {
                 backends: format!("{backends:?}"),
@@ -223,6 +232,14 @@ impl GpuContext {
             caps: caps.clone(),
             errors,
         };
+        if ctx.draws_nothing() {
+            // No probe can pass where nothing is drawn: the frame is set up as on lavapipe
+            // (a pass per eye, the rasterized depth), so its CPU work is that frame's.
+            caps.multiview = false;
+            caps.multiview_broken = Some(NOOP_DRAWS_NOTHING.into());
+            ctx.caps = caps;
+            return ctx;
+        }
         if multiview_feature && let Err(why) = crate::probe::multiview(&ctx) {
             caps.multiview = false;
             caps.multiview_broken = Some(why);
@@ -231,6 +248,24 @@ impl GpuContext {
         caps.depth_precision_lost = crate::probe::depth_precision(&ctx).err();
         ctx.caps = caps;
         ctx
+    }
+
+    /// Whether this is wgpu's noop backend (`WGPU_BACKEND=noop`): wgpu-core records,
+    /// validates and tracks every frame as on a GPU, but no pass runs and textures hold no
+    /// texels. It measures the CPU's share of a frame with no driver and no software
+    /// rasterizer sharing the cores (`eyelet bench scale --backends noop`); images read
+    /// back from it are refused ([`RenderError::Readback`]).
+    ///
+    /// ```
+    /// use eyelet_render::GpuContext;
+    /// let ctx = GpuContext::headless_on(wgpu::Backends::NOOP)?;
+    /// assert!(ctx.draws_nothing());
+    /// assert_eq!(ctx.backend_name(), "noop");
+    /// # Ok::<(), eyelet_render::RenderError>(())
+    /// ```
+    #[must_use]
+    pub fn draws_nothing(&self) -> bool {
+        self.caps.backend == wgpu::Backend::Noop
     }
 
     /// The backend's name in lower case (`"vulkan"`, `"gl"`), as [`FrameStats`](crate::FrameStats)
@@ -260,6 +295,10 @@ impl GpuContext {
             .map_err(|e| RenderError::Gpu(e.to_string()))
     }
 }
+
+/// Why nothing can be read back or probed on the noop backend.
+pub(crate) const NOOP_DRAWS_NOTHING: &str =
+    "the noop backend draws nothing: no pass runs and textures hold no texels";
 
 /// The glibc tunable that keeps a software rasterizer's freed memory in the process: Mesa's
 /// lavapipe and llvmpipe allocate each draw's vertex outputs afresh, and glibc's default

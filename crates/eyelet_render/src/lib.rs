@@ -304,11 +304,12 @@ impl Renderer {
                 features
             }
         };
-        if !format_features
+        let unsupported = !format_features
             .allowed_usages
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
-            || (samples > 1 && !format_features.flags.sample_count_supported(samples))
-        {
+            || (samples > 1 && !format_features.flags.sample_count_supported(samples));
+        // The noop adapter reports no format features, yet records a frame as any would.
+        if unsupported && !self.ctx.draws_nothing() {
             return Err(RenderError::InvalidTargets(format!(
                 "{:?} cannot be rendered to with {samples} samples",
                 targets.format

@@ -45,6 +45,11 @@ pub(crate) fn read_layers(
     ctx: &GpuContext,
     texture: &wgpu::Texture,
 ) -> Result<[Vec<u8>; 2], RenderError> {
+    if ctx.draws_nothing() {
+        return Err(RenderError::Readback(
+            crate::device::NOOP_DRAWS_NOTHING.into(),
+        ));
+    }
     if texture.depth_or_array_layers() < 2 {
         return Err(RenderError::InvalidTargets(
             "readback needs a 2-layer texture".into(),

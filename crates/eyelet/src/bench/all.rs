@@ -29,7 +29,9 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         .backends
         .clone()
         .unwrap_or_else(|| DEFAULT_BACKENDS.map(String::from).to_vec());
-    backends(&names)?;
+    if backends(&names)?.contains(&wgpu::Backends::NOOP) {
+        return Err(BenchError::DrawsNothing { suite: "all" });
+    }
     let exe = std::env::current_exe().map_err(|source| BenchError::Io {
         path: PathBuf::from("the eyelet executable"),
         source,

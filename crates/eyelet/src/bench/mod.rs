@@ -71,7 +71,7 @@ pub enum BenchError {
     /// one backend.
     #[error(
         "unknown backend {0:?} for --backends: give a comma-separated list of vulkan, gl, \
-         metal or dx12"
+         metal or dx12 (or noop, for `bench scale` alone)"
     )]
     Backend(String),
     /// A single suite was given several backends (`eyelet bench all` runs on several).
@@ -94,6 +94,16 @@ pub enum BenchError {
         backend: String,
         /// How its process ended.
         status: String,
+    },
+    /// A suite that compares images or GPU times was asked to run on the noop backend,
+    /// which draws nothing: only `bench scale`'s CPU figures mean something there.
+    #[error(
+        "eyelet bench {suite} cannot run on the noop backend, which draws nothing: run \
+         `eyelet bench scale --backends noop` for the CPU's share of each frame"
+    )]
+    DrawsNothing {
+        /// The suite (`"all"` for `eyelet bench all`).
+        suite: &'static str,
     },
     /// A plot could not be drawn.
     #[error("cannot draw {path}: {message}")]
@@ -199,6 +209,11 @@ pub fn run(
     options: &BenchOptions,
     out: &Path,
 ) -> Result<SuiteReport, BenchError> {
+    if gpu.draws_nothing() && suite != Suite::Scale {
+        return Err(BenchError::DrawsNothing {
+            suite: suite.name(),
+        });
+    }
     let report = match suite {
         Suite::Skip => skip::run(gpu, options)?,
         Suite::Scale => scale::run(gpu, options)?,
@@ -238,7 +253,13 @@ fn context_line(gpu: &GpuContext, options: &BenchOptions) -> String {
         options.frames.warm_up,
         options.frames.measured
     );
-    if gpu.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+    if gpu.draws_nothing() {
+        line.push_str(
+            " The noop backend draws nothing: its CPU times are the engine's and wgpu-core's \
+             own, with no driver and no rasterizer sharing the cores; its GPU times are zero, \
+             and its host memory holds the buffers a GPU would.",
+        );
+    } else if gpu.adapter.get_info().device_type == wgpu::DeviceType::Cpu {
         let tunables = std::env::var("GLIBC_TUNABLES").ok();
         let _ = write!(
             line,
