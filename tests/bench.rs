@@ -358,7 +358,7 @@ fn the_scale_suite_runs_on_the_noop_backend_and_the_suites_that_compare_images_r
         !cpu.is_empty() && cpu.iter().all(|&ms| ms > 0.0 && ms.is_finite()),
         "every mode should have a CPU time on noop, got {cpu:?}"
     );
-    for suite in ["skip", "tradeoff", "all"] {
+    for suite in ["skip", "tradeoff"] {
         let out = run(suite);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(
@@ -510,7 +510,7 @@ fn bench_all_runs_every_suite_and_gathers_their_files_and_marks() {
             "--size",
             "32",
             "--backends",
-            &backend,
+            &format!("{backend},noop"),
         ])
         .arg("--out")
         .arg(&dir)
@@ -548,7 +548,23 @@ fn bench_all_runs_every_suite_and_gathers_their_files_and_marks() {
             "marks.csv has no mark of {suite}"
         );
     }
-    assert!(column(&marks, "backend").all(|b| b == backend));
+    // The noop backend runs the scale suite alone: its CPU figures beside the GPU backend's.
+    assert!(dir.join("scale-noop.md").exists(), "no scale-noop.md");
+    for suite in ["skip", "tradeoff"] {
+        assert!(
+            !dir.join(format!("{suite}-noop.md")).exists(),
+            "{suite} ran on noop"
+        );
+    }
+    let backends: Vec<&str> = column(&marks, "backend").collect();
+    let suites: Vec<&str> = column(&marks, "suite").collect();
+    for (b, suite) in backends.iter().zip(&suites) {
+        assert!(
+            *b == backend || (*b == "noop" && *suite == "scale"),
+            "a {suite} mark from {b} in marks.csv"
+        );
+    }
+    assert!(backends.contains(&"noop"), "marks.csv has no noop mark");
     assert!(column(&marks, "mark").all(|m| ["PASS", "SHORT", "n/a"].contains(&m)));
     let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
     for needle in [
@@ -563,4 +579,19 @@ fn bench_all_runs_every_suite_and_gathers_their_files_and_marks() {
             "summary.md lacks {needle:?}:\n{summary}"
         );
     }
+    // Each suite's table has a column for each backend that ran it, and only those.
+    let header = |suite: &str| {
+        let at = summary.find(&format!("## {suite}")).expect("the section");
+        summary[at..]
+            .lines()
+            .find(|l| l.starts_with("| claim"))
+            .expect("a table")
+            .to_owned()
+    };
+    assert!(!header("skip").contains("noop"), "{}", header("skip"));
+    assert!(
+        header("scale").contains(&format!("| {backend} | noop |")),
+        "{}",
+        header("scale")
+    );
 }

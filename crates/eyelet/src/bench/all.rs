@@ -1,4 +1,6 @@
-//! `eyelet bench all --out DIR`: every suite on every software backend, each run in a
+//! `eyelet bench all --out DIR`: every suite on every software backend, and the scale suite
+//! on wgpu's noop backend (the CPU's share of each frame with no driver and no rasterizer
+//! on the cores: what the software GPU adds to the CPU marks shows beside it), each run in a
 //! process of its own (as a person would run them one by one, so no run inherits another's
 //! heap, caches or driver state), gathered into one folder with one summary. It is the one
 //! command that regenerates the figures of the README and `docs/bench/`.
@@ -18,8 +20,17 @@ use super::{BenchArgs, BenchError, Suite};
 /// The suites `all` runs, in order: the quickest first, so a broken set-up fails early.
 const SUITES: [Suite; 3] = [Suite::Skip, Suite::Tradeoff, Suite::Scale];
 
-/// What `all` runs on without `--backends`: both software backends CI tests.
-const DEFAULT_BACKENDS: [&str; 2] = ["vulkan", "gl"];
+/// What `all` runs on without `--backends`: both software backends CI tests, then noop.
+const DEFAULT_BACKENDS: [&str; 3] = ["vulkan", "gl", "noop"];
+
+/// The suites `all` runs on `backend`: on noop, which draws nothing, the scale suite alone.
+fn suites_on(backend: wgpu::Backends) -> &'static [Suite] {
+    if backend == wgpu::Backends::NOOP {
+        &[Suite::Scale]
+    } else {
+        &SUITES
+    }
+}
 
 /// Runs every suite on each backend of `args.backends` and writes `args.out` (see the
 /// module doc). Each run's progress bar shows as it runs; a run that fails stops the rest
@@ -29,9 +40,7 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         .backends
         .clone()
         .unwrap_or_else(|| DEFAULT_BACKENDS.map(String::from).to_vec());
-    if backends(&names)?.contains(&wgpu::Backends::NOOP) {
-        return Err(BenchError::DrawsNothing { suite: "all" });
-    }
+    let parsed = backends(&names)?;
     let exe = std::env::current_exe().map_err(|source| BenchError::Io {
         path: PathBuf::from("the eyelet executable"),
         source,
@@ -41,10 +50,10 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         path: out.clone(),
         source,
     })?;
-    let total = names.len() * SUITES.len();
+    let total: usize = parsed.iter().map(|&b| suites_on(b).len()).sum();
     let mut runs = Vec::new();
-    for backend in &names {
-        for suite in SUITES {
+    for (backend, &parsed) in names.iter().zip(&parsed) {
+        for &suite in suites_on(parsed) {
             eprintln!(
                 "[{}/{total}] eyelet bench {} on {backend}",
                 runs.len() + 1,
@@ -207,10 +216,16 @@ fn summary(runs: &[Run], backends: &[String]) -> String {
             let _ = writeln!(out, "- {}: {}", r.backend, brief(&r.context));
         }
         out.push('\n');
+        // The backends that ran this suite, in the order given.
+        let ran: Vec<String> = backends
+            .iter()
+            .filter(|b| of_suite.iter().any(|r| &&r.backend == b))
+            .cloned()
+            .collect();
         let mut columns = vec!["claim".to_owned(), "target".to_owned()];
-        columns.extend(backends.iter().cloned());
+        columns.extend(ran.iter().cloned());
         let mut table = Table::new(&columns.iter().map(String::as_str).collect::<Vec<_>>());
-        for row in side_by_side(&of_suite, backends) {
+        for row in side_by_side(&of_suite, &ran) {
             table.push(row);
         }
         let _ = writeln!(out, "{}", table.markdown());

@@ -42,8 +42,9 @@ pub struct BenchArgs {
     #[arg(long)]
     pub frames: Option<usize>,
     /// The backends to run on, as `WGPU_BACKEND` names them. With `all`: every suite on
-    /// each, in order (default vulkan,gl); with one suite: the one backend it runs on
-    /// (default `WGPU_BACKEND`'s, else Vulkan, else GL).
+    /// each, in order (default vulkan,gl,noop; noop, which draws nothing, runs the scale
+    /// suite alone); with one suite: the one backend it runs on (default `WGPU_BACKEND`'s,
+    /// else Vulkan, else GL).
     #[arg(long, value_delimiter = ',')]
     pub backends: Option<Vec<String>>,
 }

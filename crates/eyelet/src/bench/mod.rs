@@ -96,13 +96,14 @@ pub enum BenchError {
         status: String,
     },
     /// A suite that compares images or GPU times was asked to run on the noop backend,
-    /// which draws nothing: only `bench scale`'s CPU figures mean something there.
+    /// which draws nothing: only `bench scale`'s CPU figures mean something there (`bench
+    /// all` runs that suite alone on it).
     #[error(
         "eyelet bench {suite} cannot run on the noop backend, which draws nothing: run \
          `eyelet bench scale --backends noop` for the CPU's share of each frame"
     )]
     DrawsNothing {
-        /// The suite (`"all"` for `eyelet bench all`).
+        /// The suite.
         suite: &'static str,
     },
     /// A plot could not be drawn.

@@ -8,11 +8,14 @@ use super::{MODES, Size};
 /// The marks: the CPU, memory and engine ÷ floor targets at the sizes measured, and the
 /// growth exponents `k` (one per mode) with the floor's `floor_k`.
 /// `memory` (the start and the end of the run) is quoted beside the absolute CPU targets.
+/// On the noop backend (`draws_nothing`) the marks that need a GPU's work or memory are
+/// `n/a`: the CPU marks there are the engine's and wgpu-core's own share of the frame.
 pub(super) fn marks(
     sizes: &[Size],
     k: &[f64],
     floor_k: f64,
     memory: &[MemorySpeed; 2],
+    draws_nothing: bool,
 ) -> Vec<Mark> {
     let mut marks = Vec::new();
     let at = |n: usize| sizes.iter().find(|s| s.n == n);
@@ -69,6 +72,16 @@ pub(super) fn marks(
             format!("{} (largest run)", big.n)
         };
         marks.push(match big.host_bytes {
+            Some((a, _)) if draws_nothing => Mark {
+                claim: format!("{label} entities: engine host memory per entity"),
+                target: "≤ 1024 B".into(),
+                measured: format!(
+                    "not the engine's alone on the noop backend, which keeps a GPU's buffers \
+                     in host memory (World and gather {} B)",
+                    num(a as f64 / big.n as f64)
+                ),
+                pass: None,
+            },
             Some((a, b)) => {
                 let per = (a + b) as f64 / big.n as f64;
                 Mark {
@@ -99,6 +112,34 @@ pub(super) fn marks(
     }
     for n in [1_000, 10_000] {
         let claim = format!("{n} cubes, static: engine frame ÷ the bare-wgpu floor's");
+        if draws_nothing {
+            let measured = at(n).map_or_else(
+                || "not measured in this run".to_owned(),
+                |s| {
+                    format!(
+                        "no GPU work on the noop backend (CPU alone: the engine's {} ms, the \
+                         floor's {} ms)",
+                        num(s.m[0].cpu_ms()),
+                        num(s.floor.cpu_ms())
+                    )
+                },
+            );
+            marks.push(Mark {
+                claim,
+                target: "≤ 1.1".into(),
+                measured,
+                pass: None,
+            });
+            marks.push(Mark {
+                claim: format!(
+                    "{n} cubes, static: engine GPU time ÷ the floor's (timestamps, passes only)"
+                ),
+                target: "≤ 1.1".into(),
+                measured: "no GPU work on the noop backend".into(),
+                pass: None,
+            });
+            continue;
+        }
         marks.push(match at(n) {
             Some(s) => ratio_mark(
                 claim,

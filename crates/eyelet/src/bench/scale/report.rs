@@ -159,7 +159,7 @@ pub(super) fn report(
             .collect(),
     );
 
-    let marks = marks::marks(sizes, &k, floor_k, &memory);
+    let marks = marks::marks(sizes, &k, floor_k, &memory, gpu.draws_nothing());
     let mut notes = Vec::new();
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
