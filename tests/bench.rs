@@ -243,13 +243,38 @@ fn quick_suite(suite: &str, dir: &std::path::Path) -> String {
         .arg(dir)
         .output()
         .expect("the eyelet command runs");
+    succeeded(&out, &format!("bench {suite}"))
+}
+
+/// The standard output of a command that must have succeeded; panics with both outputs,
+/// naming `what`, when it failed.
+fn succeeded(out: &std::process::Output, what: &str) -> String {
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     assert!(
         out.status.success(),
-        "{stdout}\n{}",
+        "{what} failed:\n{stdout}\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     stdout
+}
+
+/// Runs `eyelet bench SUITE --quick --size 32 --backends BACKENDS --out DIR`, whatever
+/// its outcome.
+fn quick_on(suite: &str, backends: &str, dir: &std::path::Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
+        .args([
+            "bench",
+            suite,
+            "--quick",
+            "--size",
+            "32",
+            "--backends",
+            backends,
+        ])
+        .arg("--out")
+        .arg(dir)
+        .output()
+        .expect("the eyelet command runs")
 }
 
 /// The command as CI runs it: `eyelet bench skip --quick` (here at 32 × 32) writes its
@@ -277,29 +302,8 @@ fn a_single_suite_runs_on_the_one_backend_given_and_refuses_several() {
     } else {
         "gl"
     };
-    let run = |backends: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
-            .args([
-                "bench",
-                "skip",
-                "--quick",
-                "--size",
-                "32",
-                "--backends",
-                backends,
-            ])
-            .arg("--out")
-            .arg(&dir)
-            .output()
-            .expect("the eyelet command runs")
-    };
-    let out = run(other);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "bench skip --backends {other} failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let run = |backends: &str| quick_on("skip", backends, &dir);
+    let stdout = succeeded(&run(other), &format!("bench skip --backends {other}"));
     assert!(
         stdout.contains(&format!(" on {other},")),
         "the page should name {other} as the backend it ran on:\n{stdout}"
@@ -323,29 +327,8 @@ fn a_single_suite_runs_on_the_one_backend_given_and_refuses_several() {
 fn the_scale_suite_runs_on_the_noop_backend_and_the_suites_that_compare_images_refuse_it() {
     let dir = std::env::temp_dir().join(format!("eyelet_bench_noop_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let run = |suite: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_eyelet"))
-            .args([
-                "bench",
-                suite,
-                "--quick",
-                "--size",
-                "32",
-                "--backends",
-                "noop",
-            ])
-            .arg("--out")
-            .arg(&dir)
-            .output()
-            .expect("the eyelet command runs")
-    };
-    let out = run("scale");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "bench scale --backends noop failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let run = |suite: &str| quick_on(suite, "noop", &dir);
+    let stdout = succeeded(&run("scale"), "bench scale --backends noop");
     assert!(
         stdout.contains(" on noop,") && stdout.contains("The noop backend draws nothing"),
         "the page should name the noop backend and say what its figures are:\n{stdout}"
