@@ -119,8 +119,9 @@ impl GpuContext {
         }
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = backends;
-        if backends.contains(wgpu::Backends::NOOP) {
-            // Named, so wanted (wgpu offers it only when enabled). With the default limits:
+        if backends == wgpu::Backends::NOOP {
+            // Named alone, so wanted (wgpu offers it only when enabled; among other backends
+            // it could win the adapter request over a real one). With the default limits:
             // the noop adapter's own are unbounded, more bind groups than wgpu-core's derived
             // pipeline layouts hold.
             desc.backend_options.noop = wgpu::NoopBackendOptions {
@@ -200,7 +201,7 @@ impl GpuContext {
                 );
             });
         }
-        let f16 = adapter.get_texture_format_features(wgpu::TextureFormat::Rgba16Float);
+        let f16 = format_features(&adapter, &device, wgpu::TextureFormat::Rgba16Float);
         let multiview_feature =
             features.contains(wgpu::Features::MULTIVIEW) && limits.max_multiview_view_count >= 2;
         let mut caps = Capabilities {
@@ -268,6 +269,17 @@ impl GpuContext {
         self.caps.backend == wgpu::Backend::Noop
     }
 
+    /// What `format` can do on this device: the adapter's answer, or on the noop backend
+    /// (which reports none) what WebGPU guarantees every adapter, so its frames are checked
+    /// as any GPU's would be.
+    #[must_use]
+    pub fn texture_format_features(
+        &self,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::TextureFormatFeatures {
+        format_features(&self.adapter, &self.device, format)
+    }
+
     /// The backend's name in lower case (`"vulkan"`, `"gl"`), as [`FrameStats`](crate::FrameStats)
     /// reports it.
     #[must_use]
@@ -293,6 +305,19 @@ impl GpuContext {
             .poll(wgpu::PollType::wait_indefinitely())
             .map(drop)
             .map_err(|e| RenderError::Gpu(e.to_string()))
+    }
+}
+
+/// [`GpuContext::texture_format_features`] before the context exists.
+fn format_features(
+    adapter: &wgpu::Adapter,
+    device: &wgpu::Device,
+    format: wgpu::TextureFormat,
+) -> wgpu::TextureFormatFeatures {
+    if adapter.get_info().backend == wgpu::Backend::Noop {
+        format.guaranteed_format_features(device.features())
+    } else {
+        adapter.get_texture_format_features(format)
     }
 }
 

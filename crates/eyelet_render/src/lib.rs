@@ -299,17 +299,16 @@ impl Renderer {
         let format_features = match self.format_features {
             Some((format, features)) if format == targets.format => features,
             _ => {
-                let features = self.ctx.adapter.get_texture_format_features(targets.format);
+                let features = self.ctx.texture_format_features(targets.format);
                 self.format_features = Some((targets.format, features));
                 features
             }
         };
-        let unsupported = !format_features
+        if !format_features
             .allowed_usages
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
-            || (samples > 1 && !format_features.flags.sample_count_supported(samples));
-        // The noop adapter reports no format features, yet records a frame as any would.
-        if unsupported && !self.ctx.draws_nothing() {
+            || (samples > 1 && !format_features.flags.sample_count_supported(samples))
+        {
             return Err(RenderError::InvalidTargets(format!(
                 "{:?} cannot be rendered to with {samples} samples",
                 targets.format

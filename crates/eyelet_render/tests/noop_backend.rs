@@ -41,6 +41,15 @@ fn the_noop_backend_records_the_same_draws_and_uploads_as_the_gpu_one() {
         "the noop frame is set up as lavapipe's: a pass per eye, the rasterized depth; got {:?}",
         noop.caps
     );
+    // Its adapter reports no format features: the context answers with WebGPU's guaranteed
+    // ones, so a frame is checked as on any GPU.
+    let srgb = noop.texture_format_features(wgpu::TextureFormat::Rgba8UnormSrgb);
+    assert!(
+        srgb.allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+            && srgb.flags.sample_count_supported(4),
+        "expected sRGB8 to be renderable with 4 samples on noop, got {srgb:?}"
+    );
     let materials = [blinn(Vec3::new(0.8, 0.3, 0.2))];
     for scene in [cubes(200, &materials), textured_quad()] {
         for samples in [1, 4] {
