@@ -15,6 +15,9 @@ struct View {
     clip_from_origin: mat4x4<f32>,
     // xyz: the eye position relative to the render origin; w: the exposure scale.
     position_exposure: vec4<f32>,
+    // The reach h_k of the hidden area's eight clip planes n_k · ndc <= h_k, n_k at k · 45°
+    // (eyelet_render's hidden_clip): read only where the pipeline clips to them.
+    hidden_reach: array<vec4<f32>, 2>,
 };
 
 struct Views {
@@ -103,6 +106,20 @@ fn clip_from_origin(eye: u32) -> mat4x4<f32> {
         vec4<f32>(m[1].xy, 0.0, m[1].w),
         vec4<f32>(m[2].xy, 0.0, m[2].w),
         m[3],
+    );
+}
+
+// The clip distances of the hidden area's octagon, h_k·w − n_k · (x, y): clip space is
+// linear, so the clipper cuts each triangle where its ndc crosses a plane. Written only by
+// pipelines that clip (HIDDEN_CLIP in eyelet_render::pipeline), into their vertex output.
+fn hidden_clip_distances(clip: vec4<f32>, eye: u32) -> array<f32, 8> {
+    let a = views.eyes[eye].hidden_reach[0] * clip.w;
+    let b = views.eyes[eye].hidden_reach[1] * clip.w;
+    let d = (clip.x + clip.y) * 0.70710677;
+    let e = (clip.y - clip.x) * 0.70710677;
+    return array<f32, 8>(
+        a.x - clip.x, a.y - d, a.z - clip.y, a.w - e,
+        b.x + clip.x, b.y + d, b.z + clip.y, b.w + e,
     );
 }
 

@@ -48,6 +48,10 @@ pub struct Capabilities {
     pub timestamps: bool,
     /// Whether `Rgba16Float` can be rendered to and blended (NaN/Inf scans).
     pub float16_target: bool,
+    /// User clip distances (`Features::CLIP_DISTANCES`): the scene's draws are clipped to
+    /// the octagon around each eye's visible area where a hidden area is set
+    /// ([`RendererSettings::clip_hidden_area`](crate::RendererSettings::clip_hidden_area)).
+    pub clip_distances: bool,
 }
 
 /// A validation or out-of-memory error the device raised outside an error scope; the next
@@ -80,6 +84,7 @@ fn wanted_features(adapter: &wgpu::Adapter) -> wgpu::Features {
     for f in [
         wgpu::Features::MULTISAMPLE_ARRAY,
         wgpu::Features::TIMESTAMP_QUERY,
+        wgpu::Features::CLIP_DISTANCES,
     ] {
         if have.contains(f) {
             want |= f;
@@ -217,6 +222,7 @@ impl GpuContext {
             float16_target: f16
                 .allowed_usages
                 .contains(wgpu::TextureUsages::RENDER_ATTACHMENT),
+            clip_distances: features.contains(wgpu::Features::CLIP_DISTANCES),
         };
         let errors: ErrorSlot = Arc::default();
         let slot = errors.clone();

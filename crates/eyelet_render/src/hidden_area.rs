@@ -13,6 +13,7 @@ use eyelet_scene::GatheredFrame;
 use glam::Vec2;
 
 use crate::GpuContext;
+use crate::hidden_clip::{NO_CLIP, PLANES, clips, inside_octagon, reach};
 use crate::targets::DEPTH_FORMAT;
 
 const HIDDEN_WGSL: &str = include_str!("../../../shaders/hidden_area.wgsl");
@@ -45,19 +46,50 @@ pub(crate) struct HiddenArea {
     ranges: [Range<u32>; 2],
     pipelines: HashMap<PassShape, wgpu::RenderPipeline>,
     /// Hidden pixel centres per eye, for the last triangles and size.
-    pixels: Option<(Vec<[f32; 3]>, u32, u32, u64)>,
+    pixels: Option<([Vec<Vec2>; 2], u32, u32, u64)>,
+    /// Each eye's triangles as the frame gave them, and the reach of their clip planes
+    /// ([`hidden_clip`](crate::hidden_clip)), found again only when they change.
+    triangles: [Vec<Vec2>; 2],
+    reach: [[f32; PLANES]; 2],
+    /// Whether the scene's draws clip to the octagons this frame.
+    clipping: bool,
 }
 
 impl HiddenArea {
     /// Uploads `frame`'s hidden triangles when they changed and builds the pipeline for the
-    /// pass shape; returns the bytes written.
-    pub fn prepare(&mut self, ctx: &GpuContext, frame: &GatheredFrame, shape: PassShape) -> u64 {
+    /// pass shape; returns the bytes written. With `clip` (the device and settings allow
+    /// the octagon, see [`clips`](Self::clips)) an eye whose octagon clips has only the
+    /// parts of its triangles inside the octagon drawn (with a margin): the clip planes
+    /// keep the scene's fragments from the rest, and each hidden pixel drawn costs a
+    /// software rasterizer as much as a cheap shaded one.
+    pub fn prepare(
+        &mut self,
+        ctx: &GpuContext,
+        frame: &GatheredFrame,
+        shape: PassShape,
+        clip: bool,
+    ) -> u64 {
+        for (eye, view) in frame.views.iter().take(2).enumerate() {
+            if view.hidden != self.triangles[eye] {
+                self.triangles[eye].clone_from(&view.hidden);
+                self.reach[eye] = reach(&view.hidden);
+            }
+        }
+        let clipped: [bool; 2] = std::array::from_fn(|eye| {
+            clip && !self.triangles[eye].is_empty() && clips(&self.reach[eye])
+        });
+        self.clipping = clipped.contains(&true);
         let mut vertices = std::mem::take(&mut self.scratch);
         vertices.clear();
         let mut ranges = [0..0, 0..0];
-        for (eye, view) in frame.views.iter().take(2).enumerate() {
+        for (eye, hidden) in self.triangles.iter().enumerate() {
             let start = vertices.len() as u32;
-            vertices.extend(view.hidden.iter().map(|v: &Vec2| [v.x, v.y, eye as f32]));
+            let e = eye as f32;
+            if clipped[eye] {
+                inside_octagon(hidden, &self.reach[eye], |v| vertices.push([v.x, v.y, e]));
+            } else {
+                vertices.extend(hidden.iter().map(|v| [v.x, v.y, e]));
+            }
             ranges[eye] = start..vertices.len() as u32;
         }
         self.ranges = ranges;
@@ -89,6 +121,24 @@ impl HiddenArea {
         size
     }
 
+    /// Each eye's clip-plane reach for this frame's triangles ([`NO_CLIP`] for an eye that
+    /// hides nothing).
+    pub fn reach(&self) -> [[f32; PLANES]; 2] {
+        std::array::from_fn(|eye| {
+            if self.triangles[eye].is_empty() {
+                [NO_CLIP; PLANES]
+            } else {
+                self.reach[eye]
+            }
+        })
+    }
+
+    /// Whether the scene's draws clip to the octagons this frame: `clip` was given to
+    /// [`prepare`](Self::prepare) and some eye's octagon clips something.
+    pub fn clips(&self) -> bool {
+        self.clipping
+    }
+
     /// Draws the hidden area of `eye` (`None`: both, in a multiview pass) into `rp`, before
     /// anything else; the caller binds its own pipeline and groups afterwards.
     pub fn draw(&self, rp: &mut wgpu::RenderPass, shape: PassShape, eye: Option<usize>) {
@@ -110,14 +160,21 @@ impl HiddenArea {
     /// How many pixel centres of a `width × height` eye the current triangles hide, both
     /// eyes together (computed again only when the triangles or the size change).
     pub fn hidden_pixels(&mut self, width: u32, height: u32) -> u64 {
-        if let Some((v, w, h, n)) = &self.pixels
-            && *v == self.uploaded
+        if let Some((t, w, h, n)) = &self.pixels
+            && *t == self.triangles
             && (*w, *h) == (width, height)
         {
             return *n;
         }
-        let n = count_hidden(&self.uploaded, width, height);
-        self.pixels = Some((self.uploaded.clone(), width, height, n));
+        let vertices: Vec<[f32; 3]> = (0..2)
+            .flat_map(|eye| {
+                self.triangles[eye]
+                    .iter()
+                    .map(move |v| [v.x, v.y, eye as f32])
+            })
+            .collect();
+        let n = count_hidden(&vertices, width, height);
+        self.pixels = Some((self.triangles.clone(), width, height, n));
         n
     }
 }

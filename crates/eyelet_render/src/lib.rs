@@ -26,6 +26,7 @@ mod device;
 mod encode;
 mod error;
 mod hidden_area;
+mod hidden_clip;
 mod lights;
 mod pipeline;
 mod preset;
@@ -158,6 +159,18 @@ impl Renderer {
         self.ctx.caps.depth_precision_lost.is_some()
     }
 
+    /// Whether the scene's draws may be clipped to the octagon around each eye's visible
+    /// area (where a hidden area's octagon clips something): the setting
+    /// ([`RendererSettings::clip_hidden_area`]), the device's clip distances, and a fragment
+    /// stage that writes the depth. Only there: where the depth test runs early it already
+    /// ends the hidden fragments before shading, and on lavapipe the clip planes measured
+    /// 0–5 % slower there (`docs/benchmarks.md`, session 20).
+    fn may_clip_hidden_area(&self) -> bool {
+        self.settings.clip_hidden_area
+            && self.ctx.caps.clip_distances
+            && self.writes_fragment_depth()
+    }
+
     /// The statistics of the last frame.
     #[must_use]
     pub fn stats(&self) -> &FrameStats {
@@ -201,6 +214,11 @@ impl Renderer {
         self.prepare_attachments(targets, multiview);
 
         let batch_start = Instant::now();
+        // The hidden area first: whether its octagon clips is part of every pipeline key.
+        let shape = (multiview, self.settings.sample_count, targets.format);
+        let clip = self.may_clip_hidden_area();
+        let hidden_bytes = self.hidden.prepare(&self.ctx, frame, shape, clip);
+        let hidden_clip = self.hidden.clips();
         self.plan.build(
             frame,
             multiview,
@@ -210,11 +228,11 @@ impl Renderer {
             self.settings.lighting,
             self.settings.specialise_lights,
             self.settings.share_materials,
+            hidden_clip,
         );
         let upload_start = Instant::now();
         let mut uploaded = self.upload(frame, assets);
-        let shape = (multiview, self.settings.sample_count, targets.format);
-        uploaded.hidden = self.hidden.prepare(&self.ctx, frame, shape);
+        uploaded.hidden = hidden_bytes;
         let hidden_pixels = if frame.views.iter().any(|v| !v.hidden.is_empty()) {
             self.hidden.hidden_pixels(targets.width, targets.height)
         } else {
@@ -261,6 +279,7 @@ impl Renderer {
             light_list_entries: frame.light_indices.len() as u32,
             lights_cut: frame.lights_cut,
             hidden_pixels,
+            hidden_clip,
             cpu_ms,
             cpu_parts: CpuParts {
                 render_ms: cpu_ms,
@@ -402,7 +421,8 @@ impl Renderer {
             frame,
         );
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
-        self.scene.upload_views(&self.ctx, frame);
+        self.scene
+            .upload_views(&self.ctx, frame, self.hidden.reach());
         up
     }
 

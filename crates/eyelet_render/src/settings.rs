@@ -51,6 +51,12 @@ pub struct RendererSettings {
     /// instead of per fragment from each instance's slot in the storage buffer. The same
     /// numbers, so the same image. `false`: every draw reads each instance's slot.
     pub share_materials: bool,
+    /// Where a view has a hidden area and the device has clip distances
+    /// ([`Capabilities::clip_distances`](crate::Capabilities::clip_distances)), the scene's
+    /// draws are clipped to the octagon around each eye's visible area, so the rasterizer
+    /// makes no fragment in most of the hidden area (`hidden_clip`). Conservative, so the
+    /// image is the same. `false`: the hidden area's depth alone rejects those fragments.
+    pub clip_hidden_area: bool,
 }
 
 impl Default for RendererSettings {
@@ -64,6 +70,7 @@ impl Default for RendererSettings {
             lighting: LightingRate::PerPixel,
             specialise_lights: true,
             share_materials: true,
+            clip_hidden_area: true,
         }
     }
 }

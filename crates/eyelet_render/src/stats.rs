@@ -94,6 +94,10 @@ pub struct FrameStats {
     /// Pixel centres of both eyes in the headset's hidden area, covered before the scene
     /// and never shaded (0 without a visibility mask).
     pub hidden_pixels: u64,
+    /// Whether the scene's draws were clipped to the octagon around each eye's visible
+    /// area, so most hidden pixels made no fragment at all
+    /// ([`RendererSettings::clip_hidden_area`](crate::RendererSettings::clip_hidden_area)).
+    pub hidden_clip: bool,
     /// The frame's CPU time, milliseconds: from the schedule's run (user systems, then
     /// propagation, bounds, culling, gather) to the renderer's submit (wgpu's encoding of
     /// the passes in `CommandEncoder::finish` included; the submit itself is

@@ -161,3 +161,68 @@ fn without_a_hidden_area_nothing_is_hidden_and_nothing_extra_is_drawn() {
     // The hidden area is not a batch of the scene: the same draws either way.
     assert_eq!((a.draw_calls, a.batches), (b.draw_calls, b.batches));
 }
+
+/// Both eyes of `s` as sRGB8 on `ctx`, with the frame's stats.
+fn render_on(
+    ctx: &eyelet_render::GpuContext,
+    s: &TestScene,
+    settings: RendererSettings,
+) -> ([eyelet_render::EyeImage; 2], eyelet_render::FrameStats) {
+    let mut renderer = eyelet_render::Renderer::new(ctx, settings);
+    let eyes =
+        eyelet_render::EyeTextures::new(ctx, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+            .expect("eye textures");
+    let stats = renderer
+        .render(s.frame(), &s.assets(), eyes.targets())
+        .expect("render")
+        .clone();
+    (
+        eyelet_render::read_eyes(ctx, &eyes.texture).expect("readback"),
+        stats,
+    )
+}
+
+/// Where the fragment stage writes the depth (GL's path, forced here on every backend),
+/// the scene's draws are clipped to the octagon around each eye's visible area: the image
+/// is the one drawn without the clip planes (a clipped triangle's interpolation may round
+/// a colour one step apart, in few pixels), and the stats say which frame clipped. Where
+/// the depth test runs early nothing is clipped.
+#[test]
+fn clipping_to_the_hidden_areas_octagon_draws_the_same_image() {
+    let mut c = ctx().clone();
+    c.caps.depth_precision_lost = Some("forced by the test".into());
+    let s = scene(Some(mask()));
+    let (on, on_stats) = render_on(&c, &s, two_pass());
+    let off_settings = RendererSettings {
+        clip_hidden_area: false,
+        ..two_pass()
+    };
+    let (off, off_stats) = render_on(&c, &s, off_settings);
+    assert_eq!(
+        on_stats.hidden_clip, c.caps.clip_distances,
+        "the octagon clips wherever the device has clip distances"
+    );
+    assert!(!off_stats.hidden_clip, "the setting turns the clip off");
+    for eye in 0..2 {
+        let max = eyelet_testkit::compare::max_difference(&on[eye].rgba8, &off[eye].rgba8);
+        let differing = on[eye]
+            .rgba8
+            .iter()
+            .zip(&off[eye].rgba8)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            max <= 1 && differing * 100 <= on[eye].rgba8.len(),
+            "eye {eye}: expected the same image with and without the clip planes, \
+             got a max difference of {max}/255 in {differing} pixels"
+        );
+    }
+    // The hidden pixels are counted from the whole hidden area, drawn in part.
+    assert_eq!(on_stats.hidden_pixels, off_stats.hidden_pixels);
+    let (_, early) = render_srgb(&s, two_pass());
+    assert_eq!(
+        early.hidden_clip,
+        c.caps.clip_distances && is_gl(),
+        "only where the fragment stage writes the depth (GL here) is the octagon used"
+    );
+}

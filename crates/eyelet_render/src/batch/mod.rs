@@ -31,7 +31,7 @@ pub(crate) type MaterialOf = (Handle<Material>, u32);
 
 /// What a plan is built for: the frame's order stamp, a unit exposure, a constant clip z,
 /// multiview, samples, target format, fragment depth, lighting rate, light sets, shared
-/// materials.
+/// materials, the hidden area's clip.
 type BuiltFor = (
     u64,
     bool,
@@ -41,6 +41,7 @@ type BuiltFor = (
     wgpu::TextureFormat,
     bool,
     eyelet_scene::LightingRate,
+    bool,
     bool,
     bool,
 );
@@ -114,7 +115,8 @@ impl Plan {
     /// frame's light-list or light stamp (item-materials stamp) changed. Every key says
     /// whether the frame's exposure is exactly 1 ([`PipelineKey::unit_exposure`]) and whether
     /// the views' clip z is a constant ([`PipelineKey::constant_clip_z`]); a frame that
-    /// crosses either line builds again.
+    /// crosses either line builds again, as one that starts or stops clipping to the hidden
+    /// area's octagon (`hidden_clip`, [`PipelineKey::hidden_clip`]).
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
@@ -126,6 +128,7 @@ impl Plan {
         lighting: eyelet_scene::LightingRate,
         light_sets: bool,
         share_materials: bool,
+        hidden_clip: bool,
     ) {
         // The order follows the frame's order stamp (0: a hand-built frame, always sorted).
         let unit_exposure = frame.exposure == 1.0;
@@ -141,6 +144,7 @@ impl Plan {
             lighting,
             light_sets,
             share_materials,
+            hidden_clip,
         );
         self.rebuilt = frame.stamps.order == 0 || self.built_for != Some(shape);
         if !self.rebuilt {
@@ -170,7 +174,8 @@ impl Plan {
                     .with_fragment_depth(fragment_depth)
                     .with_lighting(lighting)
                     .with_unit_exposure(unit_exposure)
-                    .with_constant_clip_z(constant_clip_z),
+                    .with_constant_clip_z(constant_clip_z)
+                    .with_hidden_clip(hidden_clip),
                 mesh: item.mesh,
                 texture: item.texture,
                 maps: item.maps,

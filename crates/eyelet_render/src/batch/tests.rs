@@ -8,7 +8,17 @@ use glam::{DVec3, Vec3};
 fn build(plan: &mut Plan, scene: &TestScene) {
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
     let rate = LightingRate::PerPixel;
-    plan.build(scene.frame(), false, 1, format, false, rate, true, true);
+    plan.build(
+        scene.frame(),
+        false,
+        1,
+        format,
+        false,
+        rate,
+        true,
+        true,
+        false,
+    );
 }
 
 /// The draws' light-set lengths, after checking the plan's kept lengths and their count
@@ -228,6 +238,7 @@ fn the_shared_material_choice_follows_spawns_despawns_and_swaps() {
         LightingRate::PerPixel,
         true,
         false,
+        false,
     );
     assert!(
         plan.batches
@@ -280,18 +291,18 @@ fn the_keys_say_the_clip_z_is_constant_only_for_views_whose_third_row_is_constan
         keys[0]
     };
     let mut plan = Plan::default();
-    plan.build(s.frame(), false, 1, format, true, rate, true, true);
+    plan.build(s.frame(), false, 1, format, true, rate, true, true, false);
     assert!(
         constant(&plan),
         "the engine's projection, the fragment depth written"
     );
-    plan.build(s.frame(), false, 1, format, false, rate, true, true);
+    plan.build(s.frame(), false, 1, format, false, rate, true, true, false);
     assert!(
         constant(&plan),
         "the engine's projection, the depth rasterized"
     );
     let mut varying = s.frame().clone();
     varying.views[1].clip_from_origin.z_axis.z = 1e-3;
-    plan.build(&varying, false, 1, format, true, rate, true, true);
+    plan.build(&varying, false, 1, format, true, rate, true, true, false);
     assert!(plan.rebuilt && !constant(&plan), "one view's clip z varies");
 }

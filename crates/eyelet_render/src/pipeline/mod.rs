@@ -80,6 +80,9 @@ pub struct PipelineKey {
     /// point, with fewer uniform reads (each costs a CPU rasterizer per block). A frame whose
     /// views project otherwise draws with the general pipelines.
     pub constant_clip_z: bool,
+    /// The vertex stage writes the eight clip distances of the hidden area's octagon
+    /// (`hidden_clip`), from the view's `hidden_reach`: no fragment outside it.
+    pub hidden_clip: bool,
 }
 
 impl PipelineKey {
@@ -110,6 +113,17 @@ impl PipelineKey {
             shared_material: false,
             unit_exposure: false,
             constant_clip_z: false,
+            hidden_clip: false,
+        }
+    }
+
+    /// This key clipping to the hidden area's octagon, or not (see
+    /// [`hidden_clip`](Self::hidden_clip)).
+    #[must_use]
+    pub fn with_hidden_clip(self, hidden_clip: bool) -> Self {
+        Self {
+            hidden_clip,
+            ..self
         }
     }
 

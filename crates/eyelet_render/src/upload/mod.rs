@@ -33,6 +33,7 @@ use eyelet_scene::{Assets, GatheredFrame, Handle, Mesh, SceneAssets, Texture};
 use serde::Serialize;
 
 use crate::GpuContext;
+use crate::hidden_clip::PLANES;
 use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::pipeline::Layouts;
 
@@ -48,6 +49,9 @@ pub use placements::PLACEMENT_SIZE;
 pub(crate) struct GpuView {
     pub clip_from_origin: [[f32; 4]; 4],
     pub position_exposure: [f32; 4],
+    /// The reach of the hidden area's eight clip planes (`hidden_clip`), read only by
+    /// pipelines that clip to them.
+    pub hidden_reach: [[f32; 4]; 2],
 }
 
 /// The size of the `Views` uniform (both eyes) one binding sees.
@@ -407,14 +411,23 @@ impl SceneBuffers {
 
     /// Writes both eyes' view uniforms (when they differ from the last ones written): slot 0 holds (left, right), slot 1 (right, left), so a
     /// one-eye pass bound at slot `e` reads its eye as `eyes[0]`.
-    pub fn upload_views(&mut self, ctx: &GpuContext, frame: &GatheredFrame) {
+    pub fn upload_views(
+        &mut self,
+        ctx: &GpuContext,
+        frame: &GatheredFrame,
+        hidden_reach: [[f32; PLANES]; 2],
+    ) {
         let exposure = frame.exposure as f32;
-        let view = |i: usize| GpuView {
-            clip_from_origin: frame.views[i].clip_from_origin.to_cols_array_2d(),
-            position_exposure: frame.views[i]
-                .position_from_origin
-                .extend(exposure)
-                .to_array(),
+        let view = |i: usize| {
+            let r = hidden_reach[i];
+            GpuView {
+                clip_from_origin: frame.views[i].clip_from_origin.to_cols_array_2d(),
+                position_exposure: frame.views[i]
+                    .position_from_origin
+                    .extend(exposure)
+                    .to_array(),
+                hidden_reach: [[r[0], r[1], r[2], r[3]], [r[4], r[5], r[6], r[7]]],
+            }
         };
         let (l, r) = (view(0), view(1));
         if self.views_written == Some([l, r]) {

@@ -230,20 +230,42 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         zero: Some((2, 3, "on, with nothing big enough to occlude (1000 cubes)")),
         note: None,
     });
-    let mut masked_wall = scenes::wall(bare, Unused::None);
-    masked_wall
-        .world
-        .insert_resource(scenes::lens_mask(Vec2::ONE, 32));
-    masked_wall.update();
+    let masked_wall = || {
+        let mut s = scenes::wall(bare, Unused::None);
+        s.world.insert_resource(scenes::lens_mask(Vec2::ONE, 32));
+        s.update();
+        s
+    };
     rows.push(Row {
         feature: "visibility mask",
         labels: ["no mask".into(), "lens-shaped hidden mesh".into()],
         runs: vec![
             wall(gpu, o, "no mask", bare, Unused::None)?,
-            run_of(gpu, o, "mask", masked_wall, StereoMode::Auto)?,
+            run_of(gpu, o, "mask", masked_wall(), StereoMode::Auto)?,
         ],
         zero: None,
         note: None,
+    });
+    let depth_only = RendererSettings {
+        clip_hidden_area: false,
+        ..RendererSettings::default()
+    };
+    rows.push(Row {
+        feature: "the mask's clip planes",
+        labels: [
+            "lens mask, its depth alone".into(),
+            "lens mask, draws clipped to its octagon".into(),
+        ],
+        runs: vec![
+            SceneRun::new(gpu, "mask, depth alone", masked_wall(), depth_only, o.size)?,
+            run_of(gpu, o, "mask, clipped", masked_wall(), StereoMode::Auto)?,
+        ],
+        zero: None,
+        note: Some(
+            "clipped only where the fragment stage writes the depth (GL): elsewhere both \
+             variants are the same frame"
+                .into(),
+        ),
     });
     rows.push(Row {
         feature: "change-detected uploads",

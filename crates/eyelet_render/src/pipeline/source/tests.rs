@@ -48,7 +48,9 @@ fn every_shader_variant_validates() {
                         })
                         // Half the variants, with and without each other bit: one material per
                         // draw (a bit of its own would double the variants to validate).
-                        .with_shared_material(bits.count_ones() % 2 == 1);
+                        .with_shared_material(bits.count_ones() % 2 == 1)
+                        // A third of them clip to the hidden area's octagon.
+                        .with_hidden_clip(bits % 3 == 0);
                 let src = validated_source(&key);
                 assert_eq!(
                     src.contains("var<uniform> draw_material"),
@@ -69,7 +71,16 @@ fn every_shader_variant_validates() {
                 );
                 assert_eq!(src.contains("@location(4) tangent"), key.normal_mapped);
                 // The attribute and the varying, or neither.
-                let both = |present: bool| if present { 2 } else { 0 };
+                // (A clipping pipeline's vertex output repeats the varyings.)
+                let both = |present: bool| {
+                    if present {
+                        2 + usize::from(key.hidden_clip)
+                    } else {
+                        0
+                    }
+                };
+                assert_eq!(src.contains("@builtin(clip_distances)"), key.hidden_clip);
+                assert_eq!(src.starts_with("enable clip_distances;"), key.hidden_clip);
                 assert_eq!(src.matches("@location(2) uv").count(), both(key.uses_uvs()));
                 assert_eq!(
                     src.matches("@location(3) color").count(),
