@@ -4,7 +4,11 @@
 //! pixels the lenses never show are never shaded (`shaders/hidden_area.wgsl`).
 //!
 //! The vertices of both eyes share one small buffer, rewritten only when the triangles
-//! change; a frame whose views hide nothing costs nothing here.
+//! change or the scene starts or stops clipping to their octagon ([`hidden_clip`]: then
+//! only the triangles' parts inside it are drawn); a frame whose views hide nothing costs
+//! nothing here.
+//!
+//! [`hidden_clip`]: crate::hidden_clip
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -37,11 +41,6 @@ type PassShape = (bool, u32, wgpu::TextureFormat);
 #[derive(Default)]
 pub(crate) struct HiddenArea {
     buffer: Option<wgpu::Buffer>,
-    /// The vertices last uploaded: (x, y, eye).
-    uploaded: Vec<[f32; 3]>,
-    /// This frame's vertices, built in last frame's allocation and swapped with `uploaded`
-    /// when they differ.
-    scratch: Vec<[f32; 3]>,
     /// Each eye's vertex range in the buffer.
     ranges: [Range<u32>; 2],
     pipelines: HashMap<PassShape, wgpu::RenderPipeline>,
@@ -51,6 +50,8 @@ pub(crate) struct HiddenArea {
     /// ([`hidden_clip`](crate::hidden_clip)), found again only when they change.
     triangles: [Vec<Vec2>; 2],
     reach: [[f32; PLANES]; 2],
+    /// Which eyes' triangles the buffer holds cut to the octagon (`None`: nothing uploaded).
+    uploaded_clipped: Option<[bool; 2]>,
     /// Whether the scene's draws clip to the octagons this frame.
     clipping: bool,
 }
@@ -69,19 +70,31 @@ impl HiddenArea {
         shape: PassShape,
         clip: bool,
     ) -> u64 {
+        let mut changed = false;
         for (eye, view) in frame.views.iter().take(2).enumerate() {
             if view.hidden != self.triangles[eye] {
                 self.triangles[eye].clone_from(&view.hidden);
                 self.reach[eye] = reach(&view.hidden);
+                changed = true;
             }
         }
         let clipped: [bool; 2] = std::array::from_fn(|eye| {
             clip && !self.triangles[eye].is_empty() && clips(&self.reach[eye])
         });
         self.clipping = clipped.contains(&true);
-        let mut vertices = std::mem::take(&mut self.scratch);
-        vertices.clear();
-        let mut ranges = [0..0, 0..0];
+        if self.triangles.iter().all(Vec::is_empty) {
+            self.ranges = [0..0, 0..0];
+            self.uploaded_clipped = None;
+            return 0;
+        }
+        self.pipelines
+            .entry(shape)
+            .or_insert_with(|| pipeline(&ctx.device, shape));
+        if !changed && self.uploaded_clipped == Some(clipped) {
+            return 0;
+        }
+        self.uploaded_clipped = Some(clipped);
+        let mut vertices: Vec<[f32; 3]> = Vec::new();
         for (eye, hidden) in self.triangles.iter().enumerate() {
             let start = vertices.len() as u32;
             let e = eye as f32;
@@ -90,18 +103,9 @@ impl HiddenArea {
             } else {
                 vertices.extend(hidden.iter().map(|v| [v.x, v.y, e]));
             }
-            ranges[eye] = start..vertices.len() as u32;
+            self.ranges[eye] = start..vertices.len() as u32;
         }
-        self.ranges = ranges;
         if vertices.is_empty() {
-            self.scratch = vertices;
-            return 0;
-        }
-        self.pipelines
-            .entry(shape)
-            .or_insert_with(|| pipeline(&ctx.device, shape));
-        if vertices == self.uploaded {
-            self.scratch = vertices;
             return 0;
         }
         let bytes: &[u8] = bytemuck::cast_slice(&vertices);
@@ -117,7 +121,6 @@ impl HiddenArea {
         if let Some(b) = &self.buffer {
             ctx.queue.write_buffer(b, 0, bytes);
         }
-        self.scratch = std::mem::replace(&mut self.uploaded, vertices);
         size
     }
 

@@ -226,3 +226,29 @@ fn clipping_to_the_hidden_areas_octagon_draws_the_same_image() {
         "only where the fragment stage writes the depth (GL here) is the octagon used"
     );
 }
+
+/// A still scene with a hidden area uploads nothing after its first frame, its triangles cut
+/// to the octagon included: they are cut again only when the triangles change.
+#[test]
+fn a_still_masked_scene_uploads_nothing_after_its_first_frame() {
+    let mut c = ctx().clone();
+    c.caps.depth_precision_lost = Some("forced by the test".into());
+    let s = scene(Some(mask()));
+    let mut renderer = eyelet_render::Renderer::new(&c, two_pass());
+    let eyes = eyelet_render::EyeTextures::new(&c, SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+        .expect("eye textures");
+    let mut uploaded = Vec::new();
+    for _ in 0..3 {
+        let stats = renderer
+            .render(s.frame(), &s.assets(), eyes.targets())
+            .expect("render");
+        assert_eq!(stats.hidden_clip, c.caps.clip_distances);
+        uploaded.push(stats.bytes_uploaded);
+    }
+    assert!(uploaded[0] > 0, "the first frame uploads the scene");
+    assert_eq!(
+        uploaded[1..],
+        [0, 0],
+        "expected nothing uploaded by the still frames, got {uploaded:?}"
+    );
+}

@@ -5,7 +5,9 @@
 //! texture then sampler); per-vertex pipelines ([`PipelineKey::vertex_lighting`]) also get
 //! `vertex_lighting.wgsl` and its varyings. `instance_lights` (and per vertex
 //! `instance_vertex_lights`) add the lights of an instance: its light list, or the
-//! [`LightSet`] the key is specialised for, unrolled.
+//! [`LightSet`] the key is specialised for, unrolled. A key that clips to the hidden area's
+//! octagon ([`PipelineKey::hidden_clip`]) enables `clip_distances`, and its vertex stage
+//! returns `ClippedOutput`: the `VertexOutput` fields and the eight distances.
 
 use std::fmt::Write as _;
 
