@@ -10,6 +10,7 @@
 use std::fmt;
 use std::hash::{Hash, Hasher};
 use std::marker::PhantomData;
+use std::num::NonZeroU32;
 
 use bevy_ecs::resource::Resource;
 
@@ -24,10 +25,16 @@ pub trait Asset: Send + Sync + 'static {
 }
 
 /// A typed reference to an asset in an [`Assets<T>`] store. Cheap to copy; a handle to a
-/// removed asset never resolves to a later one (its generation differs).
+/// removed asset never resolves to a later one (its generation differs). `Option<Handle>`
+/// is as small as a handle (8 bytes), so a draw item's optional textures cost no more.
+///
+/// ```
+/// assert_eq!(std::mem::size_of::<Option<eyelet_scene::Handle<eyelet_scene::Texture>>>(), 8);
+/// ```
 pub struct Handle<T> {
     index: u32,
-    generation: u32,
+    /// The slot's generation plus one (so that `Option<Handle>` needs no extra tag).
+    generation: NonZeroU32,
     marker: PhantomData<fn() -> T>,
 }
 
@@ -41,7 +48,7 @@ impl<T> Handle<T> {
     /// The slot's generation: bumped each time the slot is reused.
     #[must_use]
     pub fn generation(self) -> u32 {
-        self.generation
+        self.generation.get() - 1
     }
 }
 
@@ -74,12 +81,13 @@ impl<T> Hash for Handle<T> {
 }
 impl<T> fmt::Debug for Handle<T> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Handle({}v{})", self.index, self.generation)
+        write!(f, "Handle({}v{})", self.index, self.generation())
     }
 }
 
 struct Slot<T> {
-    generation: u32,
+    /// Bumped each time the slot is reused, from 1 (as [`Handle`] keeps it).
+    generation: NonZeroU32,
     stamp: u64,
     value: Option<T>,
 }
@@ -120,14 +128,16 @@ impl<T: Asset> Assets<T> {
         let index = match self.free.pop() {
             Some(i) => {
                 let slot = &mut self.slots[i as usize];
-                slot.generation += 1;
+                // After 2³² − 2 reuses of one slot the generation stays: a handle that old
+                // could then resolve to the slot's newest asset.
+                slot.generation = slot.generation.saturating_add(1);
                 slot.stamp = stamp;
                 slot.value = Some(asset);
                 i
             }
             None => {
                 self.slots.push(Slot {
-                    generation: 0,
+                    generation: NonZeroU32::MIN,
                     stamp,
                     value: Some(asset),
                 });

@@ -429,6 +429,19 @@ mod tests {
     }
 
     #[test]
+    fn a_draw_item_fits_in_three_cache_lines() {
+        // Gather and upload touch each moved entity's item; after a software rasterizer's
+        // frame it is read from memory, a line at a time (208 bytes before its optional
+        // handles lost their tags: the frame's CPU part about 5 % longer for 10k moving
+        // cubes on lavapipe, docs/benchmarks.md session 20).
+        let size = std::mem::size_of::<super::DrawItem>();
+        assert!(
+            size <= 192,
+            "a DrawItem takes {size} bytes, expected at most 192"
+        );
+    }
+
+    #[test]
     fn a_light_list_is_rewritten_in_place_when_it_fits_and_appended_when_not() {
         let mut indices = vec![1, 2, 3];
         let mut garbage = 0;
