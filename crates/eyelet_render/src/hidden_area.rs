@@ -47,9 +47,10 @@ pub(crate) struct HiddenArea {
     /// Hidden pixel centres per eye, for the last triangles and size.
     pixels: Option<([Vec<Vec2>; 2], u32, u32, u64)>,
     /// Each eye's triangles as the frame gave them, and the reach of their clip planes
-    /// ([`hidden_clip`](crate::hidden_clip)), found again only when they change.
+    /// ([`hidden_clip`](crate::hidden_clip)): found only where the scene may clip (a few
+    /// milliseconds per eye), and again only when the triangles change.
     triangles: [Vec<Vec2>; 2],
-    reach: [[f32; PLANES]; 2],
+    reach: [Option<[f32; PLANES]>; 2],
     /// Which eyes' triangles the buffer holds cut to the octagon (`None`: nothing uploaded).
     uploaded_clipped: Option<[bool; 2]>,
     /// Whether the scene's draws clip to the octagons this frame.
@@ -74,13 +75,15 @@ impl HiddenArea {
         for (eye, view) in frame.views.iter().take(2).enumerate() {
             if view.hidden != self.triangles[eye] {
                 self.triangles[eye].clone_from(&view.hidden);
-                self.reach[eye] = reach(&view.hidden);
+                self.reach[eye] = None;
                 changed = true;
             }
+            if clip && self.reach[eye].is_none() && !self.triangles[eye].is_empty() {
+                self.reach[eye] = Some(reach(&self.triangles[eye]));
+            }
         }
-        let clipped: [bool; 2] = std::array::from_fn(|eye| {
-            clip && !self.triangles[eye].is_empty() && clips(&self.reach[eye])
-        });
+        let clipped: [bool; 2] =
+            std::array::from_fn(|eye| clip && self.reach[eye].as_ref().is_some_and(clips));
         self.clipping = clipped.contains(&true);
         if self.triangles.iter().all(Vec::is_empty) {
             self.ranges = [0..0, 0..0];
@@ -98,8 +101,8 @@ impl HiddenArea {
         for (eye, hidden) in self.triangles.iter().enumerate() {
             let start = vertices.len() as u32;
             let e = eye as f32;
-            if clipped[eye] {
-                inside_octagon(hidden, &self.reach[eye], |v| vertices.push([v.x, v.y, e]));
+            if let (true, Some(r)) = (clipped[eye], &self.reach[eye]) {
+                inside_octagon(hidden, r, |v| vertices.push([v.x, v.y, e]));
             } else {
                 vertices.extend(hidden.iter().map(|v| [v.x, v.y, e]));
             }
@@ -125,15 +128,9 @@ impl HiddenArea {
     }
 
     /// Each eye's clip-plane reach for this frame's triangles ([`NO_CLIP`] for an eye that
-    /// hides nothing).
+    /// hides nothing, or where the scene may not clip).
     pub fn reach(&self) -> [[f32; PLANES]; 2] {
-        std::array::from_fn(|eye| {
-            if self.triangles[eye].is_empty() {
-                [NO_CLIP; PLANES]
-            } else {
-                self.reach[eye]
-            }
-        })
+        self.reach.map(|r| r.unwrap_or([NO_CLIP; PLANES]))
     }
 
     /// Whether the scene's draws clip to the octagons this frame: `clip` was given to

@@ -246,27 +246,27 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         zero: None,
         note: None,
     });
-    let depth_only = RendererSettings {
-        clip_hidden_area: false,
-        ..RendererSettings::default()
-    };
-    rows.push(Row {
-        feature: "the mask's clip planes",
-        labels: [
-            "lens mask, its depth alone".into(),
-            "lens mask, draws clipped to its octagon".into(),
-        ],
-        runs: vec![
-            SceneRun::new(gpu, "mask, depth alone", masked_wall(), depth_only, o.size)?,
-            run_of(gpu, o, "mask, clipped", masked_wall(), StereoMode::Auto)?,
-        ],
-        zero: None,
-        note: Some(
-            "clipped only where the fragment stage writes the depth (GL): elsewhere both \
-             variants are the same frame"
-                .into(),
-        ),
-    });
+    // Only where the renderer clips (the fragment stage writes the depth, GL's path, and
+    // the device has clip distances): elsewhere both variants would be the same frame.
+    if gpu.caps.clip_distances && gpu.caps.depth_precision_lost.is_some() {
+        let depth_only = RendererSettings {
+            clip_hidden_area: false,
+            ..RendererSettings::default()
+        };
+        rows.push(Row {
+            feature: "the mask's clip planes",
+            labels: [
+                "lens mask, its depth alone".into(),
+                "lens mask, draws clipped to its octagon".into(),
+            ],
+            runs: vec![
+                SceneRun::new(gpu, "mask, depth alone", masked_wall(), depth_only, o.size)?,
+                run_of(gpu, o, "mask, clipped", masked_wall(), StereoMode::Auto)?,
+            ],
+            zero: None,
+            note: Some("the GPU ms columns of skip.csv show the fragment work it saves".into()),
+        });
+    }
     rows.push(Row {
         feature: "change-detected uploads",
         labels: [
