@@ -14,13 +14,15 @@
 //! # a still frame (nothing moves), and the floor's frame of the same cubes
 //! target/release/examples/moving_cubes 100000 200 --render --still
 //! target/release/examples/moving_cubes 100000 200 --floor
+//! # 1% of the cubes despawned and spawned again each frame (bench scale's churn)
+//! target/release/examples/moving_cubes 100000 60 --render --churn
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
 use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
 use eyelet::bench::floor::{Floor, Order};
-use eyelet::bench::scenes::{block_scene, move_all};
+use eyelet::bench::scenes::{block_scene, churn, move_all};
 use eyelet::render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
 use indicatif::ProgressBar;
 
@@ -90,6 +92,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
     let (mut run, what) = if flag("--still") {
         (run, "still")
+    } else if flag("--churn") {
+        (run.with_step(churn), "churning")
     } else {
         (run.with_step(move_all), "moving")
     };

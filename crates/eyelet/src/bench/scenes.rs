@@ -6,8 +6,8 @@
 
 use bevy_ecs::prelude::*;
 use eyelet_scene::{
-    AlphaMode, HiddenArea, HiddenMesh, Material, Mesh, Mesh3d, OcclusionCulling, ShadingModel,
-    Transform,
+    AlphaMode, HiddenArea, HiddenMesh, Material, Material3d, Mesh, Mesh3d, OcclusionCulling,
+    ShadingModel, Transform,
 };
 use eyelet_testkit::scenes::{EYE_HEIGHT, TestScene, pattern_texture};
 use glam::{DVec3, Vec2, Vec3};
@@ -202,6 +202,22 @@ pub fn move_all(world: &mut World, frame: u64) {
     let mut q = world.query_filtered::<&mut Transform, With<Mesh3d>>();
     for mut t in q.iter_mut(world) {
         t.translation.x += dx;
+    }
+}
+
+/// Despawns 1% of the mesh entities (at least one) each frame and spawns as many again in
+/// their places, with their mesh and material.
+pub fn churn(world: &mut World, _frame: u64) {
+    let mut q = world.query::<(Entity, &Mesh3d, &Material3d, &Transform)>();
+    let k = (q.iter(world).len() / 100).max(1);
+    let victims: Vec<_> = q
+        .iter(world)
+        .take(k)
+        .map(|(e, mesh, mat, t)| (e, mesh.0, mat.0, *t))
+        .collect();
+    for (e, mesh, mat, t) in victims {
+        world.despawn(e);
+        world.spawn((Mesh3d(mesh), Material3d(mat), t));
     }
 }
 

@@ -23,7 +23,6 @@ use std::time::Instant;
 
 use bevy_ecs::prelude::*;
 use eyelet_render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
-use eyelet_scene::{Material3d, Mesh3d, Transform};
 
 use super::ab::{self, Frames, Measured, Sample, SceneRun, Variant};
 use super::floor::{Floor, Order};
@@ -104,22 +103,6 @@ impl Variant for FloorRun {
     }
 }
 
-/// Despawns 1% of the mesh entities (at least one) each frame and spawns as many again in
-/// their places, with their mesh and material.
-fn churn(world: &mut World, _frame: u64) {
-    let mut q = world.query::<(Entity, &Mesh3d, &Material3d, &Transform)>();
-    let k = (q.iter(world).len() / 100).max(1);
-    let victims: Vec<_> = q
-        .iter(world)
-        .take(k)
-        .map(|(e, mesh, mat, t)| (e, mesh.0, mat.0, *t))
-        .collect();
-    for (e, mesh, mat, t) in victims {
-        world.despawn(e);
-        world.spawn((Mesh3d(mesh), Material3d(mat), t));
-    }
-}
-
 /// Moves the head 1 mm sideways and back, alternating: the view changes every frame, as a
 /// worn headset's does, and nothing else.
 fn sway_head(world: &mut World, frame: u64) {
@@ -162,7 +145,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         let run = SceneRun::new(gpu, mode, scene, RendererSettings::default(), o.size)?;
         let mut run = match mode {
             "dynamic" => run.with_step(scenes::move_all),
-            "churn" => run.with_step(churn),
+            "churn" => run.with_step(scenes::churn),
             "static" => run,
             _ => run.with_step(sway_head),
         };

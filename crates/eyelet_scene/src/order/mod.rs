@@ -14,7 +14,10 @@
 //! the full sort's, whatever changed; only the time differs. [`DrawOrder::build_changed`]
 //! also keeps what it read of each item by position and reads again only the items
 //! stamped since (and the blended ones), so a frame reads the few items that changed, not
-//! all of them.
+//! all of them; where the run keys did not change either, it takes the re-read items' old
+//! keys out of the last build's sorted keys and merges their new ones in ([`keys`]: one
+//! pass over the kept keys, nothing laid out or sorted but the few new keys; at 100k items
+//! with 1% churning, half the time of the lay-out and sort).
 //!
 //! The order decides which of two fragments at exactly equal depth stays (the first drawn,
 //! under the `Greater` depth test) and how blended layers stack, so the GPU renderer and
@@ -22,6 +25,10 @@
 //! the same in both.
 
 use std::collections::HashMap;
+
+mod keys;
+
+use keys::{low_bits, rank_bits};
 
 use crate::{DrawFeatures, DrawItem, DrawMaps, DrawPass, FrameStamps, Handle, Mesh, Texture};
 
@@ -68,10 +75,10 @@ pub struct DrawOrder {
     pub runs: Vec<DrawRun>,
     /// (nearest depth, start in `keys`, length) per run of opaque draws.
     spans: Vec<(f64, u32, u32)>,
-    /// Sort keys, 16 bytes each: (run key's rank above the depth's bits, the entity's
-    /// index (unique among live entities), the item's index); [`BLENDED`] for a blended
-    /// item while they are laid out by position.
-    keys: Vec<(u64, u32, u32)>,
+    /// The opaque and masked items' sort keys in sorted order, kept for the next build
+    /// ([`keys`]: the run key's rank, the depth's bits, the entity's index and the item's
+    /// position).
+    keys: Vec<u128>,
     /// The distinct run keys of the opaque items, and each one's index in `groups`.
     groups: Vec<RunKey>,
     group_of: HashMap<RunKey, u32>,
@@ -79,8 +86,10 @@ pub struct DrawOrder {
     by_key: Vec<u32>,
     /// The blended items' positions.
     blended: Vec<u32>,
-    /// Each item's slot, by position (one pass over the items reads them all).
+    /// Each item's slot, by position (one pass over the items reads them all), this
+    /// build's and the last one's (what `keys` were built for).
     slot_at: Vec<u32>,
+    last_slot_at: Vec<u32>,
     /// What the last build read of each item, by position: what [`build_changed`]
     /// reuses for the items not stamped since.
     ///
@@ -88,68 +97,16 @@ pub struct DrawOrder {
     read: Vec<ItemKey>,
     /// The frame's items stamp and base `read` holds (`None`: nothing to reuse).
     read_for: Option<(u64, u64)>,
-    /// The opaque and masked items' slots in the last build's sorted order.
-    last_slots: Vec<u32>,
-    /// Scratch: each slot's position in the items (`u32::MAX`: none), the keys out of
-    /// place, and the layout's and the merge's output.
+    /// This build's positions read again (stamped, new or blended).
+    reread: Vec<u32>,
+    /// Scratch: each slot's position in the items (`u32::MAX`: none), the positions read
+    /// again (a bit each), the keys by position, the keys out of place, and the merge's
+    /// output.
     position: Vec<u32>,
-    late: Vec<(u64, u32, u32)>,
-    merged: Vec<(u64, u32, u32)>,
-}
-
-/// The key of a blended item or of one already laid out (no opaque key is this large: a
-/// rank is below 2³², and this rank's depth bits would be a NaN's).
-const BLENDED: u64 = u64::MAX;
-
-/// Sorts `keys`, which are in ascending order except for some entries (a changed item's, a
-/// new one's): an ascending run kept greedily stays in place, the rest go to `late`, are
-/// sorted there and merged back (through `merged`). A kept entry that the next one shows
-/// to be a spike (too large for its place: a reused slot's new item) goes to `late`
-/// instead of every smaller entry after it. Linear when few are out of place; a full
-/// sort's cost at worst. Keys are distinct, so the result is the sort's.
-fn sort_nearly_sorted<T: Ord + Copy>(keys: &mut Vec<T>, late: &mut Vec<T>, merged: &mut Vec<T>) {
-    late.clear();
-    let mut kept = 0;
-    for i in 0..keys.len() {
-        let k = keys[i];
-        if kept == 0 || keys[kept - 1] < k {
-            keys[kept] = k;
-            kept += 1;
-        } else if kept >= 2 && keys[kept - 2] < k && keys.get(i + 1).is_none_or(|&n| k < n) {
-            // The last kept entry is the one out of place (`keys[i + 1]` is not yet
-            // overwritten: `kept <= i`).
-            late.push(keys[kept - 1]);
-            keys[kept - 1] = k;
-        } else {
-            late.push(k);
-        }
-    }
-    if late.is_empty() {
-        return;
-    }
-    keys.truncate(kept);
-    if late.len() * 4 > keys.len() {
-        // Most of it out of place: one sort of everything is cheaper than a merge.
-        keys.extend_from_slice(late);
-        keys.sort_unstable();
-        return;
-    }
-    late.sort_unstable();
-    merged.clear();
-    merged.reserve(keys.len() + late.len());
-    let (mut a, mut b) = (0, 0);
-    while a < keys.len() && b < late.len() {
-        if keys[a] < late[b] {
-            merged.push(keys[a]);
-            a += 1;
-        } else {
-            merged.push(late[b]);
-            b += 1;
-        }
-    }
-    merged.extend_from_slice(&keys[a..]);
-    merged.extend_from_slice(&late[b..]);
-    std::mem::swap(keys, merged);
+    dirty: Vec<u64>,
+    by_position: Vec<u128>,
+    late: Vec<u128>,
+    merged: Vec<u128>,
 }
 
 /// What makes two items share a draw.
@@ -206,21 +163,34 @@ impl DrawOrder {
         self.items.clear();
         self.slots.clear();
         self.runs.clear();
-        let at = |i: u32| &items[i as usize];
-
-        // Opaque and masked: by (pass, features, mesh, textures), then near to far (in f32),
-        // then by entity; the comparison runs on precomputed keys (the run key's rank among
-        // the frame's distinct run keys, the depth's bits, the entity's index). One pass
-        // over the positions makes every key, reading only the items stamped since the
-        // last build (items are large: reading all of them is most of a re-sort's time).
-        self.keys.clear();
         if since.is_none() {
             // Group indices are kept only while `read` refers to them.
             self.groups.clear();
             self.group_of.clear();
         }
+        let groups_before = self.groups.len();
+        self.read_items(items, item_stamps, since);
+        if since.is_some() && self.groups.len() == groups_before {
+            // The ranks stand (the same groups), and the items not read again are where
+            // they were: only the keys of the positions read again change.
+            self.merge_reread();
+        } else {
+            self.rank_groups();
+            self.sort_all();
+        }
+        self.emit(items);
+    }
+
+    /// One pass over the positions: each item's key (read again only where stamped since
+    /// the last build, new, or blended), its slot, and the blended items.
+    fn read_items(&mut self, items: &[DrawItem], item_stamps: &[u64], since: Option<u64>) {
+        // Opaque and masked: by (pass, features, mesh, textures), then near to far (in
+        // f32), then by entity; the comparison runs on precomputed keys. Items are large:
+        // reading all of them is most of a re-sort's time.
         self.blended.clear();
+        std::mem::swap(&mut self.slot_at, &mut self.last_slot_at);
         self.slot_at.clear();
+        self.reread.clear();
         self.read.truncate(items.len());
         let mut last: Option<(RunKey, u32)> = None;
         for (i, item) in items.iter().enumerate() {
@@ -258,22 +228,19 @@ impl DrawOrder {
                         Some(r) => *r = k,
                         None => self.read.push(k),
                     }
+                    self.reread.push(i as u32);
                     k
                 }
             };
             self.slot_at.push(k.slot);
             if k.group == BLENDED_GROUP {
-                self.keys.push((BLENDED, 0, i as u32));
                 self.blended.push(i as u32);
-                continue;
             }
-            self.keys.push((
-                (u64::from(k.group) << 32) | u64::from(k.depth),
-                k.entity,
-                i as u32,
-            ));
         }
-        // Ranks of the groups in (features, mesh, textures) order.
+    }
+
+    /// Ranks of the groups in (features, mesh, textures) order.
+    fn rank_groups(&mut self) {
         let by_key = &mut self.by_key;
         by_key.clear();
         by_key.extend(0..self.groups.len() as u32);
@@ -284,29 +251,22 @@ impl DrawOrder {
         for (r, &g) in by_key.iter().enumerate() {
             self.rank[g as usize] = r as u32;
         }
-        for k in &mut self.keys {
-            if k.0 != BLENDED {
-                let rank = self.rank[(k.0 >> 32) as usize];
-                k.0 = (u64::from(rank) << 32) | (k.0 & u64::from(u32::MAX));
-            }
-        }
-        self.lay_out_as_last_time();
-        sort_nearly_sorted(&mut self.keys, &mut self.late, &mut self.merged);
-        self.last_slots.clear();
-        let slot_at = &self.slot_at;
-        self.last_slots
-            .extend(self.keys.iter().map(|k| slot_at[k.2 as usize]));
+    }
 
+    /// The runs, the items and their slots in draw order, from the sorted keys and the
+    /// blended items.
+    fn emit(&mut self, items: &[DrawItem]) {
+        let at = |i: u32| &items[i as usize];
         // Runs: each stretch of one rank (one run key: what `same_draw` compares).
         self.spans.clear();
         let mut start = 0;
         while start < self.keys.len() {
-            let rank = self.keys[start].0 >> 32;
+            let rank = rank_bits(self.keys[start]);
             let mut end = start + 1;
-            while end < self.keys.len() && self.keys[end].0 >> 32 == rank {
+            while end < self.keys.len() && rank_bits(self.keys[end]) == rank {
                 end += 1;
             }
-            let first = at(self.keys[start].2);
+            let first = at(low_bits(self.keys[start]));
             self.spans
                 .push((first.view_depth, start as u32, (end - start) as u32));
             start = end;
@@ -319,8 +279,11 @@ impl DrawOrder {
                 first: self.items.len() as u32,
                 count,
             });
-            let keys = &self.keys[from as usize..(from + count) as usize];
-            self.items.extend(keys.iter().map(|k| k.2));
+            for &k in &self.keys[from as usize..(from + count) as usize] {
+                let p = low_bits(k);
+                self.items.push(p);
+                self.slots.push(self.slot_at[p as usize]);
+            }
         }
 
         // Blended: back to front; only neighbours in that order share a run.
@@ -340,93 +303,8 @@ impl DrawOrder {
                 }),
             }
             self.items.push(i);
+            self.slots.push(self.slot_at[i as usize]);
             prev = Some(i);
-        }
-        self.slots
-            .extend(self.items.iter().map(|&i| slot_at[i as usize]));
-    }
-
-    /// Puts the opaque keys (by position in `keys`, blended ones [`BLENDED`]) in the last
-    /// build's order, found by slot, then the items it did not have in position order: a
-    /// sequence sorted wherever nothing changed.
-    fn lay_out_as_last_time(&mut self) {
-        let n = self.keys.len();
-        let slots = self
-            .slot_at
-            .iter()
-            .map(|&s| s as usize + 1)
-            .max()
-            .unwrap_or(0);
-        if self.last_slots.is_empty() || slots > 4 * n + 1024 {
-            // Nothing to follow (or slots far sparser than the items, a hand-built frame):
-            // position order, blended items left out.
-            self.keys.retain(|k| k.0 != BLENDED);
-            return;
-        }
-        self.position.clear();
-        self.position.resize(slots, u32::MAX);
-        for (i, &slot) in self.slot_at.iter().enumerate() {
-            self.position[slot as usize] = i as u32;
-        }
-        let out = &mut self.merged;
-        out.clear();
-        out.reserve(n);
-        for &slot in &self.last_slots {
-            let Some(&p) = self.position.get(slot as usize) else {
-                continue;
-            };
-            if let Some(k) = self.keys.get_mut(p as usize)
-                && k.0 != BLENDED
-            {
-                out.push(*k);
-                k.0 = BLENDED;
-            }
-        }
-        out.extend(self.keys.iter().filter(|k| k.0 != BLENDED));
-        std::mem::swap(&mut self.keys, out);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::sort_nearly_sorted;
-
-    fn sorted(mut keys: Vec<u32>) -> (Vec<u32>, Vec<u32>) {
-        let (mut late, mut merged) = (Vec::new(), Vec::new());
-        sort_nearly_sorted(&mut keys, &mut late, &mut merged);
-        (keys, late)
-    }
-
-    #[test]
-    fn a_spike_goes_late_alone_not_every_smaller_entry_after_it() {
-        let mut keys: Vec<u32> = (0..100).collect();
-        keys.insert(3, 1000);
-        let (keys, late) = sorted(keys);
-        assert_eq!(late, [1000], "only the spike is out of place");
-        assert!(keys.is_sorted() && keys.len() == 101);
-    }
-
-    #[test]
-    fn a_dip_goes_late_alone() {
-        let mut keys: Vec<u32> = (10..110).collect();
-        keys.insert(50, 1);
-        let (keys, late) = sorted(keys);
-        assert_eq!(late, [1], "only the dip is out of place");
-        assert!(keys.is_sorted() && keys.len() == 101);
-    }
-
-    #[test]
-    fn any_order_comes_out_sorted() {
-        for keys in [
-            vec![],
-            vec![3],
-            vec![3, 1],
-            vec![5, 4, 3, 2, 1],
-            vec![2, 9, 1, 8, 3, 7],
-        ] {
-            let mut want = keys.clone();
-            want.sort_unstable();
-            assert_eq!(sorted(keys.clone()).0, want, "{keys:?} sorted");
         }
     }
 }
