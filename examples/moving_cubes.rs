@@ -16,13 +16,15 @@
 //! target/release/examples/moving_cubes 100000 200 --floor
 //! # 1% of the cubes despawned and spawned again each frame (bench scale's churn)
 //! target/release/examples/moving_cubes 100000 60 --render --churn
+//! # still cubes and a lantern (a 3 m point light) moving among them
+//! target/release/examples/moving_cubes 10000 60 --render --light
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
 use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
 use eyelet::bench::floor::{Floor, Order};
-use eyelet::bench::scenes::{block_scene, churn, move_all};
+use eyelet::bench::scenes::{block_scene, churn, move_all, move_lights};
 use eyelet::render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
 use indicatif::ProgressBar;
 
@@ -37,7 +39,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .position(|a| a == "--size")
         .and_then(|i| args.get(i + 1)?.parse().ok())
         .unwrap_or(64);
-    let scene = block_scene(n, |_| false);
+    let mut scene = block_scene(n, |_| false);
+    if flag("--light") {
+        // A lantern of 3 m range at the block's near face.
+        let at = glam::DVec3::new(0.0, eyelet_testkit::scenes::EYE_HEIGHT, -8.0);
+        scene.point_light(at, glam::Vec3::ONE, 2.0, Some(3.0));
+        scene.update();
+    }
     if !flag("--render") && !flag("--floor") {
         let mut scene = scene;
         let start = std::time::Instant::now();
@@ -94,6 +102,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (run, "still")
     } else if flag("--churn") {
         (run.with_step(churn), "churning")
+    } else if flag("--light") {
+        (
+            run.with_step(move_lights),
+            "still, a lantern moving among the",
+        )
     } else {
         (run.with_step(move_all), "moving")
     };

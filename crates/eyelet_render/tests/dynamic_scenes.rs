@@ -454,3 +454,51 @@ fn material_and_light_list_changes_reach_the_gpu_among_frames_that_only_move() {
     kept.render(&mut s);
     assert_same_as_fresh(&kept, &s, settings, "lists changed in a skipped frame");
 }
+
+/// A lantern carried over still cubes changes only the lists it reaches (no rebuild of
+/// every item): each frame uploads the lights and those lists, and draws as a fresh
+/// renderer draws the same frame, also after a move in a frame gathered but not rendered.
+#[test]
+fn a_lantern_carried_over_still_cubes_draws_as_a_fresh_renderer_draws_it() {
+    let settings = RendererSettings::default();
+    let mut s = test_scenes::cubes(216, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
+    let (min, max) = s.frame().items.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), i| {
+            let t = i.world_from_local.translation;
+            (lo.min(t), hi.max(t))
+        },
+    );
+    let start = DVec3::new(min.x - 0.3, (min.y + max.y) / 2.0, max.z + 0.3);
+    let lantern = s.point_light(start, Vec3::new(1.0, 0.8, 0.5), 4.0, Some(1.0));
+    let mut kept = Kept::with(SIZE, settings);
+    kept.render(&mut s);
+    assert_same_as_fresh(&kept, &s, settings, "the lantern at the left edge");
+    let step = (max.x - min.x + 0.6) / 4.0;
+    let mut lists_written = 0;
+    for k in 0..4 {
+        let base = s.frame().stamps.base;
+        s.world.get_mut::<Transform>(lantern).unwrap().translation.x += step;
+        if k == 2 {
+            // Gathered but not rendered: the next frame still shows both moves.
+            s.update();
+            s.world.get_mut::<Transform>(lantern).unwrap().translation.x += 0.05;
+        }
+        let st = kept.render(&mut s);
+        assert_eq!(
+            s.frame().stamps.base,
+            base,
+            "step {k}: no item rebuilt afresh"
+        );
+        assert!(
+            st.light_bytes > 0 && st.instance_bytes == 0,
+            "step {k}: the lights are written, no placement: {st:?}"
+        );
+        lists_written += st.light_list_bytes;
+        assert_same_as_fresh(&kept, &s, settings, &format!("the lantern, step {k}"));
+    }
+    assert!(
+        lists_written > 0,
+        "the lantern's reach moved over the cubes' lists"
+    );
+}

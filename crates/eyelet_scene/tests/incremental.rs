@@ -361,6 +361,109 @@ fn a_light_moved_among_100k_entities_rewrites_the_lists_it_reaches() {
 }
 
 #[test]
+fn a_lantern_carried_through_100k_still_entities_restamps_only_the_items_it_reaches() {
+    let mut s = scene();
+    let lantern = s
+        .world
+        .spawn((
+            PointLight {
+                color: Vec3::ONE,
+                intensity: 1.0,
+                range: Some(0.3),
+            },
+            Transform::from_xyz(-2.5, -0.9, -3.0),
+        ))
+        .id();
+    s.update();
+    // Carried along the block's front face, 10 cm a frame, then made brighter and redder
+    // where it stands: the same light with other values, every frame. (Each step ends with
+    // a forced rebuild, the oracle: a new base.)
+    for step in 0..8 {
+        let before = s.frame().clone();
+        let base = before.stamps.base;
+        if step < 6 {
+            s.world.get_mut::<Transform>(lantern).unwrap().translation.x += 0.1;
+        } else {
+            let mut l = s.world.get_mut::<PointLight>(lantern).unwrap();
+            l.intensity *= 2.0;
+            l.color = Vec3::new(1.0, 0.5, 0.5);
+        }
+        s.update();
+        let after = s.frame();
+        assert!(after.changes.lights, "step {step}: the light changed");
+        assert_eq!(
+            after.stamps.base, base,
+            "step {step}: no rebuild of every item"
+        );
+        let lists = |f: &GatheredFrame| -> BTreeMap<Entity, Vec<u32>> {
+            f.items
+                .iter()
+                .map(|i| (i.entity, f.lights_of(i).to_vec()))
+                .collect()
+        };
+        let (was, is) = (lists(&before), lists(after));
+        let relisted = is.iter().filter(|(e, l)| was.get(e) != Some(l)).count();
+        let restamps = restamped(&before, after);
+        assert!(
+            restamps < 500 && restamps >= relisted,
+            "step {step}: {restamps} items restamped for {relisted} lists changed (of {N})"
+        );
+        if step < 6 {
+            assert!(
+                relisted > 0,
+                "step {step}: the lantern's reach moved over new cubes"
+            );
+        }
+        assert_same_as_rebuilt(&mut s, &format!("the lantern, step {step}"));
+    }
+    // The ambient light alone changes no item.
+    let before = s.frame().clone();
+    s.world.resource_mut::<AmbientLight>().intensity += 0.5;
+    s.update();
+    assert!(s.frame().changes.lights, "the ambient light changed");
+    assert_eq!(
+        restamped(&before, s.frame()),
+        0,
+        "no item for the ambient light"
+    );
+    assert_same_as_rebuilt(&mut s, "a brighter ambient light");
+}
+
+#[test]
+fn a_light_moved_where_some_list_is_cut_still_gives_the_rebuilt_lists() {
+    let mut s = scene();
+    s.world.insert_resource(MaxLightsPerItem(1));
+    let lamps: Vec<Entity> = (0..3)
+        .map(|k| {
+            s.world
+                .spawn((
+                    PointLight {
+                        color: Vec3::ONE,
+                        intensity: 1.0 + k as f32,
+                        range: Some(0.4),
+                    },
+                    Transform::from_xyz(-2.5 + 0.1 * k as f64, -0.9, -3.0),
+                ))
+                .id()
+        })
+        .collect();
+    s.update();
+    assert!(
+        s.frame().lights_cut > 0,
+        "the sun and the lamps crowd the corner"
+    );
+    for step in 0..3 {
+        s.world
+            .get_mut::<Transform>(lamps[1])
+            .unwrap()
+            .translation
+            .y += 0.1;
+        s.update();
+        assert_same_as_rebuilt(&mut s, &format!("a crowded corner, step {step}"));
+    }
+}
+
+#[test]
 fn despawning_and_spawning_among_100k_entities_show_on_the_next_frame() {
     let mut s = scene();
     let gone = s.entities[3];

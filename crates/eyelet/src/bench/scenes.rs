@@ -7,7 +7,7 @@
 use bevy_ecs::prelude::*;
 use eyelet_scene::{
     AlphaMode, HiddenArea, HiddenMesh, Material, Material3d, Mesh, Mesh3d, OcclusionCulling,
-    ShadingModel, Transform,
+    PointLight, ShadingModel, Transform,
 };
 use eyelet_testkit::scenes::{EYE_HEIGHT, TestScene, pattern_texture};
 use glam::{DVec3, Vec2, Vec3};
@@ -218,6 +218,16 @@ pub fn churn(world: &mut World, _frame: u64) {
     for (e, mesh, mat, t) in victims {
         world.despawn(e);
         world.spawn((Mesh3d(mesh), Material3d(mat), t));
+    }
+}
+
+/// Moves every point light by ±1 cm along x, alternating: a lantern carried through a still
+/// scene, whose light changes every frame and nothing else does.
+pub fn move_lights(world: &mut World, frame: u64) {
+    let dx = if frame.is_multiple_of(2) { 0.01 } else { -0.01 };
+    let mut q = world.query_filtered::<&mut Transform, With<PointLight>>();
+    for mut t in q.iter_mut(world) {
+        t.translation.x += dx;
     }
 }
 

@@ -224,14 +224,14 @@ impl Plan {
     /// Gives each draw the pipeline specialised for the frame's lights `0..n` where every
     /// one of its instances is lit by exactly those, the general one elsewhere. Which `n`
     /// (if any) each item is lit by is kept by position and found again only for the items
-    /// stamped since (every item when the lights change); the common cases (every item lit
-    /// by the same lights, or none by a first few) then need no visit of the draws'
-    /// instances.
+    /// stamped since; the common cases (every item lit by the same lights, or none by a
+    /// first few) then need no visit of the draws' instances.
     fn choose_light_sets(&mut self, frame: &GatheredFrame) {
         self.lit_for = Some((frame.stamps.light_lists, frame.stamps.lights));
-        // Which of the frame's lights an item's `0..n` names changes with the lights.
-        self.lit_at
-            .update(frame, frame.stamps.lights, LightSet::first_lights);
+        // An item's `n` is its list's shape alone: a changed list stamps the item, and
+        // another set of lights starts another base. What the frame's lights `0..n` are
+        // (their kinds) is looked up for each draw below.
+        self.lit_at.update(frame, 0, LightSet::first_lights);
         let one = self.lit_at.one_value();
         let order = &self.draw_order.items;
         for b in &mut self.batches {

@@ -145,7 +145,6 @@ impl SceneBuffers {
         let only_stamped = matches!(self.shadow.seen, Some((stamps, materials))
             if materials == assets.materials.stamp()
                 && stamps.base == frame.stamps.base
-                && stamps.lights == frame.stamps.lights
                 && frame.item_stamps.len() == frame.items.len())
             && self.shadow.stride > 0;
         let mut stride = if only_stamped {
@@ -187,14 +186,15 @@ impl SceneBuffers {
         }
         let shadow = &mut self.shadow;
         // Only the items stamped after the last upload changed, unless the slots were
-        // forgotten, the material numbers changed, or the frame is another base's.
+        // forgotten, the material numbers changed, or the frame is another base's. (The
+        // lights' values are not in the slots: a light that moved stamps the items whose
+        // list it changed, and one that came or went starts another base.)
         let since = match shadow.seen {
             Some((stamps, materials))
                 if !(grown_instances || grown_lists)
                     && stride == shadow.stride
                     && materials == assets.materials.stamp()
                     && stamps.base == frame.stamps.base
-                    && stamps.lights == frame.stamps.lights
                     && frame.item_stamps.len() == frame.items.len() =>
             {
                 Some(stamps.items)

@@ -31,7 +31,7 @@ fn light(
     }
 }
 
-fn relative(light: &l64::Light, origin: DVec3) -> l32::Light {
+pub(super) fn relative(light: &l64::Light, origin: DVec3) -> l32::Light {
     l32::Light {
         kind: light.kind,
         radiance: light.radiance.as_vec3(),

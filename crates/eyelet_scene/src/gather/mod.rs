@@ -8,6 +8,7 @@
 mod frame;
 mod items;
 mod lights;
+mod relight;
 
 use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
@@ -88,6 +89,15 @@ pub struct GatherMemory {
     lights_met: Option<(usize, usize)>,
     /// Whether every light kept then reaches every box (`light_lists::reaches_every_box`).
     lights_reach_all: bool,
+    /// The lights that changed this frame (as they were, as they are) when the frame's
+    /// lights are last frame's entities in the same order ([`relight`]); `None` when they
+    /// are not (then every item is rebuilt).
+    relit: Option<
+        Vec<(
+            eyelet_shading::lighting::f64::Light,
+            eyelet_shading::lighting::f64::Light,
+        )>,
+    >,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     items: items::ItemMemory,
@@ -155,10 +165,18 @@ pub fn gather(
         && changed.1.is_empty()
         && changed.2.is_empty();
     let ambient = ambient.color.as_dvec3() * ambient.intensity as f64;
+    // Which lights changed, where they stay the same lights: only the items they reach
+    // are looked at again (`relight`).
+    let relit = memory.relit.get_or_insert_default();
+    relit.clear();
+    let mut same_lights = true;
     if still {
         frame.changes.lights = ambient != frame.ambient;
     } else {
         gather_lights(frame, memory, o, &light_queries);
+        // (`gather_lights` swapped last frame's lights into `memory.lights`.)
+        let relit = memory.relit.get_or_insert_default();
+        same_lights = relight::same_lights(&memory.lights, &frame.lights, relit);
         frame.changes.lights = frame.changes.lights || ambient != frame.ambient;
         memory.lights_met = Some((met, frame.lights.len()));
         memory.lights_reach_all = frame
@@ -170,6 +188,10 @@ pub fn gather(
     frame.exposure = exposure.0 as f64;
     if frame.changes.lights {
         frame.stamps.lights = next_stamp();
+    }
+    // Lights that changed values but not identity rebuild only the lists they may change.
+    if !same_lights {
+        memory.relit = None;
     }
 
     gather_items(
@@ -191,9 +213,9 @@ pub fn gather(
 }
 
 #[allow(clippy::type_complexity)]
-/// The item part of [`gather`]: every item rebuilt when an asset store, the lights, the
-/// render origin, the light cap changed or the head moved far; otherwise only those of entities that
-/// changed, came or went.
+/// The item part of [`gather`]: every item rebuilt when an asset store, the set of lights,
+/// the render origin, the light cap changed or the head moved far; otherwise only those of entities that changed, came or went, and those a
+/// changed light reaches as it was or as it is.
 fn gather_items(
     frame: &mut GatheredFrame,
     slots: &mut InstanceSlots,
@@ -211,7 +233,7 @@ fn gather_items(
     let (head, forward) = (ctx.head, ctx.forward);
     let store = &mut memory.items;
     let rebuild = memory.seen != seen
-        || frame.changes.lights
+        || (frame.changes.lights && memory.relit.is_none())
         || frame.stamps.base == 0
         || store.head_moved_far(head, forward);
     memory.seen = seen;
@@ -270,6 +292,28 @@ fn gather_items(
                         &visible.values[i],
                     );
                     changed.or(store.visit(frame, slots, ctx, data, stamp));
+                }
+            }
+        }
+        // The items a changed light reaches, as it was or as it is: their lists.
+        if let Some(relit) = memory.relit.as_deref().filter(|r| !r.is_empty()) {
+            let tables = scan.contiguous_iter().expect("table components");
+            for (entities, mesh3d, material3d, globals, bounds, visible) in tables {
+                let (mesh3d, material3d) = (Rows::new(mesh3d), Rows::new(material3d));
+                let (globals, bounds, visible) =
+                    (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
+                for (i, &e) in entities.iter().enumerate() {
+                    if relight::reached(relit, &bounds.values[i]) {
+                        let data = (
+                            e,
+                            &mesh3d.values[i],
+                            &material3d.values[i],
+                            &globals.values[i],
+                            &bounds.values[i],
+                            &visible.values[i],
+                        );
+                        changed.or(store.visit(frame, slots, ctx, data, stamp));
+                    }
                 }
             }
         }
