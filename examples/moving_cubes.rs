@@ -18,13 +18,15 @@
 //! target/release/examples/moving_cubes 100000 60 --render --churn
 //! # still cubes and a lantern (a 3 m point light) moving among them
 //! target/release/examples/moving_cubes 10000 60 --render --light
+//! # still cubes and a head turning 0.2 rad each frame (every sort depth recomputed)
+//! target/release/examples/moving_cubes 10000 60 --render --turn
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
 use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
 use eyelet::bench::floor::{Floor, Order};
-use eyelet::bench::scenes::{block_scene, churn, move_all, move_lights};
+use eyelet::bench::scenes::{block_scene, churn, move_all, move_lights, turn_head};
 use eyelet::render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
 use indicatif::ProgressBar;
 
@@ -102,6 +104,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (run, "still")
     } else if flag("--churn") {
         (run.with_step(churn), "churning")
+    } else if flag("--turn") {
+        (run.with_step(turn_head), "still, the head turning over the")
     } else if flag("--light") {
         (
             run.with_step(move_lights),

@@ -51,7 +51,8 @@ pub use cull::{Frustum, ViewVisibility, Visibility, cull};
 pub use eyelet_shading::{Fov, LightKind, LightingRate, ShadingModel};
 pub use gather::{
     DEPTH_SLACK, DrawFeatures, DrawItem, DrawMaps, DrawPass, FrameChanges, FrameStamps,
-    GatherMemory, GatheredFrame, GatheredLight, GatheredView, HEAD_SLACK, TURN_SLACK, gather,
+    GatherMemory, GatheredFrame, GatheredLight, GatheredView, HEAD_SLACK, SWEEP_FRAMES, TURN_SLACK,
+    gather,
 };
 pub use hidden_area::{HiddenArea, HiddenAreaError, HiddenMesh};
 pub use in_use::{remove_material, remove_mesh, remove_texture};

@@ -464,6 +464,44 @@ fn a_light_moved_where_some_list_is_cut_still_gives_the_rebuilt_lists() {
 }
 
 #[test]
+fn a_step_back_among_100k_entities_recomputes_the_sort_depths_over_a_few_frames() {
+    let mut s = scene();
+    let base = s.frame().stamps.base;
+    // A step back past the head's slack, then still: the depths are swept, a share of the
+    // items a frame, and no item is rebuilt.
+    for eye in &mut s.world.resource_mut::<StereoView>().eyes {
+        eye.position.z += 2.0 * HEAD_SLACK;
+    }
+    let share = N.div_ceil(SWEEP_FRAMES);
+    for frame in 0..SWEEP_FRAMES {
+        let before = s.frame().clone();
+        s.update();
+        let restamps = restamped(&before, s.frame());
+        assert!(
+            restamps > 0 && restamps <= share.max(4096),
+            "frame {frame}: {restamps} items restamped, a sweep's share is {share}"
+        );
+        assert_eq!(s.frame().stamps.base, base, "frame {frame}: no rebuild");
+    }
+    let view = s.world.resource::<StereoView>();
+    let (head, forward) = (view.head_position(), view.head_forward());
+    for item in &s.frame().items {
+        let b = s.world.get::<WorldBounds>(item.entity).unwrap();
+        let exact = (b.center - head).dot(forward);
+        assert_eq!(
+            item.view_depth.to_bits(),
+            exact.to_bits(),
+            "after {SWEEP_FRAMES} frames every sort depth is exact: {} against {exact}",
+            item.view_depth
+        );
+    }
+    let before = s.frame().clone();
+    s.update();
+    assert_eq!(restamped(&before, s.frame()), 0, "the sweep is over");
+    assert_same_as_rebuilt(&mut s, "a step back");
+}
+
+#[test]
 fn despawning_and_spawning_among_100k_entities_show_on_the_next_frame() {
     let mut s = scene();
     let gone = s.entities[3];

@@ -231,6 +231,19 @@ pub fn move_lights(world: &mut World, frame: u64) {
     }
 }
 
+/// Turns the head 0.2 rad left and back, alternating: past the turn at which every item's
+/// sort depth is recomputed (`TURN_SLACK`), each frame; a look around a still scene.
+pub fn turn_head(world: &mut World, frame: u64) {
+    let angle = if frame.is_multiple_of(2) { 0.2 } else { -0.2 };
+    let mut view = world.resource_mut::<eyelet_scene::StereoView>();
+    let head = view.head_position();
+    let turn = glam::DQuat::from_rotation_y(angle);
+    for eye in &mut view.eyes {
+        eye.position = head + turn * (eye.position - head);
+        eye.orientation = turn * eye.orientation;
+    }
+}
+
 /// A lens-shaped visibility mask like those OpenXR runtimes (Monado among them) hand a
 /// headset's app: each eye hides what lies outside an ellipse inscribed in its field of
 /// view (`half` = the tangents of the half-angles), as a ring of `segments` quads out to

@@ -117,8 +117,10 @@ pub struct DrawItem {
     /// Distance from the head to the item's bounds centre along the head's view direction
     /// (metres): sort key for near-to-far and back-to-front order. Exact every frame for
     /// blended items; for opaque and masked ones (where the order only helps early depth
-    /// rejection) kept within [`DEPTH_SLACK`](crate::DEPTH_SLACK) and [`HEAD_SLACK`](crate::HEAD_SLACK) of exact, so a moving scene
-    /// is not re-sorted every frame.
+    /// rejection) kept within [`DEPTH_SLACK`](crate::DEPTH_SLACK) and
+    /// [`HEAD_SLACK`](crate::HEAD_SLACK) of exact, and after the head moved past that, made
+    /// exact again within [`SWEEP_FRAMES`](crate::SWEEP_FRAMES) frames: a moving scene is not
+    /// re-sorted every frame.
     pub view_depth: f64,
     /// The lights that shade the item (see [`light_lists`](crate::light_lists)): a range into
     /// [`GatheredFrame::light_indices`].

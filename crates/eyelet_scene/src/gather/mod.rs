@@ -23,7 +23,7 @@ pub use frame::{
     DrawFeatures, DrawItem, DrawMaps, DrawPass, FrameChanges, FrameStamps, GatheredFrame,
     GatheredLight, GatheredView,
 };
-pub use items::{DEPTH_SLACK, HEAD_SLACK, TURN_SLACK};
+pub use items::{DEPTH_SLACK, HEAD_SLACK, SWEEP_FRAMES, TURN_SLACK};
 use lights::{LightChanges, LightQueries, gather_lights};
 
 use crate::changed::Rows;
@@ -214,8 +214,8 @@ pub fn gather(
 
 #[allow(clippy::type_complexity)]
 /// The item part of [`gather`]: every item rebuilt when an asset store, the set of lights,
-/// the render origin, the light cap changed or the head moved far; otherwise only those of entities that changed, came or went, and those a
-/// changed light reaches as it was or as it is.
+/// the render origin or the light cap changed; otherwise only those of entities that changed, came or went, and those a
+/// changed light reaches as it was or as it is, and the sort depths a sweep reaches.
 fn gather_items(
     frame: &mut GatheredFrame,
     slots: &mut InstanceSlots,
@@ -234,8 +234,7 @@ fn gather_items(
     let store = &mut memory.items;
     let rebuild = memory.seen != seen
         || (frame.changes.lights && memory.relit.is_none())
-        || frame.stamps.base == 0
-        || store.head_moved_far(head, forward);
+        || frame.stamps.base == 0;
     memory.seen = seen;
     // Burnt if nothing changes: stamps need only be unique and increasing.
     let stamp = next_stamp();
@@ -257,6 +256,7 @@ fn gather_items(
         store.clear(frame);
         store.reserve(frame, all.iter().len());
         store.sorted_head = Some((head, forward));
+        store.end_sweep();
         for data in all {
             store.visit(frame, slots, ctx, data, stamp);
         }
@@ -317,6 +317,11 @@ fn gather_items(
                 }
             }
         }
+        // The sort depths, a share of the items a frame once the head moved far.
+        if store.head_moved_far(head, forward) {
+            store.start_sweep(frame, head, forward);
+        }
+        changed.or(store.sweep_depths(frame, ctx, stamp));
         if store.last_head != Some((head, forward)) {
             changed.or(store.refresh_blended(frame, slots, head, forward, |e| {
                 all.get(e).ok().map(|d| *d.4)

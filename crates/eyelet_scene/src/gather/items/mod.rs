@@ -2,8 +2,7 @@
 //!
 //! An entity's [`DrawItem`] is rebuilt only when one of its components changed (placement,
 //! bounds, mesh or material choice, visibility) or it came or went; every item is rebuilt
-//! when an asset store, the lights, the render origin changed, or the head moved far
-//! ([`HEAD_SLACK`]). An entity that only moved (same mesh, same material, still visible)
+//! when an asset store, the set of lights or the render origin changed. An entity that only moved (same mesh, same material, still visible)
 //! has its item updated in place: the matrices, the mirroring, the sort depth and the
 //! light list, the rest being what its unchanged assets gave it. Items live at positions in [`GatheredFrame::items`] found through their
 //! stable slot; a removed item's place is taken by the last one (so the items are in no
@@ -18,11 +17,15 @@
 //! same [`DrawOrder`](crate::DrawOrder) built from these same items, so they still agree).
 //! So an opaque item keeps its depth while it moves less than [`DEPTH_SLACK`] along the
 //! view direction, and every depth is recomputed when the head has moved [`HEAD_SLACK`]
-//! metres or turned [`TURN_SLACK`] since: a moving scene does not re-sort every frame.
+//! metres or turned [`TURN_SLACK`] since, a share of the items a frame ([`sweep`]): a
+//! moving scene does not re-sort every frame, and a look around does not rebuild every item.
 //! Blended items are exact every frame (back to front decides what is seen).
 
 mod build;
 mod moved;
+mod sweep;
+
+pub use sweep::SWEEP_FRAMES;
 
 use std::ops::Range;
 
@@ -38,7 +41,8 @@ use crate::{
 /// How far (metres, along the head's view direction) an opaque or masked item may move
 /// before its sort depth is recomputed.
 pub const DEPTH_SLACK: f64 = 0.25;
-/// How far (metres) the head may move before every item's sort depth is recomputed.
+/// How far (metres) the head may move before every item's sort depth is recomputed (over
+/// [`SWEEP_FRAMES`] frames).
 pub const HEAD_SLACK: f64 = 0.25;
 /// How far (radians) the head may turn before every item's sort depth is recomputed.
 pub const TURN_SLACK: f64 = 0.17;
@@ -113,8 +117,11 @@ pub(super) struct ItemMemory {
     /// Entries of `light_indices` no item's range covers.
     garbage: usize,
     blended: EntityHashSet,
-    /// The head's position and direction when every depth was last computed.
+    /// The head's position and direction when the last sweep of the depths started.
     pub sorted_head: Option<(DVec3, DVec3)>,
+    /// Where the depth sweep goes on, and how many items it has left ([`sweep`]).
+    sweep_at: usize,
+    sweep_left: usize,
     /// The head's position and direction last frame.
     pub last_head: Option<(DVec3, DVec3)>,
     reported_cut: EntityHashSet,
