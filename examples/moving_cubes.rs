@@ -26,7 +26,9 @@
 
 use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
 use eyelet::bench::floor::{Floor, Order};
-use eyelet::bench::scenes::{block_scene, churn, move_all, move_lights, turn_head};
+use eyelet::bench::scenes::{
+    block_scene, churn, lantern_block_scene, move_all, move_lights, turn_head,
+};
 use eyelet::render::{EyeTextures, FrameStats, GpuContext, RendererSettings};
 use indicatif::ProgressBar;
 
@@ -41,13 +43,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .position(|a| a == "--size")
         .and_then(|i| args.get(i + 1)?.parse().ok())
         .unwrap_or(64);
-    let mut scene = block_scene(n, |_| false);
-    if flag("--light") {
-        // A lantern of 3 m range at the block's near face.
-        let at = glam::DVec3::new(0.0, eyelet_testkit::scenes::EYE_HEIGHT, -8.0);
-        scene.point_light(at, glam::Vec3::ONE, 2.0, Some(3.0));
-        scene.update();
-    }
+    let scene = if flag("--light") {
+        lantern_block_scene(n)
+    } else {
+        block_scene(n, |_| false)
+    };
     if !flag("--render") && !flag("--floor") {
         let mut scene = scene;
         let start = std::time::Instant::now();

@@ -104,7 +104,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     let scale = bench::run(&gpu, Suite::Scale, &tiny(), &dir).unwrap();
     check_files(&dir, "scale");
     let rows = parse_csv(&dir.join("scale.csv"));
-    assert_eq!(rows.len(), 1 + 2 * 5, "two sizes, five modes");
+    assert_eq!(rows.len(), 1 + 2 * 7, "two sizes, seven modes");
     for h in column(&rows, "host_bytes_per_entity") {
         let h: f64 = h.parse().expect("the counting allocator is installed");
         assert!(h > 0.0, "{h}");
@@ -138,9 +138,15 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         "every frame encodes: {encode:?}"
     );
     let modes: Vec<&str> = column(&rows, "mode").collect();
+    // The floor draws the static, dynamic and churning blocks; not a wall, a lantern's
+    // light or a turning view.
+    let floored = |mode: &str| matches!(mode, "static" | "dynamic" | "churn");
     for (r, mode) in column(&rows, "engine_over_floor").zip(&modes) {
-        if mode.starts_with("behind a wall") {
-            assert_eq!(r, "", "{mode}: the floor draws no wall, so no ratio to it");
+        if !floored(mode) {
+            assert_eq!(
+                r, "",
+                "{mode}: the floor draws something else, so no ratio to it"
+            );
             continue;
         }
         let r: f64 = r.parse().unwrap();
@@ -154,6 +160,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     for i in 0..modes.len() {
         match modes[i] {
             "behind a wall" => assert_eq!(visible[i], 1, "N {}: only the wall is drawn", ns[i]),
+            "a lantern moving" => assert_eq!(visible[i], ns[i], "N {}: every cube", ns[i]),
             "behind a wall, no occlusion culling" => {
                 assert_eq!(
                     visible[i],
@@ -167,7 +174,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     }
     // The floor's own CPU time (recording and submitting its frame) beside the engine's.
     for (c, mode) in column(&rows, "floor_cpu_ms").zip(&modes) {
-        if mode.starts_with("behind a wall") {
+        if !floored(mode) {
             assert_eq!(c, "", "{mode}: no floor");
             continue;
         }
@@ -181,7 +188,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         .zip(column(&rows, "gpu_pairs"))
         .zip(&modes)
     {
-        if mode.starts_with("behind a wall") {
+        if !floored(mode) {
             assert_eq!((g, r, pairs), ("", "", ""), "{mode}: no floor");
             continue;
         }

@@ -51,13 +51,15 @@ pub struct Bar {
     pub color: usize,
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 8] = [
     RGBColor(40, 100, 200),
     RGBColor(230, 120, 30),
     RGBColor(150, 150, 150),
     RGBColor(40, 160, 80),
     RGBColor(140, 60, 170),
     RGBColor(200, 40, 40),
+    RGBColor(20, 170, 190),
+    RGBColor(120, 80, 30),
 ];
 
 /// Horizontal bars from 1 to each ratio on a log scale, the first at the top.

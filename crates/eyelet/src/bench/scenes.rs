@@ -166,6 +166,18 @@ pub fn block_scene(n: usize, behind: impl Fn(usize) -> bool) -> TestScene {
     s
 }
 
+/// [`block_scene`] with a lantern: a point light of 3 m range at the middle of the block's
+/// near face, which [`move_lights`] carries.
+#[must_use]
+pub fn lantern_block_scene(n: usize) -> TestScene {
+    let mut s = block_scene(n, |_| false);
+    s.name = format!("{n} cubes and a lantern");
+    let at = DVec3::new(0.0, EYE_HEIGHT, -8.0);
+    s.point_light(at, Vec3::new(1.0, 0.8, 0.5), 2.0, Some(3.0));
+    s.update();
+    s
+}
+
 /// [`block_scene`] with a square wall 4 m ahead hiding the whole block (4.4 m, or wider for
 /// a block wider than 10 cubes): occlusion culling's case. `occlusion` switches it on or off.
 #[must_use]

@@ -4,7 +4,10 @@
 //! and as many spawned each frame), and occlusion culling's two: *behind a wall* (a wall
 //! hides the block; the head moves 1 mm each frame, as a worn headset always does, so cull
 //! tests every entity against the occluders every frame) and the same with occlusion culling
-//! off. Per mode: the CPU time of each stage (the scene systems' laps and the renderer's
+//! off; and two of a still block that a headset's wearer changes: *a lantern moving* (a
+//! 3 m point light carried 1 cm a frame through the block's near face) and *looking around*
+//! (the head turning 0.2 rad left and back, past the turn that recomputes the sort depths,
+//! every frame). Per mode: the CPU time of each stage (the scene systems' laps and the renderer's
 //! batch, upload and encode up to the submit, and the submit apart), GPU time,
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
@@ -31,15 +34,18 @@ use super::{BenchError, BenchOptions, MemorySpeed, live_bytes, scenes};
 
 pub(super) type R<T> = std::result::Result<T, BenchError>;
 
-pub(super) const MODES: [&str; 5] = [
+pub(super) const MODES: [&str; 7] = [
     "static",
     "dynamic",
     "churn",
     "behind a wall",
     "behind a wall, no occlusion culling",
+    "a lantern moving",
+    "looking around",
 ];
 
-/// The modes the bare-wgpu floor draws the same cubes as (the wall modes add a wall).
+/// The modes the bare-wgpu floor draws the same cubes as (the wall modes add a wall, the
+/// lantern a light; the floor's view does not turn).
 pub(super) const FLOOR_MODES: usize = 3;
 
 /// One N: the three modes measured, and the memory the first mode's scene took.
@@ -139,6 +145,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         let scene = match mode {
             "behind a wall" => scenes::walled_block_scene(n, true),
             "behind a wall, no occlusion culling" => scenes::walled_block_scene(n, false),
+            "a lantern moving" => scenes::lantern_block_scene(n),
             _ => scenes::block_scene(n, |_| false),
         };
         let after_scene = live_bytes();
@@ -146,6 +153,8 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         let mut run = match mode {
             "dynamic" => run.with_step(scenes::move_all),
             "churn" => run.with_step(scenes::churn),
+            "a lantern moving" => run.with_step(scenes::move_lights),
+            "looking around" => run.with_step(scenes::turn_head),
             "static" => run,
             _ => run.with_step(sway_head),
         };
