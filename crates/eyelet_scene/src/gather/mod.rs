@@ -92,12 +92,7 @@ pub struct GatherMemory {
     /// The lights that changed this frame (as they were, as they are) when the frame's
     /// lights are last frame's entities in the same order ([`relight`]); `None` when they
     /// are not (then every item is rebuilt).
-    relit: Option<
-        Vec<(
-            eyelet_shading::lighting::f64::Light,
-            eyelet_shading::lighting::f64::Light,
-        )>,
-    >,
+    relit: Option<relight::ChangedLights>,
     refused: RefusedLights,
     lights: Vec<GatheredLight>,
     items: items::ItemMemory,
@@ -214,8 +209,9 @@ pub fn gather(
 
 #[allow(clippy::type_complexity)]
 /// The item part of [`gather`]: every item rebuilt when an asset store, the set of lights,
-/// the render origin or the light cap changed; otherwise only those of entities that changed, came or went, and those a
-/// changed light reaches as it was or as it is, and the sort depths a sweep reaches.
+/// the render origin or the light cap changed; otherwise only those of entities that
+/// changed, came or went, those a changed light reaches as it was or as it is, and the sort
+/// depths of this frame's share of a sweep.
 fn gather_items(
     frame: &mut GatheredFrame,
     slots: &mut InstanceSlots,

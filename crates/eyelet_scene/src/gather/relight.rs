@@ -15,12 +15,15 @@ use super::GatheredLight;
 use crate::WorldBounds;
 use crate::light_lists::reaches;
 
+/// The lights that changed, each as it was and as it is.
+pub(super) type ChangedLights = Vec<(l64::Light, l64::Light)>;
+
 /// Whether `new` holds the same lights as `old`, entity by entity in the same order; if so,
 /// `changed` receives each light whose values differ (as it was, as it is).
 pub(super) fn same_lights(
     old: &[GatheredLight],
     new: &[GatheredLight],
-    changed: &mut Vec<(l64::Light, l64::Light)>,
+    changed: &mut ChangedLights,
 ) -> bool {
     changed.clear();
     if old.len() != new.len() || old.iter().zip(new).any(|(a, b)| a.entity != b.entity) {

@@ -130,25 +130,26 @@ impl DrawOrder {
         std::mem::swap(&mut self.keys, out);
     }
 
-    /// Every opaque item's key, laid out in the last build's order and sorted.
+    /// Every opaque item's key (by position, in `late`), laid out in the last build's order
+    /// and sorted.
     pub(super) fn sort_all(&mut self) {
         let rank = &self.rank;
-        self.by_position.clear();
-        self.by_position
-            .extend(self.read.iter().enumerate().map(|(i, k)| {
-                if k.group == BLENDED_GROUP {
-                    BLENDED
-                } else {
-                    key(rank[k.group as usize], k.depth, k.entity, i as u32)
-                }
-            }));
+        self.late.clear();
+        self.late.extend(self.read.iter().enumerate().map(|(i, k)| {
+            if k.group == BLENDED_GROUP {
+                BLENDED
+            } else {
+                key(rank[k.group as usize], k.depth, k.entity, i as u32)
+            }
+        }));
         self.lay_out_as_last_time();
         sort_nearly_sorted(&mut self.keys, &mut self.late, &mut self.merged);
     }
 
-    /// Puts the opaque keys (`by_position`, blended ones [`BLENDED`]) into `keys` in the
-    /// last build's order, found by slot, then the items it did not have in position
-    /// order: a sequence sorted wherever nothing changed.
+    /// Puts the opaque keys (in `late` by position, blended ones [`BLENDED`]) into `keys`
+    /// in the last build's order, found by slot, then the items it did not have in position
+    /// order: a sequence sorted wherever nothing changed. (`late` holds them because the
+    /// sort after it starts by emptying it: no buffer of another N keys is kept for this.)
     fn lay_out_as_last_time(&mut self) {
         let n = self.slot_at.len();
         let slots = self
@@ -162,7 +163,7 @@ impl DrawOrder {
             // position order, blended items left out.
             self.keys.clear();
             self.keys
-                .extend(self.by_position.iter().filter(|&&k| k != BLENDED));
+                .extend(self.late.iter().filter(|&&k| k != BLENDED));
             return;
         }
         self.position.clear();
@@ -181,14 +182,14 @@ impl DrawOrder {
             let Some(&p) = self.position.get(slot as usize) else {
                 continue;
             };
-            if let Some(k) = self.by_position.get_mut(p as usize)
+            if let Some(k) = self.late.get_mut(p as usize)
                 && *k != BLENDED
             {
                 out.push(*k);
                 *k = BLENDED;
             }
         }
-        out.extend(self.by_position.iter().filter(|&&k| k != BLENDED));
+        out.extend(self.late.iter().filter(|&&k| k != BLENDED));
         std::mem::swap(&mut self.keys, out);
     }
 }

@@ -100,11 +100,10 @@ pub struct DrawOrder {
     /// This build's positions read again (stamped, new or blended).
     reread: Vec<u32>,
     /// Scratch: each slot's position in the items (`u32::MAX`: none), the positions read
-    /// again (a bit each), the keys by position, the keys out of place, and the merge's
-    /// output.
+    /// again (a bit each), the keys out of place (or, before a lay-out, by position), and
+    /// the merge's output.
     position: Vec<u32>,
     dirty: Vec<u64>,
-    by_position: Vec<u128>,
     late: Vec<u128>,
     merged: Vec<u128>,
 }
