@@ -42,9 +42,25 @@ pub(super) fn same_lights(
 /// differ.
 #[inline]
 pub(super) fn reached(changed: &[(l64::Light, l64::Light)], bounds: &WorldBounds) -> bool {
-    changed
-        .iter()
-        .any(|(was, is)| reaches(was, bounds) || reaches(is, bounds))
+    changed.iter().any(|(was, is)| {
+        may_reach(was, bounds) && reaches(was, bounds)
+            || may_reach(is, bounds) && reaches(is, bounds)
+    })
+}
+
+/// `false` only where [`reaches`] is surely `false`: the box lies farther than the light's
+/// range from it along one axis (most of a large scene, for a lantern), found with no
+/// square root. The margin covers the rounding of `reaches`' own distance.
+#[inline]
+fn may_reach(light: &l64::Light, bounds: &WorldBounds) -> bool {
+    let windowed = light.range > 0.0 && light.range.is_finite();
+    if light.kind == eyelet_shading::LightKind::Directional || !windowed {
+        return true;
+    }
+    let gap = (light.position - bounds.center).abs() - bounds.half_extents;
+    let widest = gap.max_element();
+    // A NaN box may be reached, as `reaches` says it is.
+    widest.is_nan() || widest <= light.range * (1.0 + 1e-9)
 }
 
 #[cfg(test)]
@@ -104,6 +120,32 @@ mod tests {
             &mut changed
         ));
         assert!(changed.is_empty(), "nothing listed where the lights differ");
+    }
+
+    #[test]
+    fn the_quick_test_never_refuses_what_reaches_says_yes_to() {
+        // Boxes round a lantern, at distances around its range, along axes and diagonals.
+        let light = lantern(1, DVec3::new(0.3, -0.2, 1.0), 2.5).world;
+        for i in 0..2000 {
+            let t = i as f64 * 0.618_033_988_75;
+            let dir = DVec3::new(t.sin(), (1.7 * t).cos(), (2.3 * t).sin()).normalize();
+            let distance = 2.5 * (0.9 + 0.2 * ((i % 97) as f64 / 96.0));
+            let b = WorldBounds {
+                center: light.position + dir * distance,
+                half_extents: DVec3::new(0.1, 0.02 * (i % 5) as f64, 0.3),
+            };
+            if reaches(&light, &b) {
+                assert!(may_reach(&light, &b), "box {i} is reached, so it may be");
+            }
+        }
+        let nan = WorldBounds {
+            center: DVec3::NAN,
+            half_extents: DVec3::ONE,
+        };
+        assert!(
+            reaches(&light, &nan) && may_reach(&light, &nan),
+            "a NaN box"
+        );
     }
 
     #[test]
