@@ -30,8 +30,8 @@ impl ItemMemory {
             return None;
         }
         // A list as long as the lights is all of them, in index order: the list every item
-        // gets when all reach, so it stands (the lights are as when it was built: a change
-        // to them rebuilds every item).
+        // gets when all reach, so it stands (whatever the lights' values: another set of
+        // lights rebuilds every item).
         let keep_list = ctx.all_reach && old.lights.len() == frame.lights.len();
         let cut = if keep_list {
             0
