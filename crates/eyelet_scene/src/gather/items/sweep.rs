@@ -18,8 +18,8 @@ use glam::DVec3;
 use super::{Changed, Ctx, ItemMemory};
 use crate::gather::{DrawPass, GatheredFrame};
 
-/// A sweep covers every item within this many frames (or fewer: at least
-/// [`SWEEP_MIN`] items a frame).
+/// A sweep covers every item within this many frames (or fewer: it recomputes at least
+/// 4096 items a frame).
 pub const SWEEP_FRAMES: usize = 8;
 
 /// The fewest items a frame of a sweep recomputes.
