@@ -6,8 +6,8 @@
 //! before or after the change: elsewhere every light's verdict stands, and the ranking of a
 //! cut list is among the lights that reach it, none of which changed. So a lantern carried
 //! through a still scene rebuilds the lists of the items near it, not every item (10k still
-//! cubes: 1.51 → 0.11 ms a frame on noop); `gather` rebuilds everything when the set of
-//! lights changes.
+//! cubes: 1.62–1.67 → 0.13–0.15 ms of CPU a frame on noop, `docs/benchmarks.md`, session
+//! 21); `gather` rebuilds everything when the set of lights changes.
 
 use eyelet_shading::lighting::f64 as l64;
 
