@@ -144,6 +144,7 @@ impl SceneBuffers {
         // comparison with the stride of all items.
         let only_stamped = matches!(self.shadow.seen, Some((stamps, materials))
             if materials == assets.materials.stamp()
+                && frame.stamps.base != 0
                 && stamps.base == frame.stamps.base
                 && frame.item_stamps.len() == frame.items.len())
             && self.shadow.stride > 0;
@@ -186,14 +187,16 @@ impl SceneBuffers {
         }
         let shadow = &mut self.shadow;
         // Only the items stamped after the last upload changed, unless the slots were
-        // forgotten, the material numbers changed, or the frame is another base's. (The
-        // lights' values are not in the slots: a light that moved stamps the items whose
-        // list it changed, and one that came or went starts another base.)
+        // forgotten, the material numbers changed, or the frame is another base's or a
+        // hand-built one (base 0, whose stamps say nothing). (The lights' values are not in
+        // the slots: a light that moved stamps the items whose list it changed, and one
+        // that came or went starts another base.)
         let since = match shadow.seen {
             Some((stamps, materials))
                 if !(grown_instances || grown_lists)
                     && stride == shadow.stride
                     && materials == assets.materials.stamp()
+                    && frame.stamps.base != 0
                     && stamps.base == frame.stamps.base
                     && frame.item_stamps.len() == frame.items.len() =>
             {
