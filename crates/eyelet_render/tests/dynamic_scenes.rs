@@ -378,6 +378,17 @@ fn moves_reorders_churn_and_despawns_draw_as_a_fresh_renderer_draws_them() {
     }
 }
 
+/// The corners of the box around the frame's items' placements.
+fn placed_between(s: &TestScene) -> (DVec3, DVec3) {
+    s.frame().items.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), i| {
+            let t = i.world_from_local.translation;
+            (lo.min(t), hi.max(t))
+        },
+    )
+}
+
 /// Moves every mesh entity by `dx` along x.
 fn move_all(s: &mut TestScene, dx: f64) {
     let mut q = s.world.query_filtered::<&mut Transform, With<Mesh3d>>();
@@ -395,13 +406,7 @@ fn material_and_light_list_changes_reach_the_gpu_among_frames_that_only_move() {
     let mut s = test_scenes::cubes(216, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
     // A short-range lamp before the block's nearest face, at its right edge, so cubes
     // moving right come into its reach and change their lists.
-    let (min, max) = s.frame().items.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), i| {
-            let t = i.world_from_local.translation;
-            (lo.min(t), hi.max(t))
-        },
-    );
+    let (min, max) = placed_between(&s);
     let lamp_at = DVec3::new(max.x + 0.3, (min.y + max.y) / 2.0, max.z + 0.5);
     s.point_light(lamp_at, Vec3::new(1.0, 0.8, 0.5), 4.0, Some(1.2));
     let mut kept = Kept::with(SIZE, settings);
@@ -462,13 +467,7 @@ fn material_and_light_list_changes_reach_the_gpu_among_frames_that_only_move() {
 fn a_lantern_carried_over_still_cubes_draws_as_a_fresh_renderer_draws_it() {
     let settings = RendererSettings::default();
     let mut s = test_scenes::cubes(216, &[blinn(Vec3::ONE), blinn(Vec3::X)]);
-    let (min, max) = s.frame().items.iter().fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), i| {
-            let t = i.world_from_local.translation;
-            (lo.min(t), hi.max(t))
-        },
-    );
+    let (min, max) = placed_between(&s);
     let start = DVec3::new(min.x - 0.3, (min.y + max.y) / 2.0, max.z + 0.3);
     let lantern = s.point_light(start, Vec3::new(1.0, 0.8, 0.5), 4.0, Some(1.0));
     let mut kept = Kept::with(SIZE, settings);

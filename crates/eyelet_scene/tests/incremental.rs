@@ -91,6 +91,18 @@ impl Scene {
         self.world.resource::<GatheredFrame>()
     }
 
+    /// Spawns a white point light of `intensity` candela and `range` metres at `at`.
+    fn lamp(&mut self, intensity: f32, range: f32, at: DVec3) -> Entity {
+        let light = PointLight {
+            color: Vec3::ONE,
+            intensity,
+            range: Some(range),
+        };
+        self.world
+            .spawn((light, Transform::from_translation(at)))
+            .id()
+    }
+
     fn item(&self, e: Entity) -> Option<&DrawItem> {
         self.frame().items.iter().find(|i| i.entity == e)
     }
@@ -308,17 +320,7 @@ fn changing_one_mesh_handle_among_100k_updates_its_bounds_and_item() {
 #[test]
 fn a_light_moved_among_100k_entities_rewrites_the_lists_it_reaches() {
     let mut s = scene();
-    let lamp = s
-        .world
-        .spawn((
-            PointLight {
-                color: Vec3::ONE,
-                intensity: 1.0,
-                range: Some(0.3),
-            },
-            Transform::from_xyz(-2.5, -0.9, -3.0),
-        ))
-        .id();
+    let lamp = s.lamp(1.0, 0.3, DVec3::new(-2.5, -0.9, -3.0));
     s.update();
     let reached = |s: &Scene| {
         s.frame()
@@ -363,17 +365,7 @@ fn a_light_moved_among_100k_entities_rewrites_the_lists_it_reaches() {
 #[test]
 fn a_lantern_carried_through_100k_still_entities_restamps_only_the_items_it_reaches() {
     let mut s = scene();
-    let lantern = s
-        .world
-        .spawn((
-            PointLight {
-                color: Vec3::ONE,
-                intensity: 1.0,
-                range: Some(0.3),
-            },
-            Transform::from_xyz(-2.5, -0.9, -3.0),
-        ))
-        .id();
+    let lantern = s.lamp(1.0, 0.3, DVec3::new(-2.5, -0.9, -3.0));
     s.update();
     // Carried along the block's front face, 10 cm a frame, then made brighter and redder
     // where it stands: the same light with other values, every frame. (Each step ends with
@@ -435,16 +427,11 @@ fn a_light_moved_where_some_list_is_cut_still_gives_the_rebuilt_lists() {
     s.world.insert_resource(MaxLightsPerItem(1));
     let lamps: Vec<Entity> = (0..3)
         .map(|k| {
-            s.world
-                .spawn((
-                    PointLight {
-                        color: Vec3::ONE,
-                        intensity: 1.0 + k as f32,
-                        range: Some(0.4),
-                    },
-                    Transform::from_xyz(-2.5 + 0.1 * k as f64, -0.9, -3.0),
-                ))
-                .id()
+            s.lamp(
+                1.0 + k as f32,
+                0.4,
+                DVec3::new(-2.5 + 0.1 * k as f64, -0.9, -3.0),
+            )
         })
         .collect();
     s.update();

@@ -291,7 +291,8 @@ fn gather_items(
                 }
             }
         }
-        // The items a changed light reaches, as it was or as it is: their lists.
+        // The items a changed light reaches, as it was or as it is: their lists. (An entity
+        // out of view has no item: one that just left the view was visited above.)
         if let Some(relit) = memory.relit.as_deref().filter(|r| !r.is_empty()) {
             let tables = scan.contiguous_iter().expect("table components");
             for (entities, mesh3d, material3d, globals, bounds, visible) in tables {
@@ -299,7 +300,7 @@ fn gather_items(
                 let (globals, bounds, visible) =
                     (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
                 for (i, &e) in entities.iter().enumerate() {
-                    if relight::reached(relit, &bounds.values[i]) {
+                    if visible.values[i].0 && relight::reached(relit, &bounds.values[i]) {
                         let data = (
                             e,
                             &mesh3d.values[i],

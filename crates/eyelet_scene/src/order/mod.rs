@@ -169,7 +169,10 @@ impl DrawOrder {
         }
         let groups_before = self.groups.len();
         self.read_items(items, item_stamps, since);
-        if since.is_some() && self.groups.len() == groups_before {
+        // Where most items were read again, the lay-out in the last order is the cheaper
+        // way (linear while they kept their order); a merge would sort them all.
+        let few = self.reread.len() * 4 <= items.len();
+        if since.is_some() && self.groups.len() == groups_before && few {
             // The ranks stand (the same groups), and the items not read again are where
             // they were: only the keys of the positions read again change.
             self.merge_reread();
