@@ -95,6 +95,8 @@ pub struct Renderer {
     frames_rendered: u64,
     /// The last target format's features, as the adapter gave them.
     format_features: Option<(wgpu::TextureFormat, wgpu::TextureFormatFeatures)>,
+    /// Each pass's last draws, replayed from a bundle while they repeat.
+    replay: encode::Replay,
 }
 
 impl Renderer {
@@ -117,6 +119,7 @@ impl Renderer {
             stats: FrameStats::default(),
             frames_rendered: 0,
             format_features: None,
+            replay: encode::Replay::default(),
         }
     }
 
@@ -193,6 +196,7 @@ impl Renderer {
     pub fn invalidate(&mut self) {
         self.scene.invalidate();
         self.plan.forget();
+        self.replay.forget();
     }
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
@@ -239,7 +243,8 @@ impl Renderer {
             0
         };
         let encode_start = Instant::now();
-        let (encoder, encoded, timer) = self.encode(targets, multiview);
+        let (encoder, encoded) = self.encode(targets, multiview);
+        let timer = self.frame_timer();
         // wgpu records a pass as a list and encodes it here: part of encoding.
         let commands = encoder.finish();
         // The frame's CPU time ends here: on GL the submit runs the frame's GL calls, so
@@ -269,6 +274,7 @@ impl Renderer {
             pipelines: self.plan.keys.len() as u32,
             pipelines_created: self.pipelines.created,
             texture_binds: encoded.texture_binds,
+            replayed_draws: encoded.replayed,
             bytes_uploaded: uploaded.total(),
             asset_bytes: uploaded.assets,
             instance_bytes: uploaded.instances.instances,
@@ -428,14 +434,10 @@ impl Renderer {
 
     /// Records the frame's passes (and the GPU timer around them).
     fn encode(
-        &self,
+        &mut self,
         targets: &EyeTargets,
         multiview: bool,
-    ) -> (
-        wgpu::CommandEncoder,
-        encode::Encoded,
-        Option<&submit::GpuTimer>,
-    ) {
+    ) -> (wgpu::CommandEncoder, encode::Encoded) {
         let mut encoder = self
             .ctx
             .device
@@ -444,14 +446,11 @@ impl Renderer {
             });
         let c = self.settings.clear_color;
         let attachments = self.attachments.as_ref().expect("prepared before encoding");
-        let timer = if self.settings.wait_for_gpu {
-            self.timer.as_ref()
-        } else {
-            None
-        };
+        let timer = self.timer.as_ref().filter(|_| self.settings.wait_for_gpu);
         let encoded = encode::encode(
             &mut encoder,
             &encode::EncodeInput {
+                device: &self.ctx.device,
                 plan: &self.plan,
                 scene: &self.scene,
                 pipelines: &self.pipelines,
@@ -467,12 +466,19 @@ impl Renderer {
                 samples: self.settings.sample_count,
                 hidden: &self.hidden,
                 timer,
+                replay: self.settings.replay_draws,
             },
+            &mut self.replay,
         );
         if let Some(t) = timer {
             t.resolve(&mut encoder);
         }
-        (encoder, encoded, timer)
+        (encoder, encoded)
+    }
+
+    /// The GPU timer a frame uses: where the renderer waits for the GPU (its time is read).
+    fn frame_timer(&self) -> Option<&submit::GpuTimer> {
+        self.timer.as_ref().filter(|_| self.settings.wait_for_gpu)
     }
 
     /// The number of pipelines built so far.

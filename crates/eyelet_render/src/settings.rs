@@ -57,6 +57,12 @@ pub struct RendererSettings {
     /// makes no fragment in most of the hidden area (`hidden_clip`). Conservative, so the
     /// image is the same. `false`: the hidden area's depth alone rejects those fragments.
     pub clip_hidden_area: bool,
+    /// A pass whose draws are the same commands on the same buffers as its last frame's
+    /// (a still scene, or one whose objects move within their batches) replays them from a
+    /// render bundle recorded once, the second frame they repeat, instead of recording
+    /// every draw again. The same commands, so the same image. `false`: every frame records
+    /// every draw.
+    pub replay_draws: bool,
 }
 
 impl Default for RendererSettings {
@@ -71,6 +77,7 @@ impl Default for RendererSettings {
             specialise_lights: true,
             share_materials: true,
             clip_hidden_area: true,
+            replay_draws: true,
         }
     }
 }

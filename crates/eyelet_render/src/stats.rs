@@ -68,6 +68,9 @@ pub struct FrameStats {
     pub pipelines_created: u32,
     /// Texture binds over all passes (0 for a scene without textures).
     pub texture_binds: u32,
+    /// Draw calls replayed from a render bundle: a pass whose draws were the same commands
+    /// as its last frame's ([`RendererSettings::replay_draws`](crate::RendererSettings::replay_draws)).
+    pub replayed_draws: u32,
     /// Scene bytes uploaded this frame: the four kinds below.
     pub bytes_uploaded: u64,
     /// Mesh and texture bytes (added or changed assets).

@@ -3,9 +3,14 @@
 //!
 //! One multiview pass draws both eyes where the device has multiview; otherwise one pass per
 //! eye layer binds the view uniforms at that eye's dynamic offset, each followed by its
-//! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver). A
-//! draw whose instances share one material binds group 0 again at its material entry's
-//! offset, where that differs from the bound one.
+//! resolve draw where the attachments carry a [`resolver`](OwnedAttachments::resolver).
+//! Each pass's draws are a list of commands (`draws`), replayed from a render bundle where
+//! they repeat the same pass's last frame (`replay`).
+
+mod draws;
+mod replay;
+
+pub(crate) use replay::Replay;
 
 use crate::batch::Plan;
 use crate::hidden_area::HiddenArea;
@@ -16,6 +21,8 @@ use crate::upload::SceneBuffers;
 
 /// What a frame's passes need.
 pub(crate) struct EncodeInput<'a> {
+    /// Makes the bundles of draws that repeat.
+    pub device: &'a wgpu::Device,
     pub plan: &'a Plan,
     pub scene: &'a SceneBuffers,
     pub pipelines: &'a PipelineCache,
@@ -31,6 +38,10 @@ pub(crate) struct EncodeInput<'a> {
     pub hidden: &'a HiddenArea,
     /// Timestamps at the start of the first and the end of the last pass.
     pub timer: Option<&'a GpuTimer>,
+    /// Replay draws that repeat from a bundle ([`RendererSettings::replay_draws`]).
+    ///
+    /// [`RendererSettings::replay_draws`]: crate::RendererSettings::replay_draws
+    pub replay: bool,
 }
 
 /// What was recorded.
@@ -42,14 +53,28 @@ pub(crate) struct Encoded {
     pub texture_binds: u32,
     /// Render passes.
     pub passes: u32,
+    /// Draw calls replayed from a bundle.
+    pub replayed: u32,
 }
 
 /// Records the frame into `encoder`.
-pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) -> Encoded {
+pub(crate) fn encode(
+    encoder: &mut wgpu::CommandEncoder,
+    input: &EncodeInput,
+    replay: &mut Replay,
+) -> Encoded {
     let mut out = Encoded::default();
     if input.multiview {
         if let Some(both) = input.attachments.both(input.targets) {
-            pass(encoder, input, &both, (None, 0), (true, true), &mut out);
+            pass(
+                encoder,
+                input,
+                replay,
+                &both,
+                (None, 0),
+                (true, true),
+                &mut out,
+            );
         }
     } else {
         let resolver = input.attachments.resolver.as_ref();
@@ -60,6 +85,7 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
             pass(
                 encoder,
                 input,
+                replay,
                 &att,
                 (Some(eye), offset),
                 (eye == 0, last),
@@ -78,6 +104,7 @@ pub(crate) fn encode(encoder: &mut wgpu::CommandEncoder, input: &EncodeInput) ->
 fn pass(
     encoder: &mut wgpu::CommandEncoder,
     input: &EncodeInput,
+    replay: &mut Replay,
     att: &PassAttachments,
     (eye, view_offset): (Option<usize>, u32),
     (first, last): (bool, bool),
@@ -120,84 +147,8 @@ fn pass(
     out.passes += 1;
     let shape = (input.multiview, input.samples, input.targets.format);
     input.hidden.draw(&mut rp, shape, eye);
-    // Group 0 at the eye's view offset and, for a shared-material draw, its material entry.
-    let frame_group = &input.scene.frame_group;
-    let stride = input.scene.material_stride;
-    rp.set_bind_group(0, frame_group, &[view_offset, 0]);
-    let mut bound_entry = 0;
-    let mut bound_pipeline = None;
-    let mut bound_mesh = None;
-    let mut bound_texture = None;
-    let mut bound_maps = None;
-    for b in &input.plan.batches {
-        let (Some(pipeline), Some(mesh)) = (input.pipelines.get(&b.key), input.scene.mesh(b.mesh))
-        else {
-            continue;
-        };
-        if mesh.index_count == 0 || b.count == 0 {
-            continue;
-        }
-        if bound_pipeline != Some(b.key) {
-            rp.set_pipeline(pipeline);
-            bound_pipeline = Some(b.key);
-            // A pipeline change may change the vertex-buffer slots.
-            bound_mesh = None;
-        }
-        if let Some((_, entry)) = b.material_entry
-            && entry != bound_entry
-        {
-            rp.set_bind_group(0, frame_group, &[view_offset, entry * stride]);
-            bound_entry = entry;
-        }
-        if b.key.textured {
-            let Some(tex) = b.texture.and_then(|t| input.scene.texture(t)) else {
-                continue;
-            };
-            if bound_texture != b.texture {
-                rp.set_bind_group(1, &tex.bind_group, &[]);
-                bound_texture = b.texture;
-                out.texture_binds += 1;
-            }
-        }
-        if b.key.has_maps() {
-            let Some(group) = input.scene.maps(&b.maps) else {
-                continue;
-            };
-            if bound_maps != Some(b.maps) {
-                rp.set_bind_group(2, group, &[]);
-                bound_maps = Some(b.maps);
-                out.texture_binds += 1;
-            }
-        }
-        if bound_mesh != Some(b.mesh) {
-            let mut slot = 0;
-            let mut set = |buf: &wgpu::Buffer| {
-                rp.set_vertex_buffer(slot, buf.slice(..));
-                slot += 1;
-            };
-            set(&mesh.positions);
-            set(&mesh.normals);
-            if b.key.uses_uvs() {
-                let Some(uvs) = &mesh.uvs else { continue };
-                set(uvs);
-            }
-            if b.key.vertex_colors {
-                let Some(colors) = &mesh.colors else { continue };
-                set(colors);
-            }
-            if b.key.normal_mapped {
-                let Some(tangents) = &mesh.tangents else {
-                    continue;
-                };
-                set(tangents);
-            }
-            // The placements in draw order, after the mesh's attributes (the pipeline's
-            // instance-rate buffer).
-            set(&input.scene.placements.buffer);
-            rp.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            bound_mesh = Some(b.mesh);
-        }
-        rp.draw_indexed(0..mesh.index_count, 0, b.first..b.first + b.count);
-        out.draw_calls += 1;
-    }
+    let drawn = replay.draw(&mut rp, input, eye.unwrap_or(0), view_offset, input.replay);
+    out.draw_calls += drawn.draw_calls;
+    out.texture_binds += drawn.texture_binds;
+    out.replayed += drawn.replayed;
 }
