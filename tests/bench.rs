@@ -70,6 +70,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         "specular",
         "many lights",
         "culling",
+        "replayed draws",
     ] {
         assert!(features.contains(&f), "{features:?}");
     }
@@ -100,6 +101,16 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         .map(|x| x.parse().unwrap())
         .collect();
     assert!(hidden.iter().any(|&h| h > 0), "the mask row hides pixels");
+    let replay = features
+        .iter()
+        .position(|&f| f == "replayed draws")
+        .unwrap();
+    let replayed = |c: &str| -> u64 { column(&rows, c).nth(replay).unwrap().parse().unwrap() };
+    assert_eq!(
+        (replayed("a_replayed_draws"), replayed("b_replayed_draws")),
+        (0, replayed("b_draw_calls")),
+        "the replayed-draws row: A records every draw, B replays them all"
+    );
 
     let scale = bench::run(&gpu, Suite::Scale, &tiny(), &dir).unwrap();
     check_files(&dir, "scale");

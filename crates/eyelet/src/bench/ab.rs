@@ -121,6 +121,18 @@ pub fn ratio(a: &Measured, b: &Measured) -> f64 {
     )
 }
 
+/// The median of pair ratios `b_i / a_i` of CPU times (up to the submit): how much longer
+/// B's frame took to prepare and record.
+#[must_use]
+pub fn cpu_ratio(a: &Measured, b: &Measured) -> f64 {
+    median(
+        a.samples
+            .iter()
+            .zip(&b.samples)
+            .map(|(a, b)| b.stats.cpu_ms / a.stats.cpu_ms),
+    )
+}
+
 /// The names of [`Measured::cpu_parts`], in its order.
 pub const CPU_PARTS: [&str; 8] = [
     "propagate",

@@ -166,6 +166,29 @@ pub fn block_scene(n: usize, behind: impl Fn(usize) -> bool) -> TestScene {
     s
 }
 
+/// `n` meshes, each its own draw: cubes of `n` sizes (a glTF scene's many small meshes) on
+/// a wall 5 m ahead, in four materials, one light; still.
+#[must_use]
+pub fn mesh_shelf(n: usize) -> TestScene {
+    let mut s = TestScene::new(format!("{n} meshes"));
+    let colours = [Vec3::X, Vec3::Y, Vec3::Z, Vec3::ONE];
+    let materials = colours.map(|c| s.material(Material::new(ShadingModel::Lambert, c * 0.7)));
+    let side = (n as f64).sqrt().ceil() as usize;
+    for i in 0..n {
+        let mesh = s.mesh(Mesh::cube(0.1 + 0.05 * i as f32 / n as f32));
+        let (x, y) = ((i % side) as f64, (i / side) as f64);
+        let t = Transform::from_xyz(
+            (x - side as f64 / 2.0) * 0.2,
+            EYE_HEIGHT + (y - side as f64 / 2.0) * 0.2,
+            -5.0,
+        );
+        s.spawn(mesh, materials[i % 4], t);
+    }
+    s.directional_light(DVec3::new(-0.3, -0.6, -1.0), Vec3::ONE, 1.0);
+    s.update();
+    s
+}
+
 /// [`block_scene`] with a lantern: a point light of 3 m range at the middle of the block's
 /// near face, which [`move_lights`] carries.
 #[must_use]

@@ -67,6 +67,9 @@ fn wall(gpu: &GpuContext, o: &BenchOptions, name: &str, look: Look, unused: Unus
 
 pub(super) type R<T> = std::result::Result<T, BenchError>;
 
+/// Meshes of the replayed-draws row's scene, each its own draw.
+const SHELF: usize = 200;
+
 /// The rows, built (each scene has run its systems once).
 fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
     let bare = Look::default();
@@ -317,6 +320,28 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         note: Some(
             "the cubes share one material: read once per draw from a uniform entry instead \
              of per fragment from each instance's slot"
+                .into(),
+        ),
+    });
+    let shelf = |replay_draws| {
+        let settings = RendererSettings {
+            replay_draws,
+            ..RendererSettings::default()
+        };
+        SceneRun::new(gpu, "shelf", scenes::mesh_shelf(SHELF), settings, o.size)
+    };
+    rows.push(Row {
+        feature: "replayed draws",
+        labels: [
+            format!("{SHELF} meshes, every draw recorded"),
+            format!("{SHELF} meshes, draws replayed from a bundle"),
+        ],
+        runs: vec![shelf(false)?, shelf(true)?],
+        zero: None,
+        note: Some(
+            "a still scene of one draw per mesh, whose passes draw the same commands every \
+             frame: the CPU's time (the mark; `a_cpu_ms` and `b_cpu_ms` in skip.csv) is what \
+             it saves"
                 .into(),
         ),
     });

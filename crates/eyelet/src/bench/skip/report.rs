@@ -53,6 +53,14 @@ fn explain(a: &FrameStats, b: &FrameStats) -> String {
         b.hidden_pixels as f64,
     );
     add("pipelines", a.pipelines.into(), b.pipelines.into());
+    // Replayed draws follow the draw calls; apart from them they explain a CPU ratio.
+    if a.draw_calls == b.draw_calls {
+        add(
+            "replayed draws",
+            a.replayed_draws.into(),
+            b.replayed_draws.into(),
+        );
+    }
     if parts.is_empty() {
         "the same counts".into()
     } else {
@@ -79,7 +87,7 @@ fn same_work(a: &FrameStats, b: &FrameStats) -> bool {
     )
 }
 
-const STAT_COLUMNS: [&str; 9] = [
+const STAT_COLUMNS: [&str; 10] = [
     "draw_calls",
     "instances",
     "culled",
@@ -87,6 +95,7 @@ const STAT_COLUMNS: [&str; 9] = [
     "light_list_entries",
     "bytes_uploaded",
     "hidden_pixels",
+    "replayed_draws",
     "cpu_ms",
     "gpu_ms",
 ];
@@ -101,6 +110,7 @@ fn stat_values(m: &Measured) -> Vec<String> {
         s.light_list_entries.to_string(),
         m.median_of(|s| s.bytes_uploaded as f64).to_string(),
         s.hidden_pixels.to_string(),
+        s.replayed_draws.to_string(),
         format!("{:.4}", m.cpu_ms()),
         format!("{:.4}", m.gpu_ms()),
     ]
@@ -226,6 +236,19 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                     100.0 * b.last().hidden_pixels as f64 / (2.0 * f64::from(o.size * o.size))
                 ),
                 pass: Some(r.ratio() < 1.0),
+            }),
+            "replayed draws" => marks.push(Mark {
+                claim: "draws that repeat last frame's are replayed for less CPU".into(),
+                target: "CPU B / A < 1".into(),
+                measured: format!(
+                    "{} ({} ms ÷ {} ms; {} of {} draws replayed)",
+                    num(ab::cpu_ratio(a, b)),
+                    num(b.cpu_ms()),
+                    num(a.cpu_ms()),
+                    b.last().replayed_draws,
+                    b.last().draw_calls
+                ),
+                pass: Some(ab::cpu_ratio(a, b) < 1.0),
             }),
             "culling" => marks.push(Mark {
                 claim: "objects outside both views cost less".into(),
