@@ -3,8 +3,10 @@
 //! the list is the one the same pass had last frame.
 //!
 //! A draw whose instances share one material binds group 0 again at its material entry's
-//! offset, where that differs from the bound one. A pipeline change may change the
-//! vertex-buffer slots, so the mesh's buffers are bound again after one.
+//! offset, where that differs from the bound one. A pipeline change may change which
+//! attribute a vertex-buffer slot holds, so the mesh's buffers are looked at again after
+//! one; a slot (or the index buffer) is bound only where its buffer changes, since a pass
+//! keeps them across draws and pipelines.
 
 use std::ops::Range;
 
@@ -65,6 +67,9 @@ impl DrawList {
         let mut bound_mesh = None;
         let mut bound_texture = None;
         let mut bound_maps = None;
+        // Positions, normals, up to three optional attributes, the placements.
+        let mut bound_buffers: [Option<wgpu::Buffer>; 6] = Default::default();
+        let mut bound_indices: Option<wgpu::Buffer> = None;
         for b in &input.plan.batches {
             let (Some(pipeline), Some(mesh)) = (input.pipelines.get(&b.key), scene.mesh(b.mesh))
             else {
@@ -122,13 +127,21 @@ impl DrawList {
                     .chain(used)
                     .chain([&scene.placements.buffer]);
                 for (slot, buffer) in (0..).zip(buffers) {
-                    self.commands.push(Command::VertexBuffer {
-                        slot,
-                        buffer: buffer.clone(),
-                    });
+                    // A slot keeps its buffer across draws and pipelines: bound once.
+                    let bound = &mut bound_buffers[slot as usize];
+                    if bound.as_ref() != Some(buffer) {
+                        *bound = Some(buffer.clone());
+                        self.commands.push(Command::VertexBuffer {
+                            slot,
+                            buffer: buffer.clone(),
+                        });
+                    }
                 }
-                self.commands
-                    .push(Command::IndexBuffer(mesh.indices.clone()));
+                if bound_indices.as_ref() != Some(&mesh.indices) {
+                    bound_indices = Some(mesh.indices.clone());
+                    self.commands
+                        .push(Command::IndexBuffer(mesh.indices.clone()));
+                }
                 bound_mesh = Some(b.mesh);
             }
             self.commands.push(Command::DrawIndexed {
