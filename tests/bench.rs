@@ -229,6 +229,21 @@ fn skip_and_scale_write_csv_markdown_and_png() {
     }
     let fit = parse_csv(&dir.join("scale_fit.csv"));
     assert!(column(&fit, "cost").any(|c| c == "CPU ms, static"));
+    assert!(column(&fit, "cost").any(|c| c == "CPU ms, static, frames in a row"));
+    // The static mode and the floor alone, frames in a row, beside their interleaved times.
+    let row = parse_csv(&dir.join("scale_in_a_row.csv"));
+    assert_eq!(row.len(), 1 + 2, "a header and the two sizes: {row:?}");
+    for c in [
+        "static_cpu_ms_in_a_row",
+        "floor_cpu_ms_in_a_row",
+        "static_cpu_ms_interleaved",
+        "floor_cpu_ms_interleaved",
+    ] {
+        for ms in column(&row, c) {
+            let ms: f64 = ms.parse().unwrap();
+            assert!(ms > 0.0 && ms.is_finite(), "{c}: {ms} ms in {row:?}");
+        }
+    }
     // The memory's speed at the start and the end, beside the absolute CPU marks.
     let memory = parse_csv(&dir.join("scale_memory.csv"));
     assert_eq!(

@@ -6,7 +6,8 @@ use super::super::report::{Mark, num};
 use super::{MODES, Size};
 
 /// The marks: the CPU, memory and engine ÷ floor targets at the sizes measured, and the
-/// growth exponents `k` (one per mode) with the floor's `floor_k`.
+/// growth exponents `k` (one per mode) with the floor's `floor_k`, and those of the static
+/// mode and the floor in frames in a row (`row_k`), which the static mark reads.
 /// `memory` (the start and the end of the run) is quoted beside the absolute CPU targets.
 /// On the noop backend (`draws_nothing`) the marks that need a GPU's work or memory are
 /// `n/a`: the CPU marks there are the engine's and wgpu-core's own share of the frame.
@@ -14,6 +15,7 @@ pub(super) fn marks(
     sizes: &[Size],
     k: &[f64],
     floor_k: f64,
+    row_k: [f64; 2],
     memory: &[MemorySpeed; 2],
     draws_nothing: bool,
 ) -> Vec<Mark> {
@@ -33,19 +35,26 @@ pub(super) fn marks(
         },
         None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),
     });
+    // Judged on the slower of the two measurements: frames in a row (as an app runs a still
+    // scene) and interleaved with the other modes.
     marks.push(match at(100_000) {
-        Some(s) => Mark {
-            claim: "100k static entities: CPU per frame after the first".into(),
-            target: "≤ 0.1 ms".into(),
-            measured: format!(
-                "{} ms (first frame {} ms; the bare-wgpu floor records and submits the same \
-                 frame in {} ms)",
-                num(s.m[0].cpu_ms()),
-                num(s.first_cpu_ms[0]),
-                num(s.floor.cpu_ms())
-            ),
-            pass: Some(s.m[0].cpu_ms() <= 0.1),
-        },
+        Some(s) => {
+            let (row, mixed) = (s.in_a_row[0].cpu_ms(), s.m[0].cpu_ms());
+            Mark {
+                claim: "100k static entities: CPU per frame after the first".into(),
+                target: "≤ 0.1 ms".into(),
+                measured: format!(
+                    "{} ms in a row, {} ms interleaved (first frame {} ms; the bare-wgpu floor \
+                     records the same frame in {} ms in a row, {} ms interleaved)",
+                    num(row),
+                    num(mixed),
+                    num(s.first_cpu_ms[0]),
+                    num(s.in_a_row[1].cpu_ms()),
+                    num(s.floor.cpu_ms())
+                ),
+                pass: Some(row.max(mixed) <= 0.1),
+            }
+        }
         None => not_measured(
             "100k static entities: CPU per frame after the first",
             "≤ 0.1 ms",
@@ -206,14 +215,17 @@ pub(super) fn marks(
                 pass: Some(k[i] <= 1.1),
             });
         }
+        // Frames in a row: interleaved, the other modes' traffic grows with N and slows even
+        // the floor, whose frame is the same work at every N.
         marks.push(Mark {
             claim: "static CPU cost does not grow with N".into(),
             target: "exponent ≤ 0.2".into(),
             measured: format!(
-                "{:.2} (the bare-wgpu floor's, the same work at every N: {floor_k:.2})",
-                k[0]
+                "{:.2} in a row (the bare-wgpu floor's, the same work at every N: {:.2}); \
+                 interleaved with the other modes {:.2} (the floor's {floor_k:.2})",
+                row_k[0], row_k[1], k[0]
             ),
-            pass: Some(k[0] <= 0.2),
+            pass: Some(row_k[0] <= 0.2),
         });
     }
     marks

@@ -12,8 +12,9 @@
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
-//! [`Floor`] draws the same cubes: `engine ÷ floor` per N. A log-log fit over N gives each
-//! cost's growth exponent. Before the first frame and after the last, the memory's speed
+//! [`Floor`] draws the same cubes: `engine ÷ floor` per N. After them the static mode and
+//! the floor run again, each alone for frames in a row, as an app runs one still scene: the
+//! static marks read those too. A log-log fit over N gives each cost's growth exponent. Before the first frame and after the last, the memory's speed
 //! ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
 
 mod idle;
@@ -68,6 +69,22 @@ pub(super) struct Size {
     /// Where the engine writes fragment depth (GL): the floor with the rasterized depth
     /// instead, what the backend's depth costs a bare program that accepts its precision.
     floor_rasterized: Option<Measured>,
+    /// The static mode and the floor again, each alone for frames in a row, as an app with
+    /// one still scene runs them: in the interleaved rounds six other scenes of `n`
+    /// entities ran between two of its frames, and their memory traffic, which grows with
+    /// `n`, emptied the caches its frame then refills ([`in_a_row`]).
+    in_a_row: [Measured; 2],
+}
+
+/// Frames of `v` one after another: what a scene that stands still costs where nothing
+/// else runs between its frames.
+fn in_a_row(
+    v: &mut dyn Variant,
+    n: usize,
+    o: &BenchOptions,
+    bar: &indicatif::ProgressBar,
+) -> R<Measured> {
+    Ok(ab::interleave(&mut [v], frames_for(n, o), bar)?.remove(0))
 }
 
 /// The bare-wgpu floor ([`Floor`]) drawing a scene's gathered cubes.
@@ -188,6 +205,10 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
     }
     let mut m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
     let floor_rasterized = rasterized.is_some().then(|| m.pop()).flatten();
+    let in_a_row = [
+        in_a_row(&mut runs[0], n, o, bar)?,
+        in_a_row(&mut floor, n, o, bar)?,
+    ];
     let floor = m.pop().expect("the floor was measured");
     Ok(Size {
         n,
@@ -198,6 +219,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         gpu_buffers,
         floor,
         floor_rasterized,
+        in_a_row,
     })
 }
 
@@ -240,7 +262,8 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
             } else {
                 1
             };
-            ((MODES.len() + floors) * (f.warm_up + f.measured)) as u64
+            // The modes and floors interleaved, then the static mode and the floor in a row.
+            ((MODES.len() + floors + 2) * (f.warm_up + f.measured)) as u64
         })
         .sum();
     // Before the progress bar: the memory's speed decides the absolute CPU times.

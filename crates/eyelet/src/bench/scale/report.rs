@@ -130,6 +130,18 @@ pub(super) fn report(
             .map(|s| (s.n as f64, s.floor.cpu_ms()))
             .collect(),
     );
+    // The static mode and the floor alone, frames in a row (`Size::in_a_row`): how a still
+    // scene's own cost grows, without six other scenes' memory traffic between its frames.
+    let in_a_row = |i: usize| -> Vec<(f64, f64)> {
+        sizes
+            .iter()
+            .map(|s| (s.n as f64, s.in_a_row[i].cpu_ms()))
+            .collect()
+    };
+    let row_k = [
+        add_fit("CPU ms, static, frames in a row", in_a_row(0)),
+        add_fit("CPU ms, the bare-wgpu floor, frames in a row", in_a_row(1)),
+    ];
     add_fit("GPU ms, static", series(0, &|_, m| m.gpu_ms()));
     add_fit("GPU ms, behind a wall", series(3, &|_, m| m.gpu_ms()));
     add_fit(
@@ -159,7 +171,23 @@ pub(super) fn report(
             .collect(),
     );
 
-    let marks = marks::marks(sizes, &k, floor_k, &memory, gpu.draws_nothing());
+    let marks = marks::marks(sizes, &k, floor_k, row_k, &memory, gpu.draws_nothing());
+    let mut row = Table::new(&[
+        "n",
+        "static_cpu_ms_in_a_row",
+        "floor_cpu_ms_in_a_row",
+        "static_cpu_ms_interleaved",
+        "floor_cpu_ms_interleaved",
+    ]);
+    for s in sizes {
+        row.push(vec![
+            s.n.to_string(),
+            format!("{:.4}", s.in_a_row[0].cpu_ms()),
+            format!("{:.4}", s.in_a_row[1].cpu_ms()),
+            format!("{:.4}", s.m[0].cpu_ms()),
+            format!("{:.4}", s.floor.cpu_ms()),
+        ]);
+    }
     let mut notes = Vec::new();
     if let Some(big) = sizes.iter().max_by_key(|s| s.n) {
         for m in &big.m {
@@ -239,12 +267,18 @@ pub(super) fn report(
         ),
     ];
     tables.push((
+        "The static frame alone, frames in a row, and interleaved with the other modes (CPU ms, medians)"
+            .into(),
+        row.clone(),
+    ));
+    tables.push((
         "Memory speed at the start and the end of the run (absolute CPU times follow it)".into(),
         speed.clone(),
     ));
     let mut csv = vec![
         ("scale".into(), table),
         ("scale_fit".into(), fit),
+        ("scale_in_a_row".into(), row),
         ("scale_memory".into(), speed),
     ];
     if let Some((n, rows)) = pauses {
