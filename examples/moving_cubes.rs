@@ -20,11 +20,14 @@
 //! target/release/examples/moving_cubes 10000 60 --render --light
 //! # still cubes and a head turning 0.2 rad each frame (every sort depth recomputed)
 //! target/release/examples/moving_cubes 10000 60 --render --turn
+//! # any of these with a second renderer that records every draw instead of replaying
+//! # the draws that repeat (`RendererSettings::replay_draws`), interleaved, and the ratio
+//! target/release/examples/moving_cubes 100000 60 --render --still --versus-recorded
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
-use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, interleave};
+use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, cpu_ratio, interleave};
 use eyelet::bench::floor::{Floor, Order};
 use eyelet::bench::scenes::{
     block_scene, churn, lantern_block_scene, move_all, move_lights, turn_head,
@@ -99,21 +102,67 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("{}, median ms: {}", m.name, times(&m));
         return Ok(());
     }
-    let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
-    let (mut run, what) = if flag("--still") {
-        (run, "still")
-    } else if flag("--churn") {
-        (run.with_step(churn), "churning")
-    } else if flag("--turn") {
-        (run.with_step(turn_head), "still, the head turning over the")
-    } else if flag("--light") {
-        (
-            run.with_step(move_lights),
-            "still, a lantern moving among the",
-        )
-    } else {
-        (run.with_step(move_all), "moving")
+    let versus = flag("--versus-recorded");
+    let recorded = RendererSettings {
+        replay_draws: false,
+        ..RendererSettings::default()
     };
+    // The same scene again for the renderer that records every draw.
+    let twin = versus.then(|| {
+        if flag("--light") {
+            lantern_block_scene(n)
+        } else {
+            block_scene(n, |_| false)
+        }
+    });
+    let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
+    let step = |run: SceneRun| {
+        if flag("--still") {
+            run
+        } else if flag("--churn") {
+            run.with_step(churn)
+        } else if flag("--turn") {
+            run.with_step(turn_head)
+        } else if flag("--light") {
+            run.with_step(move_lights)
+        } else {
+            run.with_step(move_all)
+        }
+    };
+    if let Some(twin) = twin {
+        let mut replayed = step(run);
+        let mut every = step(SceneRun::new(&gpu, "recorded", twin, recorded, size)?);
+        let m = interleave(
+            &mut [&mut every, &mut replayed],
+            counts,
+            &ProgressBar::hidden(),
+        )?;
+        println!(
+            "{n} cubes, median CPU ms over {} frames: every draw recorded {:.4} (encode {:.4}), \
+             replayed {:.4} (encode {:.4}; {} of {} draws), replayed ÷ recorded {:.3}",
+            m[0].samples.len(),
+            m[0].cpu_ms(),
+            m[0].cpu_parts()[6],
+            m[1].cpu_ms(),
+            m[1].cpu_parts()[6],
+            m[1].last().replayed_draws,
+            m[1].last().draw_calls,
+            cpu_ratio(&m[0], &m[1])
+        );
+        return Ok(());
+    }
+    let what = if flag("--still") {
+        "still"
+    } else if flag("--churn") {
+        "churning"
+    } else if flag("--turn") {
+        "still, the head turning over the"
+    } else if flag("--light") {
+        "still, a lantern moving among the"
+    } else {
+        "moving"
+    };
+    let mut run = step(run);
     let m = interleave(&mut [&mut run], counts, &ProgressBar::hidden())?.remove(0);
     let mut line = times(&m);
     for (name, ms) in CPU_PARTS.iter().zip(m.cpu_parts()) {
