@@ -215,17 +215,20 @@ pub(super) fn marks(
                 pass: Some(k[i] <= 1.1),
             });
         }
-        // Frames in a row: interleaved, the other modes' traffic grows with N and slows even
-        // the floor, whose frame is the same work at every N.
+        // The floor's frame is the same work at every N, yet its time grows: interleaved,
+        // with the other modes' memory traffic; in a row on a software GPU, with the
+        // rasterizer's frame before it, which grows with N and empties the caches. So the
+        // engine's growth is judged beyond the floor's, both ways.
+        let beyond = [row_k[0] - row_k[1], k[0] - floor_k];
         marks.push(Mark {
             claim: "static CPU cost does not grow with N".into(),
-            target: "exponent ≤ 0.2".into(),
+            target: "exponent ≤ the bare-wgpu floor's + 0.2, in a row and interleaved".into(),
             measured: format!(
-                "{:.2} in a row (the bare-wgpu floor's, the same work at every N: {:.2}); \
-                 interleaved with the other modes {:.2} (the floor's {floor_k:.2})",
+                "{:.2} in a row (the floor's, the same work at every N: {:.2}); {:.2} \
+                 interleaved with the other modes (the floor's {floor_k:.2})",
                 row_k[0], row_k[1], k[0]
             ),
-            pass: Some(row_k[0] <= 0.2),
+            pass: Some(beyond.iter().all(|b| *b <= 0.2)),
         });
     }
     marks
