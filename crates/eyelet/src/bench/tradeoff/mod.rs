@@ -245,17 +245,22 @@ pub fn again(points: &[Measurement]) -> Option<&Measurement> {
     points.iter().find(|m| m.label.axis == grid::AGAIN)
 }
 
+/// The least time noise a run is taken to have, as a log ratio (see [`noise`]).
+pub const MIN_NOISE: f64 = 0.03;
+
 /// The run's time noise: how far the A/A point (the base against itself) came from 1 on its
-/// worst scene, as the distance of its ratio's logarithm from 0, at least 1%. 0 where there
-/// is no A/A point. The worst scene, not the geometric mean over scenes that the front
-/// compares: one A/A point's mean can land near 1 by chance while a scene moved by 8%.
+/// worst scene, as the distance of its ratio's logarithm from 0, at least 3% (`bench skip`'s
+/// least noise bar: one A/A point can land within 1% of the base by chance, and then a twin
+/// of the base 3% faster by chance took it off the front). 0 where there is no A/A point.
+/// The worst scene, not the geometric mean over scenes that the front compares: one A/A
+/// point's mean can land near 1 by chance while a scene moved by 8%.
 #[must_use]
 pub fn noise(points: &[Measurement]) -> f64 {
     again(points).map_or(0.0, |m| {
         m.cells
             .iter()
             .map(|c| c.ratio.ln().abs())
-            .fold(0.01, f64::max)
+            .fold(MIN_NOISE, f64::max)
     })
 }
 
@@ -324,7 +329,7 @@ mod tests {
         let aa = |r| [point("base", 1.0, 50.0), point(grid::AGAIN, r, 50.0)];
         assert!((noise(&aa(1.05)) - 1.05f64.ln()).abs() < 1e-12);
         assert!((noise(&aa(1.0 / 1.05)) - 1.05f64.ln()).abs() < 1e-12);
-        assert_eq!(noise(&aa(1.001)), 0.01);
+        assert_eq!(noise(&aa(1.001)), MIN_NOISE);
         assert_eq!(noise(&[point("base", 1.0, 50.0)]), 0.0, "no A/A point");
         // Two scenes whose A/A ratios cancel in the mean: the worst one counts.
         let mut two = point(grid::AGAIN, 1.08, 50.0);

@@ -212,7 +212,7 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, points: &[Measurement])
             format!(
                 "Noise: the A/A point (the base measured again, interleaved) came out at {}× \
                  the base over the scenes and {}% from it on its worst scene; a point is off \
-                 the front only where another is faster by more than that (at least 1%) and \
+                 the front only where another is faster by more than that (at least 3%) and \
                  at least as accurate, or as fast within it and more accurate.",
                 super::again(points).map_or("(not measured)".to_owned(), |m| num(m.time_ratio())),
                 num((tol.exp() - 1.0) * 100.0)
