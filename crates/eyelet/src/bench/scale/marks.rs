@@ -7,7 +7,7 @@ use super::{MODES, Size};
 
 /// The marks: the CPU, memory and engine ÷ floor targets at the sizes measured, and the
 /// growth exponents `k` (one per mode) with the floor's `floor_k`, and those of the static
-/// mode and the floor in frames in a row (`row_k`), which the static mark reads.
+/// mode and the floor in frames in a row (`row_k`), which the static growth mark quotes.
 /// `memory` (the start and the end of the run) is quoted beside the absolute CPU targets.
 /// On the noop backend (`draws_nothing`) the marks that need a GPU's work or memory are
 /// `n/a`: the CPU marks there are the engine's and wgpu-core's own share of the frame.

@@ -13,9 +13,10 @@
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
 //! [`Floor`] draws the same cubes: `engine ÷ floor` per N. After them the static mode and
-//! the floor run again, each alone for frames in a row, as an app runs one still scene: the
-//! static marks read those too. A log-log fit over N gives each cost's growth exponent. Before the first frame and after the last, the memory's speed
-//! ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
+//! the floor run again, each alone for frames in a row, as an app runs one still scene
+//! (the 100k static mark reads the slower of the two ways). A log-log fit over N gives
+//! each cost's growth exponent. Before the first frame and after the last, the memory's
+//! speed ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
 
 mod idle;
 mod marks;
