@@ -244,7 +244,7 @@ impl Renderer {
         };
         let encode_start = Instant::now();
         let (encoder, encoded) = self.encode(targets, multiview);
-        let timer = self.frame_timer();
+        let timer = frame_timer(&self.timer, &self.settings);
         // wgpu records a pass as a list and encodes it here: part of encoding.
         let commands = encoder.finish();
         // The frame's CPU time ends here: on GL the submit runs the frame's GL calls, so
@@ -446,7 +446,7 @@ impl Renderer {
             });
         let c = self.settings.clear_color;
         let attachments = self.attachments.as_ref().expect("prepared before encoding");
-        let timer = self.timer.as_ref().filter(|_| self.settings.wait_for_gpu);
+        let timer = frame_timer(&self.timer, &self.settings);
         let encoded = encode::encode(
             &mut encoder,
             &encode::EncodeInput {
@@ -476,11 +476,6 @@ impl Renderer {
         (encoder, encoded)
     }
 
-    /// The GPU timer a frame uses: where the renderer waits for the GPU (its time is read).
-    fn frame_timer(&self) -> Option<&submit::GpuTimer> {
-        self.timer.as_ref().filter(|_| self.settings.wait_for_gpu)
-    }
-
     /// The number of pipelines built so far.
     #[must_use]
     pub fn pipeline_count(&self) -> usize {
@@ -493,4 +488,13 @@ impl Renderer {
     pub fn pipeline_keys(&self) -> &[PipelineKey] {
         &self.plan.keys
     }
+}
+
+/// The GPU timer a frame uses: where the renderer waits for the GPU (its time is read).
+/// Of the renderer's fields, so that encoding can hold it beside its mutable replay state.
+fn frame_timer<'a>(
+    timer: &'a Option<submit::GpuTimer>,
+    settings: &RendererSettings,
+) -> Option<&'a submit::GpuTimer> {
+    timer.as_ref().filter(|_| settings.wait_for_gpu)
 }
