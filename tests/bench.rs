@@ -71,6 +71,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         "many lights",
         "culling",
         "replayed draws",
+        "shared mesh buffers",
     ] {
         assert!(features.contains(&f), "{features:?}");
     }
@@ -110,6 +111,17 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         (replayed("a_replayed_draws"), replayed("b_replayed_draws")),
         (0, replayed("b_draw_calls")),
         "the replayed-draws row: A records every draw, B replays them all"
+    );
+    let shared = features
+        .iter()
+        .position(|&f| f == "shared mesh buffers")
+        .unwrap();
+    let binds = |c: &str| -> u64 { column(&rows, c).nth(shared).unwrap().parse().unwrap() };
+    assert!(
+        binds("b_buffer_binds") * 10 < binds("a_buffer_binds"),
+        "the shared-buffers row binds far fewer buffers: A {}, B {}",
+        binds("a_buffer_binds"),
+        binds("b_buffer_binds")
     );
 
     let scale = bench::run(&gpu, Suite::Scale, &tiny(), &dir).unwrap();

@@ -274,6 +274,7 @@ impl Renderer {
             pipelines: self.plan.keys.len() as u32,
             pipelines_created: self.pipelines.created,
             texture_binds: encoded.texture_binds,
+            buffer_binds: encoded.buffer_binds,
             replayed_draws: encoded.replayed,
             bytes_uploaded: uploaded.total(),
             asset_bytes: uploaded.assets,
@@ -382,7 +383,12 @@ impl Renderer {
             self.pipelines.prepare(&device, key);
         }
         for b in &self.plan.batches {
-            up.assets += self.scene.ensure_mesh(&device, assets.meshes, b.mesh);
+            up.assets += self.scene.ensure_mesh(
+                &self.ctx,
+                assets.meshes,
+                b.mesh,
+                self.settings.share_mesh_buffers,
+            );
             let m = b.maps;
             for t in [
                 b.texture.filter(|_| b.key.textured),

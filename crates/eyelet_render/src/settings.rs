@@ -63,6 +63,12 @@ pub struct RendererSettings {
     /// every draw again. The same commands, so the same image. `false`: every frame records
     /// every draw.
     pub replay_draws: bool,
+    /// Meshes with the same attributes share vertex and index buffers (in chunks that grow
+    /// with the scene), so a pass binds them once for many meshes and a draw names its
+    /// mesh by an index range. The same vertices, so the same image. `false`: each mesh
+    /// has buffers of its own, bound for each mesh drawn. Applies to meshes uploaded after
+    /// a change.
+    pub share_mesh_buffers: bool,
 }
 
 impl Default for RendererSettings {
@@ -78,6 +84,7 @@ impl Default for RendererSettings {
             share_materials: true,
             clip_hidden_area: true,
             replay_draws: true,
+            share_mesh_buffers: true,
         }
     }
 }

@@ -68,6 +68,10 @@ pub struct FrameStats {
     pub pipelines_created: u32,
     /// Texture binds over all passes (0 for a scene without textures).
     pub texture_binds: u32,
+    /// Vertex- and index-buffer binds over all passes: a few per pass where the meshes
+    /// share buffers ([`RendererSettings::share_mesh_buffers`](crate::RendererSettings::share_mesh_buffers)),
+    /// some for each mesh drawn where they do not.
+    pub buffer_binds: u32,
     /// Draw calls replayed from a render bundle: a pass whose draws were the same commands
     /// as its last frame's ([`RendererSettings::replay_draws`](crate::RendererSettings::replay_draws)).
     pub replayed_draws: u32,

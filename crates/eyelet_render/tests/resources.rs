@@ -20,9 +20,21 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
 #[test]
 fn spawn_despawn_cycles_give_back_their_gpu_memory() {
     let _serial = one_at_a_time();
+    // Meshes with buffers of their own allocate and free them each cycle; in shared
+    // buffers a cycle's cube takes a free range of the buffers already there.
+    for share_mesh_buffers in [false, true] {
+        spawn_despawn_cycles(share_mesh_buffers);
+    }
+}
+
+fn spawn_despawn_cycles(share_mesh_buffers: bool) {
     let mut s = test_scenes::shading(ShadingModel::Lambert);
     let ctx = ctx();
-    let mut r = Renderer::new(ctx, RendererSettings::default());
+    let settings = RendererSettings {
+        share_mesh_buffers,
+        ..RendererSettings::default()
+    };
+    let mut r = Renderer::new(ctx, settings);
     let eyes = EyeTextures::new(ctx, 16, 16, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
     r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
     let before = r.gpu_bytes();
@@ -49,14 +61,21 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
         r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
     }
     let after = r.gpu_bytes();
-    eprintln!("GPU bytes before {before:?}, peak {peak:?}, after {after:?}");
-    assert!(
-        peak.textures > before.textures && peak.buffers > before.buffers,
-        "the cycles allocated"
+    eprintln!(
+        "shared mesh buffers {share_mesh_buffers}: GPU bytes before {before:?}, peak {peak:?}, after {after:?}"
     );
+    assert!(peak.textures > before.textures, "the cycles allocated");
+    if share_mesh_buffers {
+        assert_eq!(
+            peak.buffers, before.buffers,
+            "a cube fits in the shared buffers already there"
+        );
+    } else {
+        assert!(peak.buffers > before.buffers, "the cycles allocated");
+    }
     assert_eq!(
         after, before,
-        "1,000 spawn/despawn cycles leaked GPU memory"
+        "1,000 spawn/despawn cycles leaked GPU memory (shared mesh buffers {share_mesh_buffers})"
     );
     // wgpu's own count, not the renderer's tally: what the driver still holds. (Its count
     // of textures is not used: wgpu-hal 30 decrements it once more than it increments it
@@ -69,7 +88,7 @@ fn spawn_despawn_cycles_give_back_their_gpu_memory() {
     );
     assert_eq!(
         wgpu_after, wgpu_before,
-        "wgpu's live (buffers, buffer bytes, texture bytes) differ after 1,000 cycles"
+        "wgpu's live (buffers, buffer bytes, texture bytes) differ after 1,000 cycles (shared mesh buffers {share_mesh_buffers})"
     );
 }
 

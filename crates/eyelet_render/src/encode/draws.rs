@@ -2,6 +2,9 @@
 //! [`replay`](super::replay) records into the pass, or replays from a render bundle where
 //! the list is the one the same pass had last frame.
 //!
+//! A mesh's vertices lie in its chunk's shared buffers (`upload::mesh_arena`), so
+//! meshes of one chunk bind no buffer between their draws: each draw names its index range.
+//!
 //! A draw whose instances share one material binds group 0 again at its material entry's
 //! offset, where that differs from the bound one. A pipeline change may change which
 //! attribute a vertex-buffer slot holds, so the mesh's buffers are looked at again after
@@ -47,6 +50,8 @@ pub(crate) struct DrawList {
     pub draw_calls: u32,
     /// Texture bind-group binds among them.
     pub texture_binds: u32,
+    /// Vertex- and index-buffer binds among them.
+    pub buffer_binds: u32,
 }
 
 impl DrawList {
@@ -56,6 +61,7 @@ impl DrawList {
         self.commands.clear();
         self.draw_calls = 0;
         self.texture_binds = 0;
+        self.buffer_binds = 0;
         let scene = input.scene;
         let frame_group = |entry: u32| Command::FrameGroup {
             group: scene.frame_group.clone(),
@@ -71,11 +77,13 @@ impl DrawList {
         let mut bound_buffers: [Option<wgpu::Buffer>; 6] = Default::default();
         let mut bound_indices: Option<wgpu::Buffer> = None;
         for b in &input.plan.batches {
-            let (Some(pipeline), Some(mesh)) = (input.pipelines.get(&b.key), scene.mesh(b.mesh))
+            let (Some(pipeline), Some((mesh, buffers))) =
+                (input.pipelines.get(&b.key), scene.mesh(b.mesh))
             else {
                 continue;
             };
-            if mesh.index_count == 0 || b.count == 0 {
+            let indices = mesh.indices();
+            if indices.is_empty() || b.count == 0 {
                 continue;
             }
             if bound_pipeline != Some(b.key) {
@@ -109,9 +117,9 @@ impl DrawList {
             }
             if bound_mesh != Some(b.mesh) {
                 let optional = [
-                    (b.key.uses_uvs(), &mesh.uvs),
-                    (b.key.vertex_colors, &mesh.colors),
-                    (b.key.normal_mapped, &mesh.tangents),
+                    (b.key.uses_uvs(), &buffers.uvs),
+                    (b.key.vertex_colors, &buffers.colors),
+                    (b.key.normal_mapped, &buffers.tangents),
                 ];
                 // A batch whose pipeline reads an attribute its mesh lacks is not drawn.
                 if optional.iter().any(|(used, buf)| *used && buf.is_none()) {
@@ -122,11 +130,11 @@ impl DrawList {
                     .filter_map(|(used, buf)| if used { buf.as_ref() } else { None });
                 // The placements in draw order come after the mesh's attributes (the
                 // pipeline's instance-rate buffer).
-                let buffers = [&mesh.positions, &mesh.normals]
+                let slots = [&buffers.positions, &buffers.normals]
                     .into_iter()
                     .chain(used)
                     .chain([&scene.placements.buffer]);
-                for (slot, buffer) in (0..).zip(buffers) {
+                for (slot, buffer) in (0..).zip(slots) {
                     // A slot keeps its buffer across draws and pipelines: bound once.
                     let bound = &mut bound_buffers[slot as usize];
                     if bound.as_ref() != Some(buffer) {
@@ -135,17 +143,19 @@ impl DrawList {
                             slot,
                             buffer: buffer.clone(),
                         });
+                        self.buffer_binds += 1;
                     }
                 }
-                if bound_indices.as_ref() != Some(&mesh.indices) {
-                    bound_indices = Some(mesh.indices.clone());
+                if bound_indices.as_ref() != Some(&buffers.indices) {
+                    bound_indices = Some(buffers.indices.clone());
                     self.commands
-                        .push(Command::IndexBuffer(mesh.indices.clone()));
+                        .push(Command::IndexBuffer(buffers.indices.clone()));
+                    self.buffer_binds += 1;
                 }
                 bound_mesh = Some(b.mesh);
             }
             self.commands.push(Command::DrawIndexed {
-                indices: 0..mesh.index_count,
+                indices,
                 instances: b.first..b.first + b.count,
             });
             self.draw_calls += 1;

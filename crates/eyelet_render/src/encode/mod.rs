@@ -51,6 +51,8 @@ pub(crate) struct Encoded {
     pub draw_calls: u32,
     /// Texture bind-group binds over all passes.
     pub texture_binds: u32,
+    /// Vertex- and index-buffer binds over all passes.
+    pub buffer_binds: u32,
     /// Render passes.
     pub passes: u32,
     /// Draw calls replayed from a bundle.
@@ -150,5 +152,6 @@ fn pass(
     let drawn = replay.draw(&mut rp, input, eye.unwrap_or(0), view_offset, input.replay);
     out.draw_calls += drawn.draw_calls;
     out.texture_binds += drawn.texture_binds;
+    out.buffer_binds += drawn.buffer_binds;
     out.replayed += drawn.replayed;
 }

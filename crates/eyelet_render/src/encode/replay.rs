@@ -39,6 +39,7 @@ struct Kept {
 pub(crate) struct Drawn {
     pub draw_calls: u32,
     pub texture_binds: u32,
+    pub buffer_binds: u32,
     /// Draw calls replayed from a bundle (0 where they were recorded).
     pub replayed: u32,
 }
@@ -60,9 +61,11 @@ impl Replay {
         let shape = (input.targets.format, input.samples, input.multiview);
         let kept = &mut self.passes[pass];
         let (draw_calls, texture_binds) = (self.scratch.draw_calls, self.scratch.texture_binds);
+        let buffer_binds = self.scratch.buffer_binds;
         let drawn = |replayed: bool| Drawn {
             draw_calls,
             texture_binds,
+            buffer_binds,
             replayed: if replayed { draw_calls } else { 0 },
         };
         let repeats = kept.shape == Some(shape) && kept.list.commands == self.scratch.commands;

@@ -1,37 +1,23 @@
 //! Meshes and textures on the GPU: uploaded when added or changed (their asset stamp is
 //! newer than the one uploaded), replaced in place, freed with their store entry.
 
-use eyelet_scene::{Assets, DrawMaps, Handle, Mesh, Texture, TextureEncoding};
-use wgpu::util::DeviceExt;
-
 use super::SceneBuffers;
+use super::mesh_arena::{MeshBuffers, Placed};
 use crate::GpuContext;
 use crate::pipeline::Layouts;
+use eyelet_scene::{Assets, DrawMaps, Handle, Mesh, Texture, TextureEncoding};
 
-/// A mesh's vertex and index buffers.
+/// Where a mesh's vertices and indices lie in the [`MeshArena`](super::mesh_arena::MeshArena).
 pub(crate) struct GpuMesh {
     pub(super) stamp: u64,
-    pub positions: wgpu::Buffer,
-    pub normals: wgpu::Buffer,
-    pub uvs: Option<wgpu::Buffer>,
-    pub colors: Option<wgpu::Buffer>,
-    pub tangents: Option<wgpu::Buffer>,
-    pub indices: wgpu::Buffer,
-    pub index_count: u32,
-    pub(super) bytes: u64,
+    /// `None` for a mesh with nothing to draw.
+    pub placed: Option<Placed>,
 }
 
 impl GpuMesh {
-    fn buffers(&self) -> impl Iterator<Item = &wgpu::Buffer> {
-        [&self.positions, &self.normals, &self.indices]
-            .into_iter()
-            .chain(self.uvs.as_ref())
-            .chain(self.colors.as_ref())
-            .chain(self.tangents.as_ref())
-    }
-
-    pub(super) fn destroy(&self) {
-        self.buffers().for_each(wgpu::Buffer::destroy);
+    /// The range of the chunk's index buffer its triangles are drawn from.
+    pub fn indices(&self) -> std::ops::Range<u32> {
+        self.placed.as_ref().map_or(0..0, |p| p.indices.clone())
     }
 }
 
@@ -51,11 +37,15 @@ pub(crate) struct GpuTexture {
 
 impl SceneBuffers {
     /// Uploads `handle`'s mesh unless the GPU copy is current; returns the bytes written.
+    /// `shared`: into shared buffers ([`RendererSettings::share_mesh_buffers`]).
+    ///
+    /// [`RendererSettings::share_mesh_buffers`]: crate::RendererSettings::share_mesh_buffers
     pub fn ensure_mesh(
         &mut self,
-        device: &wgpu::Device,
+        ctx: &GpuContext,
         meshes: &Assets<Mesh>,
         handle: Handle<Mesh>,
+        shared: bool,
     ) -> u64 {
         let (Some(mesh), Some(stamp)) = (meshes.get(handle), meshes.stamp_of(handle)) else {
             return 0;
@@ -63,63 +53,29 @@ impl SceneBuffers {
         if self.meshes.get(&handle).is_some_and(|m| m.stamp == stamp) {
             return 0;
         }
-        if let Some(old) = self.meshes.remove(&handle) {
-            self.tally.buffers -= old.bytes;
-            old.destroy();
+        // The old copy's room is given back first: a mesh edited in place may take it again.
+        if let Some(old) = self.meshes.remove(&handle)
+            && let Some(placed) = &old.placed
+        {
+            self.arena.remove(placed, &mut self.tally);
         }
-        let make = |label: &str, bytes: &[u8], usage: wgpu::BufferUsages| {
-            // wgpu refuses empty buffers for binding; give an empty mesh 4 bytes.
-            let bytes = if bytes.is_empty() {
-                &[0u8; 4][..]
-            } else {
-                bytes
-            };
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage: usage | wgpu::BufferUsages::COPY_DST,
-            })
-        };
-        let v = wgpu::BufferUsages::VERTEX;
-        let positions = make("mesh positions", bytemuck::cast_slice(mesh.positions()), v);
-        let normals = make("mesh normals", bytemuck::cast_slice(mesh.normals()), v);
-        let uvs = mesh
-            .uvs()
-            .map(|u| make("mesh uvs", bytemuck::cast_slice(u), v));
-        let colors = mesh
-            .colors()
-            .map(|c| make("mesh colours", bytemuck::cast_slice(c), v));
-        let tangents = mesh
-            .tangents()
-            .map(|t| make("mesh tangents", bytemuck::cast_slice(t), v));
-        let indices = make(
-            "mesh indices",
-            bytemuck::cast_slice(mesh.indices()),
-            wgpu::BufferUsages::INDEX,
-        );
-        let bytes = [&positions, &normals, &indices]
-            .into_iter()
-            .chain(uvs.as_ref())
-            .chain(colors.as_ref())
-            .chain(tangents.as_ref())
-            .map(wgpu::Buffer::size)
-            .sum();
-        self.tally.buffers += bytes;
-        self.meshes.insert(
-            handle,
-            GpuMesh {
-                stamp,
-                positions,
-                normals,
-                uvs,
-                colors,
-                tangents,
-                indices,
-                index_count: mesh.indices().len() as u32,
-                bytes,
-            },
-        );
-        bytes
+        let placed = self.arena.insert(ctx, mesh, shared, &mut self.tally);
+        let bytes = [
+            std::mem::size_of_val(mesh.positions()),
+            std::mem::size_of_val(mesh.normals()),
+            std::mem::size_of_val(mesh.indices()),
+            mesh.uvs().map_or(0, std::mem::size_of_val),
+            mesh.colors().map_or(0, std::mem::size_of_val),
+            mesh.tangents().map_or(0, std::mem::size_of_val),
+        ]
+        .into_iter()
+        .sum::<usize>() as u64;
+        self.meshes.insert(handle, GpuMesh { stamp, placed });
+        if self.meshes[&handle].placed.is_some() {
+            bytes
+        } else {
+            0
+        }
     }
 
     /// Uploads `handle`'s texture unless the GPU copy is current; returns the bytes written.
@@ -305,9 +261,12 @@ impl SceneBuffers {
         self.map_groups.get(maps).map(|(_, g)| g)
     }
 
-    /// The GPU copy of a mesh.
-    pub fn mesh(&self, h: Handle<Mesh>) -> Option<&GpuMesh> {
-        self.meshes.get(&h)
+    /// Where a mesh lies, and the buffers of its chunk (`None` for one not uploaded or
+    /// with nothing to draw).
+    pub fn mesh(&self, h: Handle<Mesh>) -> Option<(&GpuMesh, &MeshBuffers)> {
+        let mesh = self.meshes.get(&h)?;
+        let buffers = self.arena.buffers(mesh.placed.as_ref()?.chunk)?;
+        Some((mesh, buffers))
     }
 
     /// The GPU copy of a texture.

@@ -16,7 +16,8 @@
 //! freeing gives back what was allocated.
 
 //!
-//! [`assets`] holds the meshes and textures, [`instances`] the per-slot material numbers and
+//! [`assets`] holds the meshes and textures (the meshes' vertices in the shared buffers of
+//! [`mesh_arena`]), [`instances`] the per-slot material numbers and
 //! light lists, [`placements`] the placements in draw order, [`draw_materials`] the
 //! shared-material draws' numbers; this module the buffers they share (views, lights, the
 //! frame bind group).
@@ -24,6 +25,7 @@
 mod assets;
 mod draw_materials;
 mod instances;
+mod mesh_arena;
 mod placements;
 
 use std::collections::HashMap;
@@ -37,7 +39,7 @@ use crate::hidden_clip::PLANES;
 use crate::lights::{FRAME_LIGHTS_SIZE, LIGHTS_MIN_SIZE};
 use crate::pipeline::Layouts;
 
-pub(crate) use assets::{GpuMesh, GpuTexture};
+pub(crate) use assets::GpuTexture;
 pub use draw_materials::DRAW_MATERIAL_SIZE;
 pub use instances::INSTANCE_SIZE;
 pub(crate) use instances::InstanceBytes;
@@ -136,7 +138,9 @@ impl GrowBuffer {
 
 /// The scene as the GPU holds it.
 pub(crate) struct SceneBuffers {
-    meshes: HashMap<Handle<Mesh>, GpuMesh>,
+    meshes: HashMap<Handle<Mesh>, assets::GpuMesh>,
+    /// The meshes' vertices and indices, in shared buffers.
+    arena: mesh_arena::MeshArena,
     textures: HashMap<Handle<Texture>, GpuTexture>,
     /// Counts texture uploads and removals: a material-map bind group built at an older
     /// count may name a replaced texture.
@@ -292,6 +296,7 @@ impl SceneBuffers {
         );
         Self {
             meshes: HashMap::new(),
+            arena: mesh_arena::MeshArena::default(),
             textures: HashMap::new(),
             texture_generation: 0,
             map_groups: HashMap::new(),
@@ -360,10 +365,11 @@ impl SceneBuffers {
             }
         }
         let textures_before = self.textures.len();
-        let tally = &mut self.tally;
+        let (tally, arena) = (&mut self.tally, &mut self.arena);
         free(assets.meshes, &mut self.mesh_stamp, &mut self.meshes, |m| {
-            tally.buffers -= m.bytes;
-            m.destroy();
+            if let Some(placed) = &m.placed {
+                arena.remove(placed, tally);
+            }
         });
         free(
             assets.textures,

@@ -345,6 +345,28 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
                 .into(),
         ),
     });
+    let own_buffers = |share_mesh_buffers| {
+        let settings = RendererSettings {
+            share_mesh_buffers,
+            ..RendererSettings::default()
+        };
+        SceneRun::new(gpu, "shelf", scenes::mesh_shelf(SHELF), settings, o.size)
+    };
+    rows.push(Row {
+        feature: "shared mesh buffers",
+        labels: [
+            format!("{SHELF} meshes, buffers of their own"),
+            format!("{SHELF} meshes in shared buffers"),
+        ],
+        runs: vec![own_buffers(false)?, own_buffers(true)?],
+        zero: None,
+        note: Some(
+            "the replayed-draws row's shelf, its draws replayed in both: each mesh's vertex \
+             and index buffers bound for its draw, against the buffers all its meshes share \
+             bound once a pass (`buffer_binds` in skip.csv); the CPU's time is the mark"
+                .into(),
+        ),
+    });
     Ok(rows)
 }
 

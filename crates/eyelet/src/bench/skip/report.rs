@@ -36,6 +36,7 @@ fn explain(a: &FrameStats, b: &FrameStats) -> String {
         a.texture_binds.into(),
         b.texture_binds.into(),
     );
+    add("buffer binds", a.buffer_binds.into(), b.buffer_binds.into());
     add(
         "light-list entries",
         a.light_list_entries.into(),
@@ -87,11 +88,12 @@ fn same_work(a: &FrameStats, b: &FrameStats) -> bool {
     )
 }
 
-const STAT_COLUMNS: [&str; 10] = [
+const STAT_COLUMNS: [&str; 11] = [
     "draw_calls",
     "instances",
     "culled",
     "texture_binds",
+    "buffer_binds",
     "light_list_entries",
     "bytes_uploaded",
     "hidden_pixels",
@@ -107,6 +109,7 @@ fn stat_values(m: &Measured) -> Vec<String> {
         s.instances.to_string(),
         s.culled.to_string(),
         s.texture_binds.to_string(),
+        s.buffer_binds.to_string(),
         s.light_list_entries.to_string(),
         m.median_of(|s| s.bytes_uploaded as f64).to_string(),
         s.hidden_pixels.to_string(),
@@ -247,6 +250,19 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                     num(a.cpu_ms()),
                     b.last().replayed_draws,
                     b.last().draw_calls
+                ),
+                pass: Some(ab::cpu_ratio(a, b) < 1.0),
+            }),
+            "shared mesh buffers" => marks.push(Mark {
+                claim: "meshes in shared buffers take less CPU".into(),
+                target: "CPU B / A < 1".into(),
+                measured: format!(
+                    "{} ({} ms ÷ {} ms; {} buffer binds against {})",
+                    num(ab::cpu_ratio(a, b)),
+                    num(b.cpu_ms()),
+                    num(a.cpu_ms()),
+                    b.last().buffer_binds,
+                    a.last().buffer_binds
                 ),
                 pass: Some(ab::cpu_ratio(a, b) < 1.0),
             }),

@@ -1,0 +1,421 @@
+//! Meshes in shared buffers: the vertices of many meshes with the same attributes lie in one
+//! set of vertex buffers, and their indices in one index buffer, so a pass binds the buffers
+//! once for all of them and each draw names its mesh by its index range alone.
+//!
+//! The buffers come in *chunks*. A mesh goes into the first chunk with its attributes that
+//! has room for its vertices and indices (first fit); where none has, a new chunk is made,
+//! as large as the chunks of those attributes together (so a growing scene makes few of
+//! them) and at least [`MIN_VERTICES`] / [`MIN_INDICES`]. A chunk is never grown or moved,
+//! so nothing is copied on the GPU and a placed mesh keeps its place; a removed mesh's
+//! ranges are free for the next, and a chunk whose last mesh went is freed whole. Indices
+//! are stored rebased to the chunk (each plus the mesh's first vertex), so a draw needs no
+//! base vertex, which not every GL device has.
+//!
+//! With sharing off ([`RendererSettings::share_mesh_buffers`]), every mesh gets a chunk of
+//! its own, of exactly its size.
+//!
+//! [`RendererSettings::share_mesh_buffers`]: crate::RendererSettings::share_mesh_buffers
+
+use std::ops::Range;
+
+use eyelet_scene::Mesh;
+
+use super::GpuBytes;
+use crate::GpuContext;
+
+/// The fewest vertices a shared chunk holds: a small scene's chunk of every attribute
+/// takes 24–80 KiB with its indices.
+pub(crate) const MIN_VERTICES: u32 = 1024;
+/// The fewest indices a shared chunk holds.
+pub(crate) const MIN_INDICES: u32 = 3 * 1024;
+
+/// Which optional attributes a mesh has: meshes share a chunk only where these agree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Attributes {
+    uvs: bool,
+    colors: bool,
+    tangents: bool,
+}
+
+impl Attributes {
+    fn of(mesh: &Mesh) -> Self {
+        Self {
+            uvs: mesh.uvs().is_some(),
+            colors: mesh.colors().is_some(),
+            tangents: mesh.tangents().is_some(),
+        }
+    }
+
+    /// Bytes per vertex over every attribute the chunk holds.
+    fn vertex_bytes(self) -> u64 {
+        let optional = [(self.uvs, 8), (self.colors, 16), (self.tangents, 16)];
+        24 + optional
+            .iter()
+            .filter(|(has, _)| *has)
+            .map(|(_, b)| b)
+            .sum::<u64>()
+    }
+}
+
+/// The free elements of one buffer: sorted, disjoint ranges, none touching another.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct FreeRanges {
+    free: Vec<Range<u32>>,
+}
+
+impl FreeRanges {
+    /// All of `0..capacity` free.
+    pub fn new(capacity: u32) -> Self {
+        Self {
+            free: (capacity > 0).then_some(0..capacity).into_iter().collect(),
+        }
+    }
+
+    /// Whether `n` consecutive elements are free somewhere.
+    pub fn fits(&self, n: u32) -> bool {
+        self.free.iter().any(|r| r.len() >= n as usize)
+    }
+
+    /// Takes the first free run of `n` elements (first fit); `None` where none is that long.
+    pub fn take(&mut self, n: u32) -> Option<Range<u32>> {
+        let i = self.free.iter().position(|r| r.len() >= n as usize)?;
+        let start = self.free[i].start;
+        self.free[i].start += n;
+        if self.free[i].is_empty() {
+            self.free.remove(i);
+        }
+        Some(start..start + n)
+    }
+
+    /// Gives `r` back, joined to the free runs it touches.
+    pub fn give(&mut self, r: Range<u32>) {
+        if r.is_empty() {
+            return;
+        }
+        let i = self.free.partition_point(|f| f.start < r.start);
+        let joins_before = i > 0 && self.free[i - 1].end == r.start;
+        let joins_after = i < self.free.len() && self.free[i].start == r.end;
+        match (joins_before, joins_after) {
+            (true, true) => {
+                self.free[i - 1].end = self.free[i].end;
+                self.free.remove(i);
+            }
+            (true, false) => self.free[i - 1].end = r.end,
+            (false, true) => self.free[i].start = r.start,
+            (false, false) => self.free.insert(i, r),
+        }
+    }
+}
+
+/// One chunk's buffers, as a pass binds them.
+pub(crate) struct MeshBuffers {
+    pub positions: wgpu::Buffer,
+    pub normals: wgpu::Buffer,
+    pub uvs: Option<wgpu::Buffer>,
+    pub colors: Option<wgpu::Buffer>,
+    pub tangents: Option<wgpu::Buffer>,
+    pub indices: wgpu::Buffer,
+}
+
+impl MeshBuffers {
+    fn all(&self) -> impl Iterator<Item = &wgpu::Buffer> {
+        [&self.positions, &self.normals, &self.indices]
+            .into_iter()
+            .chain(self.uvs.as_ref())
+            .chain(self.colors.as_ref())
+            .chain(self.tangents.as_ref())
+    }
+}
+
+struct Chunk {
+    attributes: Attributes,
+    buffers: MeshBuffers,
+    vertex_capacity: u32,
+    index_capacity: u32,
+    vertices: FreeRanges,
+    indices: FreeRanges,
+    /// Meshes placed in it.
+    meshes: u32,
+    bytes: u64,
+}
+
+/// Where a mesh lies: its chunk, and its vertices and indices there.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Placed {
+    pub chunk: usize,
+    pub vertices: Range<u32>,
+    pub indices: Range<u32>,
+}
+
+/// Every mesh's vertices and indices, in chunks of shared buffers.
+#[derive(Default)]
+pub(crate) struct MeshArena {
+    /// By number; a freed chunk leaves `None` (its number is taken by the next one).
+    chunks: Vec<Option<Chunk>>,
+}
+
+impl MeshArena {
+    /// Places `mesh` and writes its vertices and indices; `None` for a mesh with nothing to
+    /// draw (no vertices or no indices), which takes no room. `shared`: in the first chunk
+    /// with room, else in a chunk of its own.
+    pub fn insert(
+        &mut self,
+        ctx: &GpuContext,
+        mesh: &Mesh,
+        shared: bool,
+        tally: &mut GpuBytes,
+    ) -> Option<Placed> {
+        let (n_vertices, n_indices) = (mesh.positions().len() as u32, mesh.indices().len() as u32);
+        if n_vertices == 0 || n_indices == 0 {
+            return None;
+        }
+        let attributes = Attributes::of(mesh);
+        let found = shared
+            .then(|| {
+                self.chunks.iter().position(|c| {
+                    c.as_ref().is_some_and(|c| {
+                        c.attributes == attributes
+                            && c.vertices.fits(n_vertices)
+                            && c.indices.fits(n_indices)
+                    })
+                })
+            })
+            .flatten();
+        let chunk = match found {
+            Some(i) => i,
+            None => {
+                let (vertices, indices) = if shared {
+                    self.shared_size(ctx, attributes, n_vertices, n_indices)
+                } else {
+                    (n_vertices, n_indices)
+                };
+                let c = new_chunk(&ctx.device, attributes, vertices, indices);
+                tally.buffers += c.bytes;
+                match self.chunks.iter().position(Option::is_none) {
+                    Some(i) => {
+                        self.chunks[i] = Some(c);
+                        i
+                    }
+                    None => {
+                        self.chunks.push(Some(c));
+                        self.chunks.len() - 1
+                    }
+                }
+            }
+        };
+        let c = self.chunks[chunk].as_mut().expect("a live chunk");
+        let vertices = c.vertices.take(n_vertices).expect("checked to fit");
+        let indices = c.indices.take(n_indices).expect("checked to fit");
+        c.meshes += 1;
+        write(ctx, &c.buffers, mesh, vertices.start, indices.start);
+        Some(Placed {
+            chunk,
+            vertices,
+            indices,
+        })
+    }
+
+    /// The size of a new shared chunk for a mesh of `n_vertices` and `n_indices`: those of
+    /// the live chunks with the same attributes together, at least the minimum and the
+    /// mesh's, at most what the device's largest buffer holds (where the mesh fits in that).
+    fn shared_size(
+        &self,
+        ctx: &GpuContext,
+        attributes: Attributes,
+        n_vertices: u32,
+        n_indices: u32,
+    ) -> (u32, u32) {
+        let (mut vertices, mut indices) = (0u32, 0u32);
+        for c in self.chunks.iter().flatten() {
+            if c.attributes == attributes {
+                vertices = vertices.saturating_add(c.vertex_capacity);
+                indices = indices.saturating_add(c.index_capacity);
+            }
+        }
+        // The widest attribute is 16 bytes; indices are 4.
+        let max = ctx.device.limits().max_buffer_size;
+        let most_vertices = u32::try_from(max / 16).unwrap_or(u32::MAX);
+        let most_indices = u32::try_from(max / 4).unwrap_or(u32::MAX);
+        (
+            vertices
+                .max(MIN_VERTICES)
+                .min(most_vertices)
+                .max(n_vertices),
+            indices.max(MIN_INDICES).min(most_indices).max(n_indices),
+        )
+    }
+
+    /// Frees `placed`'s ranges, and its chunk where it was the last mesh there.
+    pub fn remove(&mut self, placed: &Placed, tally: &mut GpuBytes) {
+        let Some(slot) = self.chunks.get_mut(placed.chunk) else {
+            return;
+        };
+        let Some(c) = slot.as_mut() else {
+            return;
+        };
+        c.vertices.give(placed.vertices.clone());
+        c.indices.give(placed.indices.clone());
+        c.meshes -= 1;
+        if c.meshes == 0 {
+            tally.buffers -= c.bytes;
+            c.buffers.all().for_each(wgpu::Buffer::destroy);
+            *slot = None;
+        }
+    }
+
+    /// The buffers of chunk `chunk`.
+    pub fn buffers(&self, chunk: usize) -> Option<&MeshBuffers> {
+        self.chunks.get(chunk)?.as_ref().map(|c| &c.buffers)
+    }
+}
+
+fn new_chunk(device: &wgpu::Device, attributes: Attributes, vertices: u32, indices: u32) -> Chunk {
+    let make = |label: &str, bytes: u64, usage: wgpu::BufferUsages| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    };
+    let (v, n) = (wgpu::BufferUsages::VERTEX, vertices as u64);
+    let optional = |has: bool, label: &str, size: u64| has.then(|| make(label, n * size, v));
+    let buffers = MeshBuffers {
+        positions: make("mesh positions", n * 12, v),
+        normals: make("mesh normals", n * 12, v),
+        uvs: optional(attributes.uvs, "mesh uvs", 8),
+        colors: optional(attributes.colors, "mesh colours", 16),
+        tangents: optional(attributes.tangents, "mesh tangents", 16),
+        indices: make(
+            "mesh indices",
+            indices as u64 * 4,
+            wgpu::BufferUsages::INDEX,
+        ),
+    };
+    debug_assert_eq!(
+        buffers.all().map(wgpu::Buffer::size).sum::<u64>(),
+        n * attributes.vertex_bytes() + indices as u64 * 4
+    );
+    Chunk {
+        attributes,
+        bytes: buffers.all().map(wgpu::Buffer::size).sum(),
+        buffers,
+        vertex_capacity: vertices,
+        index_capacity: indices,
+        vertices: FreeRanges::new(vertices),
+        indices: FreeRanges::new(indices),
+        meshes: 0,
+    }
+}
+
+/// Writes `mesh` into `buffers` from vertex `first_vertex` and index `first_index`, its
+/// indices rebased to the chunk.
+fn write(
+    ctx: &GpuContext,
+    buffers: &MeshBuffers,
+    mesh: &Mesh,
+    first_vertex: u32,
+    first_index: u32,
+) {
+    let queue = &ctx.queue;
+    let at = |size: u64| first_vertex as u64 * size;
+    queue.write_buffer(
+        &buffers.positions,
+        at(12),
+        bytemuck::cast_slice(mesh.positions()),
+    );
+    queue.write_buffer(
+        &buffers.normals,
+        at(12),
+        bytemuck::cast_slice(mesh.normals()),
+    );
+    let optional = [
+        (
+            &buffers.uvs,
+            mesh.uvs().map(bytemuck::cast_slice::<_, u8>),
+            8,
+        ),
+        (&buffers.colors, mesh.colors().map(bytemuck::cast_slice), 16),
+        (
+            &buffers.tangents,
+            mesh.tangents().map(bytemuck::cast_slice),
+            16,
+        ),
+    ];
+    for (buffer, data, size) in optional {
+        if let (Some(buffer), Some(data)) = (buffer, data) {
+            queue.write_buffer(buffer, at(size), data);
+        }
+    }
+    let offset = first_index as u64 * 4;
+    if first_vertex == 0 {
+        queue.write_buffer(
+            &buffers.indices,
+            offset,
+            bytemuck::cast_slice(mesh.indices()),
+        );
+    } else {
+        let rebased: Vec<u32> = mesh.indices().iter().map(|i| i + first_vertex).collect();
+        queue.write_buffer(&buffers.indices, offset, bytemuck::cast_slice(&rebased));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::FreeRanges;
+
+    /// The free runs as (start, end).
+    fn runs(f: &FreeRanges) -> Vec<(u32, u32)> {
+        f.free.iter().map(|r| (r.start, r.end)).collect()
+    }
+
+    #[test]
+    fn free_ranges_take_the_first_run_long_enough() {
+        let mut f = FreeRanges::new(10);
+        assert_eq!(f.take(4), Some(0..4));
+        assert_eq!(f.take(4), Some(4..8));
+        assert_eq!(f.take(3), None, "2 left");
+        assert!(f.fits(2) && !f.fits(3));
+        assert_eq!(f.take(2), Some(8..10));
+        assert_eq!(f, FreeRanges::new(0), "all taken");
+        assert_eq!(f.take(1), None);
+        // Nothing asked: nothing taken, from wherever.
+        assert_eq!(FreeRanges::new(3).take(0), Some(0..0));
+    }
+
+    #[test]
+    fn free_ranges_given_back_join_their_neighbours() {
+        let mut f = FreeRanges::new(12);
+        let (a, b, c, d) = (
+            f.take(3).unwrap(),
+            f.take(3).unwrap(),
+            f.take(3).unwrap(),
+            f.take(3).unwrap(),
+        );
+        f.give(b.clone());
+        assert_eq!(runs(&f), [(3, 6)]);
+        // A run too long for the hole goes nowhere; one that fits takes it.
+        assert_eq!(f.take(4), None);
+        f.give(d);
+        assert_eq!(runs(&f), [(3, 6), (9, 12)], "not touching: kept apart");
+        f.give(c);
+        assert_eq!(runs(&f), [(3, 12)], "joined on both sides");
+        f.give(a);
+        assert_eq!(f, FreeRanges::new(12), "all given back: one run");
+        f.give(5..5);
+        assert_eq!(f, FreeRanges::new(12), "an empty range changes nothing");
+        // Joined before only, and after only.
+        let mut g = FreeRanges::new(9);
+        let (x, y, _z) = (g.take(3).unwrap(), g.take(3).unwrap(), g.take(3).unwrap());
+        g.give(x);
+        g.give(y);
+        assert_eq!(runs(&g), [(0, 6)], "joined to the run before");
+        let mut h = FreeRanges::new(9);
+        let (_x, y, z) = (h.take(3).unwrap(), h.take(3).unwrap(), h.take(3).unwrap());
+        h.give(z);
+        h.give(y);
+        assert_eq!(runs(&h), [(3, 9)], "joined to the run after");
+        // The hole is taken first: first fit.
+        assert_eq!(h.take(2), Some(3..5));
+    }
+}

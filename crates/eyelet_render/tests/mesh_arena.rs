@@ -1,0 +1,225 @@
+//! Meshes in shared buffers (`RendererSettings::share_mesh_buffers`): many meshes bind their
+//! buffers once a pass, and every frame draws what a renderer giving each mesh buffers of
+//! its own draws, through removals that leave holes, meshes that take them, meshes edited
+//! in place, a scene outgrowing its first buffers and a forgotten upload.
+
+mod common;
+
+use bevy_ecs::prelude::*;
+use common::*;
+use eyelet_render::{EyeTextures, FrameStats, Renderer, RendererSettings};
+use eyelet_scene::*;
+use eyelet_testkit::scenes::{TestScene, pattern_texture};
+use glam::{DVec3, Vec3, Vec4};
+
+/// Two renderers kept across frames, alike but for `share_mesh_buffers`.
+struct Pair {
+    shared: Renderer,
+    own: Renderer,
+    eyes: [EyeTextures; 2],
+}
+
+impl Pair {
+    fn new(settings: RendererSettings) -> Self {
+        let renderer = |share_mesh_buffers| {
+            Renderer::new(
+                ctx(),
+                RendererSettings {
+                    share_mesh_buffers,
+                    ..settings
+                },
+            )
+        };
+        let eyes = || {
+            EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+                .expect("eye textures")
+        };
+        Self {
+            shared: renderer(true),
+            own: renderer(false),
+            eyes: [eyes(), eyes()],
+        }
+    }
+
+    /// Runs the scene's systems once, renders the frame with both renderers, and fails
+    /// unless their images are the same; returns both renderers' stats (shared, own).
+    fn step(&mut self, s: &mut TestScene, step: &str) -> (FrameStats, FrameStats) {
+        s.update();
+        let render = |r: &mut Renderer, eyes: &EyeTextures| {
+            r.render(s.frame(), &s.assets(), eyes.targets())
+                .unwrap_or_else(|e| panic!("{step}: {e}"))
+                .clone()
+        };
+        let shared = render(&mut self.shared, &self.eyes[0]);
+        let own = render(&mut self.own, &self.eyes[1]);
+        eprintln!(
+            "{step}: {} draws; buffer binds {} shared, {} own",
+            shared.draw_calls, shared.buffer_binds, own.buffer_binds
+        );
+        assert_eq!(
+            shared.draw_calls, own.draw_calls,
+            "{step}: both renderers make the same draws"
+        );
+        let read = |e: &EyeTextures| eyelet_render::read_eyes(ctx(), &e.texture).expect("readback");
+        assert_same_images(step, &read(&self.eyes[0]), &read(&self.eyes[1]));
+        (shared, own)
+    }
+
+    fn shared_images(&self) -> [eyelet_render::EyeImage; 2] {
+        eyelet_render::read_eyes(ctx(), &self.eyes[0].texture).expect("readback")
+    }
+}
+
+/// A shelf of `n` cubes of different sizes (a mesh each, one material), a textured quad
+/// (uvs), a vertex-coloured cube and a normal-mapped sphere (tangents): four sets of
+/// attributes, so four kinds of shared buffers.
+fn scene(n: usize) -> (TestScene, Vec<(Entity, Handle<Mesh>)>) {
+    let mut s = TestScene::new("shared mesh buffers");
+    let red = s.material(blinn(Vec3::new(0.9, 0.3, 0.2)));
+    let cubes = (0..n)
+        .map(|i| {
+            let mesh = s.mesh(Mesh::cube(0.12 + 0.01 * (i % 9) as f32));
+            let t = Transform::from_xyz(
+                (i % 8) as f64 * 0.3 - 1.05,
+                0.9 + (i / 8) as f64 * 0.3,
+                -4.0,
+            );
+            (s.spawn(mesh, red, t), mesh)
+        })
+        .collect();
+    let texture = s.texture(pattern_texture(16, |u, v| 0.5 + 0.5 * (u * v)));
+    s.add(
+        Mesh::quad(0.8, 0.8),
+        Material {
+            base_color_texture: Some(texture),
+            ..blinn(Vec3::ONE)
+        },
+        Transform::from_xyz(-0.6, 1.3, -3.0),
+    );
+    let cube = Mesh::cube(0.3);
+    let colors = (0..cube.positions().len())
+        .map(|i| Vec4::new((i % 3) as f32 * 0.5, 0.6, 1.0 - (i % 2) as f32 * 0.5, 1.0))
+        .collect();
+    s.add(
+        cube.with_colors(colors).expect("one colour a vertex"),
+        blinn(Vec3::ONE),
+        Transform::from_xyz(0.6, 1.3, -3.0),
+    );
+    let bumps = (0..16)
+        .flat_map(|i| [128 + (i % 4) as u8 * 20, 128, 255, 255])
+        .collect();
+    let normals = Texture::new(4, 4, bumps, Sampler::default())
+        .expect("a 4 x 4 normal map")
+        .with_encoding(TextureEncoding::Linear);
+    let normals = s.texture(normals);
+    let sphere = Mesh::uv_sphere(0.25, 12, 8)
+        .with_generated_tangents()
+        .expect("tangents");
+    s.add(
+        sphere,
+        Material {
+            normal_texture: Some(normals),
+            ..blinn(Vec3::new(0.4, 0.8, 0.4))
+        },
+        Transform::from_xyz(0.0, 2.0, -3.0),
+    );
+    s.directional_light(DVec3::new(0.2, -0.5, -1.0), Vec3::ONE, 2.0);
+    (s, cubes)
+}
+
+#[test]
+fn meshes_in_shared_buffers_draw_what_meshes_with_buffers_of_their_own_draw() {
+    for settings in [two_pass(), force_multiview()] {
+        let (mut s, mut cubes) = scene(24);
+        let mut pair = Pair::new(settings);
+        let (shared, own) = pair.step(&mut s, "first frame");
+        // Own buffers: at least an index buffer and positions a mesh; shared: one set of
+        // buffers for the 24 cubes, and one for each other kind of attributes.
+        assert!(
+            own.buffer_binds >= 2 * 27 * own.passes,
+            "each mesh binds its buffers: {own:?}"
+        );
+        assert!(
+            shared.buffer_binds <= 4 * 6 * shared.passes,
+            "shared buffers are bound a few times a pass, expected <= {}: {shared:?}",
+            4 * 6 * shared.passes
+        );
+
+        // Removed meshes leave holes; a smaller mesh takes one, a larger one goes after.
+        for (e, mesh) in cubes.drain(4..7) {
+            s.world.despawn(e);
+            s.world
+                .resource_mut::<Assets<Mesh>>()
+                .remove(mesh)
+                .expect("removed");
+        }
+        pair.step(&mut s, "three cubes and their meshes removed");
+        let blue = s.material(blinn(Vec3::new(0.2, 0.4, 0.9)));
+        let small = s.mesh(Mesh::quad(0.2, 0.2));
+        let large = s.mesh(Mesh::uv_sphere(0.15, 10, 6));
+        s.spawn(small, blue, Transform::from_xyz(-0.3, 0.6, -3.5));
+        s.spawn(large, blue, Transform::from_xyz(0.3, 0.6, -3.5));
+        pair.step(&mut s, "a quad and a sphere added");
+
+        // A mesh edited in place, to one with more vertices: it moves elsewhere.
+        let (_, edited) = cubes[0];
+        s.world
+            .resource_mut::<Assets<Mesh>>()
+            .replace(edited, Mesh::uv_sphere(0.1, 12, 8))
+            .expect("replaced");
+        pair.step(&mut s, "a cube's mesh replaced by a sphere");
+
+        // More vertices than the first buffers hold (a sphere of 16 x 12 has 221): further
+        // buffers, bound where the draws reach them.
+        for i in 0..30 {
+            let mesh = s.mesh(Mesh::uv_sphere(0.05 + 0.002 * i as f32, 16, 12));
+            let t = Transform::from_xyz(
+                (i % 10) as f64 * 0.25 - 1.1,
+                0.4,
+                -2.5 - (i / 10) as f64 * 0.3,
+            );
+            s.spawn(mesh, blue, t);
+        }
+        let (shared, own) = pair.step(&mut s, "30 spheres added");
+        assert!(
+            shared.buffer_binds < own.buffer_binds / 4,
+            "shared buffers bind far less: {} against {}",
+            shared.buffer_binds,
+            own.buffer_binds
+        );
+
+        // Forgotten uploads go up again, to new places.
+        pair.shared.invalidate();
+        pair.own.invalidate();
+        pair.step(&mut s, "invalidated");
+        let (shared, _) = pair.step(&mut s, "still after invalidating");
+        assert!(shared.draw_calls > 0);
+        check_against_reference(&s, &pair.shared_images(), 40.0);
+    }
+}
+
+#[test]
+fn a_mesh_edited_to_nothing_and_back_draws_again() {
+    let (mut s, cubes) = scene(3);
+    let mut pair = Pair::new(RendererSettings::default());
+    pair.step(&mut s, "first frame");
+    let (_, mesh) = cubes[1];
+    let empty = Mesh::new(Vec::new(), Vec::new(), Vec::new()).expect("an empty mesh is valid");
+    let before = pair.step(&mut s, "before the edit").0.draw_calls;
+    s.world
+        .resource_mut::<Assets<Mesh>>()
+        .replace(mesh, empty)
+        .expect("replaced");
+    let (st, _) = pair.step(&mut s, "the cube's mesh emptied");
+    assert!(
+        st.draw_calls <= before,
+        "an empty mesh draws nothing: {} draws, {before} before",
+        st.draw_calls
+    );
+    s.world
+        .resource_mut::<Assets<Mesh>>()
+        .replace(mesh, Mesh::cube(0.2))
+        .expect("replaced");
+    pair.step(&mut s, "the cube back");
+    check_against_reference(&s, &pair.shared_images(), 40.0);
+}
