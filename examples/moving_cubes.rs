@@ -18,6 +18,9 @@
 //! target/release/examples/moving_cubes 100000 60 --render --churn
 //! # still cubes and a lantern (a 3 m point light) moving among them
 //! target/release/examples/moving_cubes 10000 60 --render --light
+//! # every cube moving and the lantern moving among them (the items a changed light
+//! # reaches and those that moved: each is visited once)
+//! target/release/examples/moving_cubes 10000 60 --render --light --moving
 //! # still cubes and a head turning 0.2 rad each frame (every sort depth recomputed)
 //! target/release/examples/moving_cubes 10000 60 --render --turn
 //! # any of these with a second renderer that records every draw instead of replaying
@@ -123,6 +126,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             run.with_step(churn)
         } else if flag("--turn") {
             run.with_step(turn_head)
+        } else if flag("--light") && flag("--moving") {
+            run.with_step(|world, frame| {
+                move_all(world, frame);
+                move_lights(world, frame);
+            })
         } else if flag("--light") {
             run.with_step(move_lights)
         } else {
@@ -157,6 +165,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "churning"
     } else if flag("--turn") {
         "still, the head turning over the"
+    } else if flag("--light") && flag("--moving") {
+        "a lantern moving among the moving"
     } else if flag("--light") {
         "still, a lantern moving among the"
     } else {

@@ -422,6 +422,34 @@ fn a_lantern_carried_through_100k_still_entities_restamps_only_the_items_it_reac
 }
 
 #[test]
+fn a_lantern_carried_among_moving_entities_gives_the_rebuilt_lists() {
+    let mut s = scene();
+    let lantern = s.lamp(1.0, 0.3, DVec3::new(-2.5, -0.9, -3.0));
+    s.update();
+    // The lantern and the front row's first 40 cubes move in the same frame, the cubes
+    // against the lantern: a cube both moved and reached by the changed light is visited
+    // once, as moved, with this frame's lights.
+    for step in 0..6 {
+        let dx = if step % 2 == 0 { 0.07 } else { -0.03 };
+        s.world.get_mut::<Transform>(lantern).unwrap().translation.x += 0.1;
+        for &e in &s.entities[..40] {
+            s.world.get_mut::<Transform>(e).unwrap().translation.x -= dx;
+        }
+        s.update();
+        assert!(s.frame().changes.lights, "step {step}: the light changed");
+        let reached = s.entities[..40]
+            .iter()
+            .filter(|&&e| s.item(e).is_some_and(|i| s.frame().lights_of(i).len() == 2))
+            .count();
+        assert!(
+            reached > 0,
+            "step {step}: some moved cube is in the lantern's reach"
+        );
+        assert_same_as_rebuilt(&mut s, &format!("lantern and cubes, step {step}"));
+    }
+}
+
+#[test]
 fn a_light_moved_where_some_list_is_cut_still_gives_the_rebuilt_lists() {
     let mut s = scene();
     s.world.insert_resource(MaxLightsPerItem(1));

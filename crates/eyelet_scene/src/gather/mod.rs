@@ -10,6 +10,7 @@ mod items;
 mod lights;
 mod relight;
 
+use bevy_ecs::change_detection::ContiguousRef;
 use bevy_ecs::entity::Entity;
 use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::With;
@@ -78,6 +79,64 @@ type ItemQuery = (
     &'static WorldBounds,
     &'static ViewVisibility,
 );
+
+/// One table's columns of [`Scan`], read as rows: which rows changed, and each row's data.
+struct ItemRows<'w> {
+    mesh3d: Rows<'w, Mesh3d>,
+    material3d: Rows<'w, Material3d>,
+    globals: Rows<'w, GlobalTransform>,
+    bounds: Rows<'w, WorldBounds>,
+    visible: Rows<'w, ViewVisibility>,
+    /// Whether any row may have changed (no column's summary tick says none did).
+    any: bool,
+}
+
+impl<'w> ItemRows<'w> {
+    fn new(
+        mesh3d: ContiguousRef<'w, Mesh3d>,
+        material3d: ContiguousRef<'w, Material3d>,
+        globals: ContiguousRef<'w, GlobalTransform>,
+        bounds: ContiguousRef<'w, WorldBounds>,
+        visible: ContiguousRef<'w, ViewVisibility>,
+    ) -> Self {
+        let (mesh3d, material3d) = (Rows::new(mesh3d), Rows::new(material3d));
+        let (globals, bounds, visible) =
+            (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
+        let any = mesh3d.any || material3d.any || globals.any || bounds.any || visible.any;
+        Self {
+            mesh3d,
+            material3d,
+            globals,
+            bounds,
+            visible,
+            any,
+        }
+    }
+
+    /// Whether row `i`'s item may have changed: a change to any of its components.
+    #[inline]
+    fn changed(&self, i: usize) -> bool {
+        self.any
+            && (self.globals.changed(i)
+                || self.mesh3d.changed(i)
+                || self.material3d.changed(i)
+                || self.visible.changed(i)
+                || self.bounds.changed(i))
+    }
+
+    /// Row `i`'s data, for entity `e`.
+    #[inline]
+    fn data(&self, e: Entity, i: usize) -> items::ItemData<'w> {
+        (
+            e,
+            &self.mesh3d.values[i],
+            &self.material3d.values[i],
+            &self.globals.values[i],
+            &self.bounds.values[i],
+            &self.visible.values[i],
+        )
+    }
+}
 
 /// What [`gather`] remembers between frames: the asset stamps and origin it saw, the lights
 /// it already reported as cut, and scratch buffers.
@@ -266,50 +325,29 @@ fn gather_items(
         // with `Changed` filters gives), each row read in place.
         let tables = scan.contiguous_iter().expect("table components");
         for (entities, mesh3d, material3d, globals, bounds, visible) in tables {
-            let (mesh3d, material3d) = (Rows::new(mesh3d), Rows::new(material3d));
-            let (globals, bounds, visible) =
-                (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
-            if !(mesh3d.any || material3d.any || globals.any || bounds.any || visible.any) {
+            let rows = ItemRows::new(mesh3d, material3d, globals, bounds, visible);
+            if !rows.any {
                 continue;
             }
             for (i, &e) in entities.iter().enumerate() {
-                if globals.changed(i)
-                    || mesh3d.changed(i)
-                    || material3d.changed(i)
-                    || visible.changed(i)
-                    || bounds.changed(i)
-                {
-                    let data = (
-                        e,
-                        &mesh3d.values[i],
-                        &material3d.values[i],
-                        &globals.values[i],
-                        &bounds.values[i],
-                        &visible.values[i],
-                    );
-                    changed.or(store.visit(frame, slots, ctx, data, stamp));
+                if rows.changed(i) {
+                    changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp));
                 }
             }
         }
         // The items a changed light reaches, as it was or as it is: their lists. (An entity
-        // out of view has no item: one that just left the view was visited above.)
+        // out of view has no item: one that just left the view was visited above.) A row
+        // visited above was built with this frame's lights: it is not visited again.
         if let Some(relit) = memory.relit.as_deref().filter(|r| !r.is_empty()) {
             let tables = scan.contiguous_iter().expect("table components");
             for (entities, mesh3d, material3d, globals, bounds, visible) in tables {
-                let (mesh3d, material3d) = (Rows::new(mesh3d), Rows::new(material3d));
-                let (globals, bounds, visible) =
-                    (Rows::new(globals), Rows::new(bounds), Rows::new(visible));
+                let rows = ItemRows::new(mesh3d, material3d, globals, bounds, visible);
                 for (i, &e) in entities.iter().enumerate() {
-                    if visible.values[i].0 && relight::reached(relit, &bounds.values[i]) {
-                        let data = (
-                            e,
-                            &mesh3d.values[i],
-                            &material3d.values[i],
-                            &globals.values[i],
-                            &bounds.values[i],
-                            &visible.values[i],
-                        );
-                        changed.or(store.visit(frame, slots, ctx, data, stamp));
+                    if rows.visible.values[i].0
+                        && !rows.changed(i)
+                        && relight::reached(relit, &rows.bounds.values[i])
+                    {
+                        changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp));
                     }
                 }
             }
