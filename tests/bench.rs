@@ -102,21 +102,18 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         .map(|x| x.parse().unwrap())
         .collect();
     assert!(hidden.iter().any(|&h| h > 0), "the mask row hides pixels");
-    let replay = features
-        .iter()
-        .position(|&f| f == "replayed draws")
-        .unwrap();
-    let replayed = |c: &str| -> u64 { column(&rows, c).nth(replay).unwrap().parse().unwrap() };
+    // A count of one row, by its feature and its column.
+    let count = |feature: &str, c: &str| -> u64 {
+        let row = features.iter().position(|&f| f == feature).unwrap();
+        column(&rows, c).nth(row).unwrap().parse().unwrap()
+    };
+    let replayed = |c: &str| count("replayed draws", c);
     assert_eq!(
         (replayed("a_replayed_draws"), replayed("b_replayed_draws")),
         (0, replayed("b_draw_calls")),
         "the replayed-draws row: A records every draw, B replays them all"
     );
-    let shared = features
-        .iter()
-        .position(|&f| f == "shared mesh buffers")
-        .unwrap();
-    let binds = |c: &str| -> u64 { column(&rows, c).nth(shared).unwrap().parse().unwrap() };
+    let binds = |c: &str| count("shared mesh buffers", c);
     assert!(
         binds("b_buffer_binds") * 10 < binds("a_buffer_binds"),
         "the shared-buffers row binds far fewer buffers: A {}, B {}",

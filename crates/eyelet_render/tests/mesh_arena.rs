@@ -7,67 +7,19 @@ mod common;
 
 use bevy_ecs::prelude::*;
 use common::*;
-use eyelet_render::{EyeTextures, FrameStats, Renderer, RendererSettings};
+use eyelet_render::RendererSettings;
 use eyelet_scene::*;
 use eyelet_testkit::scenes::{TestScene, pattern_texture};
 use glam::{DVec3, Vec3, Vec4};
 
-/// Two renderers kept across frames, alike but for `share_mesh_buffers`.
-struct Pair {
-    shared: Renderer,
-    own: Renderer,
-    eyes: [EyeTextures; 2],
-}
-
-impl Pair {
-    fn new(settings: RendererSettings) -> Self {
-        let renderer = |share_mesh_buffers| {
-            Renderer::new(
-                ctx(),
-                RendererSettings {
-                    share_mesh_buffers,
-                    ..settings
-                },
-            )
-        };
-        let eyes = || {
-            EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
-                .expect("eye textures")
-        };
-        Self {
-            shared: renderer(true),
-            own: renderer(false),
-            eyes: [eyes(), eyes()],
-        }
-    }
-
-    /// Runs the scene's systems once, renders the frame with both renderers, and fails
-    /// unless their images are the same; returns both renderers' stats (shared, own).
-    fn step(&mut self, s: &mut TestScene, step: &str) -> (FrameStats, FrameStats) {
-        s.update();
-        let render = |r: &mut Renderer, eyes: &EyeTextures| {
-            r.render(s.frame(), &s.assets(), eyes.targets())
-                .unwrap_or_else(|e| panic!("{step}: {e}"))
-                .clone()
-        };
-        let shared = render(&mut self.shared, &self.eyes[0]);
-        let own = render(&mut self.own, &self.eyes[1]);
-        eprintln!(
-            "{step}: {} draws; buffer binds {} shared, {} own",
-            shared.draw_calls, shared.buffer_binds, own.buffer_binds
-        );
-        assert_eq!(
-            shared.draw_calls, own.draw_calls,
-            "{step}: both renderers make the same draws"
-        );
-        let read = |e: &EyeTextures| eyelet_render::read_eyes(ctx(), &e.texture).expect("readback");
-        assert_same_images(step, &read(&self.eyes[0]), &read(&self.eyes[1]));
-        (shared, own)
-    }
-
-    fn shared_images(&self) -> [eyelet_render::EyeImage; 2] {
-        eyelet_render::read_eyes(ctx(), &self.eyes[0].texture).expect("readback")
-    }
+/// Two renderers kept across frames, alike but for `share_mesh_buffers` (on in `a`); their
+/// step returns both renderers' stats (shared, own).
+fn twin(settings: RendererSettings) -> Twin {
+    let with = |share_mesh_buffers| RendererSettings {
+        share_mesh_buffers,
+        ..settings
+    };
+    Twin::new(with(true), with(false))
 }
 
 /// A shelf of `n` cubes of different sizes (a mesh each, one material), a textured quad
@@ -131,7 +83,7 @@ fn scene(n: usize) -> (TestScene, Vec<(Entity, Handle<Mesh>)>) {
 fn meshes_in_shared_buffers_draw_what_meshes_with_buffers_of_their_own_draw() {
     for settings in [two_pass(), force_multiview()] {
         let (mut s, mut cubes) = scene(24);
-        let mut pair = Pair::new(settings);
+        let mut pair = twin(settings);
         let (shared, own) = pair.step(&mut s, "first frame");
         // Own buffers: at least an index buffer and positions a mesh; shared: one set of
         // buffers for the 24 cubes, and one for each other kind of attributes.
@@ -189,19 +141,19 @@ fn meshes_in_shared_buffers_draw_what_meshes_with_buffers_of_their_own_draw() {
         );
 
         // Forgotten uploads go up again, to new places.
-        pair.shared.invalidate();
-        pair.own.invalidate();
+        pair.a.invalidate();
+        pair.b.invalidate();
         pair.step(&mut s, "invalidated");
         let (shared, _) = pair.step(&mut s, "still after invalidating");
         assert!(shared.draw_calls > 0);
-        check_against_reference(&s, &pair.shared_images(), 40.0);
+        check_against_reference(&s, &pair.images(0), 40.0);
     }
 }
 
 #[test]
 fn a_mesh_edited_to_nothing_and_back_draws_again() {
     let (mut s, cubes) = scene(3);
-    let mut pair = Pair::new(RendererSettings::default());
+    let mut pair = twin(RendererSettings::default());
     pair.step(&mut s, "first frame");
     let (_, mesh) = cubes[1];
     let empty = Mesh::new(Vec::new(), Vec::new(), Vec::new()).expect("an empty mesh is valid");
@@ -221,5 +173,5 @@ fn a_mesh_edited_to_nothing_and_back_draws_again() {
         .replace(mesh, Mesh::cube(0.2))
         .expect("replaced");
     pair.step(&mut s, "the cube back");
-    check_against_reference(&s, &pair.shared_images(), 40.0);
+    check_against_reference(&s, &pair.images(0), 40.0);
 }

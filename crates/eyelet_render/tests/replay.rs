@@ -12,56 +12,23 @@ use eyelet_scene::*;
 use eyelet_testkit::scenes::{TestScene, pattern_texture};
 use glam::{DVec3, Vec3, Vec4};
 
-/// Two renderers kept across frames, alike but for `replay_draws`.
-struct Pair {
-    on: Renderer,
-    off: Renderer,
-    eyes: [EyeTextures; 2],
-}
+/// Two renderers kept across frames, alike but for `replay_draws` (on in `a`).
+struct Pair(Twin);
 
 impl Pair {
     fn new(settings: RendererSettings) -> Self {
-        let renderer = |replay_draws| {
-            Renderer::new(
-                ctx(),
-                RendererSettings {
-                    replay_draws,
-                    ..settings
-                },
-            )
+        let with = |replay_draws| RendererSettings {
+            replay_draws,
+            ..settings
         };
-        let eyes = || {
-            EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
-                .expect("eye textures")
-        };
-        Self {
-            on: renderer(true),
-            off: renderer(false),
-            eyes: [eyes(), eyes()],
-        }
+        Self(Twin::new(with(true), with(false)))
     }
 
     /// Runs the scene's systems once, renders the frame with both renderers, and fails
     /// unless their images are the same; returns the replaying renderer's stats.
     fn step(&mut self, s: &mut TestScene, step: &str) -> FrameStats {
-        s.update();
-        let on = self
-            .on
-            .render(s.frame(), &s.assets(), self.eyes[0].targets())
-            .unwrap_or_else(|e| panic!("{step}: {e}"))
-            .clone();
-        let off = self
-            .off
-            .render(s.frame(), &s.assets(), self.eyes[1].targets())
-            .unwrap_or_else(|e| panic!("{step}: {e}"))
-            .clone();
+        let (on, off) = self.0.step(s, step);
         assert_eq!(off.replayed_draws, 0, "{step}: replay off replays nothing");
-        assert_eq!(
-            on.draw_calls, off.draw_calls,
-            "{step}: both renderers make the same draws"
-        );
-        let read = |e: &EyeTextures| eyelet_render::read_eyes(ctx(), &e.texture).expect("readback");
-        assert_same_images(step, &read(&self.eyes[0]), &read(&self.eyes[1]));
         on
     }
 }
@@ -168,14 +135,14 @@ fn repeated_draws_are_replayed_and_every_frame_draws_what_recording_draws() {
         pair.step(&mut s, "still after the growth");
 
         // Forgotten uploads are written again, into the buffers the draws name.
-        pair.on.invalidate();
-        pair.off.invalidate();
+        pair.0.a.invalidate();
+        pair.0.b.invalidate();
         pair.step(&mut s, "invalidated");
         let st = pair.step(&mut s, "still after invalidating");
         assert_eq!(st.replayed_draws, st.draw_calls, "{st:?}");
 
         // Other targets of the same format: the bundle holds no target.
-        pair.eyes = [0, 1].map(|_| {
+        pair.0.eyes = [0, 1].map(|_| {
             EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
                 .expect("eye textures")
         });

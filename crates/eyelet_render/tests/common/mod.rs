@@ -185,3 +185,53 @@ pub fn assert_matches_reference(kept: &Kept, s: &TestScene, step: &str, t: &Thre
         }
     }
 }
+
+/// Two renderers kept across frames, alike but for a setting, each drawing into targets of
+/// its own: every frame, both must draw the same draws and the same images.
+pub struct Twin {
+    pub a: Renderer,
+    pub b: Renderer,
+    pub eyes: [EyeTextures; 2],
+}
+
+impl Twin {
+    pub fn new(a: RendererSettings, b: RendererSettings) -> Self {
+        let eyes = || {
+            EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
+                .expect("eye textures")
+        };
+        Self {
+            a: Renderer::new(ctx(), a),
+            b: Renderer::new(ctx(), b),
+            eyes: [eyes(), eyes()],
+        }
+    }
+
+    /// Runs the scene's systems once, renders the frame with both renderers, and fails
+    /// unless their draw calls and images are the same; returns their stats (a, b).
+    pub fn step(&mut self, s: &mut TestScene, step: &str) -> (FrameStats, FrameStats) {
+        s.update();
+        let render = |r: &mut Renderer, eyes: &EyeTextures| {
+            r.render(s.frame(), &s.assets(), eyes.targets())
+                .unwrap_or_else(|e| panic!("{step}: {e}"))
+                .clone()
+        };
+        let a = render(&mut self.a, &self.eyes[0]);
+        let b = render(&mut self.b, &self.eyes[1]);
+        eprintln!(
+            "{step}: {} draws; buffer binds {} / {}, replayed draws {} / {}",
+            a.draw_calls, a.buffer_binds, b.buffer_binds, a.replayed_draws, b.replayed_draws
+        );
+        assert_eq!(
+            a.draw_calls, b.draw_calls,
+            "{step}: both renderers make the same draws"
+        );
+        assert_same_images(step, &self.images(0), &self.images(1));
+        (a, b)
+    }
+
+    /// The images of renderer 0 (`a`) or 1 (`b`).
+    pub fn images(&self, which: usize) -> [EyeImage; 2] {
+        read_eyes(ctx(), &self.eyes[which].texture).expect("readback")
+    }
+}

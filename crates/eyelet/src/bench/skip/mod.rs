@@ -323,12 +323,12 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
                 .into(),
         ),
     });
-    let shelf = |replay_draws| {
-        let settings = RendererSettings {
-            replay_draws,
-            ..RendererSettings::default()
-        };
+    let shelf = |settings: RendererSettings| {
         SceneRun::new(gpu, "shelf", scenes::mesh_shelf(SHELF), settings, o.size)
+    };
+    let recorded = RendererSettings {
+        replay_draws: false,
+        ..RendererSettings::default()
     };
     rows.push(Row {
         feature: "replayed draws",
@@ -336,7 +336,7 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
             format!("{SHELF} meshes, every draw recorded"),
             format!("{SHELF} meshes, draws replayed from a bundle"),
         ],
-        runs: vec![shelf(false)?, shelf(true)?],
+        runs: vec![shelf(recorded)?, shelf(RendererSettings::default())?],
         zero: None,
         note: Some(
             "a still scene of one draw per mesh, whose passes draw the same commands every \
@@ -345,12 +345,9 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
                 .into(),
         ),
     });
-    let own_buffers = |share_mesh_buffers| {
-        let settings = RendererSettings {
-            share_mesh_buffers,
-            ..RendererSettings::default()
-        };
-        SceneRun::new(gpu, "shelf", scenes::mesh_shelf(SHELF), settings, o.size)
+    let own_buffers = RendererSettings {
+        share_mesh_buffers: false,
+        ..RendererSettings::default()
     };
     rows.push(Row {
         feature: "shared mesh buffers",
@@ -358,7 +355,7 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
             format!("{SHELF} meshes, buffers of their own"),
             format!("{SHELF} meshes in shared buffers"),
         ],
-        runs: vec![own_buffers(false)?, own_buffers(true)?],
+        runs: vec![shelf(own_buffers)?, shelf(RendererSettings::default())?],
         zero: None,
         note: Some(
             "the replayed-draws row's shelf, its draws replayed in both: each mesh's vertex \

@@ -19,6 +19,23 @@ fn change(a: f64, b: f64) -> String {
     }
 }
 
+/// A mark that B takes less CPU than A (the median of the pair ratios), with the medians
+/// and `counts` that explain it.
+fn cpu_mark(claim: &str, a: &Measured, b: &Measured, counts: String) -> Mark {
+    let ratio = ab::cpu_ratio(a, b);
+    Mark {
+        claim: claim.into(),
+        target: "CPU B / A < 1".into(),
+        measured: format!(
+            "{} ({} ms ÷ {} ms; {counts})",
+            num(ratio),
+            num(b.cpu_ms()),
+            num(a.cpu_ms())
+        ),
+        pass: Some(ratio < 1.0),
+    }
+}
+
 /// The counts that explain a ratio, A → B, where they differ.
 fn explain(a: &FrameStats, b: &FrameStats) -> String {
     let mut parts = Vec::new();
@@ -240,32 +257,26 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                 ),
                 pass: Some(r.ratio() < 1.0),
             }),
-            "replayed draws" => marks.push(Mark {
-                claim: "draws that repeat last frame's are replayed for less CPU".into(),
-                target: "CPU B / A < 1".into(),
-                measured: format!(
-                    "{} ({} ms ÷ {} ms; {} of {} draws replayed)",
-                    num(ab::cpu_ratio(a, b)),
-                    num(b.cpu_ms()),
-                    num(a.cpu_ms()),
+            "replayed draws" => marks.push(cpu_mark(
+                "draws that repeat last frame's are replayed for less CPU",
+                a,
+                b,
+                format!(
+                    "{} of {} draws replayed",
                     b.last().replayed_draws,
                     b.last().draw_calls
                 ),
-                pass: Some(ab::cpu_ratio(a, b) < 1.0),
-            }),
-            "shared mesh buffers" => marks.push(Mark {
-                claim: "meshes in shared buffers take less CPU".into(),
-                target: "CPU B / A < 1".into(),
-                measured: format!(
-                    "{} ({} ms ÷ {} ms; {} buffer binds against {})",
-                    num(ab::cpu_ratio(a, b)),
-                    num(b.cpu_ms()),
-                    num(a.cpu_ms()),
+            )),
+            "shared mesh buffers" => marks.push(cpu_mark(
+                "meshes in shared buffers take less CPU",
+                a,
+                b,
+                format!(
+                    "{} buffer binds against {}",
                     b.last().buffer_binds,
                     a.last().buffer_binds
                 ),
-                pass: Some(ab::cpu_ratio(a, b) < 1.0),
-            }),
+            )),
             "culling" => marks.push(Mark {
                 claim: "objects outside both views cost less".into(),
                 target: "B / A < 1".into(),
