@@ -175,3 +175,33 @@ fn a_mesh_edited_to_nothing_and_back_draws_again() {
     pair.step(&mut s, "the cube back");
     check_against_reference(&s, &pair.images(0), 40.0);
 }
+
+#[test]
+fn a_mesh_edited_every_frame_keeps_its_place_and_its_draws_replay() {
+    let mut s = TestScene::new("a mesh edited every frame");
+    let blue = s.material(blinn(Vec3::new(0.2, 0.4, 0.9)));
+    let cube = s.mesh(Mesh::cube(0.3));
+    s.spawn(cube, blue, Transform::from_xyz(0.0, 1.6, -2.0));
+    s.directional_light(DVec3::new(0.2, -0.5, -1.0), Vec3::ONE, 2.0);
+    let mut pair = twin(RendererSettings::default());
+    pair.step(&mut s, "first frame");
+    pair.step(&mut s, "still");
+    // A deforming mesh: the same vertex count every frame, new positions.
+    for i in 1..5 {
+        s.world
+            .resource_mut::<Assets<Mesh>>()
+            .replace(cube, Mesh::cube(0.3 + 0.02 * i as f32))
+            .expect("replaced");
+        let (shared, own) = pair.step(&mut s, &format!("edit {i}"));
+        assert!(shared.asset_bytes > 0, "edit {i}: the new vertices go up");
+        assert_eq!(
+            shared.replayed_draws, shared.draw_calls,
+            "edit {i}: in shared buffers the mesh goes back to its range, so the draws repeat: {shared:?}"
+        );
+        assert_eq!(
+            own.replayed_draws, 0,
+            "edit {i}: with buffers of its own, each edit makes new ones: {own:?}"
+        );
+    }
+    check_against_reference(&s, &pair.images(0), 40.0);
+}

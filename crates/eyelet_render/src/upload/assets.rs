@@ -1,11 +1,12 @@
 //! Meshes and textures on the GPU: uploaded when added or changed (their asset stamp is
 //! newer than the one uploaded), replaced in place, freed with their store entry.
 
+use eyelet_scene::{Assets, DrawMaps, Handle, Mesh, Texture, TextureEncoding};
+
 use super::SceneBuffers;
 use super::mesh_arena::{MeshBuffers, Placed};
 use crate::GpuContext;
 use crate::pipeline::Layouts;
-use eyelet_scene::{Assets, DrawMaps, Handle, Mesh, Texture, TextureEncoding};
 
 /// Where a mesh's vertices and indices lie in the [`MeshArena`](super::mesh_arena::MeshArena).
 pub(crate) struct GpuMesh {
@@ -53,29 +54,33 @@ impl SceneBuffers {
         if self.meshes.get(&handle).is_some_and(|m| m.stamp == stamp) {
             return 0;
         }
-        // The old copy's room is given back first: a mesh edited in place may take it again.
-        if let Some(old) = self.meshes.remove(&handle)
-            && let Some(placed) = &old.placed
-        {
-            self.arena.remove(placed, &mut self.tally);
+        // The old copy's room is given back first and its chunk kept until the new copy is
+        // placed: a mesh edited in place takes it again where it fits.
+        let old = self.meshes.remove(&handle).and_then(|m| m.placed);
+        if let Some(old) = &old {
+            self.arena.release(old);
         }
         let placed = self.arena.insert(ctx, mesh, shared, &mut self.tally);
-        let bytes = [
-            std::mem::size_of_val(mesh.positions()),
-            std::mem::size_of_val(mesh.normals()),
-            std::mem::size_of_val(mesh.indices()),
-            mesh.uvs().map_or(0, std::mem::size_of_val),
-            mesh.colors().map_or(0, std::mem::size_of_val),
-            mesh.tangents().map_or(0, std::mem::size_of_val),
-        ]
-        .into_iter()
-        .sum::<usize>() as u64;
-        self.meshes.insert(handle, GpuMesh { stamp, placed });
-        if self.meshes[&handle].placed.is_some() {
-            bytes
+        if let Some(old) = &old {
+            self.arena.free_if_empty(old.chunk, &mut self.tally);
+        }
+        // A mesh with nothing to draw takes no room and writes nothing.
+        let written = if placed.is_some() {
+            [
+                std::mem::size_of_val(mesh.positions()),
+                std::mem::size_of_val(mesh.normals()),
+                std::mem::size_of_val(mesh.indices()),
+                mesh.uvs().map_or(0, std::mem::size_of_val),
+                mesh.colors().map_or(0, std::mem::size_of_val),
+                mesh.tangents().map_or(0, std::mem::size_of_val),
+            ]
+            .into_iter()
+            .sum::<usize>() as u64
         } else {
             0
-        }
+        };
+        self.meshes.insert(handle, GpuMesh { stamp, placed });
+        written
     }
 
     /// Uploads `handle`'s texture unless the GPU copy is current; returns the bytes written.

@@ -7,7 +7,9 @@
 //! as large as the chunks of those attributes together (so a growing scene makes few of
 //! them) and at least [`MIN_VERTICES`] / [`MIN_INDICES`]. A chunk is never grown or moved,
 //! so nothing is copied on the GPU and a placed mesh keeps its place; a removed mesh's
-//! ranges are free for the next, and a chunk whose last mesh went is freed whole. Indices
+//! ranges are free for the next, and a chunk whose last mesh went is freed whole. A mesh
+//! edited in place goes back into its chunk where it fits, often into the same range (a
+//! mesh deformed every frame keeps its buffers, and its draws replay). Indices
 //! are stored rebased to the chunk (each plus the mesh's first vertex), so a draw needs no
 //! base vertex, which not every GL device has.
 //!
@@ -247,16 +249,26 @@ impl MeshArena {
 
     /// Frees `placed`'s ranges, and its chunk where it was the last mesh there.
     pub fn remove(&mut self, placed: &Placed, tally: &mut GpuBytes) {
-        let Some(slot) = self.chunks.get_mut(placed.chunk) else {
+        self.release(placed);
+        self.free_if_empty(placed.chunk, tally);
+    }
+
+    /// Gives `placed`'s ranges back, keeping its chunk even where it is now empty (a mesh
+    /// edited in place goes back there, into the same buffers).
+    pub fn release(&mut self, placed: &Placed) {
+        if let Some(c) = self.chunks.get_mut(placed.chunk).and_then(Option::as_mut) {
+            c.vertices.give(placed.vertices.clone());
+            c.indices.give(placed.indices.clone());
+            c.meshes -= 1;
+        }
+    }
+
+    /// Frees chunk `chunk` if no mesh lies in it.
+    pub fn free_if_empty(&mut self, chunk: usize, tally: &mut GpuBytes) {
+        let Some(slot) = self.chunks.get_mut(chunk) else {
             return;
         };
-        let Some(c) = slot.as_mut() else {
-            return;
-        };
-        c.vertices.give(placed.vertices.clone());
-        c.indices.give(placed.indices.clone());
-        c.meshes -= 1;
-        if c.meshes == 0 {
+        if let Some(c) = slot.as_ref().filter(|c| c.meshes == 0) {
             tally.buffers -= c.bytes;
             c.buffers.all().for_each(wgpu::Buffer::destroy);
             *slot = None;
