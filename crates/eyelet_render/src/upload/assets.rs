@@ -60,7 +60,15 @@ impl SceneBuffers {
         if let Some(old) = &old {
             self.arena.release(old);
         }
-        let placed = self.arena.insert(ctx, mesh, shared, &mut self.tally);
+        // One refusal a version of the mesh: kept as not placed, it is not tried again
+        // until the mesh changes, and the frame is drawn without it.
+        let placed = self
+            .arena
+            .insert(ctx, mesh, shared, &mut self.tally)
+            .unwrap_or_else(|e| {
+                tracing::warn!(mesh = ?handle, "a mesh was left out of the frame: {e}");
+                None
+            });
         if let Some(old) = &old {
             self.arena.free_if_empty(old.chunk, &mut self.tally);
         }

@@ -16,6 +16,10 @@
 //! With sharing off ([`RendererSettings::share_mesh_buffers`]), every mesh gets a chunk of
 //! its own, of exactly its size.
 //!
+//! A mesh one of whose arrays is larger than the device's largest buffer is left out (the
+//! frame is drawn without it, and a `tracing` warning names it once a version); where its
+//! arrays fit, so does its chunk, which is made no larger than the device allows.
+//!
 //! [`RendererSettings::share_mesh_buffers`]: crate::RendererSettings::share_mesh_buffers
 
 use std::ops::Range;
@@ -159,19 +163,28 @@ pub(crate) struct MeshArena {
 impl MeshArena {
     /// Places `mesh` and writes its vertices and indices; `None` for a mesh with nothing to
     /// draw (no vertices or no indices), which takes no room. `shared`: in the first chunk
-    /// with room, else in a chunk of its own.
+    /// with room, else in a chunk of its own. Refused, taking no room, where one of its
+    /// arrays is larger than the device's largest buffer.
     pub fn insert(
         &mut self,
         ctx: &GpuContext,
         mesh: &Mesh,
         shared: bool,
         tally: &mut GpuBytes,
-    ) -> Option<Placed> {
-        let (n_vertices, n_indices) = (mesh.positions().len() as u32, mesh.indices().len() as u32);
+    ) -> Result<Option<Placed>, TooLarge> {
+        let (n_vertices, n_indices) = (mesh.positions().len() as u64, mesh.indices().len() as u64);
         if n_vertices == 0 || n_indices == 0 {
-            return None;
+            return Ok(None);
         }
         let attributes = Attributes::of(mesh);
+        check_size(
+            attributes,
+            n_vertices,
+            n_indices,
+            ctx.device.limits().max_buffer_size,
+        )?;
+        // (Both fit in u32: checked.)
+        let (n_vertices, n_indices) = (n_vertices as u32, n_indices as u32);
         let found = shared
             .then(|| {
                 self.chunks.iter().position(|c| {
@@ -210,11 +223,11 @@ impl MeshArena {
         let indices = c.indices.take(n_indices).expect("checked to fit");
         c.meshes += 1;
         write(ctx, &c.buffers, mesh, vertices.start, indices.start);
-        Some(Placed {
+        Ok(Some(Placed {
             chunk,
             vertices,
             indices,
-        })
+        }))
     }
 
     /// The size of a new shared chunk for a mesh of `n_vertices` and `n_indices`: those of
@@ -279,6 +292,51 @@ impl MeshArena {
     pub fn buffers(&self, chunk: usize) -> Option<&MeshBuffers> {
         self.chunks.get(chunk)?.as_ref().map(|c| &c.buffers)
     }
+}
+
+/// Why a mesh was left out: it does not fit the device's buffers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub(crate) enum TooLarge {
+    /// One array takes more bytes than the device's largest buffer.
+    #[error("its {what} take {bytes} bytes, more than the device's largest buffer ({limit} bytes)")]
+    Buffer {
+        what: &'static str,
+        bytes: u64,
+        limit: u64,
+    },
+    /// More vertices or indices than 32-bit indices can count.
+    #[error("its {0} {1} are more than 32-bit indices count")]
+    Count(u64, &'static str),
+}
+
+/// Fails where an array of a mesh of `vertices` and `indices` with `attributes` takes more
+/// than `limit` bytes (the device's `max_buffer_size`), or a count exceeds `u32`.
+fn check_size(
+    attributes: Attributes,
+    vertices: u64,
+    indices: u64,
+    limit: u64,
+) -> Result<(), TooLarge> {
+    for (n, what) in [(vertices, "vertices"), (indices, "indices")] {
+        if n > u64::from(u32::MAX) {
+            return Err(TooLarge::Count(n, what));
+        }
+    }
+    let arrays = [
+        (true, "positions", 12, vertices),
+        (true, "normals", 12, vertices),
+        (attributes.uvs, "uvs", 8, vertices),
+        (attributes.colors, "colours", 16, vertices),
+        (attributes.tangents, "tangents", 16, vertices),
+        (true, "indices", 4, indices),
+    ];
+    for (has, what, size, n) in arrays {
+        let bytes = n * size;
+        if has && bytes > limit {
+            return Err(TooLarge::Buffer { what, bytes, limit });
+        }
+    }
+    Ok(())
 }
 
 fn new_chunk(device: &wgpu::Device, attributes: Attributes, vertices: u32, indices: u32) -> Chunk {
@@ -374,7 +432,67 @@ fn write(
 
 #[cfg(test)]
 mod tests {
-    use super::FreeRanges;
+    use super::{Attributes, FreeRanges, TooLarge, check_size};
+
+    #[test]
+    fn a_mesh_is_refused_only_where_an_array_outgrows_the_largest_buffer() {
+        let plain = Attributes {
+            uvs: false,
+            colors: false,
+            tangents: false,
+        };
+        let tangents = Attributes {
+            tangents: true,
+            ..plain
+        };
+        // 100 vertices: 1,200 bytes of positions and normals, 1,600 of tangents.
+        assert_eq!(
+            check_size(plain, 100, 300, 1200),
+            Ok(()),
+            "exactly the limit fits"
+        );
+        assert_eq!(
+            check_size(plain, 100, 300, 1199),
+            Err(TooLarge::Buffer {
+                what: "positions",
+                bytes: 1200,
+                limit: 1199
+            })
+        );
+        assert_eq!(
+            check_size(tangents, 100, 300, 1200),
+            Err(TooLarge::Buffer {
+                what: "tangents",
+                bytes: 1600,
+                limit: 1200
+            }),
+            "the widest array the mesh has is named"
+        );
+        assert_eq!(
+            check_size(plain, 3, 400, 1200),
+            Err(TooLarge::Buffer {
+                what: "indices",
+                bytes: 1600,
+                limit: 1200
+            })
+        );
+        let huge = u64::from(u32::MAX) + 1;
+        assert_eq!(
+            check_size(plain, huge, 3, u64::MAX),
+            Err(TooLarge::Count(huge, "vertices"))
+        );
+        assert_eq!(
+            check_size(plain, 3, huge, u64::MAX),
+            Err(TooLarge::Count(huge, "indices"))
+        );
+        let message = check_size(tangents, 100, 300, 1200)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            message,
+            "its tangents take 1600 bytes, more than the device's largest buffer (1200 bytes)"
+        );
+    }
 
     /// The free runs as (start, end).
     fn runs(f: &FreeRanges) -> Vec<(u32, u32)> {
