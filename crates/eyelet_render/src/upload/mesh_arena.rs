@@ -30,7 +30,7 @@ use super::GpuBytes;
 use crate::GpuContext;
 
 /// The fewest vertices a shared chunk holds: a small scene's chunk of every attribute
-/// takes 24–80 KiB with its indices.
+/// takes 36–76 KiB with its indices.
 pub(crate) const MIN_VERTICES: u32 = 1024;
 /// The fewest indices a shared chunk holds.
 pub(crate) const MIN_INDICES: u32 = 3 * 1024;
