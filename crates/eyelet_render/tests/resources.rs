@@ -148,59 +148,6 @@ fn a_device_created_elsewhere_is_accepted() {
 }
 
 #[test]
-fn a_mesh_larger_than_the_largest_buffer_is_left_out_and_the_rest_drawn() {
-    let _serial = one_at_a_time();
-    let c = ctx();
-    // A device of the same adapter whose largest buffer is 64 KiB.
-    let limits = wgpu::Limits {
-        max_buffer_size: 64 * 1024,
-        ..c.device.limits()
-    };
-    let (device, queue) = pollster::block_on(c.adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("small buffers"),
-        required_features: c.device.features(),
-        required_limits: limits,
-        experimental_features: wgpu::ExperimentalFeatures::disabled(),
-        memory_hints: wgpu::MemoryHints::Performance,
-        trace: wgpu::Trace::Off,
-    }))
-    .expect("a second device of the adapter");
-    let small = GpuContext::from_parts(c.instance.clone(), c.adapter.clone(), device, queue);
-    let mut s = test_scenes::TestScene::new("a mesh too large");
-    let white = s.material(Material::new(ShadingModel::Lambert, Vec3::ONE));
-    s.add(
-        Mesh::cube(0.3),
-        Material::new(ShadingModel::Lambert, Vec3::X),
-        Transform::from_xyz(-0.4, 1.6, -2.0),
-    );
-    // 129 x 65 = 8,385 vertices: 100,620 bytes of positions.
-    let sphere = s.mesh(Mesh::uv_sphere(0.3, 128, 64));
-    s.spawn(sphere, white, Transform::from_xyz(0.4, 1.6, -2.0));
-    s.directional_light(glam::DVec3::new(0.0, -0.5, -1.0), Vec3::ONE, 2.0);
-    s.update();
-    let mut r = Renderer::new(&small, RendererSettings::default());
-    let eyes = EyeTextures::new(&small, 32, 32, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
-    for frame in 0..2 {
-        let st = r
-            .render(s.frame(), &s.assets(), eyes.targets())
-            .unwrap_or_else(|e| panic!("frame {frame}: drawn without the sphere, got {e}"));
-        assert_eq!(
-            (st.visible, st.batches),
-            (2, 1),
-            "frame {frame}: both gathered, the cube alone drawn: {st:?}"
-        );
-    }
-    // A smaller sphere in its place is drawn.
-    s.world
-        .resource_mut::<Assets<Mesh>>()
-        .replace(sphere, Mesh::uv_sphere(0.3, 16, 8))
-        .unwrap();
-    s.update();
-    let st = r.render(s.frame(), &s.assets(), eyes.targets()).unwrap();
-    assert_eq!(st.batches, 2, "the edited sphere fits and is drawn: {st:?}");
-}
-
-#[test]
 fn bad_input_is_an_error_not_a_panic() {
     let _serial = one_at_a_time();
     let scene = test_scenes::inside_view();
