@@ -14,6 +14,7 @@
 use std::ops::Range;
 
 use super::EncodeInput;
+use crate::upload::VertexArray;
 
 /// One command of a pass's draws, holding the resources it binds. wgpu's handles compare by
 /// identity, so two equal lists record the same commands on the same resources (what the
@@ -82,8 +83,7 @@ impl DrawList {
             else {
                 continue;
             };
-            let indices = mesh.indices();
-            if indices.is_empty() || b.count == 0 {
+            if b.count == 0 {
                 continue;
             }
             if bound_pipeline != Some(b.key) {
@@ -117,22 +117,26 @@ impl DrawList {
             }
             if bound_mesh != Some(b.mesh) {
                 let optional = [
-                    (b.key.uses_uvs(), &buffers.uvs),
-                    (b.key.vertex_colors, &buffers.colors),
-                    (b.key.normal_mapped, &buffers.tangents),
+                    (b.key.uses_uvs(), VertexArray::Uvs),
+                    (b.key.vertex_colors, VertexArray::Colors),
+                    (b.key.normal_mapped, VertexArray::Tangents),
                 ];
                 // A batch whose pipeline reads an attribute its mesh lacks is not drawn.
-                if optional.iter().any(|(used, buf)| *used && buf.is_none()) {
+                if optional
+                    .iter()
+                    .any(|&(used, a)| used && buffers.vertex(a).is_none())
+                {
                     continue;
                 }
                 let used = optional
                     .into_iter()
-                    .filter_map(|(used, buf)| if used { buf.as_ref() } else { None });
+                    .filter_map(|(used, a)| used.then_some(a));
                 // The placements in draw order come after the mesh's attributes (the
                 // pipeline's instance-rate buffer).
-                let slots = [&buffers.positions, &buffers.normals]
+                let slots = [VertexArray::Positions, VertexArray::Normals]
                     .into_iter()
                     .chain(used)
+                    .filter_map(|a| buffers.vertex(a))
                     .chain([&scene.placements.buffer]);
                 for (slot, buffer) in (0..).zip(slots) {
                     // A slot keeps its buffer across draws and pipelines: bound once.
@@ -155,7 +159,7 @@ impl DrawList {
                 bound_mesh = Some(b.mesh);
             }
             self.commands.push(Command::DrawIndexed {
-                indices,
+                indices: mesh.indices.clone(),
                 instances: b.first..b.first + b.count,
             });
             self.draw_calls += 1;

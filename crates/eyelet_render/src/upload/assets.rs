@@ -15,13 +15,6 @@ pub(crate) struct GpuMesh {
     pub placed: Option<Placed>,
 }
 
-impl GpuMesh {
-    /// The range of the chunk's index buffer its triangles are drawn from.
-    pub fn indices(&self) -> std::ops::Range<u32> {
-        self.placed.as_ref().map_or(0..0, |p| p.indices.clone())
-    }
-}
-
 /// A texture with its bind group as a base colour (texture and sampler), and its view and
 /// sampler for the material-map groups.
 pub(crate) struct GpuTexture {
@@ -73,20 +66,7 @@ impl SceneBuffers {
             self.arena.free_if_empty(old.chunk, &mut self.tally);
         }
         // A mesh with nothing to draw takes no room and writes nothing.
-        let written = if placed.is_some() {
-            [
-                std::mem::size_of_val(mesh.positions()),
-                std::mem::size_of_val(mesh.normals()),
-                std::mem::size_of_val(mesh.indices()),
-                mesh.uvs().map_or(0, std::mem::size_of_val),
-                mesh.colors().map_or(0, std::mem::size_of_val),
-                mesh.tangents().map_or(0, std::mem::size_of_val),
-            ]
-            .into_iter()
-            .sum::<usize>() as u64
-        } else {
-            0
-        };
+        let written = placed.as_ref().map_or(0, |p| p.bytes);
         self.meshes.insert(handle, GpuMesh { stamp, placed });
         written
     }
@@ -274,12 +254,11 @@ impl SceneBuffers {
         self.map_groups.get(maps).map(|(_, g)| g)
     }
 
-    /// Where a mesh lies, and the buffers of its chunk (`None` for one not uploaded or
-    /// with nothing to draw).
-    pub fn mesh(&self, h: Handle<Mesh>) -> Option<(&GpuMesh, &MeshBuffers)> {
-        let mesh = self.meshes.get(&h)?;
-        let buffers = self.arena.buffers(mesh.placed.as_ref()?.chunk)?;
-        Some((mesh, buffers))
+    /// Where a mesh lies, and the buffers of its chunk (`None` for one not uploaded, left
+    /// out, or with nothing to draw).
+    pub fn mesh(&self, h: Handle<Mesh>) -> Option<(&Placed, &MeshBuffers)> {
+        let placed = self.meshes.get(&h)?.placed.as_ref()?;
+        Some((placed, self.arena.buffers(placed.chunk)?))
     }
 
     /// The GPU copy of a texture.

@@ -35,31 +35,77 @@ pub(crate) const MIN_VERTICES: u32 = 1024;
 /// The fewest indices a shared chunk holds.
 pub(crate) const MIN_INDICES: u32 = 3 * 1024;
 
-/// Which optional attributes a mesh has: meshes share a chunk only where these agree.
+/// A vertex array a chunk may hold: one vertex buffer, with its bytes per vertex as the
+/// pipelines' vertex layouts read them. Every mesh has positions and normals.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Attributes {
-    uvs: bool,
-    colors: bool,
-    tangents: bool,
+pub(crate) enum VertexArray {
+    Positions,
+    Normals,
+    Uvs,
+    Colors,
+    Tangents,
 }
 
-impl Attributes {
-    fn of(mesh: &Mesh) -> Self {
-        Self {
-            uvs: mesh.uvs().is_some(),
-            colors: mesh.colors().is_some(),
-            tangents: mesh.tangents().is_some(),
+impl VertexArray {
+    const ALL: [Self; 5] = [
+        Self::Positions,
+        Self::Normals,
+        Self::Uvs,
+        Self::Colors,
+        Self::Tangents,
+    ];
+
+    /// Bytes per vertex.
+    fn size(self) -> u64 {
+        match self {
+            Self::Positions | Self::Normals => 12,
+            Self::Uvs => 8,
+            Self::Colors | Self::Tangents => 16,
         }
     }
 
-    /// Bytes per vertex over every attribute the chunk holds.
-    fn vertex_bytes(self) -> u64 {
-        let optional = [(self.uvs, 8), (self.colors, 16), (self.tangents, 16)];
-        24 + optional
-            .iter()
-            .filter(|(has, _)| *has)
-            .map(|(_, b)| b)
-            .sum::<u64>()
+    /// What a message calls it, and its buffer's label.
+    fn names(self) -> (&'static str, &'static str) {
+        match self {
+            Self::Positions => ("positions", "mesh positions"),
+            Self::Normals => ("normals", "mesh normals"),
+            Self::Uvs => ("uvs", "mesh uvs"),
+            Self::Colors => ("colours", "mesh colours"),
+            Self::Tangents => ("tangents", "mesh tangents"),
+        }
+    }
+
+    /// `mesh`'s data of this array, if it has it.
+    fn data(self, mesh: &Mesh) -> Option<&[u8]> {
+        match self {
+            Self::Positions => Some(bytemuck::cast_slice(mesh.positions())),
+            Self::Normals => Some(bytemuck::cast_slice(mesh.normals())),
+            Self::Uvs => mesh.uvs().map(bytemuck::cast_slice),
+            Self::Colors => mesh.colors().map(bytemuck::cast_slice),
+            Self::Tangents => mesh.tangents().map(bytemuck::cast_slice),
+        }
+    }
+}
+
+/// Bytes per index (`u32`).
+const INDEX_SIZE: u64 = 4;
+
+/// Which vertex arrays a mesh has, in [`VertexArray::ALL`]'s order: meshes share a chunk
+/// only where these agree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Attributes([bool; 5]);
+
+impl Attributes {
+    fn of(mesh: &Mesh) -> Self {
+        Self(VertexArray::ALL.map(|a| a.data(mesh).is_some()))
+    }
+
+    /// The arrays it has.
+    fn arrays(self) -> impl Iterator<Item = VertexArray> {
+        VertexArray::ALL
+            .into_iter()
+            .zip(self.0)
+            .filter_map(|(a, has)| has.then_some(a))
     }
 }
 
@@ -115,21 +161,19 @@ impl FreeRanges {
 
 /// One chunk's buffers, as a pass binds them.
 pub(crate) struct MeshBuffers {
-    pub positions: wgpu::Buffer,
-    pub normals: wgpu::Buffer,
-    pub uvs: Option<wgpu::Buffer>,
-    pub colors: Option<wgpu::Buffer>,
-    pub tangents: Option<wgpu::Buffer>,
+    /// By [`VertexArray`], those the chunk's meshes have.
+    vertex: [Option<wgpu::Buffer>; 5],
     pub indices: wgpu::Buffer,
 }
 
 impl MeshBuffers {
+    /// The vertex buffer of `array` (`None` where the chunk's meshes lack it).
+    pub fn vertex(&self, array: VertexArray) -> Option<&wgpu::Buffer> {
+        self.vertex[array as usize].as_ref()
+    }
+
     fn all(&self) -> impl Iterator<Item = &wgpu::Buffer> {
-        [&self.positions, &self.normals, &self.indices]
-            .into_iter()
-            .chain(self.uvs.as_ref())
-            .chain(self.colors.as_ref())
-            .chain(self.tangents.as_ref())
+        self.vertex.iter().flatten().chain([&self.indices])
     }
 }
 
@@ -145,12 +189,14 @@ struct Chunk {
     bytes: u64,
 }
 
-/// Where a mesh lies: its chunk, and its vertices and indices there.
+/// Where a mesh lies: its chunk, and its vertices and indices there (never empty).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Placed {
     pub chunk: usize,
     pub vertices: Range<u32>,
     pub indices: Range<u32>,
+    /// The bytes its upload wrote.
+    pub bytes: u64,
 }
 
 /// Every mesh's vertices and indices, in chunks of shared buffers.
@@ -222,11 +268,12 @@ impl MeshArena {
         let vertices = c.vertices.take(n_vertices).expect("checked to fit");
         let indices = c.indices.take(n_indices).expect("checked to fit");
         c.meshes += 1;
-        write(ctx, &c.buffers, mesh, vertices.start, indices.start);
+        let bytes = write(ctx, &c.buffers, mesh, vertices.start, indices.start);
         Ok(Some(Placed {
             chunk,
             vertices,
             indices,
+            bytes,
         }))
     }
 
@@ -247,10 +294,15 @@ impl MeshArena {
                 indices = indices.saturating_add(c.index_capacity);
             }
         }
-        // The widest attribute is 16 bytes; indices are 4.
+        // As many as the widest of the chunk's arrays holds.
         let max = ctx.device.limits().max_buffer_size;
-        let most_vertices = u32::try_from(max / 16).unwrap_or(u32::MAX);
-        let most_indices = u32::try_from(max / 4).unwrap_or(u32::MAX);
+        let widest = attributes
+            .arrays()
+            .map(VertexArray::size)
+            .max()
+            .unwrap_or(1);
+        let most_vertices = u32::try_from(max / widest).unwrap_or(u32::MAX);
+        let most_indices = u32::try_from(max / INDEX_SIZE).unwrap_or(u32::MAX);
         (
             vertices
                 .max(MIN_VERTICES)
@@ -322,17 +374,12 @@ fn check_size(
             return Err(TooLarge::Count(n, what));
         }
     }
-    let arrays = [
-        (true, "positions", 12, vertices),
-        (true, "normals", 12, vertices),
-        (attributes.uvs, "uvs", 8, vertices),
-        (attributes.colors, "colours", 16, vertices),
-        (attributes.tangents, "tangents", 16, vertices),
-        (true, "indices", 4, indices),
-    ];
-    for (has, what, size, n) in arrays {
-        let bytes = n * size;
-        if has && bytes > limit {
+    let arrays = attributes
+        .arrays()
+        .map(|a| (a.names().0, vertices * a.size()))
+        .chain([("indices", indices * INDEX_SIZE)]);
+    for (what, bytes) in arrays {
+        if bytes > limit {
             return Err(TooLarge::Buffer { what, bytes, limit });
         }
     }
@@ -348,24 +395,24 @@ fn new_chunk(device: &wgpu::Device, attributes: Attributes, vertices: u32, indic
             mapped_at_creation: false,
         })
     };
-    let (v, n) = (wgpu::BufferUsages::VERTEX, vertices as u64);
-    let optional = |has: bool, label: &str, size: u64| has.then(|| make(label, n * size, v));
-    let buffers = MeshBuffers {
-        positions: make("mesh positions", n * 12, v),
-        normals: make("mesh normals", n * 12, v),
-        uvs: optional(attributes.uvs, "mesh uvs", 8),
-        colors: optional(attributes.colors, "mesh colours", 16),
-        tangents: optional(attributes.tangents, "mesh tangents", 16),
-        indices: make(
-            "mesh indices",
-            indices as u64 * 4,
-            wgpu::BufferUsages::INDEX,
-        ),
-    };
-    debug_assert_eq!(
-        buffers.all().map(wgpu::Buffer::size).sum::<u64>(),
-        n * attributes.vertex_bytes() + indices as u64 * 4
+    let vertex = VertexArray::ALL.map(|a| {
+        attributes.0[a as usize].then(|| {
+            make(
+                a.names().1,
+                vertices as u64 * a.size(),
+                wgpu::BufferUsages::VERTEX,
+            )
+        })
+    });
+    let indices_buffer = make(
+        "mesh indices",
+        indices as u64 * INDEX_SIZE,
+        wgpu::BufferUsages::INDEX,
     );
+    let buffers = MeshBuffers {
+        vertex,
+        indices: indices_buffer,
+    };
     Chunk {
         attributes,
         bytes: buffers.all().map(wgpu::Buffer::size).sum(),
@@ -379,45 +426,23 @@ fn new_chunk(device: &wgpu::Device, attributes: Attributes, vertices: u32, indic
 }
 
 /// Writes `mesh` into `buffers` from vertex `first_vertex` and index `first_index`, its
-/// indices rebased to the chunk.
+/// indices rebased to the chunk; returns the bytes written.
 fn write(
     ctx: &GpuContext,
     buffers: &MeshBuffers,
     mesh: &Mesh,
     first_vertex: u32,
     first_index: u32,
-) {
+) -> u64 {
     let queue = &ctx.queue;
-    let at = |size: u64| first_vertex as u64 * size;
-    queue.write_buffer(
-        &buffers.positions,
-        at(12),
-        bytemuck::cast_slice(mesh.positions()),
-    );
-    queue.write_buffer(
-        &buffers.normals,
-        at(12),
-        bytemuck::cast_slice(mesh.normals()),
-    );
-    let optional = [
-        (
-            &buffers.uvs,
-            mesh.uvs().map(bytemuck::cast_slice::<_, u8>),
-            8,
-        ),
-        (&buffers.colors, mesh.colors().map(bytemuck::cast_slice), 16),
-        (
-            &buffers.tangents,
-            mesh.tangents().map(bytemuck::cast_slice),
-            16,
-        ),
-    ];
-    for (buffer, data, size) in optional {
-        if let (Some(buffer), Some(data)) = (buffer, data) {
-            queue.write_buffer(buffer, at(size), data);
+    let mut bytes = 0;
+    for a in VertexArray::ALL {
+        if let (Some(buffer), Some(data)) = (buffers.vertex(a), a.data(mesh)) {
+            queue.write_buffer(buffer, first_vertex as u64 * a.size(), data);
+            bytes += data.len() as u64;
         }
     }
-    let offset = first_index as u64 * 4;
+    let offset = first_index as u64 * INDEX_SIZE;
     if first_vertex == 0 {
         queue.write_buffer(
             &buffers.indices,
@@ -428,6 +453,7 @@ fn write(
         let rebased: Vec<u32> = mesh.indices().iter().map(|i| i + first_vertex).collect();
         queue.write_buffer(&buffers.indices, offset, bytemuck::cast_slice(&rebased));
     }
+    bytes + mesh.indices().len() as u64 * INDEX_SIZE
 }
 
 #[cfg(test)]
@@ -436,15 +462,8 @@ mod tests {
 
     #[test]
     fn a_mesh_is_refused_only_where_an_array_outgrows_the_largest_buffer() {
-        let plain = Attributes {
-            uvs: false,
-            colors: false,
-            tangents: false,
-        };
-        let tangents = Attributes {
-            tangents: true,
-            ..plain
-        };
+        let plain = Attributes([true, true, false, false, false]);
+        let tangents = Attributes([true, true, false, false, true]);
         // 100 vertices: 1,200 bytes of positions and normals, 1,600 of tangents.
         assert_eq!(
             check_size(plain, 100, 300, 1200),

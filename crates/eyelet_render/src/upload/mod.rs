@@ -43,6 +43,7 @@ pub(crate) use assets::GpuTexture;
 pub use draw_materials::DRAW_MATERIAL_SIZE;
 pub use instances::INSTANCE_SIZE;
 pub(crate) use instances::InstanceBytes;
+pub(crate) use mesh_arena::VertexArray;
 pub use placements::PLACEMENT_SIZE;
 
 /// One eye's view uniform.
