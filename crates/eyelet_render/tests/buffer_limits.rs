@@ -7,14 +7,27 @@ use eyelet_scene::*;
 use eyelet_testkit::scenes::TestScene;
 use glam::{DVec3, Vec3};
 
-/// A device of the `WGPU_BACKEND` adapter with buffers of at most 64 KiB and no optional
-/// features (so one pass per eye).
+/// A device with buffers of at most 64 KiB and no optional features (so one pass per eye),
+/// of the adapter `GpuContext::headless` would choose: on the backends `WGPU_BACKEND`
+/// names, or without it Vulkan, else GL.
 fn small_buffers() -> GpuContext {
-    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
-    desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
-    let instance = wgpu::Instance::new(desc);
-    let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
-        .expect("an adapter on WGPU_BACKEND");
+    let on = |backends| {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&Default::default())).ok()?;
+        Some((instance, adapter))
+    };
+    let (instance, adapter) = match wgpu::Backends::from_env().filter(|b| !b.is_empty()) {
+        Some(backends) => on(backends),
+        None => on(wgpu::Backends::PRIMARY).or_else(|| on(wgpu::Backends::SECONDARY)),
+    }
+    .unwrap_or_else(|| {
+        panic!(
+            "GPU tests need an adapter and none was found on WGPU_BACKEND={:?}",
+            std::env::var("WGPU_BACKEND").unwrap_or_default()
+        )
+    });
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("small buffers"),
         required_features: wgpu::Features::empty(),

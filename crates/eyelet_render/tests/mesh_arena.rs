@@ -163,10 +163,13 @@ fn a_mesh_edited_to_nothing_and_back_draws_again() {
         .replace(mesh, empty)
         .expect("replaced");
     let (st, _) = pair.step(&mut s, "the cube's mesh emptied");
-    assert!(
-        st.draw_calls <= before,
-        "an empty mesh draws nothing: {} draws, {before} before",
-        st.draw_calls
+    // The cube has a mesh of its own, so a batch of its own: one draw a pass fewer.
+    assert_eq!(
+        st.draw_calls + st.passes,
+        before,
+        "an empty mesh draws nothing: {} draws in {} passes, {before} before",
+        st.draw_calls,
+        st.passes
     );
     s.world
         .resource_mut::<Assets<Mesh>>()
