@@ -26,11 +26,16 @@
 //! # any of these with a second renderer that records every draw instead of replaying
 //! # the draws that repeat (`RendererSettings::replay_draws`), interleaved, and the ratio
 //! target/release/examples/moving_cubes 100000 60 --render --still --versus-recorded
+//! # or with a second renderer that gives each mesh buffers of its own
+//! # (`RendererSettings::share_mesh_buffers`), and the CPU and GPU ratios
+//! target/release/examples/moving_cubes 10000 30 --render --still --size 256 --versus-own-buffers
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
-use eyelet::bench::ab::{CPU_PARTS, Frames, Measured, Sample, SceneRun, cpu_ratio, interleave};
+use eyelet::bench::ab::{
+    CPU_PARTS, Frames, Measured, Sample, SceneRun, cpu_ratio, gpu_ratio, interleave,
+};
 use eyelet::bench::floor::{Floor, Order};
 use eyelet::bench::scenes::{
     block_scene, churn, lantern_block_scene, move_all, move_lights, turn_head,
@@ -105,13 +110,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("{}, median ms: {}", m.name, times(&m));
         return Ok(());
     }
-    let versus = flag("--versus-recorded");
-    let recorded = RendererSettings {
-        replay_draws: false,
-        ..RendererSettings::default()
+    // A second renderer, the default with one setting off, for a ratio: (its settings,
+    // what it does, what the default does).
+    let versus = if flag("--versus-recorded") {
+        Some((
+            RendererSettings {
+                replay_draws: false,
+                ..RendererSettings::default()
+            },
+            "every draw recorded",
+            "replayed",
+        ))
+    } else if flag("--versus-own-buffers") {
+        Some((
+            RendererSettings {
+                share_mesh_buffers: false,
+                ..RendererSettings::default()
+            },
+            "each mesh's buffers of its own",
+            "shared mesh buffers",
+        ))
+    } else {
+        None
     };
-    // The same scene again for the renderer that records every draw.
-    let twin = versus.then(|| {
+    // The same scene again for the second renderer.
+    let twin = versus.is_some().then(|| {
         if flag("--light") {
             lantern_block_scene(n)
         } else {
@@ -137,17 +160,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             run.with_step(move_all)
         }
     };
-    if let Some(twin) = twin {
-        let mut replayed = step(run);
-        let mut every = step(SceneRun::new(&gpu, "recorded", twin, recorded, size)?);
-        let m = interleave(
-            &mut [&mut every, &mut replayed],
-            counts,
-            &ProgressBar::hidden(),
-        )?;
+    if let (Some(twin), Some((settings, other, default))) = (twin, versus) {
+        let mut b = step(run);
+        let mut a = step(SceneRun::new(&gpu, "versus", twin, settings, size)?);
+        let m = interleave(&mut [&mut a, &mut b], counts, &ProgressBar::hidden())?;
         println!(
-            "{n} cubes, median CPU ms over {} frames: every draw recorded {:.4} (encode {:.4}), \
-             replayed {:.4} (encode {:.4}; {} of {} draws), replayed ÷ recorded {:.3}",
+            "{n} cubes, median CPU ms over {} frames: {other} {:.4} (encode {:.4}), {default} \
+             {:.4} (encode {:.4}; {} of {} draws replayed, buffer binds {} against {}); \
+             {default} ÷ {other}: CPU {:.3}, GPU {:.3}",
             m[0].samples.len(),
             m[0].cpu_ms(),
             m[0].cpu_parts()[6],
@@ -155,7 +175,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m[1].cpu_parts()[6],
             m[1].last().replayed_draws,
             m[1].last().draw_calls,
-            cpu_ratio(&m[0], &m[1])
+            m[1].last().buffer_binds,
+            m[0].last().buffer_binds,
+            cpu_ratio(&m[0], &m[1]),
+            gpu_ratio(&m[0], &m[1])
         );
         return Ok(());
     }
