@@ -1,0 +1,235 @@
+//! The model both worlds are built from, and a world built from it.
+
+use std::collections::BTreeMap;
+
+use bevy_ecs::prelude::*;
+use eyelet_scene::*;
+use eyelet_testkit::scenes::{TestScene, pattern_texture};
+use glam::{DQuat, DVec3, Vec3, Vec4};
+
+/// Names an entity across the two worlds.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Id(pub u32);
+
+/// A component of no meaning: inserting or removing it moves the entity to another table.
+#[derive(Component)]
+pub struct Marker;
+
+/// One mesh entity as the model holds it.
+#[derive(Clone, Debug)]
+pub struct Body {
+    pub transform: Transform,
+    pub parent: Option<u32>,
+    pub hidden: bool,
+    pub mesh: usize,
+    pub material: usize,
+    pub marked: bool,
+}
+
+/// One point light.
+#[derive(Clone, Debug)]
+pub struct Lamp {
+    pub at: DVec3,
+    pub intensity: f32,
+    pub range: Option<f32>,
+}
+
+/// What both worlds are built from: the assets (inserted in this order, so handles match),
+/// the bodies and lamps by id, the head and the light cap.
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<Material>,
+    pub bodies: BTreeMap<u32, Body>,
+    pub lamps: BTreeMap<u32, Lamp>,
+    pub head: (DVec3, f64),
+    pub cap: u32,
+    pub occlusion: bool,
+    pub next: u32,
+}
+
+/// The meshes an edit may replace a mesh asset with. The quad and the big cube occlude what
+/// is behind them; the small cube only from close by.
+pub fn shape(k: u8) -> Mesh {
+    match k % 5 {
+        0 => Mesh::uv_sphere(0.3, 10, 5),
+        1 => Mesh::cube(0.12),
+        2 => Mesh::quad(1.2, 0.8),
+        3 => Mesh::cube(1.4),
+        _ => Mesh::uv_sphere(0.6, 6, 4),
+    }
+}
+
+/// The masked material's base-colour texture: alpha falling from 1 to 0 across it.
+pub fn texture() -> Texture {
+    pattern_texture(8, |x, y| 1.0 - 0.5 * (x + y))
+}
+
+pub fn material(kd: Vec3, model: ShadingModel) -> Material {
+    Material::new(model, kd)
+}
+
+/// The starting scene: a few bodies ahead of the head, one parented, a sun and two short
+/// point lights.
+pub fn start() -> Model {
+    // The texture is the first each world stores: its handle is this one in both.
+    let texture = Assets::<Texture>::default().insert(texture()).unwrap();
+    let mut masked = material(Vec3::new(0.9, 0.9, 0.3), ShadingModel::Lambert);
+    masked.base_color_texture = Some(texture);
+    masked.alpha_mode = AlphaMode::Mask(0.5);
+    let mut glass = material(Vec3::new(0.3, 0.6, 0.9), ShadingModel::BlinnPhong);
+    glass.base_color = Vec4::new(0.3, 0.6, 0.9, 0.5);
+    glass.alpha_mode = AlphaMode::Blend;
+    let mut model = Model {
+        meshes: (0..4).map(shape).collect(),
+        materials: vec![
+            material(Vec3::new(0.8, 0.2, 0.2), ShadingModel::Lambert),
+            material(Vec3::new(0.2, 0.3, 0.9), ShadingModel::BlinnPhong),
+            material(Vec3::new(0.2, 0.8, 0.3), ShadingModel::Unlit),
+            masked,
+            glass,
+        ],
+        bodies: BTreeMap::new(),
+        lamps: BTreeMap::new(),
+        head: (DVec3::new(0.0, 1.6, 0.0), 0.0),
+        cap: 64,
+        occlusion: true,
+        next: 1,
+    };
+    for i in 0..10u32 {
+        let x = -1.6 + 0.35 * i as f64;
+        let z = -2.5 - 0.4 * (i % 4) as f64;
+        let body = Body {
+            transform: Transform::from_xyz(x, 1.2 + 0.2 * (i % 3) as f64, z),
+            parent: (i == 7).then_some(3),
+            hidden: false,
+            // Spheres and small cubes: nothing occludes until an edit makes an occluder.
+            mesh: (i % 2) as usize,
+            material: (i % 5) as usize,
+            marked: false,
+        };
+        model.bodies.insert(model.next, body);
+        model.next += 1;
+    }
+    for (at, range) in [
+        (DVec3::new(-1.0, 2.0, -2.0), 3.0),
+        (DVec3::new(1.0, 1.0, -3.0), 2.0),
+    ] {
+        let lamp = Lamp {
+            at,
+            intensity: 4.0,
+            range: Some(range),
+        };
+        model.lamps.insert(model.next, lamp);
+        model.next += 1;
+    }
+    model
+}
+
+/// The head: standing at `position`, turned by `yaw` about the vertical.
+pub fn stereo_view((position, yaw): (DVec3, f64)) -> StereoView {
+    StereoView::from_head(
+        position,
+        DQuat::from_rotation_y(yaw),
+        0.064,
+        Fov::symmetric(1.4, 1.4),
+    )
+}
+
+/// A scene built from a model: the world, and each body's and lamp's entity by id.
+pub struct Built {
+    pub scene: TestScene,
+    pub entities: BTreeMap<u32, Entity>,
+    pub meshes: Vec<Handle<Mesh>>,
+    pub materials: Vec<Handle<Material>>,
+}
+
+impl Built {
+    /// A new world holding `model`, run once.
+    pub fn new(model: &Model) -> Self {
+        let mut scene = TestScene::new("scene edits");
+        scene.texture(texture());
+        let meshes = model.meshes.iter().map(|m| scene.mesh(m.clone())).collect();
+        let materials = model
+            .materials
+            .iter()
+            .map(|m| scene.material(m.clone()))
+            .collect();
+        let sun = DVec3::new(-0.3, -1.0, -0.5);
+        scene.directional_light(sun, Vec3::ONE, 1.5);
+        let mut built = Self {
+            scene,
+            entities: BTreeMap::new(),
+            meshes,
+            materials,
+        };
+        // Parents before their children.
+        let mut left: Vec<u32> = model.bodies.keys().copied().collect();
+        while !left.is_empty() {
+            left.retain(|id| {
+                let body = &model.bodies[id];
+                if body
+                    .parent
+                    .is_some_and(|p| !built.entities.contains_key(&p))
+                {
+                    return true;
+                }
+                built.spawn_body(*id, body);
+                false
+            });
+        }
+        for (&id, lamp) in &model.lamps {
+            built.spawn_lamp(id, lamp);
+        }
+        built.set_view(model);
+        built.scene.update();
+        built
+    }
+
+    pub fn world(&mut self) -> &mut World {
+        &mut self.scene.world
+    }
+
+    pub fn spawn_body(&mut self, id: u32, body: &Body) {
+        let parent = body.parent.map(|p| self.entities[&p]);
+        let (mesh, material) = (self.meshes[body.mesh], self.materials[body.material]);
+        let mut e =
+            self.scene
+                .world
+                .spawn((Id(id), Mesh3d(mesh), Material3d(material), body.transform));
+        if body.hidden {
+            e.insert(Visibility::Hidden);
+        }
+        if body.marked {
+            e.insert(Marker);
+        }
+        if let Some(p) = parent {
+            e.insert(ChildOf(p));
+        }
+        self.entities.insert(id, e.id());
+    }
+
+    pub fn spawn_lamp(&mut self, id: u32, lamp: &Lamp) {
+        let light = PointLight {
+            color: Vec3::ONE,
+            intensity: lamp.intensity,
+            range: lamp.range,
+        };
+        let e = self
+            .scene
+            .world
+            .spawn((Id(id), light, Transform::from_translation(lamp.at)));
+        self.entities.insert(id, e.id());
+    }
+
+    /// The head, the light cap and occlusion culling as the model has them.
+    pub fn set_view(&mut self, model: &Model) {
+        *self.world().resource_mut::<StereoView>() = stereo_view(model.head);
+        self.world().resource_mut::<MaxLightsPerItem>().0 = model.cap;
+        let mut occlusion = self.world().resource_mut::<OcclusionCulling>();
+        occlusion.set_if_neq(OcclusionCulling {
+            enabled: model.occlusion,
+            ..*occlusion
+        });
+    }
+}
