@@ -8,7 +8,7 @@ use eyelet_scene::*;
 use glam::{DQuat, DVec3, Vec4};
 use proptest::prelude::*;
 
-use crate::model::{Body, Built, Lamp, Marker, Model, shape};
+use crate::model::{Body, Built, Lamp, Marker, Model, SUN, shape, sun_transform, texture};
 
 /// One edit; `u8` picks are taken modulo the number of bodies, lamps, meshes or materials.
 #[derive(Clone, Debug)]
@@ -37,6 +37,15 @@ pub enum Edit {
     Cap(u8),
     /// Occlusion culling switched on or off.
     Occlusion,
+    /// The head and everything with it carried 600 m along x per step (the render origin
+    /// follows).
+    Teleport(i8),
+    /// The sun turned and dimmed or brightened.
+    Sun(u8, u8),
+    /// The ambient light's intensity.
+    Ambient(u8),
+    /// The texture asset edited.
+    TextureAsset(u8),
 }
 
 pub fn edit() -> impl Strategy<Value = Edit> {
@@ -63,6 +72,10 @@ pub fn edit() -> impl Strategy<Value = Edit> {
         1 => (prop::array::uniform2(-2i8..=2), -2i8..=2).prop_map(|(d, a)| Edit::Head(d, a)),
         1 => any::<u8>().prop_map(Edit::Cap),
         1 => Just(Edit::Occlusion),
+        1 => (-1i8..=1).prop_map(Edit::Teleport),
+        1 => (any::<u8>(), any::<u8>()).prop_map(|(d, k)| Edit::Sun(d, k)),
+        1 => any::<u8>().prop_map(Edit::Ambient),
+        1 => any::<u8>().prop_map(Edit::TextureAsset),
     ]
 }
 
@@ -301,15 +314,55 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
         Edit::Head(d, a) => {
             model.head.0 += DVec3::new(d[0] as f64 * 0.15, 0.0, d[1] as f64 * 0.15);
             model.head.1 += a as f64 * 0.15;
-            kept.set_view(model);
+            kept.set_resources(model);
         }
         Edit::Cap(k) => {
             model.cap = [1, 2, 64][k as usize % 3];
-            kept.set_view(model);
+            kept.set_resources(model);
         }
         Edit::Occlusion => {
             model.occlusion = !model.occlusion;
-            kept.set_view(model);
+            kept.set_resources(model);
+        }
+        Edit::Teleport(k) => {
+            let by = DVec3::new(600.0 * k as f64, 0.0, 0.0);
+            model.head.0 += by;
+            kept.set_resources(model);
+            let roots: Vec<u32> = model
+                .bodies
+                .iter()
+                .filter(|(_, b)| b.parent.is_none())
+                .map(|(&id, _)| id)
+                .collect();
+            for id in roots {
+                set_transform(model, kept, id, |t| t.translation += by);
+            }
+            let lamps: Vec<u32> = model.lamps.keys().copied().collect();
+            for id in lamps {
+                let at = &mut model.lamps.get_mut(&id).unwrap().at;
+                *at += by;
+                let (e, at) = (kept.entities[&id], *at);
+                kept.world().get_mut::<Transform>(e).unwrap().translation = at;
+            }
+        }
+        Edit::Sun(d, k) => {
+            model.sun = (d as usize % SUN.len(), [0.5, 1.5, 3.0][k as usize % 3]);
+            let e = kept.sun;
+            *kept.world().get_mut::<Transform>(e).unwrap() = sun_transform(model.sun.0);
+            kept.world()
+                .get_mut::<DirectionalLight>(e)
+                .unwrap()
+                .illuminance = model.sun.1;
+        }
+        Edit::Ambient(k) => {
+            model.ambient = [0.0, 0.05, 0.3][k as usize % 3];
+            kept.set_resources(model);
+        }
+        Edit::TextureAsset(k) => {
+            model.pattern = k;
+            let (handle, texture) = (kept.texture, texture(k));
+            let mut store = kept.world().resource_mut::<Assets<Texture>>();
+            store.modify(handle, |old| *old = texture).unwrap();
         }
     }
 }

@@ -51,7 +51,9 @@ struct ItemView {
 #[derive(Debug, PartialEq)]
 struct FrameView {
     items: BTreeMap<u32, ItemView>,
-    lights: BTreeMap<u32, GatheredLight>,
+    /// World space (the placements relative to the render origin are left out: the kept
+    /// world keeps the origin it moved to last, a fresh one starts at the head).
+    lights: BTreeMap<u32, eyelet_shading::lighting::f64::Light>,
     culled: u32,
     lights_cut: u32,
 }
@@ -81,13 +83,7 @@ fn frame_view(scene: &TestScene) -> FrameView {
     let lights = frame
         .lights
         .iter()
-        .map(|l| {
-            let light = GatheredLight {
-                entity: Entity::PLACEHOLDER,
-                ..*l
-            };
-            (id_of(world, l.entity), light)
-        })
+        .map(|l| (id_of(world, l.entity), l.world))
         .collect();
     FrameView {
         items,

@@ -45,6 +45,12 @@ pub struct Model {
     pub head: (DVec3, f64),
     pub cap: u32,
     pub occlusion: bool,
+    /// The sun's direction (one of [`SUN`]) and illuminance.
+    pub sun: (usize, f32),
+    /// The ambient light's intensity.
+    pub ambient: f32,
+    /// Which alpha pattern the texture holds (see [`texture`]).
+    pub pattern: u8,
     pub next: u32,
 }
 
@@ -60,9 +66,25 @@ pub fn shape(k: u8) -> Mesh {
     }
 }
 
-/// The masked material's base-colour texture: alpha falling from 1 to 0 across it.
-pub fn texture() -> Texture {
-    pattern_texture(8, |x, y| 1.0 - 0.5 * (x + y))
+/// The directions the sun may shine in.
+pub const SUN: [DVec3; 3] = [
+    DVec3::new(-0.3, -1.0, -0.5),
+    DVec3::new(0.5, -0.7, -0.2),
+    DVec3::new(0.0, -1.0, 0.3),
+];
+
+/// The masked material's base-colour texture: alpha falling from 1 to 0 across it, or in
+/// rings.
+pub fn texture(pattern: u8) -> Texture {
+    match pattern % 2 {
+        0 => pattern_texture(8, |x, y| 1.0 - 0.5 * (x + y)),
+        _ => pattern_texture(8, |x, y| ((x - 0.5).hypot(y - 0.5) * 9.0).sin().abs()),
+    }
+}
+
+/// The sun's placement: looking along `SUN[direction]`.
+pub fn sun_transform(direction: usize) -> Transform {
+    Transform::IDENTITY.looking_at(SUN[direction], DVec3::Y)
 }
 
 pub fn material(kd: Vec3, model: ShadingModel) -> Material {
@@ -73,7 +95,7 @@ pub fn material(kd: Vec3, model: ShadingModel) -> Material {
 /// point lights.
 pub fn start() -> Model {
     // The texture is the first each world stores: its handle is this one in both.
-    let texture = Assets::<Texture>::default().insert(texture()).unwrap();
+    let texture = Assets::<Texture>::default().insert(texture(0)).unwrap();
     let mut masked = material(Vec3::new(0.9, 0.9, 0.3), ShadingModel::Lambert);
     masked.base_color_texture = Some(texture);
     masked.alpha_mode = AlphaMode::Mask(0.5);
@@ -94,6 +116,9 @@ pub fn start() -> Model {
         head: (DVec3::new(0.0, 1.6, 0.0), 0.0),
         cap: 64,
         occlusion: true,
+        sun: (0, 1.5),
+        ambient: 0.05,
+        pattern: 0,
         next: 1,
     };
     for i in 0..10u32 {
@@ -140,6 +165,8 @@ pub fn stereo_view((position, yaw): (DVec3, f64)) -> StereoView {
 pub struct Built {
     pub scene: TestScene,
     pub entities: BTreeMap<u32, Entity>,
+    pub sun: Entity,
+    pub texture: Handle<Texture>,
     pub meshes: Vec<Handle<Mesh>>,
     pub materials: Vec<Handle<Material>>,
 }
@@ -148,18 +175,23 @@ impl Built {
     /// A new world holding `model`, run once.
     pub fn new(model: &Model) -> Self {
         let mut scene = TestScene::new("scene edits");
-        scene.texture(texture());
+        let texture = scene.texture(texture(model.pattern));
         let meshes = model.meshes.iter().map(|m| scene.mesh(m.clone())).collect();
         let materials = model
             .materials
             .iter()
             .map(|m| scene.material(m.clone()))
             .collect();
-        let sun = DVec3::new(-0.3, -1.0, -0.5);
-        scene.directional_light(sun, Vec3::ONE, 1.5);
+        let light = DirectionalLight {
+            color: Vec3::ONE,
+            illuminance: model.sun.1,
+        };
+        let sun = scene.world.spawn((light, sun_transform(model.sun.0))).id();
         let mut built = Self {
             scene,
             entities: BTreeMap::new(),
+            sun,
+            texture,
             meshes,
             materials,
         };
@@ -181,7 +213,7 @@ impl Built {
         for (&id, lamp) in &model.lamps {
             built.spawn_lamp(id, lamp);
         }
-        built.set_view(model);
+        built.set_resources(model);
         built.scene.update();
         built
     }
@@ -222,14 +254,20 @@ impl Built {
         self.entities.insert(id, e.id());
     }
 
-    /// The head, the light cap and occlusion culling as the model has them.
-    pub fn set_view(&mut self, model: &Model) {
+    /// The head, the light cap, occlusion culling and the ambient light as the model has
+    /// them.
+    pub fn set_resources(&mut self, model: &Model) {
         *self.world().resource_mut::<StereoView>() = stereo_view(model.head);
         self.world().resource_mut::<MaxLightsPerItem>().0 = model.cap;
         let mut occlusion = self.world().resource_mut::<OcclusionCulling>();
         occlusion.set_if_neq(OcclusionCulling {
             enabled: model.occlusion,
             ..*occlusion
+        });
+        let mut ambient = self.world().resource_mut::<AmbientLight>();
+        ambient.set_if_neq(AmbientLight {
+            color: Vec3::ONE,
+            intensity: model.ambient,
         });
     }
 }
