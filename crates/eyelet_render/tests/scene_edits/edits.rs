@@ -46,6 +46,8 @@ pub enum Edit {
     Ambient(u8),
     /// The texture asset edited.
     TextureAsset(u8),
+    /// The headset's hidden area changed.
+    Mask(u8),
 }
 
 pub fn edit() -> impl Strategy<Value = Edit> {
@@ -76,6 +78,7 @@ pub fn edit() -> impl Strategy<Value = Edit> {
         1 => (any::<u8>(), any::<u8>()).prop_map(|(d, k)| Edit::Sun(d, k)),
         1 => any::<u8>().prop_map(Edit::Ambient),
         1 => any::<u8>().prop_map(Edit::TextureAsset),
+        1 => any::<u8>().prop_map(Edit::Mask),
     ]
 }
 
@@ -356,6 +359,10 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
         }
         Edit::Ambient(k) => {
             model.ambient = [0.0, 0.05, 0.3][k as usize % 3];
+            kept.set_resources(model);
+        }
+        Edit::Mask(k) => {
+            model.mask = k;
             kept.set_resources(model);
         }
         Edit::TextureAsset(k) => {

@@ -148,12 +148,13 @@ impl Drawer {
     }
 }
 
-/// Renderer settings: the default, or with each skip that keeps the image switched either
-/// way (multiview or two passes, per-slot or shared material numbers, light-specialised
-/// pipelines or light lists, replayed draws, shared mesh buffers, per-vertex lighting).
+/// Renderer settings with each choice that keeps the image switched either way: multiview
+/// or two passes, shared or per-slot material numbers, light-specialised pipelines or light
+/// lists, replayed or recorded draws, shared or own mesh buffers, the hidden area clipped
+/// or not; and per-vertex lighting and 4× MSAA sometimes.
 fn settings() -> impl Strategy<Value = RendererSettings> {
     let switches = prop::array::uniform6(any::<bool>());
-    (switches, any::<bool>()).prop_map(|(s, vertex)| RendererSettings {
+    (switches, any::<bool>(), 0..4u8).prop_map(|(s, clip, rare)| RendererSettings {
         stereo: if s[0] {
             StereoMode::TwoPass
         } else {
@@ -163,11 +164,13 @@ fn settings() -> impl Strategy<Value = RendererSettings> {
         specialise_lights: s[2],
         replay_draws: s[3],
         share_mesh_buffers: s[4],
-        lighting: if s[5] && vertex {
+        clip_hidden_area: clip,
+        lighting: if s[5] && rare == 0 {
             LightingRate::PerVertex
         } else {
             LightingRate::PerPixel
         },
+        sample_count: if rare == 1 { 4 } else { 1 },
         ..RendererSettings::default()
     })
 }

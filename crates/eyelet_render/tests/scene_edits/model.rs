@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
 use eyelet_testkit::scenes::{TestScene, pattern_texture};
-use glam::{DQuat, DVec3, Vec3, Vec4};
+use glam::{DQuat, DVec3, Vec2, Vec3, Vec4};
 
 /// Names an entity across the two worlds.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -51,18 +51,53 @@ pub struct Model {
     pub ambient: f32,
     /// Which alpha pattern the texture holds (see [`texture`]).
     pub pattern: u8,
+    /// Which hidden area the headset has (see [`hidden_area`]).
+    pub mask: u8,
     pub next: u32,
 }
 
 /// The meshes an edit may replace a mesh asset with. The quad and the big cube occlude what
-/// is behind them; the small cube only from close by.
+/// is behind them; the small cube only from close by. The last two have other vertex
+/// attributes (colours; tangents), so they go into other shared buffers.
 pub fn shape(k: u8) -> Mesh {
-    match k % 5 {
+    match k % 7 {
         0 => Mesh::uv_sphere(0.3, 10, 5),
         1 => Mesh::cube(0.12),
         2 => Mesh::quad(1.2, 0.8),
         3 => Mesh::cube(1.4),
-        _ => Mesh::uv_sphere(0.6, 6, 4),
+        4 => Mesh::uv_sphere(0.6, 6, 4),
+        5 => {
+            let sphere = Mesh::uv_sphere(0.35, 8, 4);
+            let colors = sphere
+                .positions()
+                .iter()
+                .map(|p| (*p / 0.7 + Vec3::splat(0.5)).extend(1.0))
+                .collect();
+            sphere.with_colors(colors).unwrap()
+        }
+        _ => Mesh::cube(0.4).with_generated_tangents().unwrap(),
+    }
+}
+
+/// The headset's hidden area: none, or the four corners of each eye's view cut off.
+pub fn hidden_area(mask: u8) -> HiddenArea {
+    let corners = |t: f32, c: f32| {
+        let mut v = Vec::new();
+        for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            v.push(Vec2::new(sx * t, sy * t));
+            v.push(Vec2::new(sx * (t - c), sy * t));
+            v.push(Vec2::new(sx * t, sy * (t - c)));
+        }
+        HiddenMesh::new(v, (0..12).collect()).unwrap()
+    };
+    match mask % 3 {
+        0 => HiddenArea::default(),
+        1 => HiddenArea {
+            eyes: [corners(0.85, 0.3), corners(0.85, 0.3)],
+        },
+        _ => HiddenArea {
+            eyes: [corners(0.85, 0.6), corners(0.85, 0.45)],
+        },
     }
 }
 
@@ -103,7 +138,7 @@ pub fn start() -> Model {
     glass.base_color = Vec4::new(0.3, 0.6, 0.9, 0.5);
     glass.alpha_mode = AlphaMode::Blend;
     let mut model = Model {
-        meshes: (0..4).map(shape).collect(),
+        meshes: (0..7).map(shape).collect(),
         materials: vec![
             material(Vec3::new(0.8, 0.2, 0.2), ShadingModel::Lambert),
             material(Vec3::new(0.2, 0.3, 0.9), ShadingModel::BlinnPhong),
@@ -119,6 +154,7 @@ pub fn start() -> Model {
         sun: (0, 1.5),
         ambient: 0.05,
         pattern: 0,
+        mask: 0,
         next: 1,
     };
     for i in 0..10u32 {
@@ -254,8 +290,8 @@ impl Built {
         self.entities.insert(id, e.id());
     }
 
-    /// The head, the light cap, occlusion culling and the ambient light as the model has
-    /// them.
+    /// The head, the light cap, occlusion culling, the hidden area and the ambient light as
+    /// the model has them.
     pub fn set_resources(&mut self, model: &Model) {
         *self.world().resource_mut::<StereoView>() = stereo_view(model.head);
         self.world().resource_mut::<MaxLightsPerItem>().0 = model.cap;
@@ -264,6 +300,11 @@ impl Built {
             enabled: model.occlusion,
             ..*occlusion
         });
+        let mask = hidden_area(model.mask);
+        let mut hidden = self.world().resource_mut::<HiddenArea>();
+        if *hidden != mask {
+            *hidden = mask;
+        }
         let mut ambient = self.world().resource_mut::<AmbientLight>();
         ambient.set_if_neq(AmbientLight {
             color: Vec3::ONE,
