@@ -29,10 +29,15 @@
 //! # or with a second renderer that gives each mesh buffers of its own
 //! # (`RendererSettings::share_mesh_buffers`), and the CPU and GPU ratios
 //! target/release/examples/moving_cubes 10000 30 --render --still --size 256 --versus-own-buffers
+//! # any of these with 64 MB written between frames, so each frame starts with cold
+//! # caches, as after a software rasterizer's frame or bench's interleaved variants (on
+//! # noop it gives bench scale's interleaved figures)
+//! WGPU_BACKEND=noop target/release/examples/moving_cubes 10000 300 --render --flush 64
 //! ```
 //!
 //! `--size S` sets the eye targets' size (64 px by default).
 
+use bevy_ecs::world::World;
 use eyelet::bench::ab::{
     CPU_PARTS, Frames, Measured, Sample, SceneRun, cpu_ratio, gpu_ratio, interleave,
 };
@@ -49,11 +54,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         |i: usize, default: usize| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(default);
     let (n, frames) = (number(0, 10_000), number(1, 30));
     let flag = |name: &str| args.iter().any(|a| a == name);
-    let size = args
-        .iter()
-        .position(|a| a == "--size")
-        .and_then(|i| args.get(i + 1)?.parse().ok())
-        .unwrap_or(64);
+    let option = |name: &str, default: usize| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1)?.parse().ok())
+            .unwrap_or(default)
+    };
+    let size = option("--size", 64) as u32;
+    let flush_words = option("--flush", 0) * (1 << 20) / 8;
     let scene = if flag("--light") {
         lantern_block_scene(n)
     } else {
@@ -143,22 +151,31 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
     let step = |run: SceneRun| {
-        if flag("--still") {
-            run
+        let mode: fn(&mut World, u64) = if flag("--still") {
+            |_, _| {}
         } else if flag("--churn") {
-            run.with_step(churn)
+            churn
         } else if flag("--turn") {
-            run.with_step(turn_head)
+            turn_head
         } else if flag("--light") && flag("--moving") {
-            run.with_step(|world, frame| {
+            |world, frame| {
                 move_all(world, frame);
                 move_lights(world, frame);
-            })
+            }
         } else if flag("--light") {
-            run.with_step(move_lights)
+            move_lights
         } else {
-            run.with_step(move_all)
-        }
+            move_all
+        };
+        // Written before each frame's systems (outside their clocks) to evict the caches.
+        let mut flush = vec![0u64; flush_words];
+        run.with_step(move |world, frame| {
+            for (i, x) in flush.iter_mut().enumerate().step_by(8) {
+                *x = x.wrapping_add(i as u64 ^ frame);
+            }
+            std::hint::black_box(&flush);
+            mode(world, frame);
+        })
     };
     if let (Some(twin), Some((settings, other, default))) = (twin, versus) {
         let mut b = step(run);
