@@ -322,3 +322,40 @@ fn many_shared_draws_each_read_their_own_entry() {
     let (off, _) = render_keys(&s, settings(false, LightingRate::PerPixel));
     assert_same_images("twenty shared draws, setting on and off", &on, &off);
 }
+
+#[test]
+fn a_slot_left_empty_across_a_material_edit_gets_the_edited_numbers_when_reused() {
+    // Per-slot numbers (no shared draws): a despawned cube's slot still holds its material's
+    // numbers; the material is edited while the slot is empty; a new cube of that material
+    // takes the slot. Its numbers must be the edited ones (the bug: the slot's record of
+    // which material it was packed from matched, so it was not packed again).
+    for lighting in [LightingRate::PerPixel, LightingRate::PerVertex] {
+        let settings = settings(false, lighting);
+        let mut s = TestScene::new("slot reused across a material edit");
+        let cube = s.mesh(Mesh::cube(0.5));
+        let lit = s.material(blinn(Vec3::new(0.2, 0.4, 0.9)));
+        let other = s.material(blinn(Vec3::new(0.9, 0.9, 0.2)));
+        let gone = s.spawn(cube, lit, Transform::from_xyz(-0.4, 1.6, -2.5));
+        s.spawn(cube, other, Transform::from_xyz(0.4, 1.6, -2.5));
+        s.directional_light(DVec3::new(0.2, -0.5, -1.0), Vec3::ONE, 2.0);
+        let mut kept = Kept::with(SIZE, settings);
+        kept.render(&mut s);
+
+        s.world.despawn(gone);
+        kept.render(&mut s);
+        s.world
+            .resource_mut::<Assets<Material>>()
+            .modify(lit, |m| m.base_color = glam::Vec4::new(0.9, 0.2, 0.1, 1.0))
+            .unwrap();
+        kept.render(&mut s);
+        s.spawn(cube, lit, Transform::from_xyz(-0.4, 1.6, -2.5));
+        kept.render(&mut s);
+
+        let fresh = render_srgb(&s, settings).0;
+        assert_same_images(
+            &format!("{lighting:?}: the kept renderer against a fresh one"),
+            &kept.images(),
+            &fresh,
+        );
+    }
+}

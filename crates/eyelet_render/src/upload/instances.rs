@@ -218,6 +218,16 @@ impl SceneBuffers {
         if grown_instances {
             shadow.instance_known.fill(false);
         }
+        // Which material each slot was packed from says its numbers stand only under the
+        // store it was packed under: after an edit to the store, a slot empty at the time
+        // (its entity gone) keeps the old numbers, and the next entity given that slot with
+        // that material must have them packed again.
+        if shadow
+            .seen
+            .is_some_and(|(_, materials)| materials != assets.materials.stamp())
+        {
+            shadow.material_of.fill(None);
+        }
         if grown_lists || stride != shadow.stride {
             shadow.list_known.fill(false);
             shadow.stride = stride;

@@ -225,9 +225,20 @@ fn frames(n: std::ops::Range<usize>) -> impl Strategy<Value = Vec<Vec<Edit>>> {
     prop::collection::vec(prop::collection::vec(edit(), 1..4), n)
 }
 
+/// The cases CI runs: `cases` drawn from a fixed seed, so a landing is never refused for a
+/// sequence that no change of its own made fail (a longer search with other seeds:
+/// `PROPTEST_RNG_SEED` and `PROPTEST_CASES`, README "Other commands").
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5CE4E_ED175),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
     // Many cases: a world of a few entities gathers in well under a millisecond.
-    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+    #![proptest_config(config(1000))]
 
     #[test]
     fn random_edits_over_frames_gather_what_a_fresh_world_gathers(frames in frames(8..16)) {
@@ -237,7 +248,7 @@ proptest! {
 
 proptest! {
     // Few cases: each frame's fresh renderer builds its pipelines.
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(config(24))]
 
     #[test]
     fn random_edits_over_frames_draw_what_a_fresh_renderer_draws(
