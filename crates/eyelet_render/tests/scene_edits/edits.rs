@@ -25,6 +25,8 @@ pub enum Edit {
     SwapMesh(u8, u8),
     SwapMaterial(u8, u8),
     Mark(u8),
+    /// A body's `Mesh3d` removed (it stays in the hierarchy, drawing nothing) or put back.
+    Strip(u8),
     Spawn(u8, u8, [i8; 3]),
     Despawn(u8),
     MeshAsset(u8, u8),
@@ -63,6 +65,7 @@ pub fn edit() -> impl Strategy<Value = Edit> {
         1 => (any::<u8>(), any::<u8>()).prop_map(|(p, m)| Edit::SwapMesh(p, m)),
         1 => (any::<u8>(), any::<u8>()).prop_map(|(p, m)| Edit::SwapMaterial(p, m)),
         1 => any::<u8>().prop_map(Edit::Mark),
+        1 => any::<u8>().prop_map(Edit::Strip),
         1 => (any::<u8>(), any::<u8>(), step()).prop_map(|(m, k, d)| Edit::Spawn(m, k, d)),
         1 => any::<u8>().prop_map(Edit::Despawn),
         1 => (any::<u8>(), any::<u8>()).prop_map(|(m, k)| Edit::MeshAsset(m, k)),
@@ -185,9 +188,12 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
         Edit::SwapMesh(p, m) => {
             let Some(id) = body_of(model, p) else { return };
             let m = m as usize % model.meshes.len();
-            model.bodies.get_mut(&id).unwrap().mesh = m;
+            let body = model.bodies.get_mut(&id).unwrap();
+            body.mesh = m;
             let (e, handle) = (kept.entities[&id], kept.meshes[m]);
-            kept.world().entity_mut(e).insert(Mesh3d(handle));
+            if !body.stripped {
+                kept.world().entity_mut(e).insert(Mesh3d(handle));
+            }
         }
         Edit::SwapMaterial(p, m) => {
             let Some(id) = body_of(model, p) else { return };
@@ -207,6 +213,18 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
                 e.remove::<Marker>();
             }
         }
+        Edit::Strip(p) => {
+            let Some(id) = body_of(model, p) else { return };
+            let body = model.bodies.get_mut(&id).unwrap();
+            body.stripped = !body.stripped;
+            let (stripped, handle) = (body.stripped, kept.meshes[body.mesh]);
+            let mut e = kept.scene.world.entity_mut(kept.entities[&id]);
+            if stripped {
+                e.remove::<Mesh3d>();
+            } else {
+                e.insert(Mesh3d(handle));
+            }
+        }
         Edit::Spawn(m, k, d) => {
             let body = Body {
                 transform: Transform::from_translation(DVec3::new(0.0, 1.4, -3.0) + offset(d)),
@@ -215,6 +233,7 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
                 mesh: m as usize % model.meshes.len(),
                 material: k as usize % model.materials.len(),
                 marked: false,
+                stripped: false,
             };
             let id = model.next;
             model.next += 1;

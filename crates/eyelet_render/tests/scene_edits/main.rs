@@ -4,7 +4,7 @@
 //!
 //! The edits (`edits.rs`) are every kind a scene sees: moves (of one body or all, out of
 //! view and back, before the eyes), turns, mirrorings and non-uniform scales, reparenting,
-//! hiding, mesh and material handles swapped, mesh and material assets edited (textured,
+//! hiding, a `Mesh3d` removed and put back, mesh and material handles swapped, mesh and material assets edited (textured,
 //! masked, blended, double-sided), spawns and recursive despawns, table moves, point lights
 //! moved, retuned, spawned and despawned, the head walking and turning, the light cap
 //! changed and occlusion culling switched. Each cached path of the pipeline (propagation

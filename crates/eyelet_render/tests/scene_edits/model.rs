@@ -24,6 +24,8 @@ pub struct Body {
     pub mesh: usize,
     pub material: usize,
     pub marked: bool,
+    /// Without its `Mesh3d`: a node of the hierarchy that draws nothing.
+    pub stripped: bool,
 }
 
 /// One point light.
@@ -168,6 +170,7 @@ pub fn start() -> Model {
             mesh: (i % 2) as usize,
             material: (i % 5) as usize,
             marked: false,
+            stripped: false,
         };
         model.bodies.insert(model.next, body);
         model.next += 1;
@@ -261,10 +264,13 @@ impl Built {
     pub fn spawn_body(&mut self, id: u32, body: &Body) {
         let parent = body.parent.map(|p| self.entities[&p]);
         let (mesh, material) = (self.meshes[body.mesh], self.materials[body.material]);
-        let mut e =
-            self.scene
-                .world
-                .spawn((Id(id), Mesh3d(mesh), Material3d(material), body.transform));
+        let mut e = self
+            .scene
+            .world
+            .spawn((Id(id), Material3d(material), body.transform));
+        if !body.stripped {
+            e.insert(Mesh3d(mesh));
+        }
         if body.hidden {
             e.insert(Visibility::Hidden);
         }
