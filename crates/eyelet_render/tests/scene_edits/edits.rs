@@ -8,7 +8,7 @@ use eyelet_scene::*;
 use glam::{DQuat, DVec3, Vec4};
 use proptest::prelude::*;
 
-use crate::model::{Body, Built, Lamp, Marker, Model, SUN, shape, sun_transform, texture};
+use crate::model::{Body, Built, Lamp, Marker, MeshOp, Model, SUN, shape, sun_transform, texture};
 
 /// One edit; `u8` picks are taken modulo the number of bodies, lamps, meshes or materials.
 #[derive(Clone, Debug)]
@@ -30,6 +30,9 @@ pub enum Edit {
     Spawn(u8, u8, [i8; 3]),
     Despawn(u8),
     MeshAsset(u8, u8),
+    /// A mesh removed from its store (the bodies holding it draw nothing), or a new one
+    /// stored at that position (a new handle).
+    Unload(u8, u8),
     MaterialAsset(u8, u8),
     LampMove(u8, [i8; 3]),
     LampPower(u8, u8),
@@ -69,6 +72,7 @@ pub fn edit() -> impl Strategy<Value = Edit> {
         1 => (any::<u8>(), any::<u8>(), step()).prop_map(|(m, k, d)| Edit::Spawn(m, k, d)),
         1 => any::<u8>().prop_map(Edit::Despawn),
         1 => (any::<u8>(), any::<u8>()).prop_map(|(m, k)| Edit::MeshAsset(m, k)),
+        1 => (any::<u8>(), any::<u8>()).prop_map(|(m, k)| Edit::Unload(m, k)),
         1 => (any::<u8>(), any::<u8>()).prop_map(|(m, k)| Edit::MaterialAsset(m, k)),
         1 => (any::<u8>(), step()).prop_map(|(p, d)| Edit::LampMove(p, d)),
         1 => (any::<u8>(), any::<u8>()).prop_map(|(p, k)| Edit::LampPower(p, k)),
@@ -187,10 +191,12 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
         }
         Edit::SwapMesh(p, m) => {
             let Some(id) = body_of(model, p) else { return };
-            let m = m as usize % model.meshes.len();
+            let Some(handle) = model.mesh_handles[m as usize % model.meshes.len()] else {
+                return; // unloaded
+            };
             let body = model.bodies.get_mut(&id).unwrap();
-            body.mesh = m;
-            let (e, handle) = (kept.entities[&id], kept.meshes[m]);
+            body.mesh = handle;
+            let e = kept.entities[&id];
             if !body.stripped {
                 kept.world().entity_mut(e).insert(Mesh3d(handle));
             }
@@ -217,7 +223,7 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
             let Some(id) = body_of(model, p) else { return };
             let body = model.bodies.get_mut(&id).unwrap();
             body.stripped = !body.stripped;
-            let (stripped, handle) = (body.stripped, kept.meshes[body.mesh]);
+            let (stripped, handle) = (body.stripped, body.mesh);
             let mut e = kept.scene.world.entity_mut(kept.entities[&id]);
             if stripped {
                 e.remove::<Mesh3d>();
@@ -226,11 +232,14 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
             }
         }
         Edit::Spawn(m, k, d) => {
+            let Some(mesh) = model.mesh_handles[m as usize % model.meshes.len()] else {
+                return; // unloaded
+            };
             let body = Body {
                 transform: Transform::from_translation(DVec3::new(0.0, 1.4, -3.0) + offset(d)),
                 parent: None,
                 hidden: false,
-                mesh: m as usize % model.meshes.len(),
+                mesh,
                 material: k as usize % model.materials.len(),
                 marked: false,
                 stripped: false,
@@ -258,10 +267,30 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
         }
         Edit::MeshAsset(m, k) => {
             let m = m as usize % model.meshes.len();
+            let Some(handle) = model.mesh_handles[m] else {
+                return; // unloaded
+            };
             model.meshes[m] = shape(k);
-            let (handle, mesh) = (kept.meshes[m], model.meshes[m].clone());
+            let mesh = model.meshes[m].clone();
             let mut store = kept.world().resource_mut::<Assets<Mesh>>();
             store.modify(handle, |old| *old = mesh).unwrap();
+        }
+        Edit::Unload(m, k) => {
+            let m = m as usize % model.meshes.len();
+            let mut store = kept.scene.world.resource_mut::<Assets<Mesh>>();
+            match model.mesh_handles[m].take() {
+                // Bodies that hold it keep a handle that no longer resolves.
+                Some(handle) => {
+                    store.remove(handle);
+                    model.mesh_log.push(MeshOp::Remove(m));
+                }
+                None => {
+                    model.meshes[m] = shape(k);
+                    let handle = store.insert(model.meshes[m].clone()).unwrap();
+                    model.mesh_handles[m] = Some(handle);
+                    model.mesh_log.push(MeshOp::Insert(m));
+                }
+            }
         }
         Edit::MaterialAsset(m, k) => {
             let m = m as usize % model.materials.len();

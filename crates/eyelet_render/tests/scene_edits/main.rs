@@ -4,14 +4,17 @@
 //!
 //! The edits (`edits.rs`) are every kind a scene sees: moves (of one body or all, out of
 //! view and back, before the eyes), turns, mirrorings and non-uniform scales, reparenting,
-//! hiding, a `Mesh3d` removed and put back, mesh and material handles swapped, mesh and material assets edited (textured,
-//! masked, blended, double-sided), spawns and recursive despawns, table moves, point lights
-//! moved, retuned, spawned and despawned, the head walking and turning, the light cap
-//! changed and occlusion culling switched. Each cached path of the pipeline (propagation
-//! of changed subtrees, bounds, culling by cells and with occluders, the items' moved path
-//! and relighting, the draw order, slots, per-slot uploads, shared mesh chunks, replayed
-//! draws) must give what building everything afresh gives. proptest shrinks a failure to
-//! a short sequence of edits.
+//! hiding, a `Mesh3d` removed and put back, mesh and material handles swapped, meshes
+//! unloaded (their handles left dangling) and loaded again, mesh, material and texture
+//! assets edited (vertex colours and tangents; textured, masked, blended, double-sided),
+//! spawns and recursive despawns, table moves, point lights moved, retuned, spawned and
+//! despawned, the sun and the ambient light changed, the head walking, turning and
+//! teleported, the light cap changed, occlusion culling switched and the hidden area
+//! changed. Each cached path of the pipeline (propagation of changed subtrees, bounds,
+//! culling by cells and with occluders, the items' moved path and relighting, the draw
+//! order, slots, per-slot uploads, shared mesh chunks, replayed draws) must give what
+//! building everything afresh gives. proptest shrinks a failure to a short sequence of
+//! edits.
 //!
 //! The renderer's oracle is a fresh renderer of the same settings, not the reference: this
 //! test proves that keeping state across frames changes nothing (the accuracy tests compare
@@ -191,7 +194,11 @@ fn check(frames: &[Vec<Edit>], draw: Option<RendererSettings>) -> Result<(), Tes
         }
         kept.scene.update();
         let fresh = Built::new(&model);
-        prop_assert_eq!(&fresh.meshes, &kept.meshes, "the stores' handles match");
+        prop_assert_eq!(
+            &fresh.meshes,
+            &model.mesh_handles,
+            "the stores' handles match"
+        );
         let (a, b) = (frame_view(&kept.scene), frame_view(&fresh.scene));
         prop_assert!(
             a == b,

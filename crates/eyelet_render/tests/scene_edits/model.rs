@@ -21,7 +21,8 @@ pub struct Body {
     pub transform: Transform,
     pub parent: Option<u32>,
     pub hidden: bool,
-    pub mesh: usize,
+    /// The mesh it holds: a handle that stops resolving when its mesh is unloaded.
+    pub mesh: Handle<Mesh>,
     pub material: usize,
     pub marked: bool,
     /// Without its `Mesh3d`: a node of the hierarchy that draws nothing.
@@ -36,11 +37,23 @@ pub struct Lamp {
     pub range: Option<f32>,
 }
 
+/// A step in the mesh store's history, by position in [`Model::meshes`]: replayed in order,
+/// it gives a fresh store the kept one's handles.
+#[derive(Clone, Copy, Debug)]
+pub enum MeshOp {
+    Insert(usize),
+    Remove(usize),
+}
+
 /// What both worlds are built from: the assets (inserted in this order, so handles match),
 /// the bodies and lamps by id, the head and the light cap.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// Each position's mesh as it is now (or was, where unloaded).
     pub meshes: Vec<Mesh>,
+    /// Each position's handle while its mesh is loaded.
+    pub mesh_handles: Vec<Option<Handle<Mesh>>>,
+    pub mesh_log: Vec<MeshOp>,
     pub materials: Vec<Material>,
     pub bodies: BTreeMap<u32, Body>,
     pub lamps: BTreeMap<u32, Lamp>,
@@ -141,6 +154,8 @@ pub fn start() -> Model {
     glass.alpha_mode = AlphaMode::Blend;
     let mut model = Model {
         meshes: (0..7).map(shape).collect(),
+        mesh_handles: Vec::new(),
+        mesh_log: (0..7).map(MeshOp::Insert).collect(),
         materials: vec![
             material(Vec3::new(0.8, 0.2, 0.2), ShadingModel::Lambert),
             material(Vec3::new(0.2, 0.3, 0.9), ShadingModel::BlinnPhong),
@@ -159,6 +174,9 @@ pub fn start() -> Model {
         mask: 0,
         next: 1,
     };
+    // The handles the log gives any store (so both worlds' bodies hold the same ones).
+    model.mesh_handles = replay(&model, &mut Assets::default());
+    let handles = model.mesh_handles.clone();
     for i in 0..10u32 {
         let x = -1.6 + 0.35 * i as f64;
         let z = -2.5 - 0.4 * (i % 4) as f64;
@@ -167,7 +185,7 @@ pub fn start() -> Model {
             parent: (i == 7).then_some(3),
             hidden: false,
             // Spheres and small cubes: nothing occludes until an edit makes an occluder.
-            mesh: (i % 2) as usize,
+            mesh: handles[i as usize % 2].unwrap(),
             material: (i % 5) as usize,
             marked: false,
             stripped: false,
@@ -200,13 +218,29 @@ pub fn stereo_view((position, yaw): (DVec3, f64)) -> StereoView {
     )
 }
 
+/// Replays the model's mesh history into `store`; returns each position's handle while
+/// loaded.
+pub fn replay(model: &Model, store: &mut Assets<Mesh>) -> Vec<Option<Handle<Mesh>>> {
+    let mut handles = vec![None; model.meshes.len()];
+    for op in &model.mesh_log {
+        match *op {
+            MeshOp::Insert(p) => handles[p] = Some(store.insert(model.meshes[p].clone()).unwrap()),
+            MeshOp::Remove(p) => {
+                store.remove(handles[p].take().unwrap());
+            }
+        }
+    }
+    handles
+}
+
 /// A scene built from a model: the world, and each body's and lamp's entity by id.
 pub struct Built {
     pub scene: TestScene,
     pub entities: BTreeMap<u32, Entity>,
     pub sun: Entity,
     pub texture: Handle<Texture>,
-    pub meshes: Vec<Handle<Mesh>>,
+    /// Each mesh position's handle while loaded, replayed from the model's log.
+    pub meshes: Vec<Option<Handle<Mesh>>>,
     pub materials: Vec<Handle<Material>>,
 }
 
@@ -215,7 +249,7 @@ impl Built {
     pub fn new(model: &Model) -> Self {
         let mut scene = TestScene::new("scene edits");
         let texture = scene.texture(texture(model.pattern));
-        let meshes = model.meshes.iter().map(|m| scene.mesh(m.clone())).collect();
+        let meshes = replay(model, &mut scene.world.resource_mut::<Assets<Mesh>>());
         let materials = model
             .materials
             .iter()
@@ -263,7 +297,7 @@ impl Built {
 
     pub fn spawn_body(&mut self, id: u32, body: &Body) {
         let parent = body.parent.map(|p| self.entities[&p]);
-        let (mesh, material) = (self.meshes[body.mesh], self.materials[body.material]);
+        let (mesh, material) = (body.mesh, self.materials[body.material]);
         let mut e = self
             .scene
             .world
