@@ -10,18 +10,7 @@ use eyelet_render::RendererSettings;
 use eyelet_scene::*;
 use eyelet_testkit::compare::Thresholds;
 use eyelet_testkit::scenes::TestScene;
-use glam::{DVec3, Vec2, Vec3};
-
-/// The four corners of the tangent square `[-t, t]²`, each cut by a triangle `c` wide.
-fn corners(t: f32, c: f32) -> HiddenMesh {
-    let mut v = Vec::new();
-    for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-        v.push(Vec2::new(sx * t, sy * t));
-        v.push(Vec2::new(sx * (t - c), sy * t));
-        v.push(Vec2::new(sx * t, sy * (t - c)));
-    }
-    HiddenMesh::new(v, (0..12).collect()).unwrap()
-}
+use glam::{DVec3, Vec3};
 
 /// A wall with a sphere before it, and the hidden area `hidden`. The wall stays inside both
 /// frusta: clipped triangles are what Mesa 22's lavapipe gets wrong in a multiview pass (see

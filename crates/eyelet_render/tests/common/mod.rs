@@ -140,6 +140,18 @@ pub fn check_against_reference(scene: &TestScene, images: &[EyeImage; 2], min_db
     }
 }
 
+/// The four corners of the tangent square `[-t, t]²`, each cut by a triangle `c` wide: a
+/// hidden area.
+pub fn corners(t: f32, c: f32) -> eyelet_scene::HiddenMesh {
+    let mut v = Vec::new();
+    for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+        v.push(glam::Vec2::new(sx * t, sy * t));
+        v.push(glam::Vec2::new(sx * (t - c), sy * t));
+        v.push(glam::Vec2::new(sx * t, sy * (t - c)));
+    }
+    eyelet_scene::HiddenMesh::new(v, (0..12).collect()).unwrap()
+}
+
 /// A renderer and targets kept across frames.
 pub struct Kept {
     pub renderer: Renderer,

@@ -121,17 +121,7 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
             let Some(id) = body_of(model, p) else { return };
             set_transform(model, kept, id, |t| t.translation += offset(d));
         }
-        Edit::MoveAll(d) => {
-            let roots: Vec<u32> = model
-                .bodies
-                .iter()
-                .filter(|(_, b)| b.parent.is_none())
-                .map(|(&id, _)| id)
-                .collect();
-            for id in roots {
-                set_transform(model, kept, id, |t| t.translation += offset(d) * 0.5);
-            }
-        }
+        Edit::MoveAll(d) => move_roots(model, kept, offset(d) * 0.5),
         Edit::Place(p, k) => {
             let Some(id) = body_of(model, p) else { return };
             let at = match k % 3 {
@@ -379,15 +369,7 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
             let by = DVec3::new(600.0 * k as f64, 0.0, 0.0);
             model.head.0 += by;
             kept.set_resources(model);
-            let roots: Vec<u32> = model
-                .bodies
-                .iter()
-                .filter(|(_, b)| b.parent.is_none())
-                .map(|(&id, _)| id)
-                .collect();
-            for id in roots {
-                set_transform(model, kept, id, |t| t.translation += by);
-            }
+            move_roots(model, kept, by);
             let lamps: Vec<u32> = model.lamps.keys().copied().collect();
             for id in lamps {
                 let at = &mut model.lamps.get_mut(&id).unwrap().at;
@@ -419,6 +401,19 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
             let mut store = kept.world().resource_mut::<Assets<Texture>>();
             store.modify(handle, |old| *old = texture).unwrap();
         }
+    }
+}
+
+/// Moves every body without a parent by `by` (their children with them).
+fn move_roots(model: &mut Model, kept: &mut Built, by: DVec3) {
+    let roots: Vec<u32> = model
+        .bodies
+        .iter()
+        .filter(|(_, b)| b.parent.is_none())
+        .map(|(&id, _)| id)
+        .collect();
+    for id in roots {
+        set_transform(model, kept, id, |t| t.translation += by);
     }
 }
 

@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
 use eyelet_testkit::scenes::{TestScene, pattern_texture};
-use glam::{DQuat, DVec3, Vec2, Vec3, Vec4};
+
+use crate::common::corners;
+use glam::{DQuat, DVec3, Vec3, Vec4};
 
 /// Names an entity across the two worlds.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -96,15 +98,6 @@ pub fn shape(k: u8) -> Mesh {
 
 /// The headset's hidden area: none, or the four corners of each eye's view cut off.
 pub fn hidden_area(mask: u8) -> HiddenArea {
-    let corners = |t: f32, c: f32| {
-        let mut v = Vec::new();
-        for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-            v.push(Vec2::new(sx * t, sy * t));
-            v.push(Vec2::new(sx * (t - c), sy * t));
-            v.push(Vec2::new(sx * t, sy * (t - c)));
-        }
-        HiddenMesh::new(v, (0..12).collect()).unwrap()
-    };
     match mask % 3 {
         0 => HiddenArea::default(),
         1 => HiddenArea {
