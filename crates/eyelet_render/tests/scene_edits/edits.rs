@@ -35,6 +35,7 @@ pub enum Edit {
     Unload(u8, u8),
     MaterialAsset(u8, u8),
     LampMove(u8, [i8; 3]),
+    /// A lamp's intensity and range changed, or a point light made a spot light or back.
     LampPower(u8, u8),
     LampSpawn([i8; 3]),
     LampDespawn(u8),
@@ -323,21 +324,21 @@ pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
                 return;
             };
             let lamp = model.lamps.get_mut(&id).unwrap();
-            (lamp.intensity, lamp.range) = match k % 3 {
-                0 => (8.0, Some(1.5)),
-                1 => (2.0, Some(4.0)),
-                _ => (1.0, None),
-            };
-            let (intensity, range) = (lamp.intensity, lamp.range);
-            let e = kept.entities[&id];
-            let mut light = kept.world().get_mut::<PointLight>(e).unwrap();
-            (light.intensity, light.range) = (intensity, range);
+            match k % 4 {
+                0 => (lamp.intensity, lamp.range) = (8.0, Some(1.5)),
+                1 => (lamp.intensity, lamp.range) = (2.0, Some(4.0)),
+                2 => (lamp.intensity, lamp.range) = (1.0, None),
+                // A point light made a spot light, or back.
+                _ => lamp.spot = !lamp.spot,
+            }
+            kept.set_lamp(id, lamp);
         }
         Edit::LampSpawn(d) => {
             let lamp = Lamp {
                 at: DVec3::new(0.0, 1.8, -2.5) + offset(d),
                 intensity: 3.0,
                 range: Some(2.5),
+                spot: d[0] % 2 == 0,
             };
             let id = model.next;
             model.next += 1;

@@ -7,14 +7,14 @@
 //! hiding, a `Mesh3d` removed and put back, mesh and material handles swapped, meshes
 //! unloaded (their handles left dangling) and loaded again, mesh, material and texture
 //! assets edited (vertex colours and tangents; textured, masked, blended, double-sided),
-//! spawns and recursive despawns, table moves, point lights moved, retuned, spawned and
-//! despawned, the sun and the ambient light changed, the head walking, turning and
-//! teleported, the light cap changed, occlusion culling switched and the hidden area
-//! changed. Each cached path of the pipeline (propagation of changed subtrees, bounds,
-//! culling by cells and with occluders, the items' moved path and relighting, the draw
-//! order, slots, per-slot uploads, shared mesh chunks, replayed draws) must give what
-//! building everything afresh gives. proptest shrinks a failure to a short sequence of
-//! edits.
+//! spawns and recursive despawns, table moves, point and spot lights moved, retuned,
+//! turned from one kind to the other, spawned and despawned, the sun and the ambient light
+//! changed, the head walking, turning and teleported, the light cap changed, occlusion
+//! culling switched and the hidden area changed. Each cached path of the pipeline
+//! (propagation of changed subtrees, bounds, culling by cells and with occluders, the
+//! items' moved path and relighting, the draw order, slots, per-slot uploads, shared mesh
+//! chunks, replayed draws) must give what building everything afresh gives. proptest
+//! shrinks a failure to a short sequence of edits.
 //!
 //! The renderer's oracle is a fresh renderer of the same settings, not the reference: this
 //! test proves that keeping state across frames changes nothing (the accuracy tests compare

@@ -37,6 +37,8 @@ pub struct Lamp {
     pub at: DVec3,
     pub intensity: f32,
     pub range: Option<f32>,
+    /// A spot light shining along −Z (cones of 0.3 and 0.6 rad), else a point light.
+    pub spot: bool,
 }
 
 /// A step in the mesh store's history, by position in [`Model::meshes`]: replayed in order,
@@ -194,6 +196,7 @@ pub fn start() -> Model {
             at,
             intensity: 4.0,
             range: Some(range),
+            spot: false,
         };
         model.lamps.insert(model.next, lamp);
         model.next += 1;
@@ -311,16 +314,32 @@ impl Built {
     }
 
     pub fn spawn_lamp(&mut self, id: u32, lamp: &Lamp) {
-        let light = PointLight {
-            color: Vec3::ONE,
-            intensity: lamp.intensity,
-            range: lamp.range,
-        };
-        let e = self
-            .scene
-            .world
-            .spawn((Id(id), light, Transform::from_translation(lamp.at)));
-        self.entities.insert(id, e.id());
+        let placed = (Id(id), Transform::from_translation(lamp.at));
+        let e = self.scene.world.spawn(placed).id();
+        self.entities.insert(id, e);
+        self.set_lamp(id, lamp);
+    }
+
+    /// Gives lamp `id`'s entity the light `lamp` describes (replacing a light of the other
+    /// kind).
+    pub fn set_lamp(&mut self, id: u32, lamp: &Lamp) {
+        let mut e = self.scene.world.entity_mut(self.entities[&id]);
+        let (color, intensity, range) = (Vec3::ONE, lamp.intensity, lamp.range);
+        if lamp.spot {
+            e.remove::<PointLight>().insert(SpotLight {
+                color,
+                intensity,
+                range,
+                inner_cone_angle: 0.3,
+                outer_cone_angle: 0.6,
+            });
+        } else {
+            e.remove::<SpotLight>().insert(PointLight {
+                color,
+                intensity,
+                range,
+            });
+        }
     }
 
     /// The head, the light cap, occlusion culling, the hidden area and the ambient light as
