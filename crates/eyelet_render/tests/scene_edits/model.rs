@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 use bevy_ecs::prelude::*;
 use eyelet_scene::*;
 use eyelet_testkit::scenes::{TestScene, pattern_texture};
+use glam::{DQuat, DVec3, Vec3, Vec4};
 
 use crate::common::corners;
-use glam::{DQuat, DVec3, Vec3, Vec4};
 
 /// Names an entity across the two worlds.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -31,7 +31,7 @@ pub struct Body {
     pub stripped: bool,
 }
 
-/// One point light.
+/// One point or spot light.
 #[derive(Clone, Debug)]
 pub struct Lamp {
     pub at: DVec3,
@@ -132,19 +132,15 @@ pub fn sun_transform(direction: usize) -> Transform {
     Transform::IDENTITY.looking_at(SUN[direction], DVec3::Y)
 }
 
-pub fn material(kd: Vec3, model: ShadingModel) -> Material {
-    Material::new(model, kd)
-}
-
 /// The starting scene: a few bodies ahead of the head, one parented, a sun and two short
 /// point lights.
 pub fn start() -> Model {
     // The texture is the first each world stores: its handle is this one in both.
     let texture = Assets::<Texture>::default().insert(texture(0)).unwrap();
-    let mut masked = material(Vec3::new(0.9, 0.9, 0.3), ShadingModel::Lambert);
+    let mut masked = Material::new(ShadingModel::Lambert, Vec3::new(0.9, 0.9, 0.3));
     masked.base_color_texture = Some(texture);
     masked.alpha_mode = AlphaMode::Mask(0.5);
-    let mut glass = material(Vec3::new(0.3, 0.6, 0.9), ShadingModel::BlinnPhong);
+    let mut glass = Material::new(ShadingModel::BlinnPhong, Vec3::new(0.3, 0.6, 0.9));
     glass.base_color = Vec4::new(0.3, 0.6, 0.9, 0.5);
     glass.alpha_mode = AlphaMode::Blend;
     let mut model = Model {
@@ -152,9 +148,9 @@ pub fn start() -> Model {
         mesh_handles: Vec::new(),
         mesh_log: (0..7).map(MeshOp::Insert).collect(),
         materials: vec![
-            material(Vec3::new(0.8, 0.2, 0.2), ShadingModel::Lambert),
-            material(Vec3::new(0.2, 0.3, 0.9), ShadingModel::BlinnPhong),
-            material(Vec3::new(0.2, 0.8, 0.3), ShadingModel::Unlit),
+            Material::new(ShadingModel::Lambert, Vec3::new(0.8, 0.2, 0.2)),
+            Material::new(ShadingModel::BlinnPhong, Vec3::new(0.2, 0.3, 0.9)),
+            Material::new(ShadingModel::Unlit, Vec3::new(0.2, 0.8, 0.3)),
             masked,
             glass,
         ],
