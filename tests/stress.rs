@@ -219,7 +219,9 @@ fn render_f32(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5_7E55), ..ProptestConfig::default() })]
 
     #[test]
     fn hostile_scenes_never_panic_nor_shade_a_nan(h in hostile()) {

@@ -54,7 +54,9 @@ fn sample() -> Vec<u8> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig { cases: 256, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x61_7F01), ..ProptestConfig::default() })]
 
     #[test]
     fn flipped_bytes_never_panic(flips in proptest::collection::vec((any::<prop::sample::Index>(), 1u8..=255), 1..8)) {
@@ -92,7 +94,9 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(0x61_7F02), ..ProptestConfig::default() })]
 
     /// The real `.glb` files, byte-flipped (their JSON chunk and binary data alike).
     #[test]

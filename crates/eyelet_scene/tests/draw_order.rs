@@ -83,6 +83,13 @@ fn stamped(stamp: u64) -> FrameStamps {
 }
 
 proptest! {
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0xD2A3_0DE2),
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn a_reused_draw_order_equals_a_fresh_one_after_any_changes(
         start in prop::collection::vec((0..4usize, 0..3usize, any::<u8>()), 0..60),

@@ -406,6 +406,13 @@ fn angle_deg(a: DVec3, b: DVec3) -> f64 {
 }
 
 proptest! {
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x7A45_F02E),
+        ..ProptestConfig::default()
+    })]
+
     /// The f32 normal matrix the GPU gets, applied to f32 normals, stays within 0.05° of
     /// the f64 inverse-transpose, for non-uniform and negative scales.
     #[test]

@@ -215,7 +215,13 @@ impl Case {
 const F32_ERROR_FACTOR: f64 = 16.0;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(4096))]
+    // A fixed seed, so CI never refuses a landing for a case no change of its own made fail;
+    // PROPTEST_RNG_SEED (and PROPTEST_CASES) search further.
+    #![proptest_config(ProptestConfig {
+        cases: 4096,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0xF32_F64),
+        ..ProptestConfig::default()
+    })]
 
     /// `f32::shade` stays within [`F32_ERROR_FACTOR`]·ε·[`Case::error_scale`] of
     /// `f64::shade` on the same inputs, away from the gates.
