@@ -14,6 +14,9 @@
 //! # a still frame (nothing moves), and the floor's frame of the same cubes
 //! target/release/examples/moving_cubes 100000 200 --render --still
 //! target/release/examples/moving_cubes 100000 200 --floor
+//! # any of these as the engine's defaults run them: a still frame's image left in its
+//! # targets (`RendererSettings::reuse_still_frames`; otherwise every frame is drawn)
+//! target/release/examples/moving_cubes 100000 200 --render --still --reuse
 //! # 1% of the cubes despawned and spawned again each frame (bench scale's churn)
 //! target/release/examples/moving_cubes 100000 60 --render --churn
 //! # still cubes and a lantern (a 3 m point light) moving among them
@@ -150,6 +153,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     });
     let run = SceneRun::new(&gpu, "dynamic", scene, RendererSettings::default(), size)?;
+    let run = if flag("--reuse") {
+        run.reusing_still_frames()
+    } else {
+        run
+    };
     let step = |run: SceneRun| {
         let mode: fn(&mut World, u64) = if flag("--still") {
             |_, _| {}
@@ -218,8 +226,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, ms) in CPU_PARTS.iter().zip(m.cpu_parts()) {
         line += &format!(" {name} {ms:.4}");
     }
+    let reused = m.samples.iter().filter(|s| s.stats.reused).count();
     println!(
-        "{n} {what} cubes, median ms over {} frames: {line}",
+        "{n} {what} cubes, median ms over {} frames ({reused} reused): {line}",
         m.samples.len()
     );
     Ok(())

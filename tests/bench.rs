@@ -72,6 +72,7 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         "culling",
         "replayed draws",
         "shared mesh buffers",
+        "still frames left in their targets",
     ] {
         assert!(features.contains(&f), "{features:?}");
     }
@@ -112,6 +113,18 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         (replayed("a_replayed_draws"), replayed("b_replayed_draws")),
         (0, replayed("b_draw_calls")),
         "the replayed-draws row: A records every draw, B replays them all"
+    );
+    let still = |c: &str| count("still frames left in their targets", c);
+    assert_eq!(
+        (still("a_reused_frames"), still("b_draw_calls")),
+        (0, 0),
+        "the still-frames row: A draws every frame, B's last frame drew nothing"
+    );
+    assert!(
+        still("b_reused_frames") > 0 && still("a_draw_calls") > 0,
+        "B reuses its frames, A draws: B {} reused, A {} draws",
+        still("b_reused_frames"),
+        still("a_draw_calls")
     );
     let binds = |c: &str| count("shared mesh buffers", c);
     assert!(
@@ -247,6 +260,8 @@ fn skip_and_scale_write_csv_markdown_and_png() {
         "floor_cpu_ms_in_a_row",
         "static_cpu_ms_interleaved",
         "floor_cpu_ms_interleaved",
+        "static_reused_cpu_ms_in_a_row",
+        "static_reused_cpu_ms_interleaved",
     ] {
         for ms in column(&row, c) {
             let ms: f64 = ms.parse().unwrap();

@@ -260,10 +260,13 @@ fn a_head_walking_10000_km_away_sees_what_it_sees_at_the_origin_and_a_still_one_
     let mut far = test_scenes::many_lights(16);
     shift(&mut far, offset);
     let eyes = [near_eyes(gpu), near_eyes(gpu)];
-    let mut renderers = [
-        Renderer::new(gpu, RendererSettings::default()),
-        Renderer::new(gpu, RendererSettings::default()),
-    ];
+    // Every still frame drawn again, not left in its targets: identical images must come
+    // from drawing.
+    let drawing = RendererSettings {
+        reuse_still_frames: false,
+        ..RendererSettings::default()
+    };
+    let mut renderers = [Renderer::new(gpu, drawing), Renderer::new(gpu, drawing)];
     let mut still: Option<[Vec<[u8; 4]>; 2]> = None;
     for frame in 0..12 {
         // Frames 0–5: walk 2 cm a frame along −Z and turn a little; 6–11: stand still.

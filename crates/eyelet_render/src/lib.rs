@@ -6,7 +6,7 @@
 //! and the GPU time); beside them `device` (set-up), `targets` (eye targets, depth, MSAA),
 //! `pipeline` (shaders and the pipeline cache), `lights` (the light array), `resolve`
 //! (MSAA resolved by a draw where the driver's resolve misses a layer), `probe` (driver
-//! checks), `readback` and `stats`; [`Preset`] names the measured speed/accuracy points.
+//! checks), `reuse` (a still frame's image left in its targets), `readback` and `stats`; [`Preset`] names the measured speed/accuracy points.
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
@@ -33,6 +33,7 @@ mod preset;
 mod probe;
 mod readback;
 mod resolve;
+mod reuse;
 mod settings;
 mod stats;
 mod submit;
@@ -65,6 +66,8 @@ struct Uploaded {
     lights: u64,
     /// The hidden area's vertices.
     hidden: u64,
+    /// The view uniforms (in no count of [`FrameStats`]).
+    views: u64,
 }
 
 impl Uploaded {
@@ -75,6 +78,11 @@ impl Uploaded {
             + self.instances.light_lists
             + self.lights
             + self.hidden
+    }
+
+    /// Whether anything at all was written.
+    fn any(&self) -> bool {
+        self.total() + self.order + self.views > 0
     }
 }
 
@@ -97,6 +105,8 @@ pub struct Renderer {
     format_features: Option<(wgpu::TextureFormat, wgpu::TextureFormatFeatures)>,
     /// Each pass's last draws, replayed from a bundle while they repeat.
     replay: encode::Replay,
+    /// The last frame drawn, and where: a frame with the same image draws nothing.
+    last_image: reuse::LastImage,
 }
 
 impl Renderer {
@@ -120,6 +130,7 @@ impl Renderer {
             frames_rendered: 0,
             format_features: None,
             replay: encode::Replay::default(),
+            last_image: reuse::LastImage::default(),
         }
     }
 
@@ -197,10 +208,13 @@ impl Renderer {
         self.scene.invalidate();
         self.plan.forget();
         self.replay.forget();
+        self.last_image.forget();
     }
 
     /// Renders `frame` (with the asset stores it refers to) into `targets`: batch, upload,
-    /// encode, submit. Returns the frame's statistics.
+    /// encode, submit. Returns the frame's statistics. A frame whose image `targets` already
+    /// hold (nothing changed since the last frame drawn into them) records and submits
+    /// nothing ([`RendererSettings::reuse_still_frames`], [`FrameStats::reused`]).
     ///
     /// Refused, with nothing drawn: a frame that fails [`GatheredFrame::validate`]
     /// ([`RenderError::Frame`]) or has other than two views, and targets whose format is
@@ -215,7 +229,7 @@ impl Renderer {
         let start = Instant::now();
         self.check(frame, targets)?;
         let multiview = self.uses_multiview();
-        self.prepare_attachments(targets, multiview);
+        let new_attachments = self.prepare_attachments(targets, multiview);
 
         let batch_start = Instant::now();
         // The hidden area first: whether its octagon clips is part of every pipeline key.
@@ -242,6 +256,16 @@ impl Renderer {
         } else {
             0
         };
+        let wrote = uploaded.any() || new_attachments || self.pipelines.created > 0;
+        let changes = self.plan.changes;
+        if self
+            .last_image
+            .holds(targets, &self.settings, changes, wrote)
+        {
+            self.reused(frame, start, (batch_start, upload_start));
+            return Ok(&self.stats);
+        }
+        self.last_image.forget();
         let encode_start = Instant::now();
         let (encoder, encoded) = self.encode(targets, multiview);
         let timer = frame_timer(&self.timer, &self.settings);
@@ -265,6 +289,7 @@ impl Renderer {
             frame: self.frames_rendered,
             backend: self.ctx.backend_name(),
             multiview,
+            reused: false,
             passes: encoded.passes,
             draw_calls: encoded.draw_calls,
             batches: encoded.draw_calls / passes,
@@ -302,7 +327,53 @@ impl Renderer {
         };
         self.stats.gpu_bytes = self.gpu_bytes();
         self.frames_rendered += 1;
+        self.last_image.drew(targets, &self.settings, changes);
         Ok(&self.stats)
+    }
+
+    /// The statistics of a frame that reused the last image: what it shows is the last
+    /// frame's, what it did (passes, draws, bytes, GPU time) is nothing.
+    fn reused(
+        &mut self,
+        frame: &GatheredFrame,
+        start: Instant,
+        (batch, upload): (Instant, Instant),
+    ) {
+        let now = Instant::now();
+        let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
+        let last = &self.stats;
+        self.stats = FrameStats {
+            frame: self.frames_rendered,
+            reused: true,
+            visible: frame.items.len() as u32,
+            culled: frame.culled,
+            lights: frame.lights.len() as u32,
+            light_list_entries: frame.light_indices.len() as u32,
+            lights_cut: frame.lights_cut,
+            cpu_ms: ms(start, now),
+            cpu_parts: CpuParts {
+                render_ms: ms(start, now),
+                batch_ms: ms(batch, upload),
+                upload_ms: ms(upload, now),
+                ..CpuParts::default()
+            },
+            gpu_ms: Some(0.0),
+            gpu_bytes: self.gpu_bytes(),
+            passes: 0,
+            draw_calls: 0,
+            texture_binds: 0,
+            buffer_binds: 0,
+            replayed_draws: 0,
+            pipelines_created: 0,
+            bytes_uploaded: 0,
+            asset_bytes: 0,
+            instance_bytes: 0,
+            light_list_bytes: 0,
+            light_bytes: 0,
+            order_bytes: 0,
+            ..last.clone()
+        };
+        self.frames_rendered += 1;
     }
 
     /// Refuses a frame or targets this renderer cannot draw, before anything is touched.
@@ -346,8 +417,9 @@ impl Renderer {
         Ok(())
     }
 
-    /// (Re)creates depth and MSAA attachments when the targets or settings no longer fit.
-    fn prepare_attachments(&mut self, targets: &EyeTargets, multiview: bool) {
+    /// (Re)creates depth and MSAA attachments when the targets or settings no longer fit;
+    /// returns whether it did.
+    fn prepare_attachments(&mut self, targets: &EyeTargets, multiview: bool) -> bool {
         let samples = self.settings.sample_count;
         // Two-pass MSAA resolves by a draw where the driver's resolve cannot address a layer.
         let shader_resolve =
@@ -368,7 +440,9 @@ impl Renderer {
                 array,
                 shader_resolve,
             ));
+            return true;
         }
+        false
     }
 
     /// Builds the pipelines the plan needs and uploads what changed: meshes and textures,
@@ -433,7 +507,8 @@ impl Renderer {
             frame,
         );
         up.lights = self.scene.upload_lights(&self.ctx, layouts, frame);
-        self.scene
+        up.views = self
+            .scene
             .upload_views(&self.ctx, frame, self.hidden.reach());
         up
     }

@@ -69,6 +69,14 @@ pub struct RendererSettings {
     /// has buffers of its own, bound for each mesh drawn. Applies to meshes uploaded after
     /// a change.
     pub share_mesh_buffers: bool,
+    /// A frame whose image is the one its targets already hold (the same targets, which
+    /// keep what was drawn in them ([`EyeTargets::keeps_image`](crate::EyeTargets::keeps_image)),
+    /// the same settings, nothing uploaded, the same draws) draws nothing: no pass is
+    /// recorded or submitted, and the GPU does no work ([`FrameStats::reused`](crate::FrameStats::reused)).
+    /// A still scene before a still head (a desktop view, a system test) then costs only
+    /// the scene's systems and the check. `false`: every frame is drawn (GPU timings of a
+    /// still scene, for one).
+    pub reuse_still_frames: bool,
 }
 
 impl Default for RendererSettings {
@@ -85,6 +93,7 @@ impl Default for RendererSettings {
             clip_hidden_area: true,
             replay_draws: true,
             share_mesh_buffers: true,
+            reuse_still_frames: true,
         }
     }
 }

@@ -7,11 +7,12 @@ use serde::Serialize;
 use crate::GpuBytes;
 
 /// The keys every object of a headless run's `stats.json` carries (more may follow).
-pub const STATS_KEYS: [&str; 23] = [
+pub const STATS_KEYS: [&str; 24] = [
     "frame",
     "backend",
     "multiview",
     "draw_calls",
+    "reused",
     "batches",
     "instances",
     "visible",
@@ -39,8 +40,12 @@ pub const STATS_KEYS: [&str; 23] = [
 ///
 /// The byte counts are scene data only: `bytes_uploaded` is the sum of `asset_bytes`,
 /// `instance_bytes`, `light_list_bytes` and `light_bytes`; `order_bytes` counts the
-/// placements a changed draw order wrote apart; the per-eye view uniforms, written every
-/// frame, are in none.
+/// placements a changed draw order wrote apart; the per-eye view uniforms (written when the
+/// head moved) are in none.
+///
+/// A reused frame ([`reused`](Self::reused)) recorded nothing: its passes, draw calls,
+/// binds, replayed draws, bytes and GPU time are 0; what it shows (batches, instances,
+/// visible, culled, pipelines, lights, hidden pixels) is the image's, as last drawn.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FrameStats {
     /// The frame's number: frames this renderer rendered before it (0 for the first). A
@@ -50,7 +55,10 @@ pub struct FrameStats {
     pub backend: &'static str,
     /// Whether both eyes were drawn in one multiview pass.
     pub multiview: bool,
-    /// Render passes this frame (1 with multiview, 2 without).
+    /// Whether the frame drew nothing, its image being the one its targets already held
+    /// ([`RendererSettings::reuse_still_frames`](crate::RendererSettings::reuse_still_frames)).
+    pub reused: bool,
+    /// Render passes this frame (1 with multiview, 2 without; 0 when reused).
     pub passes: u32,
     /// Draw calls over all passes.
     pub draw_calls: u32,

@@ -66,6 +66,13 @@ pub struct EyeTargets {
     /// `XR_KHR_composition_layer_depth`); `None`: the renderer's own, discarded after the
     /// pass. Used where the renderer draws one sample per pixel.
     pub depth: Option<DepthTargets>,
+    /// Whether the textures keep what the renderer last drew into them until it draws
+    /// into them again: nothing else writes them (another renderer included), and their
+    /// owner does not discard them between frames. Where they do, a frame whose image is the last one draws nothing
+    /// ([`RendererSettings::reuse_still_frames`](crate::RendererSettings::reuse_still_frames)).
+    /// `true` from [`from_texture`](Self::from_texture); `false` for an OpenXR swapchain's
+    /// images, which the compositor owns between release and the next acquire.
+    pub keeps_image: bool,
 }
 
 /// The views of a 2-layer [`DEPTH_FORMAT`] texture the renderer stores each eye's reversed-Z
@@ -158,6 +165,7 @@ impl EyeTargets {
             width: texture.width(),
             height: texture.height(),
             depth: None,
+            keeps_image: true,
         })
     }
 }

@@ -241,12 +241,13 @@ fn a_scene_without_textures_binds_none() {
 #[test]
 fn the_cpu_time_covers_encoding_in_finish_and_ends_at_the_submit() {
     let scene = test_scenes::cubes(100, &[blinn(Vec3::X)]);
-    let (mut renderer, eyes) = render_with(
-        &scene,
-        RendererSettings::default(),
-        SIZE,
-        wgpu::TextureFormat::Rgba8UnormSrgb,
-    );
+    // The same frame again: drawn, not left in the targets, so that it encodes.
+    let drawn = RendererSettings {
+        reuse_still_frames: false,
+        ..RendererSettings::default()
+    };
+    let (mut renderer, eyes) =
+        render_with(&scene, drawn, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb);
     let start = std::time::Instant::now();
     let stats = renderer
         .render(scene.frame(), &scene.assets(), eyes.targets())

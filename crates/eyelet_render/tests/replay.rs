@@ -154,7 +154,12 @@ fn repeated_draws_are_replayed_and_every_frame_draws_what_recording_draws() {
 #[test]
 fn a_pass_of_another_target_format_records_its_draws_again() {
     let (mut s, _, _) = scene();
-    let mut on = Renderer::new(ctx(), RendererSettings::default());
+    // Drawn every frame: a still frame left in its targets would replay nothing.
+    let drawing = RendererSettings {
+        reuse_still_frames: false,
+        ..RendererSettings::default()
+    };
+    let mut on = Renderer::new(ctx(), drawing);
     let srgb = EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb).unwrap();
     let float = EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba16Float).unwrap();
     s.update();

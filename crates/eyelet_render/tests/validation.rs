@@ -103,6 +103,7 @@ fn eye_targets_must_be_srgb_or_float() {
         width: 8,
         height: 8,
         depth: None,
+        keeps_image: true,
     };
     let mut r = Renderer::new(c, RendererSettings::default());
     match r.render(scene.frame(), &scene.assets(), &targets) {

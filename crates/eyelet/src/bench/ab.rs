@@ -260,6 +260,9 @@ pub struct SceneRun {
 impl SceneRun {
     /// `scene` drawn with `settings` into `size × size` sRGB eye targets. The renderer
     /// always waits for the GPU, whatever `settings` says: a clock is read only after it.
+    /// It draws every frame (`reuse_still_frames` off): a still scene's frames are what the
+    /// suites measure; [`reusing_still_frames`](Self::reusing_still_frames) lets it leave
+    /// them in its targets.
     pub fn new(
         gpu: &GpuContext,
         name: impl Into<String>,
@@ -269,6 +272,7 @@ impl SceneRun {
     ) -> Result<Self, BenchError> {
         let settings = RendererSettings {
             wait_for_gpu: true,
+            reuse_still_frames: false,
             ..settings
         };
         Ok(Self {
@@ -286,6 +290,18 @@ impl SceneRun {
     #[must_use]
     pub fn with_step(mut self, step: impl FnMut(&mut World, u64) + 'static) -> Self {
         self.step = Some(Box::new(step));
+        self
+    }
+
+    /// Leaves a still frame's image in the targets, as the engine's default settings do
+    /// ([`RendererSettings::reuse_still_frames`]); the next frame is drawn.
+    #[must_use]
+    pub fn reusing_still_frames(mut self) -> Self {
+        let settings = *self.renderer.settings();
+        self.renderer.set_settings(RendererSettings {
+            reuse_still_frames: true,
+            ..settings
+        });
         self
     }
 

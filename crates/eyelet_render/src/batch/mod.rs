@@ -94,6 +94,9 @@ pub(crate) struct Plan {
     /// draw-material entries are written again when it differs from what they were
     /// written for.
     pub shared_stamp: u64,
+    /// New whenever a build did anything: the draws or their keys may differ from the
+    /// last frame's (a frame with the same count may reuse the last image).
+    pub changes: u64,
 }
 
 impl Plan {
@@ -159,10 +162,12 @@ impl Plan {
             }
             if lit || shared {
                 self.collect_keys();
+                self.changes += 1;
             }
             return;
         }
         self.built_for = Some(shape);
+        self.changes += 1;
         let items = &frame.items;
         self.draw_order
             .build_changed(items, &frame.item_stamps, frame.stamps);

@@ -416,14 +416,15 @@ impl SceneBuffers {
         n
     }
 
-    /// Writes both eyes' view uniforms (when they differ from the last ones written): slot 0 holds (left, right), slot 1 (right, left), so a
-    /// one-eye pass bound at slot `e` reads its eye as `eyes[0]`.
+    /// Writes both eyes' view uniforms (when they differ from the last ones written): slot 0
+    /// holds (left, right), slot 1 (right, left), so a one-eye pass bound at slot `e` reads
+    /// its eye as `eyes[0]`. Returns the bytes written.
     pub fn upload_views(
         &mut self,
         ctx: &GpuContext,
         frame: &GatheredFrame,
         hidden_reach: [[f32; PLANES]; 2],
-    ) {
+    ) -> u64 {
         let exposure = frame.exposure as f32;
         let view = |i: usize| {
             let r = hidden_reach[i];
@@ -438,7 +439,7 @@ impl SceneBuffers {
         };
         let (l, r) = (view(0), view(1));
         if self.views_written == Some([l, r]) {
-            return;
+            return 0;
         }
         self.views_written = Some([l, r]);
         ctx.queue
@@ -448,6 +449,7 @@ impl SceneBuffers {
             self.view_slot as u64,
             bytemuck::cast_slice(&[r, l]),
         );
+        4 * std::mem::size_of::<GpuView>() as u64
     }
 
     fn rebind(&mut self, ctx: &GpuContext, layouts: &Layouts) {

@@ -199,7 +199,9 @@ pub fn assert_matches_reference(kept: &Kept, s: &TestScene, step: &str, t: &Thre
 }
 
 /// Two renderers kept across frames, alike but for a setting, each drawing into targets of
-/// its own: every frame, both must draw the same draws and the same images.
+/// its own: every frame, both must draw the same draws and the same images. Both draw
+/// every frame (`reuse_still_frames` off), so that a still frame tests the setting, not
+/// the reuse (`tests/reuse.rs` tests that).
 pub struct Twin {
     pub a: Renderer,
     pub b: Renderer,
@@ -212,9 +214,13 @@ impl Twin {
             EyeTextures::new(ctx(), SIZE, SIZE, wgpu::TextureFormat::Rgba8UnormSrgb)
                 .expect("eye textures")
         };
+        let drawing = |s| RendererSettings {
+            reuse_still_frames: false,
+            ..s
+        };
         Self {
-            a: Renderer::new(ctx(), a),
-            b: Renderer::new(ctx(), b),
+            a: Renderer::new(ctx(), drawing(a)),
+            b: Renderer::new(ctx(), drawing(b)),
             eyes: [eyes(), eyes()],
         }
     }

@@ -54,6 +54,8 @@ pub enum Edit {
     TextureAsset(u8),
     /// The headset's hidden area changed.
     Mask(u8),
+    /// Nothing: a still frame, whose image a kept renderer leaves in its targets.
+    Still,
 }
 
 pub fn edit() -> impl Strategy<Value = Edit> {
@@ -87,6 +89,7 @@ pub fn edit() -> impl Strategy<Value = Edit> {
         1 => any::<u8>().prop_map(Edit::Ambient),
         1 => any::<u8>().prop_map(Edit::TextureAsset),
         1 => any::<u8>().prop_map(Edit::Mask),
+        2 => Just(Edit::Still),
     ]
 }
 
@@ -118,6 +121,7 @@ pub fn offset(d: [i8; 3]) -> DVec3 {
 pub fn apply(edit: &Edit, model: &mut Model, kept: &mut Built) {
     let body_of = |model: &Model, p: u8| pick(&model.bodies, p);
     match *edit {
+        Edit::Still => {}
         Edit::Move(p, d) => {
             let Some(id) = body_of(model, p) else { return };
             set_transform(model, kept, id, |t| t.translation += offset(d));

@@ -181,7 +181,14 @@ impl XrSwapchain {
         let targets = textures
             .iter()
             .map(|t| match kind {
-                Kind::Color => EyeTargets::from_texture(t).map(Some),
+                // The compositor owns an image between release and acquire: what was drawn
+                // in it is not ours to count on.
+                Kind::Color => EyeTargets::from_texture(t).map(|e| {
+                    Some(EyeTargets {
+                        keeps_image: false,
+                        ..e
+                    })
+                }),
                 Kind::Depth => Ok(None),
             })
             .collect::<Result<Vec<_>, _>>()?;

@@ -35,20 +35,29 @@ pub(super) fn marks(
         },
         None => not_measured("10k dynamic entities: CPU frame preparation", "≤ 1 ms"),
     });
-    // Judged on the slower of the two measurements: frames in a row (as an app runs a still
-    // scene) and interleaved with the other modes.
+    // Judged on the engine's default settings, which leave a still frame's image in its
+    // targets, and on the slower of two measurements: frames in a row (as an app runs a still
+    // scene) and interleaved with the dynamic mode. Beside it, the frame drawn every time (as
+    // where the targets change each frame: a compositor's swapchain images) and the floor's.
     marks.push(match at(100_000) {
         Some(s) => {
-            let (row, mixed) = (s.in_a_row[0].cpu_ms(), s.m[0].cpu_ms());
+            let (row, mixed) = (s.reused[0].cpu_ms(), s.reused[1].cpu_ms());
+            let reused = |m: &Measured| m.samples.iter().filter(|f| f.stats.reused).count();
+            let frames = s.reused[0].samples.len() + s.reused[1].samples.len();
             Mark {
                 claim: "100k static entities: CPU per frame after the first".into(),
                 target: "≤ 0.1 ms".into(),
                 measured: format!(
-                    "{} ms in a row, {} ms interleaved (first frame {} ms; the bare-wgpu floor \
-                     records the same frame in {} ms in a row, {} ms interleaved)",
+                    "{} ms in a row, {} ms interleaved, the still frame left in its targets \
+                     ({} of {frames} frames reused; first frame {} ms). Drawn every frame: {} \
+                     ms in a row, {} ms interleaved; the bare-wgpu floor records it in {} ms \
+                     in a row, {} ms interleaved",
                     num(row),
                     num(mixed),
+                    reused(&s.reused[0]) + reused(&s.reused[1]),
                     num(s.first_cpu_ms[0]),
+                    num(s.in_a_row[0].cpu_ms()),
+                    num(s.m[0].cpu_ms()),
                     num(s.in_a_row[1].cpu_ms()),
                     num(s.floor.cpu_ms())
                 ),

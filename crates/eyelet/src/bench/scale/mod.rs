@@ -12,9 +12,11 @@
 //! draw calls, bytes uploaded; per N: the engine's host memory (the Rust heap through
 //! [`CountingAlloc`](super::CountingAlloc), where the program installed it) and its GPU
 //! buffer bytes, per entity. Beside the modes, interleaved with them, the bare-wgpu
-//! [`Floor`] draws the same cubes: `engine ÷ floor` per N. After them the static mode and
-//! the floor run again, each alone for frames in a row, as an app runs one still scene
-//! (the 100k static mark reads the slower of the two ways). A log-log fit over N gives
+//! [`Floor`] draws the same cubes: `engine ÷ floor` per N. The modes draw every frame
+//! (`reuse_still_frames` off). After them the static mode and the floor run again, each
+//! alone for frames in a row, as an app runs one still scene; then the static mode as the
+//! engine's defaults run it, a still frame's image left in its targets, in a row and
+//! interleaved with the dynamic mode (the 100k static mark reads the slower of these two). A log-log fit over N gives
 //! each cost's growth exponent. Before the first frame and after the last, the memory's
 //! speed ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
 
@@ -75,6 +77,10 @@ pub(super) struct Size {
     /// entities ran between two of its frames, and their memory traffic, which grows with
     /// `n`, emptied the caches its frame then refills ([`in_a_row`]).
     in_a_row: [Measured; 2],
+    /// The static mode as the engine's default settings run it, a still frame's image left
+    /// in its targets (`reuse_still_frames`): frames in a row, then interleaved with the
+    /// dynamic mode (whose frames empty the caches between two of its own).
+    reused: [Measured; 2],
 }
 
 /// Frames of `v` one after another: what a scene that stands still costs where nothing
@@ -206,9 +212,18 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
     }
     let mut m = ab::interleave(&mut vs, frames_for(n, o), bar)?;
     let floor_rasterized = rasterized.is_some().then(|| m.pop()).flatten();
-    let in_a_row = [
+    let row = [
         in_a_row(&mut runs[0], n, o, bar)?,
         in_a_row(&mut floor, n, o, bar)?,
+    ];
+    let still = runs.remove(0).reusing_still_frames();
+    runs.insert(0, still);
+    let reused_row = in_a_row(&mut runs[0], n, o, bar)?;
+    let (still, others) = runs.split_at_mut(1);
+    let mut pair: [&mut dyn Variant; 2] = [&mut still[0], &mut others[0]];
+    let reused = [
+        reused_row,
+        ab::interleave(&mut pair, frames_for(n, o), bar)?.remove(0),
     ];
     let floor = m.pop().expect("the floor was measured");
     Ok(Size {
@@ -220,7 +235,8 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         gpu_buffers,
         floor,
         floor_rasterized,
-        in_a_row,
+        in_a_row: row,
+        reused,
     })
 }
 
@@ -263,8 +279,9 @@ pub fn run(gpu: &GpuContext, o: &BenchOptions) -> R<SuiteReport> {
             } else {
                 1
             };
-            // The modes and floors interleaved, then the static mode and the floor in a row.
-            ((MODES.len() + floors + 2) * (f.warm_up + f.measured)) as u64
+            // The modes and floors interleaved, then the static mode and the floor in a row,
+            // then the static mode reusing its still frames, in a row and beside the dynamic.
+            ((MODES.len() + floors + 2 + 3) * (f.warm_up + f.measured)) as u64
         })
         .sum();
     // Before the progress bar: the memory's speed decides the absolute CPU times.

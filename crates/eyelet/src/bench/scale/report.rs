@@ -178,6 +178,8 @@ pub(super) fn report(
         "floor_cpu_ms_in_a_row",
         "static_cpu_ms_interleaved",
         "floor_cpu_ms_interleaved",
+        "static_reused_cpu_ms_in_a_row",
+        "static_reused_cpu_ms_interleaved",
     ]);
     for s in sizes {
         row.push(vec![
@@ -186,6 +188,8 @@ pub(super) fn report(
             format!("{:.4}", s.in_a_row[1].cpu_ms()),
             format!("{:.4}", s.m[0].cpu_ms()),
             format!("{:.4}", s.floor.cpu_ms()),
+            format!("{:.4}", s.reused[0].cpu_ms()),
+            format!("{:.4}", s.reused[1].cpu_ms()),
         ]);
     }
     let mut notes = Vec::new();

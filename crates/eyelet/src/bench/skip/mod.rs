@@ -364,6 +364,22 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
                 .into(),
         ),
     });
+    rows.push(Row {
+        feature: "still frames left in their targets",
+        labels: [
+            format!("{SHELF} meshes, every frame drawn"),
+            format!("{SHELF} meshes, a still frame's image left in its targets"),
+        ],
+        runs: vec![
+            shelf(RendererSettings::default())?,
+            shelf(RendererSettings::default())?.reusing_still_frames(),
+        ],
+        zero: None,
+        note: Some(
+            "the replayed-draws row's shelf, standing still before a still head: drawn every              frame (its draws replayed) against the engine's default, which records and              submits nothing while the targets hold the frame's image (`reused` frames; the              GPU does no work)"
+                .into(),
+        ),
+    });
     Ok(rows)
 }
 

@@ -105,7 +105,7 @@ fn same_work(a: &FrameStats, b: &FrameStats) -> bool {
     )
 }
 
-const STAT_COLUMNS: [&str; 11] = [
+const STAT_COLUMNS: [&str; 12] = [
     "draw_calls",
     "instances",
     "culled",
@@ -115,6 +115,7 @@ const STAT_COLUMNS: [&str; 11] = [
     "bytes_uploaded",
     "hidden_pixels",
     "replayed_draws",
+    "reused_frames",
     "cpu_ms",
     "gpu_ms",
 ];
@@ -131,6 +132,11 @@ fn stat_values(m: &Measured) -> Vec<String> {
         m.median_of(|s| s.bytes_uploaded as f64).to_string(),
         s.hidden_pixels.to_string(),
         s.replayed_draws.to_string(),
+        m.samples
+            .iter()
+            .filter(|s| s.stats.reused)
+            .count()
+            .to_string(),
         format!("{:.4}", m.cpu_ms()),
         format!("{:.4}", m.gpu_ms()),
     ]
@@ -275,6 +281,17 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                     "{} buffer binds against {}",
                     b.last().buffer_binds,
                     a.last().buffer_binds
+                ),
+            )),
+            "still frames left in their targets" => marks.push(cpu_mark(
+                "a still frame left in its targets takes less CPU",
+                a,
+                b,
+                format!(
+                    "{} of {} frames reused, {} drawn every frame",
+                    b.samples.iter().filter(|s| s.stats.reused).count(),
+                    b.samples.len(),
+                    a.samples.iter().filter(|s| !s.stats.reused).count()
                 ),
             )),
             "culling" => marks.push(Mark {

@@ -17,7 +17,9 @@ pub mod measure;
 mod report;
 
 use eyelet_reference::{EyeImage as ReferenceImage, RenderSettings};
-use eyelet_render::{EyeTextures, GpuContext, Renderer, read_eyes, read_eyes_f32};
+use eyelet_render::{
+    EyeTextures, GpuContext, Renderer, RendererSettings, read_eyes, read_eyes_f32,
+};
 use eyelet_scene::MaxLightsPerItem;
 use eyelet_testkit::scenes::TestScene;
 use eyelet_testkit::scenes::tradeoff::{Content, lit_spheres, textured_room, two_hundred_lights};
@@ -107,7 +109,14 @@ impl PointRun {
         Ok(Self {
             name: format!("{} {}", l.axis, l.value),
             scene,
-            renderer: Renderer::new(gpu, p.renderer_settings()),
+            // Every frame drawn: a still scene's frames are what is timed.
+            renderer: Renderer::new(
+                gpu,
+                RendererSettings {
+                    reuse_still_frames: false,
+                    ..p.renderer_settings()
+                },
+            ),
             eyes: EyeTextures::new(gpu, side, side, format)?,
             float: p.float_target,
         })
