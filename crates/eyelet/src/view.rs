@@ -179,11 +179,15 @@ pub fn run(
     let report = app.run(args)?;
     let stats = report.stats;
     if let Some(last) = stats.last() {
+        // A still frame left in its targets draws nothing: the draws are the last drawn one's.
+        let drawn = stats.iter().rev().find(|s| !s.reused).unwrap_or(last);
+        let reused = stats.iter().filter(|s| s.reused).count();
         println!(
-            "{} frames to {}: {} draw calls, {} instances, {} culled, {} lights, {} backend",
+            "{} frames to {} ({reused} still, left in their targets): {} draw calls, {} \
+             instances, {} culled, {} lights, {} backend",
             report.rendered,
             args.out.display(),
-            last.draw_calls,
+            drawn.draw_calls,
             last.instances,
             last.culled,
             last.lights,

@@ -135,6 +135,25 @@ pub(crate) fn flatscreen_window_shows_its_eye_images(
                 "flatscreen {mode:?}: the window differs from the eye images: {d}"
             ));
         }
+        // The head stands still: the frame is left in the eye targets, and the window
+        // still shows it.
+        let step = frames
+            .step(&mut world, &mut schedule, &mut headset, Some(&mut mirror))
+            .map_err(|e| e.to_string())?;
+        match step {
+            Step::Rendered(st) if st.reused => {}
+            other => {
+                return Err(format!(
+                    "flatscreen {mode:?}: a still frame is left in its targets, got {other:?}"
+                ));
+            }
+        }
+        let got = x11.until_shown(desktop, id, &want, || Ok(true))?;
+        if let Some(d) = first_difference(&want, &got) {
+            return Err(format!(
+                "flatscreen {mode:?}: after a still frame the window differs: {d}"
+            ));
+        }
     }
     Ok(())
 }

@@ -376,7 +376,10 @@ fn rows(gpu: &GpuContext, o: &BenchOptions) -> R<Vec<Row>> {
         ],
         zero: None,
         note: Some(
-            "the replayed-draws row's shelf, standing still before a still head: drawn every              frame (its draws replayed) against the engine's default, which records and              submits nothing while the targets hold the frame's image (`reused` frames; the              GPU does no work)"
+            "the replayed-draws row's shelf, standing still before a still head: drawn every \
+             frame (its draws replayed) against the engine's default, which records and \
+             submits nothing while the targets hold the frame's image (`reused` frames; the \
+             GPU does no work)"
                 .into(),
         ),
     });
