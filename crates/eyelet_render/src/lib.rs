@@ -6,7 +6,8 @@
 //! and the GPU time); beside them `device` (set-up), `targets` (eye targets, depth, MSAA),
 //! `pipeline` (shaders and the pipeline cache), `lights` (the light array), `resolve`
 //! (MSAA resolved by a draw where the driver's resolve misses a layer), `probe` (driver
-//! checks), `reuse` (a still frame's image left in its targets), `readback` and `stats`; [`Preset`] names the measured speed/accuracy points.
+//! checks), `reuse` (a still frame's image left in its targets), `readback` and `stats`;
+//! [`Preset`] names the measured speed/accuracy points.
 //!
 //! ```no_run
 //! use eyelet_render::{EyeTextures, GpuContext, Renderer, RendererSettings};
@@ -262,7 +263,14 @@ impl Renderer {
             .last_image
             .holds(targets, &self.settings, changes, wrote)
         {
-            self.reused(frame, start, (batch_start, upload_start));
+            let cpu = reuse::Times {
+                start,
+                batch: batch_start,
+                upload: upload_start,
+            };
+            self.stats = reuse::stats(&self.stats, frame, cpu, self.gpu_bytes());
+            self.stats.frame = self.frames_rendered;
+            self.frames_rendered += 1;
             return Ok(&self.stats);
         }
         self.last_image.forget();
@@ -329,51 +337,6 @@ impl Renderer {
         self.frames_rendered += 1;
         self.last_image.drew(targets, &self.settings, changes);
         Ok(&self.stats)
-    }
-
-    /// The statistics of a frame that reused the last image: what it shows is the last
-    /// frame's, what it did (passes, draws, bytes, GPU time) is nothing.
-    fn reused(
-        &mut self,
-        frame: &GatheredFrame,
-        start: Instant,
-        (batch, upload): (Instant, Instant),
-    ) {
-        let now = Instant::now();
-        let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
-        let last = &self.stats;
-        self.stats = FrameStats {
-            frame: self.frames_rendered,
-            reused: true,
-            visible: frame.items.len() as u32,
-            culled: frame.culled,
-            lights: frame.lights.len() as u32,
-            light_list_entries: frame.light_indices.len() as u32,
-            lights_cut: frame.lights_cut,
-            cpu_ms: ms(start, now),
-            cpu_parts: CpuParts {
-                render_ms: ms(start, now),
-                batch_ms: ms(batch, upload),
-                upload_ms: ms(upload, now),
-                ..CpuParts::default()
-            },
-            gpu_ms: Some(0.0),
-            gpu_bytes: self.gpu_bytes(),
-            passes: 0,
-            draw_calls: 0,
-            texture_binds: 0,
-            buffer_binds: 0,
-            replayed_draws: 0,
-            pipelines_created: 0,
-            bytes_uploaded: 0,
-            asset_bytes: 0,
-            instance_bytes: 0,
-            light_list_bytes: 0,
-            light_bytes: 0,
-            order_bytes: 0,
-            ..last.clone()
-        };
-        self.frames_rendered += 1;
     }
 
     /// Refuses a frame or targets this renderer cannot draw, before anything is touched.

@@ -15,7 +15,11 @@
 //! ([`EyeTargets::keeps_image`]). Conservative: a change that leaves the image as it was
 //! (a stamp that moved, a light list written with the same entries) still draws.
 
-use crate::{EyeTargets, RendererSettings};
+use std::time::Instant;
+
+use eyelet_scene::GatheredFrame;
+
+use crate::{CpuParts, EyeTargets, FrameStats, GpuBytes, RendererSettings};
 
 /// What was last drawn, and where.
 #[derive(Debug, Default)]
@@ -77,5 +81,55 @@ impl LastImage {
             settings: *settings,
             plan_changes,
         });
+    }
+}
+
+/// When a reused frame's renderer started, and started its batch and upload stages.
+pub(crate) struct Times {
+    pub start: Instant,
+    pub batch: Instant,
+    pub upload: Instant,
+}
+
+/// The statistics of a frame that reused the `last` drawn one's image: what it shows
+/// (batches, instances, pipelines, hidden pixels) is the last frame's and `frame`'s, what
+/// it did (passes, draws, binds, bytes, GPU time) is nothing; its CPU time ends now.
+pub(crate) fn stats(
+    last: &FrameStats,
+    frame: &GatheredFrame,
+    times: Times,
+    gpu_bytes: GpuBytes,
+) -> FrameStats {
+    let now = Instant::now();
+    let ms = |from: Instant| (now - from).as_secs_f64() * 1e3;
+    FrameStats {
+        reused: true,
+        visible: frame.items.len() as u32,
+        culled: frame.culled,
+        lights: frame.lights.len() as u32,
+        light_list_entries: frame.light_indices.len() as u32,
+        lights_cut: frame.lights_cut,
+        cpu_ms: ms(times.start),
+        cpu_parts: CpuParts {
+            render_ms: ms(times.start),
+            batch_ms: (times.upload - times.batch).as_secs_f64() * 1e3,
+            upload_ms: ms(times.upload),
+            ..CpuParts::default()
+        },
+        gpu_ms: Some(0.0),
+        gpu_bytes,
+        passes: 0,
+        draw_calls: 0,
+        texture_binds: 0,
+        buffer_binds: 0,
+        replayed_draws: 0,
+        pipelines_created: 0,
+        bytes_uploaded: 0,
+        asset_bytes: 0,
+        instance_bytes: 0,
+        light_list_bytes: 0,
+        light_bytes: 0,
+        order_bytes: 0,
+        ..last.clone()
     }
 }
