@@ -37,28 +37,7 @@ impl Pair {
 /// groups and meshes.
 fn scene() -> (TestScene, Vec<Entity>, Entity) {
     let mut s = TestScene::new("replayed draws");
-    let cube = s.mesh(Mesh::cube(0.4));
-    let materials = [
-        blinn(Vec3::new(0.9, 0.3, 0.2)),
-        blinn(Vec3::new(0.2, 0.5, 0.9)),
-    ];
-    let materials = materials.map(|m| s.material(m));
-    let cubes = (0..12)
-        .map(|i| {
-            let t =
-                Transform::from_xyz((i % 4) as f64 * 0.6 - 0.9, 1.0 + (i / 4) as f64 * 0.6, -4.0);
-            s.spawn(cube, materials[i % 2], t)
-        })
-        .collect();
-    let texture = s.texture(pattern_texture(16, |_, _| 1.0));
-    let quad = s.add(
-        Mesh::quad(1.5, 1.5),
-        Material {
-            base_color_texture: Some(texture),
-            ..blinn(Vec3::ONE)
-        },
-        Transform::from_xyz(0.0, 1.6, -5.0),
-    );
+    let (cubes, quad) = cubes_and_a_quad(&mut s, 12);
     s.add(
         Mesh::uv_sphere(0.3, 16, 8),
         Material {

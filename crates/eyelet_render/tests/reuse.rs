@@ -9,7 +9,7 @@ use bevy_ecs::prelude::*;
 use common::*;
 use eyelet_render::{EyeImage, EyeTargets, EyeTextures, FrameStats, Renderer, RendererSettings};
 use eyelet_scene::*;
-use eyelet_testkit::scenes::{TestScene, checkerboard, pattern_texture};
+use eyelet_testkit::scenes::{TestScene, checkerboard};
 use glam::{DQuat, DVec3, Vec3};
 
 /// A renderer that reuses still frames beside one that draws every frame, each with
@@ -98,28 +98,7 @@ impl Pair {
 /// Cubes of two materials, a textured quad, a point light and the sun.
 fn scene() -> (TestScene, Vec<Entity>, Entity, Entity) {
     let mut s = TestScene::new("reused frames");
-    let cube = s.mesh(Mesh::cube(0.4));
-    let materials = [
-        blinn(Vec3::new(0.9, 0.3, 0.2)),
-        blinn(Vec3::new(0.2, 0.5, 0.9)),
-    ]
-    .map(|m| s.material(m));
-    let cubes = (0..8)
-        .map(|i| {
-            let t =
-                Transform::from_xyz((i % 4) as f64 * 0.6 - 0.9, 1.0 + (i / 4) as f64 * 0.6, -4.0);
-            s.spawn(cube, materials[i % 2], t)
-        })
-        .collect();
-    let texture = s.texture(pattern_texture(16, |_, _| 1.0));
-    let quad = s.add(
-        Mesh::quad(1.5, 1.5),
-        Material {
-            base_color_texture: Some(texture),
-            ..blinn(Vec3::ONE)
-        },
-        Transform::from_xyz(0.0, 1.6, -5.0),
-    );
+    let (cubes, quad) = cubes_and_a_quad(&mut s, 8);
     let lamp = s.point_light(DVec3::new(0.5, 2.5, -2.5), Vec3::ONE, 30.0, Some(10.0));
     s.directional_light(DVec3::new(0.2, -0.5, -1.0), Vec3::ONE, 1.0);
     (s, cubes, quad, lamp)

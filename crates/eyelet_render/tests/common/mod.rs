@@ -253,3 +253,35 @@ impl Twin {
         read_eyes(ctx(), &self.eyes[which].texture).expect("readback")
     }
 }
+
+/// `n` cubes of two materials in rows of four, 4 m ahead, and a textured quad behind them:
+/// several pipelines, bind groups and meshes. Returns the cubes and the quad.
+pub fn cubes_and_a_quad(
+    s: &mut TestScene,
+    n: usize,
+) -> (Vec<bevy_ecs::entity::Entity>, bevy_ecs::entity::Entity) {
+    use eyelet_scene::{Mesh, Transform};
+    let cube = s.mesh(Mesh::cube(0.4));
+    let materials = [
+        blinn(Vec3::new(0.9, 0.3, 0.2)),
+        blinn(Vec3::new(0.2, 0.5, 0.9)),
+    ]
+    .map(|m| s.material(m));
+    let cubes = (0..n)
+        .map(|i| {
+            let t =
+                Transform::from_xyz((i % 4) as f64 * 0.6 - 0.9, 1.0 + (i / 4) as f64 * 0.6, -4.0);
+            s.spawn(cube, materials[i % 2], t)
+        })
+        .collect();
+    let texture = s.texture(eyelet_testkit::scenes::pattern_texture(16, |_, _| 1.0));
+    let quad = s.add(
+        Mesh::quad(1.5, 1.5),
+        Material {
+            base_color_texture: Some(texture),
+            ..blinn(Vec3::ONE)
+        },
+        Transform::from_xyz(0.0, 1.6, -5.0),
+    );
+    (cubes, quad)
+}
