@@ -77,8 +77,9 @@ pub fn eyes(ctx: &GpuContext) -> EyeTextures {
         .expect("256 × 256 eye textures")
 }
 
-/// A renderer that blocks until the GPU is done (a benchmark times the whole frame), clears
-/// to [`CLEAR`], and draws the eyes as `stereo` says.
+/// A renderer that blocks until the GPU is done (a benchmark times the whole frame), draws
+/// every frame (none is left in its targets), clears to [`CLEAR`], and draws the eyes as
+/// `stereo` says.
 #[must_use]
 pub fn renderer(ctx: &GpuContext, stereo: StereoMode) -> Renderer {
     Renderer::new(
@@ -88,6 +89,8 @@ pub fn renderer(ctx: &GpuContext, stereo: StereoMode) -> Renderer {
             sample_count: 1,
             stereo,
             wait_for_gpu: true,
+            // Every frame drawn: a still scene's frames are what the benchmarks time.
+            reuse_still_frames: false,
             ..RendererSettings::default()
         },
     )
