@@ -226,7 +226,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (name, ms) in CPU_PARTS.iter().zip(m.cpu_parts()) {
         line += &format!(" {name} {ms:.4}");
     }
-    let reused = m.samples.iter().filter(|s| s.stats.reused).count();
+    let reused = m.reused_frames();
     println!(
         "{n} {what} cubes, median ms over {} frames ({reused} reused): {line}",
         m.samples.len()

@@ -13,7 +13,9 @@
 //! no byte was written, no pipeline or attachment was made, and the settings and targets
 //! are the last ones; the targets must also keep what was drawn in them
 //! ([`EyeTargets::keeps_image`]). Conservative: a change that leaves the image as it was
-//! (a stamp that moved, a light list written with the same entries) still draws.
+//! (a stamp that moved, a light list written with the same entries) still draws, and so do
+//! targets whose views were made again, even of the same textures (views are compared by
+//! identity).
 
 use std::time::Instant;
 
@@ -42,6 +44,15 @@ fn views(layers: &[wgpu::TextureView; 2], array: &wgpu::TextureView) -> [wgpu::T
     [layers[0].clone(), layers[1].clone(), array.clone()]
 }
 
+/// Whether `kept` are these views (by identity), compared without cloning them.
+fn same(
+    kept: &[wgpu::TextureView; 3],
+    layers: &[wgpu::TextureView; 2],
+    array: &wgpu::TextureView,
+) -> bool {
+    kept[0] == layers[0] && kept[1] == layers[1] && kept[2] == *array
+}
+
 impl LastImage {
     /// Whether this frame's image is the one `targets` hold: the last frame was drawn into
     /// these same views with these settings (which allow reuse) and this plan, they keep
@@ -57,14 +68,18 @@ impl LastImage {
         let Some(d) = &self.drawn else {
             return false;
         };
-        let depth = targets.depth.as_ref().map(|t| views(&t.layers, &t.array));
+        let same_depth = match (&d.depth, &targets.depth) {
+            (None, None) => true,
+            (Some(kept), Some(t)) => same(kept, &t.layers, &t.array),
+            _ => false,
+        };
         settings.reuse_still_frames
             && targets.keeps_image
             && !wrote
             && d.settings == *settings
             && d.plan_changes == plan_changes
-            && d.colour == views(&targets.layers, &targets.array)
-            && d.depth == depth
+            && same(&d.colour, &targets.layers, &targets.array)
+            && same_depth
     }
 
     /// Forgets what was drawn (before a frame is drawn: a frame that fails on the way

@@ -68,7 +68,8 @@ pub struct EyeTargets {
     pub depth: Option<DepthTargets>,
     /// Whether the textures keep what the renderer last drew into them until it draws
     /// into them again: nothing else writes them (another renderer included), and their
-    /// owner does not discard them between frames. Where they do, a frame whose image is the last one draws nothing
+    /// owner does not discard them between frames. Where they do, a frame whose image is
+    /// the last one draws nothing
     /// ([`RendererSettings::reuse_still_frames`](crate::RendererSettings::reuse_still_frames)).
     /// `true` from [`from_texture`](Self::from_texture); `false` for an OpenXR swapchain's
     /// images, which the compositor owns between release and the next acquire.

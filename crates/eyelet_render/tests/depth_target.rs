@@ -5,29 +5,12 @@
 mod common;
 
 use common::*;
-use eyelet_render::{DEPTH_FORMAT, EyeTextures, RenderError, Renderer, RendererSettings};
+use eyelet_render::{EyeTextures, RenderError, Renderer, RendererSettings};
 use eyelet_scene::*;
 use eyelet_testkit::scenes::TestScene;
 use glam::Vec3;
 
 const N: u32 = 64;
-
-fn depth_texture(size: u32) -> wgpu::Texture {
-    ctx().device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("test depth"),
-        size: wgpu::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: 2,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: DEPTH_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    })
-}
 
 /// Both layers' depth values, row by row.
 fn read_depth(texture: &wgpu::Texture) -> Vec<Vec<f32>> {

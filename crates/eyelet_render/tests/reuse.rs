@@ -277,6 +277,27 @@ fn other_settings_targets_or_a_forgotten_upload_draw_again() {
     let st = pair.step_into(&s, &first, "the first targets, still");
     assert!(st.reused, "{st:?}");
 
+    // Targets keeping their depth in a texture of their own: another depth texture, or
+    // none, is another target. (Views are compared by identity: targets whose views are
+    // made again, even of the same textures, are drawn.)
+    let [depth_a, depth_b] = [0, 1].map(|_| depth_texture(SIZE));
+    let with = |d: &wgpu::Texture| first.clone().with_depth(d).expect("a depth target");
+    let kept = with(&depth_a);
+    for (step, targets, reused) in [
+        ("a depth target", &kept, false),
+        ("the same depth target, still", &kept, true),
+        (
+            "the same textures, views made again",
+            &with(&depth_a),
+            false,
+        ),
+        ("another depth target", &with(&depth_b), false),
+        ("no depth target", &first, false),
+    ] {
+        let st = pair.step_into(&s, targets, step);
+        assert_eq!(st.reused, reused, "{step}: {st:?}");
+    }
+
     // Targets whose owner does not keep their image (a compositor's swapchain image).
     let discarding = EyeTargets {
         keeps_image: false,

@@ -73,6 +73,13 @@ impl Measured {
         )
     }
 
+    /// The measured frames that drew nothing, their image left in the targets
+    /// ([`FrameStats::reused`]).
+    #[must_use]
+    pub fn reused_frames(&self) -> usize {
+        self.samples.iter().filter(|s| s.stats.reused).count()
+    }
+
     /// Median of one field of the statistics.
     #[must_use]
     pub fn median_of(&self, f: impl Fn(&FrameStats) -> f64) -> f64 {

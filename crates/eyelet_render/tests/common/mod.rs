@@ -285,3 +285,22 @@ pub fn cubes_and_a_quad(
     );
     (cubes, quad)
 }
+
+/// A `size × size` 2-layer depth texture the renderer can keep each eye's depth in
+/// (`EyeTargets::with_depth`), readable by copy.
+pub fn depth_texture(size: u32) -> wgpu::Texture {
+    ctx().device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("test depth"),
+        size: wgpu::Extent3d {
+            width: size,
+            height: size,
+            depth_or_array_layers: 2,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: eyelet_render::DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}

@@ -42,7 +42,6 @@ pub(super) fn marks(
     marks.push(match at(100_000) {
         Some(s) => {
             let (row, mixed) = (s.reused[0].cpu_ms(), s.reused[1].cpu_ms());
-            let reused = |m: &Measured| m.samples.iter().filter(|f| f.stats.reused).count();
             let frames = s.reused[0].samples.len() + s.reused[1].samples.len();
             Mark {
                 claim: "100k static entities: CPU per frame after the first".into(),
@@ -54,7 +53,7 @@ pub(super) fn marks(
                      in a row, {} ms interleaved",
                     num(row),
                     num(mixed),
-                    reused(&s.reused[0]) + reused(&s.reused[1]),
+                    s.reused[0].reused_frames() + s.reused[1].reused_frames(),
                     num(s.first_cpu_ms[0]),
                     num(s.in_a_row[0].cpu_ms()),
                     num(s.m[0].cpu_ms()),

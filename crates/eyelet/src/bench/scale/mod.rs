@@ -16,8 +16,8 @@
 //! (`reuse_still_frames` off). After them the static mode and the floor run again, each
 //! alone for frames in a row, as an app runs one still scene; then the static mode as the
 //! engine's defaults run it, a still frame's image left in its targets, in a row and
-//! interleaved with the dynamic mode (the 100k static mark reads the slower of these two). A log-log fit over N gives
-//! each cost's growth exponent. Before the first frame and after the last, the memory's
+//! interleaved with the dynamic mode (the 100k static mark reads the slower of these two).
+//! A log-log fit over N gives each cost's growth exponent. Before the first frame and after the last, the memory's
 //! speed ([`MemorySpeed`]), which the absolute CPU times follow on a shared machine.
 
 mod idle;

@@ -132,11 +132,7 @@ fn stat_values(m: &Measured) -> Vec<String> {
         m.median_of(|s| s.bytes_uploaded as f64).to_string(),
         s.hidden_pixels.to_string(),
         s.replayed_draws.to_string(),
-        m.samples
-            .iter()
-            .filter(|s| s.stats.reused)
-            .count()
-            .to_string(),
+        m.reused_frames().to_string(),
         format!("{:.4}", m.cpu_ms()),
         format!("{:.4}", m.gpu_ms()),
     ]
@@ -289,9 +285,9 @@ pub(super) fn report(gpu: &GpuContext, o: &BenchOptions, results: &[Outcome]) ->
                 b,
                 format!(
                     "{} of {} frames reused, {} drawn every frame",
-                    b.samples.iter().filter(|s| s.stats.reused).count(),
+                    b.reused_frames(),
                     b.samples.len(),
-                    a.samples.iter().filter(|s| !s.stats.reused).count()
+                    a.samples.len() - a.reused_frames()
                 ),
             )),
             "culling" => marks.push(Mark {
