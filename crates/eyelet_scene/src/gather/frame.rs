@@ -91,25 +91,14 @@ impl DrawMaps {
 }
 
 /// One visible entity to draw.
+///
+/// Laid out for a moving scene: what gather and upload read and write of a moved entity's
+/// item (the placement, the sort depth, the light list, the slot and the features) fills the
+/// first two of its three cache lines, and what its mesh and material gave it the third,
+/// which they leave untouched for an entity that only moved.
 #[derive(Clone, Debug, PartialEq)]
+#[repr(C, align(64))]
 pub struct DrawItem {
-    /// The entity drawn.
-    pub entity: Entity,
-    /// Its [`InstanceSlot`](crate::InstanceSlots): stable while it keeps its mesh, whatever the
-    /// query order or its visibility, so a renderer keeps its per-instance data there.
-    pub slot: u32,
-    /// Its mesh.
-    pub mesh: Handle<Mesh>,
-    /// Its material.
-    pub material: Handle<Material>,
-    /// The material's base-colour texture, if it has one and the mesh has UVs.
-    pub texture: Option<Handle<Texture>>,
-    /// The material's other maps that are sampled (see [`DrawFeatures`]).
-    pub maps: DrawMaps,
-    /// What a pipeline needs to know.
-    pub features: DrawFeatures,
-    /// The alpha-mask cutoff (0 unless the pass is [`DrawPass::Mask`]).
-    pub alpha_cutoff: f32,
     /// Local to world (f64). Its normal matrix is [`normal_from_local`](Self::normal_from_local),
     /// computed where needed, not stored: the item stays small, and a moved item is cheap
     /// to bring up to date.
@@ -125,6 +114,24 @@ pub struct DrawItem {
     /// The lights that shade the item (see [`light_lists`](crate::light_lists)): a range into
     /// [`GatheredFrame::light_indices`].
     pub lights: Range<u32>,
+    /// Its [`InstanceSlot`](crate::InstanceSlots): stable while it keeps its mesh, whatever the
+    /// query order or its visibility, so a renderer keeps its per-instance data there.
+    pub slot: u32,
+    /// What a pipeline needs to know.
+    pub features: DrawFeatures,
+    // (The third cache line.)
+    /// The entity drawn.
+    pub entity: Entity,
+    /// Its mesh.
+    pub mesh: Handle<Mesh>,
+    /// Its material.
+    pub material: Handle<Material>,
+    /// The material's base-colour texture, if it has one and the mesh has UVs.
+    pub texture: Option<Handle<Texture>>,
+    /// The material's other maps that are sampled (see [`DrawFeatures`]).
+    pub maps: DrawMaps,
+    /// The alpha-mask cutoff (0 unless the pass is [`DrawPass::Mask`]).
+    pub alpha_cutoff: f32,
 }
 
 impl DrawItem {

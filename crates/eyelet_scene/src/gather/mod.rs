@@ -124,6 +124,13 @@ impl<'w> ItemRows<'w> {
                 || self.bounds.changed(i))
     }
 
+    /// Whether row `i`'s `Mesh3d` or `Material3d` changed (`false` says its item, if it has
+    /// one, holds their handles).
+    #[inline]
+    fn handles_changed(&self, i: usize) -> bool {
+        self.mesh3d.changed(i) || self.material3d.changed(i)
+    }
+
     /// Row `i`'s data, for entity `e`.
     #[inline]
     fn data(&self, e: Entity, i: usize) -> items::ItemData<'w> {
@@ -313,7 +320,7 @@ fn gather_items(
         store.sorted_head = Some((head, forward));
         store.end_sweep();
         for data in all {
-            store.visit(frame, slots, ctx, data, stamp);
+            store.visit(frame, slots, ctx, data, stamp, true);
         }
         frame.stamps.base = stamp;
         changed.content = true;
@@ -331,7 +338,8 @@ fn gather_items(
             }
             for (i, &e) in entities.iter().enumerate() {
                 if rows.changed(i) {
-                    changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp));
+                    let handles = rows.handles_changed(i);
+                    changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp, handles));
                 }
             }
         }
@@ -347,7 +355,8 @@ fn gather_items(
                         && !rows.changed(i)
                         && relight::reached(relit, &rows.bounds.values[i])
                     {
-                        changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp));
+                        // (Unchanged rows: their handles stand.)
+                        changed.or(store.visit(frame, slots, ctx, rows.data(e, i), stamp, false));
                     }
                 }
             }

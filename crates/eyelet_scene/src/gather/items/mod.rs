@@ -234,6 +234,7 @@ impl ItemMemory {
         ctx: &Ctx,
         data: ItemData,
         stamp: u64,
+        handles_changed: bool,
     ) -> Changed {
         let slot = slots.slot_of(data.0);
         if self.pos_of_slot.len() <= slot as usize {
@@ -241,7 +242,7 @@ impl ItemMemory {
         }
         let pos = self.pos(slot);
         if let Some(p) = pos
-            && let Some(changed) = self.moved(frame, ctx, &data, p, stamp)
+            && let Some(changed) = self.moved(frame, ctx, &data, p, stamp, handles_changed)
         {
             return changed;
         }
@@ -446,6 +447,35 @@ mod tests {
             size <= 192,
             "a DrawItem takes {size} bytes, expected at most 192"
         );
+    }
+
+    #[test]
+    fn what_a_moved_item_is_read_for_lies_in_its_first_two_cache_lines() {
+        use crate::gather::{DrawFeatures, DrawItem};
+        use std::mem::{align_of, offset_of, size_of};
+        // Gather's and upload's fast paths for a moved entity read these fields only, so its
+        // third line (the handles, the maps, the cutoff) stays in memory (docs/benchmarks.md,
+        // session 26).
+        assert_eq!(align_of::<DrawItem>(), 64, "items start on a cache line");
+        let ends = [
+            (
+                "world_from_local",
+                offset_of!(DrawItem, world_from_local) + 96,
+            ),
+            ("view_depth", offset_of!(DrawItem, view_depth) + 8),
+            ("lights", offset_of!(DrawItem, lights) + 8),
+            ("slot", offset_of!(DrawItem, slot) + 4),
+            (
+                "features",
+                offset_of!(DrawItem, features) + size_of::<DrawFeatures>(),
+            ),
+        ];
+        for (field, end) in ends {
+            assert!(
+                end <= 128,
+                "{field} ends at byte {end}, expected at most 128"
+            );
+        }
     }
 
     #[test]

@@ -16,6 +16,11 @@ impl ItemMemory {
     /// assets, and the stores have not changed since the item was built (a change to either
     /// rebuilds every item), so it would be built again exactly as it is. `None` when the
     /// entity does not qualify (the full path then decides).
+    ///
+    /// `handles_changed` says whether the entity's `Mesh3d` or `Material3d` changed since
+    /// gather last ran. Where neither did, the item holds their handles already (each change
+    /// is visited, and a rebuild reads them all), so they are not compared: the item's third
+    /// cache line and the two handle columns are not read for an entity that only moved.
     #[inline(always)]
     pub(super) fn moved(
         &mut self,
@@ -24,9 +29,11 @@ impl ItemMemory {
         (_, mesh3d, material3d, global, bounds, visible): &ItemData,
         p: usize,
         stamp: u64,
+        handles_changed: bool,
     ) -> Option<Changed> {
         let old = &frame.items[p];
-        if !visible.0 || old.mesh != mesh3d.0 || old.material != material3d.0 {
+        if !visible.0 || (handles_changed && (old.mesh != mesh3d.0 || old.material != material3d.0))
+        {
             return None;
         }
         // A list as long as the lights is all of them, in index order: the list every item
