@@ -24,6 +24,7 @@
 
 mod assets;
 mod draw_materials;
+mod frame;
 mod instances;
 mod mesh_arena;
 mod placements;
