@@ -25,6 +25,7 @@
 mod assets;
 mod draw_materials;
 mod frame;
+mod free_ranges;
 mod instances;
 mod mesh_arena;
 mod placements;
