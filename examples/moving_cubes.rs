@@ -38,9 +38,24 @@
 //! WGPU_BACKEND=noop target/release/examples/moving_cubes 10000 300 --render --flush 64
 //! ```
 //!
-//! `--size S` sets the eye targets' size (64 px by default).
+//! `--size S` sets the eye targets' size (64 px by default). `--memory` times the memory
+//! before the first frame and after the last (`bench::MemorySpeed`, about half a second
+//! each, as `bench scale` brackets its run): the absolute CPU times follow it on a shared
+//! machine, so an A/B of two builds is read beside it.
+//!
+//! The memory a moved entity costs, stage by stage: lines missed in a 1 MiB cache (one
+//! core's L2 here), from a cache simulation; 80 frames less 40, over 40 frames, are a
+//! frame's (`docs/benchmarks.md`, session 26):
+//!
+//! ```sh
+//! WGPU_BACKEND=noop valgrind --tool=cachegrind --cache-sim=yes --LL=1048576,16,64 \
+//!     --cachegrind-out-file=cg40.out target/release/examples/moving_cubes 10000 40 --render
+//! # the same with 80 frames into cg80.out, then for each:
+//! cg_annotate --show=DLmr,DLmw --sort=DLmr cg40.out
+//! ```
 
 use bevy_ecs::world::World;
+use eyelet::bench::MemorySpeed;
 use eyelet::bench::ab::{
     CPU_PARTS, Frames, Measured, Sample, SceneRun, cpu_ratio, gpu_ratio, interleave,
 };
@@ -64,6 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or(default)
     };
     let size = option("--size", 64) as u32;
+    let _memory = flag("--memory").then(MemoryProbe::start);
     let flush_words = option("--flush", 0) * (1 << 20) / 8;
     let scene = if flag("--light") {
         lantern_block_scene(n)
@@ -232,6 +248,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         m.samples.len()
     );
     Ok(())
+}
+
+/// The memory's speed when the run started; printed with the speed at its end when dropped
+/// (whichever way `main` returns).
+struct MemoryProbe(MemorySpeed);
+
+impl MemoryProbe {
+    fn start() -> Self {
+        Self(MemorySpeed::measure())
+    }
+}
+
+impl Drop for MemoryProbe {
+    fn drop(&mut self) {
+        let end = MemorySpeed::measure();
+        println!(
+            "memory: {} at the start, {} at the end",
+            self.0.describe(),
+            end.describe()
+        );
+    }
 }
 
 /// The medians every run prints: wall, GPU and CPU time.
