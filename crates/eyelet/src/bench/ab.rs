@@ -304,12 +304,17 @@ impl SceneRun {
     /// ([`RendererSettings::reuse_still_frames`]); the next frame is drawn.
     #[must_use]
     pub fn reusing_still_frames(mut self) -> Self {
+        self.reuse_still_frames();
+        self
+    }
+
+    /// [`reusing_still_frames`](Self::reusing_still_frames) for a run already in a list.
+    pub fn reuse_still_frames(&mut self) {
         let settings = *self.renderer.settings();
         self.renderer.set_settings(RendererSettings {
             reuse_still_frames: true,
             ..settings
         });
-        self
     }
 
     /// Draws the eyes as `stereo` says.

@@ -216,8 +216,7 @@ fn measure(gpu: &GpuContext, o: &BenchOptions, n: usize, bar: &indicatif::Progre
         in_a_row(&mut runs[0], n, o, bar)?,
         in_a_row(&mut floor, n, o, bar)?,
     ];
-    let still = runs.remove(0).reusing_still_frames();
-    runs.insert(0, still);
+    runs[0].reuse_still_frames();
     let reused_row = in_a_row(&mut runs[0], n, o, bar)?;
     let (still, others) = runs.split_at_mut(1);
     let mut pair: [&mut dyn Variant; 2] = [&mut still[0], &mut others[0]];
