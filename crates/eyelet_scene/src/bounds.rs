@@ -2,10 +2,10 @@
 
 use bevy_ecs::change_detection::DetectChangesMut;
 use bevy_ecs::component::Component;
-use bevy_ecs::query::{Changed, Or, With};
+use bevy_ecs::query::{Changed, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res};
 use bevy_ecs::world::{Mut, Ref};
-use glam::DVec3;
+use glam::{DAffine3, DVec3};
 
 use crate::changed::may_have_changed;
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
@@ -37,19 +37,18 @@ impl WorldBounds {
     }
 }
 
-/// Recomputes [`WorldBounds`] for entities whose placement or mesh changed (only those are
-/// visited: tables where neither changed are skipped whole), and for all of them when a
-/// mesh asset changed.
+/// Recomputes [`WorldBounds`] for entities whose mesh changed (only those are visited:
+/// tables where none changed are skipped whole), and for all of them when a mesh asset
+/// changed. A moved entity's bounds are written by
+/// [`propagate_transforms`](crate::propagate_transforms) beside its placement, while the
+/// placement is still in cache, rather than read again here.
 #[allow(clippy::type_complexity)]
 pub fn update_bounds(
     meshes: Res<Assets<Mesh>>,
-    scan: Query<(Ref<GlobalTransform>, Ref<Mesh3d>), With<WorldBounds>>,
+    scan: Query<Ref<Mesh3d>, With<WorldBounds>>,
     mut queries: ParamSet<(
         Query<(&GlobalTransform, &Mesh3d, &mut WorldBounds)>,
-        Query<
-            (&GlobalTransform, &Mesh3d, &mut WorldBounds),
-            Or<(Changed<GlobalTransform>, Changed<Mesh3d>)>,
-        >,
+        Query<(&GlobalTransform, &Mesh3d, &mut WorldBounds), Changed<Mesh3d>>,
     )>,
     mut seen_stamp: Local<u64>,
 ) {
@@ -60,26 +59,36 @@ pub fn update_bounds(
         return;
     }
     let mut chunks = scan.contiguous_iter().expect("table components");
-    if chunks.any(|(globals, mesh3d)| may_have_changed(globals) || may_have_changed(mesh3d)) {
+    if chunks.any(may_have_changed) {
         queries.p1().iter_mut().for_each(|q| update(&meshes, q));
     }
 }
 
 fn update(
     meshes: &Assets<Mesh>,
-    (global, mesh, mut bounds): (&GlobalTransform, &Mesh3d, Mut<WorldBounds>),
+    (global, mesh3d, mut bounds): (&GlobalTransform, &Mesh3d, Mut<WorldBounds>),
 ) {
-    let Some(mesh) = meshes.get(mesh.0) else {
-        return;
-    };
-    let aabb = mesh.aabb();
-    let m = global.0.matrix3;
-    let center = global.0.transform_point3(aabb.center());
+    if let Some(new) = world_bounds(meshes, mesh3d, &global.0) {
+        bounds.set_if_neq(new);
+    }
+}
+
+/// The world box of `mesh3d`'s mesh placed by `world_from_local`; `None` when the mesh is
+/// not in the store (its bounds are left as they were).
+#[inline]
+pub(crate) fn world_bounds(
+    meshes: &Assets<Mesh>,
+    mesh3d: &Mesh3d,
+    world_from_local: &DAffine3,
+) -> Option<WorldBounds> {
+    let aabb = meshes.get(mesh3d.0)?.aabb();
+    let m = world_from_local.matrix3;
+    let center = world_from_local.transform_point3(aabb.center());
     let e = aabb.half_extents();
     // The world box of a transformed box: |M| applied to the half extents.
     let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
-    bounds.set_if_neq(WorldBounds {
+    Some(WorldBounds {
         center,
         half_extents,
-    });
+    })
 }

@@ -3,10 +3,12 @@
 //! every table in which nothing changed without looking at its rows. A still scene of any
 //! size then costs one tick comparison per table and column, not per entity. Where
 //! something changed, the systems walk the changed tables' rows as slices ([`Rows`],
-//! [`update_rows`]): one tick comparison per row and column and each row's data read in
+//! [`RowsMut`]): one tick comparison per row and column and each row's data read in
 //! place, cheaper than a query with `Changed<T>` filters fetching every row.
 
-use bevy_ecs::change_detection::{ContiguousComponentTicksRef, ContiguousMut, ContiguousRef, Tick};
+use bevy_ecs::change_detection::{
+    ContiguousComponentTicksMut, ContiguousComponentTicksRef, ContiguousMut, ContiguousRef, Tick,
+};
 
 /// Whether one column of one table may have changed since the system last ran: `false` only
 /// when its summary tick says nothing did (a column without a summary tick always may).
@@ -45,27 +47,44 @@ impl<'w, T> Rows<'w, T> {
     }
 }
 
-/// Runs `update(row, &mut value)` on every row of one table's column, reading the row's
-/// own data only. Each row whose update returns `true` (it wrote the value) gets this run's
-/// change tick, and the column its summary tick, as `Mut` gives them.
-pub(crate) fn update_rows<T>(
-    column: ContiguousMut<'_, T>,
-    mut update: impl FnMut(usize, &mut T) -> bool,
-) {
-    let (values, mut ticks) = ContiguousMut::bypass_change_detection_split(column);
-    let this_run = ticks.this_run();
-    let mut first = None;
-    for (i, (v, t)) in values.iter_mut().zip(ticks.changed_mut()).enumerate() {
-        if update(i, v) {
-            *t = this_run;
-            first.get_or_insert(i);
+/// One table's column, written row by row: its values, and each row marked with
+/// [`mark_changed`](Self::mark_changed) gets this run's change tick, as `Mut` gives it. When
+/// the rows are dropped the column gets its summary tick if any row was marked. Two columns
+/// of one row can be written in one walk, each while the row's data is still in cache.
+pub(crate) struct RowsMut<'w, T> {
+    /// The values, in table order.
+    pub values: &'w mut [T],
+    ticks: ContiguousComponentTicksMut<'w>,
+    first: Option<usize>,
+}
+
+impl<'w, T> RowsMut<'w, T> {
+    pub fn new(column: ContiguousMut<'w, T>) -> Self {
+        let (values, ticks) = ContiguousMut::bypass_change_detection_split(column);
+        Self {
+            values,
+            ticks,
+            first: None,
         }
     }
-    if let Some(i) = first {
-        // The summary tick (and, with bevy's location tracking, one row's location).
-        ticks
-            .reborrow()
-            .slice(i as u32..i as u32 + 1)
-            .mark_all_as_changed();
+
+    /// Gives row `i` this run's change tick (`Changed<T>` sees it from now on).
+    #[inline]
+    pub fn mark_changed(&mut self, i: usize) {
+        let this_run = self.ticks.this_run();
+        self.ticks.changed_mut()[i] = this_run;
+        self.first.get_or_insert(i);
+    }
+}
+
+impl<T> Drop for RowsMut<'_, T> {
+    fn drop(&mut self) {
+        if let Some(i) = self.first {
+            // The summary tick (and, with bevy's location tracking, one row's location).
+            self.ticks
+                .reborrow()
+                .slice(i as u32..i as u32 + 1)
+                .mark_all_as_changed();
+        }
     }
 }

@@ -12,9 +12,10 @@ use bevy_ecs::system::ResMut;
 /// left at zero where the world has no `SceneTimings` resource.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct SceneTimings {
-    /// [`propagate_transforms`](crate::propagate_transforms).
+    /// [`propagate_transforms`](crate::propagate_transforms), which writes a moved entity's
+    /// bounds with its placement.
     pub propagate_ms: f64,
-    /// [`update_bounds`](crate::update_bounds).
+    /// [`update_bounds`](crate::update_bounds): the bounds of entities whose mesh changed.
     pub bounds_ms: f64,
     /// [`cull`](crate::cull).
     pub cull_ms: f64,
