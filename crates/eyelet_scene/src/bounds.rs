@@ -8,7 +8,7 @@ use bevy_ecs::world::{Mut, Ref};
 use glam::{DAffine3, DVec3};
 
 use crate::changed::may_have_changed;
-use crate::{Assets, GlobalTransform, Mesh, Mesh3d};
+use crate::{Aabb, Assets, GlobalTransform, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
 /// Written by [`update_bounds`].
@@ -83,7 +83,7 @@ pub(crate) fn world_bounds(
 ) -> Option<WorldBounds> {
     let aabb = meshes.get(mesh3d.0)?.aabb();
     let m = world_from_local.matrix3;
-    let center = world_from_local.transform_point3(aabb.center());
+    let center = world_center(&aabb, world_from_local);
     let e = aabb.half_extents();
     // The world box of a transformed box: |M| applied to the half extents.
     let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
@@ -91,4 +91,12 @@ pub(crate) fn world_bounds(
         center,
         half_extents,
     })
+}
+
+/// The centre of the world box of a mesh with the local box `aabb` placed by
+/// `world_from_local`: [`WorldBounds::center`] as [`world_bounds`] computes it, bit for bit,
+/// for a stage that has the placement at hand and not the bounds.
+#[inline]
+pub(crate) fn world_center(aabb: &Aabb, world_from_local: &DAffine3) -> DVec3 {
+    world_from_local.transform_point3(aabb.center())
 }

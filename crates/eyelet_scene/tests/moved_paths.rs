@@ -61,10 +61,23 @@ fn build(descs: &[Desc], lights: Lights) -> World2 {
     }
     let meshes = {
         let mut m = world.resource_mut::<Assets<Mesh>>();
-        // A small cube and a big one: the big one near the eyes is an occluder.
+        // A small cube and a big one: the big one near the eyes is an occluder. And a small
+        // cube 2 m from its own origin, whose bounds' centre is not its placement's
+        // translation (a sort depth from the translation strays by more than the slack).
+        let cube = Mesh::cube(0.2);
+        let shifted = cube
+            .positions()
+            .iter()
+            .map(|p| *p + Vec3::new(0.5, 0.0, -2.0));
+        let off_centre = Mesh::new(
+            shifted.collect(),
+            cube.normals().to_vec(),
+            cube.indices().to_vec(),
+        );
         [
-            m.insert(Mesh::cube(0.2)).unwrap(),
+            m.insert(cube).unwrap(),
             m.insert(Mesh::cube(1.5)).unwrap(),
+            m.insert(off_centre.unwrap()).unwrap(),
         ]
     };
     let material = world
@@ -197,8 +210,15 @@ fn check(seed: u64, lights: Lights, occlusion: bool) {
             // Every tenth entity (after the first ten) is the child of an earlier one.
             parent: (i >= 10 && i % 10 == 0).then(|| rng.below(i as u64) as usize),
             hidden: rng.below(20) == 0,
-            // A few big cubes, one of them right before the eyes: occluders.
-            mesh: usize::from(i % 50 == 7),
+            // A few big cubes, one of them right before the eyes: occluders; every third
+            // a cube off its origin.
+            mesh: if i % 50 == 7 {
+                1
+            } else if i % 3 == 1 {
+                2
+            } else {
+                0
+            },
         })
         .collect();
     descs[7].transform = Transform::from_xyz(0.0, 1.6, -2.5);

@@ -16,6 +16,7 @@
 use glam::DVec3;
 
 use super::{Changed, Ctx, ItemMemory};
+use crate::bounds::world_center;
 use crate::gather::{DrawPass, GatheredFrame};
 
 /// A sweep covers every item within this many frames (or fewer: it recomputes at least
@@ -57,8 +58,7 @@ impl ItemMemory {
             let Some(mesh) = ctx.meshes.get(item.mesh) else {
                 continue;
             };
-            // The item's world bounds' centre, as `update_bounds` computes it.
-            let center = item.world_from_local.transform_point3(mesh.aabb().center());
+            let center = world_center(&mesh.aabb(), &item.world_from_local);
             let depth = (center - ctx.head).dot(ctx.forward);
             if depth.to_bits() != item.view_depth.to_bits() {
                 item.view_depth = depth;
