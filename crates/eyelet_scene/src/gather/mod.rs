@@ -277,7 +277,9 @@ pub fn gather(
 /// The item part of [`gather`]: every item rebuilt when an asset store, the set of lights,
 /// the render origin or the light cap changed; otherwise only those of entities that
 /// changed, came or went, those a changed light reaches as it was or as it is, and the sort
-/// depths of this frame's share of a sweep.
+/// depths of this frame's share of a sweep. In line in its one caller: out of line it cost
+/// a moved entity 8 instructions more (cachegrind, 10k moving cubes).
+#[inline(always)]
 fn gather_items(
     frame: &mut GatheredFrame,
     slots: &mut InstanceSlots,

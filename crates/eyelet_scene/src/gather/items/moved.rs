@@ -4,7 +4,6 @@
 use glam::DMat3;
 
 use super::{Changed, Ctx, ItemData, ItemMemory, place, sort_depth};
-use crate::bounds::world_center;
 use crate::gather::{DrawPass, GatheredFrame};
 use crate::light_lists::build_list;
 use crate::transform::placement_differs;
@@ -71,16 +70,9 @@ impl ItemMemory {
         };
         let blended = old.features.pass == DrawPass::Blend;
         let same_run = old.features.mirrored == mirrored;
-        // The bounds' centre, from the placement read above where the list did not need
-        // the bounds: the same numbers, and the bounds' cache line is not read.
-        let center = if keep_list && let Some(mesh) = ctx.meshes.get(mesh3d.0) {
-            world_center(&mesh.aabb(), &world_from_local)
-        } else {
-            bounds.center
-        };
         let view_depth = sort_depth(
             old,
-            (center - ctx.head).dot(ctx.forward),
+            (bounds.center - ctx.head).dot(ctx.forward),
             same_run && !blended,
         );
         let order = !same_run || view_depth.to_bits() != old.view_depth.to_bits();
