@@ -2,6 +2,7 @@
 
 mod by_cell;
 mod cells;
+mod frustum;
 
 use bevy_ecs::change_detection::{DetectChanges, DetectChangesMut};
 use bevy_ecs::component::Component;
@@ -10,16 +11,18 @@ use bevy_ecs::lifecycle::RemovedComponents;
 use bevy_ecs::query::{Changed, Or, With};
 use bevy_ecs::system::{Local, ParamSet, Query, Res, ResMut};
 use bevy_ecs::world::Ref;
-use glam::{DAffine3, DVec3, DVec4};
+use glam::{DAffine3, DVec3};
 
 use crate::changed::may_have_changed;
 use crate::occlusion::{OcclusionBuffer, OcclusionCulling, OcclusionStats};
 use crate::{
-    Aabb, AlphaMode, Assets, EyeView, GlobalTransform, Material, Material3d, Mesh, Mesh3d,
-    OccluderShape, StereoView, WorldBounds,
+    Aabb, AlphaMode, Assets, GlobalTransform, Material, Material3d, Mesh, Mesh3d, OccluderShape,
+    StereoView, WorldBounds,
 };
 use by_cell::{Class, classify_and_collect, decide_cells, decide_loose};
 use cells::CellGrid;
+pub use frustum::Frustum;
+use frustum::Prepared;
 
 /// Whether the user wants an entity drawn. Hidden entities are never gathered.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,81 +39,6 @@ pub enum Visibility {
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[component(summary_tick)]
 pub struct ViewVisibility(pub bool);
-
-/// One eye's view volume as five inward-facing planes `(n, d)` with `n·p + d ≥ 0` inside:
-/// near, left, right, top, bottom (the far plane is at infinity).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Frustum {
-    /// The planes, world space.
-    pub planes: [DVec4; 5],
-}
-
-impl Frustum {
-    /// The frustum of `eye` with the near plane at `near` metres.
-    #[must_use]
-    pub fn from_eye(eye: &EyeView, near: f64) -> Self {
-        let f = eye.fov;
-        let q = eye.orientation;
-        let plane = |n_view: DVec3, through: DVec3| {
-            let n = (q * n_view).normalize();
-            n.extend(-n.dot(through))
-        };
-        let p = eye.position;
-        let forward = q * DVec3::NEG_Z;
-        Self {
-            planes: [
-                plane(DVec3::NEG_Z, p + forward * near),
-                plane(DVec3::new(f.angle_left.cos(), 0.0, f.angle_left.sin()), p),
-                plane(
-                    DVec3::new(-f.angle_right.cos(), 0.0, -f.angle_right.sin()),
-                    p,
-                ),
-                plane(DVec3::new(0.0, -f.angle_up.cos(), -f.angle_up.sin()), p),
-                plane(DVec3::new(0.0, f.angle_down.cos(), f.angle_down.sin()), p),
-            ],
-        }
-    }
-
-    /// Whether the box `bounds` is at least partly inside (conservative: a box near a corner
-    /// may be kept although outside).
-    #[must_use]
-    pub fn intersects(&self, bounds: &WorldBounds) -> bool {
-        self.planes.iter().all(|pl| {
-            let n = pl.truncate();
-            let r = bounds.half_extents.dot(n.abs());
-            n.dot(bounds.center) + pl.w >= -r
-        })
-    }
-}
-
-/// A [`Frustum`] prepared for testing many boxes: each plane's normal and its absolute
-/// value taken once, the arithmetic of [`Frustum::intersects`] otherwise unchanged (so the
-/// answers are the same, bit for bit).
-#[derive(Clone, Copy)]
-struct Prepared {
-    n: [DVec3; 5],
-    abs: [DVec3; 5],
-    w: [f64; 5],
-}
-
-impl Prepared {
-    fn new(f: &Frustum) -> Self {
-        let n = f.planes.map(|p| p.truncate());
-        Self {
-            n,
-            abs: n.map(DVec3::abs),
-            w: f.planes.map(|p| p.w),
-        }
-    }
-
-    #[inline]
-    fn intersects(&self, bounds: &WorldBounds) -> bool {
-        (0..5).all(|i| {
-            let r = bounds.half_extents.dot(self.abs[i]);
-            self.n[i].dot(bounds.center) + self.w[i] >= -r
-        })
-    }
-}
 
 /// What [`cull`] keeps between frames: last frame's frusta, settings and asset stamps (to
 /// know when everything must be tested again), per item its frustum answer, the occluder
