@@ -8,7 +8,7 @@ use bevy_ecs::world::{Mut, Ref};
 use glam::{DAffine3, DVec3};
 
 use crate::changed::may_have_changed;
-use crate::{Aabb, Assets, GlobalTransform, Mesh, Mesh3d};
+use crate::{Aabb, Assets, GlobalTransform, Handle, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
 /// Written by [`update_bounds`].
@@ -55,46 +55,69 @@ pub fn update_bounds(
     let all = meshes.stamp() != *seen_stamp;
     *seen_stamp = meshes.stamp();
     if all {
-        queries.p0().iter_mut().for_each(|q| update(&meshes, q));
+        let mut boxes = MeshBoxes::new(&meshes);
+        queries.p0().iter_mut().for_each(|q| update(&mut boxes, q));
         return;
     }
     let mut chunks = scan.contiguous_iter().expect("table components");
     if chunks.any(may_have_changed) {
-        queries.p1().iter_mut().for_each(|q| update(&meshes, q));
+        let mut boxes = MeshBoxes::new(&meshes);
+        queries.p1().iter_mut().for_each(|q| update(&mut boxes, q));
     }
 }
 
 fn update(
-    meshes: &Assets<Mesh>,
+    boxes: &mut MeshBoxes,
     (global, mesh3d, mut bounds): (&GlobalTransform, &Mesh3d, Mut<WorldBounds>),
 ) {
-    if let Some(new) = world_bounds(meshes, mesh3d, &global.0) {
+    if let Some(new) = boxes.world_bounds(mesh3d, &global.0) {
         bounds.set_if_neq(new);
     }
 }
 
-/// The world box of `mesh3d`'s mesh placed by `world_from_local`; `None` when the mesh is
-/// not in the store (its bounds are left as they were).
-#[inline]
-pub(crate) fn world_bounds(
-    meshes: &Assets<Mesh>,
-    mesh3d: &Mesh3d,
-    world_from_local: &DAffine3,
-) -> Option<WorldBounds> {
-    let aabb = meshes.get(mesh3d.0)?.aabb();
-    let m = world_from_local.matrix3;
-    let center = world_center(&aabb, world_from_local);
-    let e = aabb.half_extents();
-    // The world box of a transformed box: |M| applied to the half extents.
-    let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
-    Some(WorldBounds {
-        center,
-        half_extents,
-    })
+/// The mesh store's local boxes as world bounds use them, the centre and half extents
+/// widened to f64, kept for the mesh met last: the entities of a table mostly share a few
+/// meshes, so a run of them looks its mesh up and widens its box once, not per entity.
+pub(crate) struct MeshBoxes<'a> {
+    meshes: &'a Assets<Mesh>,
+    last: Option<(Handle<Mesh>, DVec3, DVec3)>,
+}
+
+impl<'a> MeshBoxes<'a> {
+    pub fn new(meshes: &'a Assets<Mesh>) -> Self {
+        Self { meshes, last: None }
+    }
+
+    /// The world box of `mesh3d`'s mesh placed by `world_from_local`; `None` when the mesh
+    /// is not in the store (its bounds are left as they were). In line: a call per moved
+    /// entity cost more than the lookup it saves.
+    #[inline(always)]
+    pub fn world_bounds(
+        &mut self,
+        mesh3d: &Mesh3d,
+        world_from_local: &DAffine3,
+    ) -> Option<WorldBounds> {
+        let (center, e) = match self.last {
+            Some((handle, center, e)) if handle == mesh3d.0 => (center, e),
+            _ => {
+                let aabb = self.meshes.get(mesh3d.0)?.aabb();
+                let (center, e) = (aabb.center(), aabb.half_extents());
+                self.last = Some((mesh3d.0, center, e));
+                (center, e)
+            }
+        };
+        let m = world_from_local.matrix3;
+        // The world box of a transformed box: |M| applied to the half extents.
+        let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
+        Some(WorldBounds {
+            center: world_from_local.transform_point3(center),
+            half_extents,
+        })
+    }
 }
 
 /// The centre of the world box of a mesh with the local box `aabb` placed by
-/// `world_from_local`: [`WorldBounds::center`] as [`world_bounds`] computes it, bit for bit,
+/// `world_from_local`: [`WorldBounds::center`] as [`MeshBoxes`] computes it, bit for bit,
 /// for a stage that has the placement at hand and not the bounds.
 #[inline]
 pub(crate) fn world_center(aabb: &Aabb, world_from_local: &DAffine3) -> DVec3 {

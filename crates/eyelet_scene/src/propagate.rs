@@ -13,7 +13,7 @@ use bevy_ecs::system::{Local, Query, Res};
 use bevy_ecs::world::{Mut, Ref};
 use glam::DAffine3;
 
-use crate::bounds::world_bounds;
+use crate::bounds::MeshBoxes;
 use crate::changed::{Rows, RowsMut, may_have_changed};
 use crate::transform::placement_differs;
 use crate::{Assets, GlobalTransform, Mesh, Mesh3d, Transform, WorldBounds};
@@ -65,6 +65,7 @@ pub fn propagate_transforms(
     mut stack: Local<Vec<(Entity, DAffine3)>>,
 ) {
     stack.clear();
+    let mut boxes = MeshBoxes::new(&meshes);
     let mut tables = scan
         .contiguous_iter()
         .expect("Transform is a table component");
@@ -72,10 +73,10 @@ pub fn propagate_transforms(
     // Roots: their own transform; orphans became roots and are recomputed too.
     for e in orphaned.read().filter(|e| !changed_roots.contains(*e)) {
         if let Ok((transform, mut global, bounded)) = leaves.get_mut(e) {
-            write(&meshes, &mut global, bounded, transform.to_affine());
+            write(&mut boxes, &mut global, bounded, transform.to_affine());
         } else if let Ok((_, transform, mut global, kids, bounded)) = roots.get_mut(e) {
             let affine = transform.to_affine();
-            write(&meshes, &mut global, bounded, affine);
+            write(&mut boxes, &mut global, bounded, affine);
             push_kids(kids, affine, &mut stack);
         }
     }
@@ -103,7 +104,7 @@ pub fn propagate_transforms(
                 globals.values[i] = GlobalTransform(new);
                 globals.mark_changed(i);
                 if let Some((mesh3d, bounds)) = &mut bounded
-                    && let Some(world) = world_bounds(&meshes, &mesh3d[i], &new)
+                    && let Some(world) = boxes.world_bounds(&mesh3d[i], &new)
                     && bounds.values[i] != world
                 {
                     bounds.values[i] = world;
@@ -114,7 +115,7 @@ pub fn propagate_transforms(
         for (_, transform, mut global, kids, bounded) in &mut roots {
             if transform.is_changed() {
                 let affine = transform.to_affine();
-                write(&meshes, &mut global, bounded, affine);
+                write(&mut boxes, &mut global, bounded, affine);
                 push_kids(kids, affine, &mut stack);
             }
         }
@@ -152,14 +153,14 @@ pub fn propagate_transforms(
             continue;
         };
         let affine = parent * transform.to_affine();
-        write(&meshes, &mut global, bounded, affine);
+        write(&mut boxes, &mut global, bounded, affine);
         push_children(&children, child, affine, &mut stack);
     }
 }
 
 /// Writes a placement where it differs, and with it the entity's bounds where it has a mesh.
 fn write(
-    meshes: &Assets<Mesh>,
+    boxes: &mut MeshBoxes,
     global: &mut Mut<GlobalTransform>,
     bounded: Bounded,
     affine: DAffine3,
@@ -169,7 +170,7 @@ fn write(
     }
     **global = GlobalTransform(affine);
     if let Some((mesh3d, mut bounds)) = bounded
-        && let Some(world) = world_bounds(meshes, mesh3d, &affine)
+        && let Some(world) = boxes.world_bounds(mesh3d, &affine)
     {
         bounds.set_if_neq(world);
     }
