@@ -11,7 +11,8 @@ use crate::changed::may_have_changed;
 use crate::{Aabb, Assets, GlobalTransform, Handle, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
-/// Written by [`update_bounds`].
+/// Written by [`propagate_transforms`](crate::propagate_transforms) beside the placement,
+/// and by [`update_bounds`] when the mesh changes.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
 #[component(summary_tick)]
 pub struct WorldBounds {
