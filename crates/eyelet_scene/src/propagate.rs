@@ -32,7 +32,7 @@ type Bounded<'w> = Option<(&'w Mesh3d, Mut<'w, WorldBounds>)>;
 /// stands are left to [`update_bounds`](crate::update_bounds), which follows the meshes.
 #[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn propagate_transforms(
-    meshes: Res<Assets<Mesh>>,
+    meshes: Option<Res<Assets<Mesh>>>,
     scan: Query<(Entity, Ref<Transform>), Without<ChildOf>>,
     changed_roots: Query<Entity, (Without<ChildOf>, Changed<Transform>)>,
     changed_nodes: Query<Entity, (With<ChildOf>, Or<(Changed<Transform>, Changed<ChildOf>)>)>,
@@ -65,7 +65,9 @@ pub fn propagate_transforms(
     mut stack: Local<Vec<(Entity, DAffine3)>>,
 ) {
     stack.clear();
-    let mut boxes = MeshBoxes::new(&meshes);
+    // (A world without a mesh store places its entities all the same.)
+    let no_meshes = Assets::default();
+    let mut boxes = MeshBoxes::new(meshes.as_deref().unwrap_or(&no_meshes));
     let mut tables = scan
         .contiguous_iter()
         .expect("Transform is a table component");

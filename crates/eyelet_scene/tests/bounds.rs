@@ -81,3 +81,26 @@ fn every_placement_path_writes_the_bounds_beside_the_placement_in_the_same_frame
         DVec3::new(2.0, -4.0, -9.0)
     );
 }
+
+#[test]
+fn propagation_alone_places_entities_in_a_world_without_a_mesh_store() {
+    // `propagate_transforms` on its own (no `init_scene`): placements are written, and a
+    // mesh entity's bounds are left as they were, with nothing to look its mesh up in.
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    schedule.add_systems(propagate_transforms);
+    let handle = Assets::<Mesh>::default().insert(Mesh::cube(1.0)).unwrap();
+    let plain = world.spawn(Transform::from_xyz(1.0, 2.0, 3.0)).id();
+    let drawn = world
+        .spawn((Mesh3d(handle), Transform::from_xyz(-1.0, 0.0, 0.0)))
+        .id();
+    schedule.run(&mut world);
+    for (e, at) in [(plain, DVec3::new(1.0, 2.0, 3.0)), (drawn, DVec3::NEG_X)] {
+        assert_eq!(world.get::<GlobalTransform>(e).unwrap().translation(), at);
+    }
+    assert_eq!(
+        *world.get::<WorldBounds>(drawn).unwrap(),
+        WorldBounds::default(),
+        "no store: the bounds stay as spawned"
+    );
+}
