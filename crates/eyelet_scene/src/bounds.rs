@@ -8,7 +8,7 @@ use bevy_ecs::world::{Mut, Ref};
 use glam::{DAffine3, DVec3};
 
 use crate::changed::may_have_changed;
-use crate::{Aabb, Assets, GlobalTransform, Handle, Mesh, Mesh3d};
+use crate::{Assets, GlobalTransform, Handle, Mesh, Mesh3d};
 
 /// An entity's world-space axis-aligned box (metres, f64), enclosing its mesh as placed.
 /// Written by [`propagate_transforms`](crate::propagate_transforms) beside the placement,
@@ -111,16 +111,16 @@ impl<'a> MeshBoxes<'a> {
         // The world box of a transformed box: |M| applied to the half extents.
         let half_extents = m.x_axis.abs() * e.x + m.y_axis.abs() * e.y + m.z_axis.abs() * e.z;
         Some(WorldBounds {
-            center: world_from_local.transform_point3(center),
+            center: world_center(center, world_from_local),
             half_extents,
         })
     }
 }
 
-/// The centre of the world box of a mesh with the local box `aabb` placed by
-/// `world_from_local`: [`WorldBounds::center`] as [`MeshBoxes`] computes it, bit for bit,
-/// for a stage that has the placement at hand and not the bounds.
-#[inline]
-pub(crate) fn world_center(aabb: &Aabb, world_from_local: &DAffine3) -> DVec3 {
-    world_from_local.transform_point3(aabb.center())
+/// The centre of the world box of a mesh whose local box has the centre `local_center`
+/// ([`Aabb::center`](crate::Aabb::center)) placed by `world_from_local`: [`WorldBounds::center`], the one formula
+/// [`MeshBoxes`] and the sort-depth sweep both use, so their numbers agree bit for bit.
+#[inline(always)]
+pub(crate) fn world_center(local_center: DVec3, world_from_local: &DAffine3) -> DVec3 {
+    world_from_local.transform_point3(local_center)
 }

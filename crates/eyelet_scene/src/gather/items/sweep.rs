@@ -58,7 +58,8 @@ impl ItemMemory {
             let Some(mesh) = ctx.meshes.get(item.mesh) else {
                 continue;
             };
-            let center = world_center(&mesh.aabb(), &item.world_from_local);
+            // The item's world bounds' centre, as propagate computes it.
+            let center = world_center(mesh.aabb().center(), &item.world_from_local);
             let depth = (center - ctx.head).dot(ctx.forward);
             if depth.to_bits() != item.view_depth.to_bits() {
                 item.view_depth = depth;
