@@ -118,8 +118,9 @@ impl<'a> MeshBoxes<'a> {
 }
 
 /// The centre of the world box of a mesh whose local box has the centre `local_center`
-/// ([`Aabb::center`](crate::Aabb::center)) placed by `world_from_local`: [`WorldBounds::center`], the one formula
-/// [`MeshBoxes`] and the sort-depth sweep both use, so their numbers agree bit for bit.
+/// ([`Aabb::center`](crate::Aabb::center)) placed by `world_from_local`:
+/// [`WorldBounds::center`], the one formula [`MeshBoxes`] and the sort-depth sweep both
+/// use, so their numbers agree bit for bit.
 #[inline(always)]
 pub(crate) fn world_center(local_center: DVec3, world_from_local: &DAffine3) -> DVec3 {
     world_from_local.transform_point3(local_center)
